@@ -1,0 +1,177 @@
+//! The material uniform struct laid out by WGSL's uniform address space rules, and the layout
+//! report (spec sections 4 and 8).
+
+use crate::names;
+use matgraph_graph::{Elem, Material, PropertyType, Type};
+use serde_json::{Value, json};
+
+/// One member of the material uniform struct.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Member {
+    /// Index into `Material::properties`.
+    pub property: usize,
+    pub name: String,
+    /// The WGSL type stored (half and fixed are stored as f32).
+    pub wgsl: String,
+    pub offset: u32,
+    pub size: u32,
+    pub align: u32,
+}
+
+/// A texture and its sampler.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureBinding {
+    pub property: usize,
+    pub texture: String,
+    pub sampler: String,
+    pub texture_binding: u32,
+    pub sampler_binding: u32,
+    pub cube: bool,
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Layout {
+    pub members: Vec<Member>,
+    /// Struct size, a multiple of 16.
+    pub size: u32,
+    pub textures: Vec<TextureBinding>,
+}
+
+/// The type a property is stored as in the uniform buffer.
+pub fn stored_type(p: &matgraph_graph::PropertyDecl) -> Type {
+    let t = p.value_type();
+    match t.elem() {
+        Some(Elem::Half) | Some(Elem::Fixed) => t.with_elem(Elem::Float),
+        _ => t,
+    }
+}
+
+fn size_align(t: Type) -> (u32, u32, String) {
+    let s = if t.elem() == Some(Elem::Int) {
+        "i32"
+    } else {
+        "f32"
+    };
+    match t {
+        Type::Vector { width: 1, .. } => (4, 4, s.to_owned()),
+        Type::Vector { width: 2, .. } => (8, 8, format!("vec2<{s}>")),
+        Type::Vector { width: 3, .. } => (12, 16, format!("vec3<{s}>")),
+        Type::Vector { .. } => (16, 16, format!("vec4<{s}>")),
+        // float4x4 is the only matrix property type: four vec4 columns.
+        Type::Matrix { .. } => (64, 16, "mat4x4<f32>".to_owned()),
+        _ => (0, 1, String::new()),
+    }
+}
+
+/// Lays out the properties that `used` marks, in declaration order; textures get bindings
+/// 1, 2, ... (texture then sampler), binding 0 being the uniform struct.
+pub fn compute(m: &Material, used: &[bool]) -> Layout {
+    let mut layout = Layout::default();
+    let mut offset = 0u32;
+    let mut binding = 1u32;
+    for (i, p) in m.properties.iter().enumerate() {
+        if !used[i] {
+            continue;
+        }
+        match p.ty {
+            PropertyType::Texture2d | PropertyType::TextureCube => {
+                layout.textures.push(TextureBinding {
+                    property: i,
+                    texture: names::texture(p),
+                    sampler: names::sampler(p),
+                    texture_binding: binding,
+                    sampler_binding: binding + 1,
+                    cube: p.ty == PropertyType::TextureCube,
+                });
+                binding += 2;
+            }
+            _ => {
+                let (size, align, wgsl) = size_align(stored_type(p));
+                offset = offset.div_ceil(align) * align;
+                layout.members.push(Member {
+                    property: i,
+                    name: names::member(p),
+                    wgsl,
+                    offset,
+                    size,
+                    align,
+                });
+                offset += size;
+            }
+        }
+    }
+    layout.size = offset.div_ceil(16) * 16;
+    layout
+}
+
+fn type_name(p: &matgraph_graph::PropertyDecl) -> String {
+    match &p.ty {
+        PropertyType::Value(t) => t.to_string(),
+        PropertyType::Range { .. } => "range".into(),
+        PropertyType::Color { .. } => "color".into(),
+        PropertyType::Texture2d => "texture2d".into(),
+        PropertyType::TextureCube => "texturecube".into(),
+    }
+}
+
+/// The JSON layout report.
+pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Value {
+    let kept: Vec<usize> = layout
+        .members
+        .iter()
+        .map(|x| x.property)
+        .chain(layout.textures.iter().map(|t| t.property))
+        .collect();
+    let dropped: Vec<&str> = m
+        .properties
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !kept.contains(i))
+        .map(|(_, p)| p.name.as_str())
+        .collect();
+    json!({
+        "name": m.name,
+        "uniform": {
+            "group": 1,
+            "binding": 0,
+            "struct": "MaterialUniforms",
+            "size": layout.size,
+            "present": !layout.members.is_empty(),
+            "members": layout.members.iter().map(|x| {
+                let p = &m.properties[x.property];
+                json!({
+                    "property": p.name,
+                    "name": x.name,
+                    "type": type_name(p),
+                    "wgsl": x.wgsl,
+                    "offset": x.offset,
+                    "size": x.size,
+                    "default": p.default,
+                })
+            }).collect::<Vec<_>>(),
+        },
+        "textures": layout.textures.iter().map(|t| {
+            let p = &m.properties[t.property];
+            json!({
+                "property": p.name,
+                "kind": if t.cube { "texturecube" } else { "texture2d" },
+                "group": 1,
+                "texture": { "name": t.texture, "binding": t.texture_binding },
+                "sampler": { "name": t.sampler, "binding": t.sampler_binding },
+                "default": p.texture_default,
+                "srgb": p.srgb,
+                "stages": if interface.vertex_textures.contains(&t.property) { vec!["vertex", "fragment"] } else { vec!["fragment"] },
+            })
+        }).collect::<Vec<_>>(),
+        "dropped_properties": dropped,
+        "scene": { "group": 0, "binding": 0, "struct": "Scene" },
+        "object": { "group": 0, "binding": 1, "struct": "Object" },
+        "vertex_attributes": interface.attributes.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
+        "varyings": interface.varyings.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
+        "helpers": interface.helpers,
+        "entry_points": { "vertex": "vs_main", "fragment": "fs_main" },
+        "blend": interface.blend.name(),
+        "alpha_clip": interface.alpha_clip,
+        "f16": interface.uses_f16,
+    })
+}

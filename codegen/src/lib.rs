@@ -1,0 +1,141 @@
+//! matgraph code generation: checked [`Material`] -> WGSL, validated by naga, plus naga's other
+//! targets and the uniform layout report.
+//!
+//! [`build`] is the whole pipeline from text; [`generate`] starts from a checked material. Every
+//! module is validated by naga before it is returned: a material that type-checked but fails
+//! validation is a matgraph bug, reported as error E0900 naming the node behind the failing line.
+
+pub mod fs;
+pub mod layout;
+pub mod names;
+pub mod targets;
+pub mod wgsl;
+
+use matgraph_graph::diag::{Diagnostic, Diagnostics, codes};
+pub use matgraph_graph::eval::Precision;
+use matgraph_graph::{Blend, Lighting, Material};
+
+/// Code generation settings.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub struct Options {
+    /// The target has `shader-f16`: half (and fixed) become f16 with `enable f16;`.
+    pub shader_f16: bool,
+    pub precision: Precision,
+}
+
+/// What the generated module binds and reads, for the layout report and renderers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Interface {
+    /// (location, name, WGSL type) of each vertex attribute declared.
+    pub attributes: Vec<(u32, String, String)>,
+    /// (location, name, WGSL type) of each varying.
+    pub varyings: Vec<(u32, String, String)>,
+    pub helpers: Vec<String>,
+    /// Texture properties sampled in the vertex stage too.
+    pub vertex_textures: Vec<usize>,
+    pub blend: Blend,
+    pub alpha_clip: Option<f64>,
+    pub lighting: Lighting,
+    pub uses_f16: bool,
+}
+
+/// A validated shader module.
+pub struct Shader {
+    pub wgsl: String,
+    pub module: naga::Module,
+    pub info: naga::valid::ModuleInfo,
+    pub layout: layout::Layout,
+    pub interface: Interface,
+}
+
+impl Shader {
+    /// The JSON layout report (spec section 8, `--layout`).
+    pub fn layout_report(&self, material: &Material) -> serde_json::Value {
+        layout::report(material, &self.layout, &self.interface)
+    }
+}
+
+/// Emits and validates WGSL for a checked material.
+pub fn generate(material: &Material, options: &Options) -> Result<Shader, Diagnostics> {
+    let emitted = wgsl::Writer::new(material, options).write().map_err(|e| {
+        let node = &material.module.nodes[e.node as usize];
+        let mut d = Diagnostics::default();
+        d.push(
+            Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
+                .node(node)
+                .at(format!("/nodes/{node}")),
+        );
+        d
+    })?;
+    let (module, info) = validate(&emitted.wgsl, options.shader_f16).map_err(|(msg, line)| {
+        let node = line.as_deref().and_then(|l| node_of_line(l, &emitted.local_nodes)).map(|n| material.module.nodes[n as usize].clone());
+        let mut d = Diagnostic::error(codes::INTERNAL, format!("internal compiler error: the generated WGSL does not validate: {msg}"))
+            .note("this is a matgraph bug, not a problem with the material; please report it with the material file");
+        if let Some(node) = node {
+            d = d.node(&node).at(format!("/nodes/{node}"));
+            d.message.push_str(&format!(" (generated for node `{node}`)"));
+        }
+        let mut ds = Diagnostics::default();
+        ds.push(d);
+        ds
+    })?;
+    Ok(Shader {
+        wgsl: emitted.wgsl,
+        module,
+        info,
+        layout: emitted.layout,
+        interface: emitted.interface,
+    })
+}
+
+fn node_of_line(line: &str, locals: &std::collections::HashMap<String, u32>) -> Option<u32> {
+    let name = line.trim().strip_prefix("let ")?.split([' ', '=']).next()?;
+    locals.get(name).copied()
+}
+
+/// Parses and validates WGSL with naga. On failure: the message and the offending source line.
+pub fn validate(
+    wgsl: &str,
+    shader_f16: bool,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), (String, Option<String>)> {
+    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| {
+        let line = e
+            .location(wgsl)
+            .and_then(|l| wgsl.lines().nth(l.line_number as usize - 1))
+            .map(str::to_owned);
+        (e.emit_to_string(wgsl), line)
+    })?;
+    let mut caps = naga::valid::Capabilities::default();
+    if shader_f16 {
+        caps |= naga::valid::Capabilities::SHADER_FLOAT16;
+    }
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
+        .validate(&module)
+        .map_err(|e| {
+            let line = e
+                .spans()
+                .next()
+                .map(|(span, _)| span.location(wgsl))
+                .and_then(|l| wgsl.lines().nth(l.line_number as usize - 1))
+                .map(str::to_owned);
+            (e.emit_to_string(wgsl), line)
+        })?;
+    Ok((module, info))
+}
+
+/// The whole pipeline from material text: parse, check, emit, validate. Diagnostics (warnings
+/// included) come back either way.
+pub fn build(text: &str, options: &Options) -> (Option<(Material, Shader)>, Diagnostics) {
+    let (material, mut diags) = matgraph_graph::compile(text);
+    let Some(material) = material else {
+        return (None, diags);
+    };
+    match generate(&material, options) {
+        Ok(shader) => (Some((material, shader)), diags),
+        Err(errs) => {
+            diags.extend(errs);
+            diags.locate(text);
+            (None, diags)
+        }
+    }
+}

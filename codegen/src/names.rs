@@ -1,0 +1,34 @@
+//! Generated identifiers. Every name is built from validated parts (identifiers that matched
+//! `[A-Za-z_][A-Za-z0-9_]*`) behind a fixed prefix, so no document text reaches WGSL unchecked
+//! and no name can be a WGSL keyword or reserved word, or start with `__`.
+
+use matgraph_graph::PropertyDecl;
+
+/// The material uniform member of a property: the property name itself when it starts with a
+/// single `_` and a letter or digit (Unity's `_Color`; WGSL keywords never start with `_`),
+/// otherwise `p_` + name.
+pub fn member(p: &PropertyDecl) -> String {
+    let b = p.name.as_bytes();
+    if b.len() >= 2 && b[0] == b'_' && b[1] != b'_' {
+        p.name.clone()
+    } else {
+        format!("p_{}", p.name)
+    }
+}
+
+pub fn texture(p: &PropertyDecl) -> String {
+    format!("t_{}", p.name)
+}
+
+pub fn sampler(p: &PropertyDecl) -> String {
+    format!("s_{}", p.name)
+}
+
+/// A local for the value of `node`'s output `port` (`n_tint_out`), or an intermediate value of
+/// it (`n_tint_1`).
+pub fn local(node: &str, port: Option<&str>, k: usize) -> String {
+    match port {
+        Some(p) => format!("n_{node}_{p}"),
+        None => format!("n_{node}_{k}"),
+    }
+}

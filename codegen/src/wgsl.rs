@@ -1,0 +1,907 @@
+//! WGSL emission: one module with `vs_main` and `fs_main` (spec section 6).
+//!
+//! The writer walks the IR arena once per stage, in arena (topological) order, binding a `let`
+//! for each live non-trivial expression; literals, properties and inputs are inlined by name.
+//! It declares only what the emitted code asked for: attributes, varyings, bindings and helper
+//! functions are collected while the bodies are written, then the module is assembled in a
+//! fixed order, so the output is byte-deterministic.
+
+use crate::layout::{self, Layout};
+use crate::{Interface, Options};
+use matgraph_graph::eval::{self, Emulation, Precision};
+use matgraph_graph::ir::{BinaryOp, Handle, Input, Module, Op, Space, TernaryOp, UnaryOp};
+use matgraph_graph::{Elem, Lighting, Material, Type};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
+use std::fmt::Write;
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Stage {
+    Vertex,
+    Fragment,
+}
+
+/// Raw per-vertex data a stage reads: an attribute in the vertex stage, a varying in the fragment
+/// stage.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+enum Raw {
+    WorldPos,
+    WorldNormal,
+    WorldTangent,
+    ObjPos,
+    ObjNormal,
+    ObjTangent,
+    Uv0,
+    Uv1,
+    Color,
+}
+
+impl Raw {
+    fn varying(self) -> (&'static str, &'static str) {
+        match self {
+            Raw::WorldPos => ("world_pos", "vec3<f32>"),
+            Raw::WorldNormal => ("world_normal", "vec3<f32>"),
+            Raw::WorldTangent => ("world_tangent", "vec4<f32>"),
+            Raw::ObjPos => ("obj_pos", "vec3<f32>"),
+            Raw::ObjNormal => ("obj_normal", "vec3<f32>"),
+            Raw::ObjTangent => ("obj_tangent", "vec3<f32>"),
+            Raw::Uv0 => ("uv0", "vec2<f32>"),
+            Raw::Uv1 => ("uv1", "vec2<f32>"),
+            Raw::Color => ("color", "vec4<f32>"),
+        }
+    }
+}
+
+/// Vertex attributes (spec section 6).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Attr {
+    Position = 0,
+    Normal = 1,
+    Tangent = 2,
+    Uv0 = 3,
+    Uv1 = 4,
+    Color = 5,
+}
+
+impl Attr {
+    fn decl(self) -> (&'static str, &'static str) {
+        match self {
+            Attr::Position => ("position", "vec3<f32>"),
+            Attr::Normal => ("normal", "vec3<f32>"),
+            Attr::Tangent => ("tangent", "vec4<f32>"),
+            Attr::Uv0 => ("uv0", "vec2<f32>"),
+            Attr::Uv1 => ("uv1", "vec2<f32>"),
+            Attr::Color => ("color", "vec4<f32>"),
+        }
+    }
+}
+
+pub struct Writer<'m> {
+    m: &'m Material,
+    module: &'m Module,
+    use_f16: bool,
+    strict: bool,
+    emu: Emulation,
+    uses_f16: bool,
+    helpers: BTreeMap<String, String>,
+    /// Properties read, by index (textures included).
+    pub used_props: BTreeSet<usize>,
+    vertex_textures: BTreeSet<usize>,
+    varyings: BTreeSet<Raw>,
+    attrs: BTreeSet<Attr>,
+    /// Generated local name -> node index, to name the node behind a validation error.
+    pub local_nodes: HashMap<String, u32>,
+    errors: Vec<(u32, String)>,
+}
+
+/// Per-stage emission state.
+struct Body {
+    stage: Stage,
+    text: String,
+    names: HashMap<Handle, String>,
+    inputs: HashMap<Input, String>,
+    taken: HashSet<String>,
+    per_node: HashMap<u32, usize>,
+}
+
+impl Body {
+    fn new(stage: Stage) -> Body {
+        Body {
+            stage,
+            text: String::new(),
+            names: HashMap::new(),
+            inputs: HashMap::new(),
+            taken: HashSet::new(),
+            per_node: HashMap::new(),
+        }
+    }
+}
+
+pub struct Emitted {
+    pub wgsl: String,
+    pub layout: Layout,
+    pub interface: Interface,
+    pub local_nodes: HashMap<String, u32>,
+}
+
+/// An emission failure that names the node (e.g. a constant that does not fit f16).
+pub struct EmitError {
+    pub node: u32,
+    pub message: String,
+}
+
+impl<'m> Writer<'m> {
+    pub fn new(m: &'m Material, opts: &Options) -> Self {
+        Writer {
+            m,
+            module: &m.module,
+            use_f16: opts.shader_f16 && opts.precision != Precision::AllFloat,
+            strict: opts.precision == Precision::Strict,
+            emu: Emulation::of(opts.precision, opts.shader_f16),
+            uses_f16: false,
+            helpers: BTreeMap::new(),
+            used_props: BTreeSet::new(),
+            vertex_textures: BTreeSet::new(),
+            varyings: BTreeSet::new(),
+            attrs: BTreeSet::new(),
+            local_nodes: HashMap::new(),
+            errors: Vec::new(),
+        }
+    }
+
+    // ---- types and literals ----
+
+    fn scalar(&mut self, elem: Elem) -> &'static str {
+        match elem {
+            Elem::Float => "f32",
+            Elem::Half | Elem::Fixed if self.use_f16 => {
+                self.uses_f16 = true;
+                "f16"
+            }
+            Elem::Half | Elem::Fixed => "f32",
+            Elem::Int => "i32",
+            Elem::Bool => "bool",
+        }
+    }
+
+    fn ty(&mut self, t: Type) -> String {
+        match t {
+            Type::Vector { elem, width: 1 } => self.scalar(elem).to_owned(),
+            Type::Vector { elem, width } => format!("vec{width}<{}>", self.scalar(elem)),
+            Type::Matrix { elem, rows, cols } => format!("mat{rows}x{cols}<{}>", self.scalar(elem)),
+            Type::Texture2d => "texture_2d<f32>".into(),
+            Type::TextureCube => "texture_cube<f32>".into(),
+        }
+    }
+
+    /// A short suffix for helper names: `v3f32`, `f16`.
+    fn suffix(&mut self, t: Type) -> String {
+        let s = self.scalar(t.elem().unwrap_or(Elem::Float));
+        match t.width() {
+            Some(1) | None => s.to_owned(),
+            Some(w) => format!("v{w}{s}"),
+        }
+    }
+
+    fn scalar_lit(&mut self, elem: Elem, x: f64) -> Result<String, String> {
+        Ok(match self.scalar(elem) {
+            "f32" => format!("{:?}f", x as f32),
+            "f16" => {
+                let h = half::f16::from_f64(x);
+                if !h.is_finite() {
+                    return Err(format!(
+                        "the constant {x} does not fit a half (|x| <= 65504)"
+                    ));
+                }
+                format!("{:?}h", h.to_f32())
+            }
+            "i32" => format!("{}i", x as i64),
+            _ => (x != 0.0).to_string(),
+        })
+    }
+
+    fn literal(&mut self, t: Type, v: &[f64]) -> Result<String, String> {
+        let elem = t.elem().unwrap_or(Elem::Float);
+        let rounded = self.emu.round(t, eval::Value::from_slice(v));
+        let v = rounded.as_slice();
+        if t.is_scalar() {
+            return self.scalar_lit(elem, v[0]);
+        }
+        let ty = self.ty(t);
+        if v.iter().all(|x| *x == v[0]) && t.is_vector_or_scalar() {
+            return Ok(format!("{ty}({})", self.scalar_lit(elem, v[0])?));
+        }
+        let parts: Result<Vec<String>, String> =
+            v.iter().map(|x| self.scalar_lit(elem, *x)).collect();
+        Ok(format!("{ty}({})", parts?.join(", ")))
+    }
+
+    /// A constant of type `t`'s scalar kind, as a typed literal.
+    fn k(&mut self, t: Type, x: f64) -> String {
+        self.scalar_lit(t.elem().unwrap_or(Elem::Float), x)
+            .unwrap_or_else(|_| "0.0".into())
+    }
+
+    fn k_vec(&mut self, t: Type, x: f64) -> String {
+        let s = self.k(t, x);
+        if t.is_scalar() {
+            s
+        } else {
+            format!("{}({s})", self.ty(t))
+        }
+    }
+
+    // ---- helpers ----
+
+    fn helper(&mut self, name: String, body: impl FnOnce(&mut Self) -> String) -> String {
+        if !self.helpers.contains_key(&name) {
+            let text = body(self);
+            self.helpers.insert(name.clone(), text);
+        }
+        name
+    }
+
+    /// Guarded normalize: the zero vector stays zero instead of becoming NaN.
+    fn normalize_fn(&mut self, t: Type) -> String {
+        let name = format!("mg_normalize_{}", self.suffix(t));
+        self.helper(name.clone(), |w| {
+            let ty = w.ty(t);
+            let tiny = w.k(t, eval::tiny(t.elem()));
+            let zero = w.k_vec(t, 0.0);
+            if t.is_scalar() {
+                format!("fn {name}(v: {ty}) -> {ty} {{\n    return select(v / abs(v), {zero}, abs(v) * abs(v) <= {tiny});\n}}\n")
+            } else {
+                format!(
+                    "fn {name}(v: {ty}) -> {ty} {{\n    let d = dot(v, v);\n    return select(v * inverseSqrt(d), {zero}, d <= {tiny});\n}}\n"
+                )
+            }
+        })
+    }
+
+    /// Guarded pow: a base <= 0 gives 0 for exponents > 0 and 1 otherwise (WGSL's pow is
+    /// undefined there).
+    fn pow_fn(&mut self, t: Type) -> String {
+        let name = format!("mg_pow_{}", self.suffix(t));
+        self.helper(name.clone(), |w| {
+            let ty = w.ty(t);
+            let (zero, one) = (w.k_vec(t, 0.0), w.k_vec(t, 1.0));
+            format!(
+                "fn {name}(x: {ty}, e: {ty}) -> {ty} {{\n    return select(select({zero}, {one}, e <= {zero}), pow(x, e), x > {zero});\n}}\n"
+            )
+        })
+    }
+
+    /// Schlick's x / (n - n x + x); a zero denominator (x = n = 0) gives 0.
+    fn schlick_fn(&mut self, t: Type) -> String {
+        let name = format!("mg_pow_schlick_{}", self.suffix(t));
+        self.helper(name.clone(), |w| {
+            let ty = w.ty(t);
+            let (zero, one) = (w.k_vec(t, 0.0), w.k_vec(t, 1.0));
+            format!(
+                "fn {name}(x: {ty}, n: {ty}) -> {ty} {{\n    let d = n - n * x + x;\n    return x / select(d, {one}, d == {zero});\n}}\n"
+            )
+        })
+    }
+
+    /// smoothstep with equal edges defined (a step at edge0) instead of dividing by zero.
+    fn smoothstep_fn(&mut self, t: Type) -> String {
+        let name = format!("mg_smoothstep_{}", self.suffix(t));
+        self.helper(name.clone(), |w| {
+            let ty = w.ty(t);
+            let tiny = w.k_vec(t, eval::tiny(t.elem()));
+            let (two, three) = (w.k_vec(t, 2.0), w.k_vec(t, 3.0));
+            format!(
+                "fn {name}(e0: {ty}, e1: {ty}, x: {ty}) -> {ty} {{\n    let d = select(e1 - e0, {tiny}, e1 == e0);\n    let t = saturate((x - e0) / d);\n    return t * t * ({three} - {two} * t);\n}}\n"
+            )
+        })
+    }
+
+    /// The strict mode's fixed: clamp to [-2, 2] and round to 1/256.
+    fn fixed_fn(&mut self, t: Type) -> String {
+        let name = format!("mg_fixed_{}", self.suffix(t));
+        self.helper(name.clone(), |w| {
+            let ty = w.ty(t);
+            let (lo, hi, q) = (w.k_vec(t, -2.0), w.k_vec(t, 2.0), w.k_vec(t, 256.0));
+            format!("fn {name}(x: {ty}) -> {ty} {{\n    return round(clamp(x, {lo}, {hi}) * {q}) / {q};\n}}\n")
+        })
+    }
+
+    fn light_dir_fn(&mut self) -> String {
+        let norm = self.normalize_fn(Type::FLOAT3);
+        self.helper("mg_light_dir".into(), |_| {
+            format!(
+                "// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.\n\
+                 fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {{\n    \
+                 let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);\n    \
+                 return {norm}(l);\n}}\n"
+            )
+        })
+    }
+
+    // ---- inputs ----
+
+    fn raw(&mut self, body: &Body, r: Raw) -> String {
+        match body.stage {
+            Stage::Fragment => {
+                self.varyings.insert(r);
+                format!("v.{}", r.varying().0)
+            }
+            Stage::Vertex => {
+                let attr = |w: &mut Self, a: Attr| {
+                    w.attrs.insert(a);
+                    format!("in.{}", a.decl().0)
+                };
+                match r {
+                    Raw::WorldPos => format!(
+                        "(object.model * vec4<f32>({}, 1.0)).xyz",
+                        attr(self, Attr::Position)
+                    ),
+                    Raw::WorldNormal => format!(
+                        "(object.normal_matrix * vec4<f32>({}, 0.0)).xyz",
+                        attr(self, Attr::Normal)
+                    ),
+                    Raw::WorldTangent => {
+                        let t = attr(self, Attr::Tangent);
+                        format!("vec4<f32>((object.model * vec4<f32>({t}.xyz, 0.0)).xyz, {t}.w)")
+                    }
+                    Raw::ObjPos => attr(self, Attr::Position),
+                    Raw::ObjNormal => attr(self, Attr::Normal),
+                    Raw::ObjTangent => format!("{}.xyz", attr(self, Attr::Tangent)),
+                    Raw::Uv0 => attr(self, Attr::Uv0),
+                    Raw::Uv1 => attr(self, Attr::Uv1),
+                    Raw::Color => attr(self, Attr::Color),
+                }
+            }
+        }
+    }
+
+    /// The local holding `input` in this stage, emitting it (and what it needs) on first use.
+    fn input(&mut self, body: &mut Body, input: Input) -> String {
+        if let Some(n) = body.inputs.get(&input) {
+            return n.clone();
+        }
+        let n3 = |w: &mut Self| w.normalize_fn(Type::FLOAT3);
+        let expr = match input {
+            Input::Uv(0) => self.raw(body, Raw::Uv0),
+            Input::Uv(_) => self.raw(body, Raw::Uv1),
+            Input::VertexColor => self.raw(body, Raw::Color),
+            Input::Time => "scene.time.x".into(),
+            Input::LightColor => "scene.light_color.xyz".into(),
+            Input::Ambient => "scene.ambient.xyz".into(),
+            Input::CameraPos => "scene.camera_pos.xyz".into(),
+            Input::LightDir => {
+                let p = self.input(body, Input::Position(Space::World));
+                format!("{}({p})", self.light_dir_fn())
+            }
+            Input::Position(Space::Object) => self.raw(body, Raw::ObjPos),
+            Input::Position(Space::World) => self.raw(body, Raw::WorldPos),
+            Input::Normal(Space::World) => {
+                let r = self.raw(body, Raw::WorldNormal);
+                format!("{}({r})", n3(self))
+            }
+            Input::Normal(Space::Object) => {
+                let r = self.raw(body, Raw::ObjNormal);
+                format!("{}({r})", n3(self))
+            }
+            Input::Tangent(Space::World) => {
+                let r = self.raw(body, Raw::WorldTangent);
+                format!("{}({r}.xyz)", n3(self))
+            }
+            Input::Tangent(Space::Object) => {
+                let r = self.raw(body, Raw::ObjTangent);
+                format!("{}({r})", n3(self))
+            }
+            Input::TangentSign => {
+                let r = self.raw(body, Raw::WorldTangent);
+                format!("{r}.w")
+            }
+            Input::ViewDir(Space::World) => {
+                let p = self.input(body, Input::Position(Space::World));
+                format!("{}(scene.camera_pos.xyz - {p})", n3(self))
+            }
+            Input::Normal(Space::Tangent) => "vec3<f32>(0.0, 0.0, 1.0)".into(),
+            Input::Tangent(Space::Tangent) => "vec3<f32>(1.0, 0.0, 0.0)".into(),
+            Input::ViewDir(Space::Object) => {
+                // Object space = inverse(model) = transpose(normal matrix) for directions.
+                let v = self.input(body, Input::ViewDir(Space::World));
+                format!(
+                    "{}(transpose(mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz)) * {v})",
+                    n3(self)
+                )
+            }
+            Input::Position(Space::View) => {
+                let p = self.input(body, Input::Position(Space::World));
+                format!("(scene.view * vec4<f32>({p}, 1.0)).xyz")
+            }
+            Input::Normal(Space::View)
+            | Input::Tangent(Space::View)
+            | Input::ViewDir(Space::View) => {
+                let world = match input {
+                    Input::Normal(_) => Input::Normal(Space::World),
+                    Input::Tangent(_) => Input::Tangent(Space::World),
+                    _ => Input::ViewDir(Space::World),
+                };
+                let d = self.input(body, world);
+                format!("{}((scene.view * vec4<f32>({d}, 0.0)).xyz)", n3(self))
+            }
+            Input::Position(Space::Tangent) | Input::ViewDir(Space::Tangent) => {
+                let world = if matches!(input, Input::Position(_)) {
+                    Input::Position(Space::World)
+                } else {
+                    Input::ViewDir(Space::World)
+                };
+                let d = self.input(body, world);
+                let t = self.input(body, Input::Tangent(Space::World));
+                let n = self.input(body, Input::Normal(Space::World));
+                let s = self.input(body, Input::TangentSign);
+                let v = format!(
+                    "vec3<f32>(dot({t}, {d}), dot(cross({n}, {t}) * {s}, {d}), dot({n}, {d}))"
+                );
+                if matches!(input, Input::ViewDir(_)) {
+                    format!("{}({v})", n3(self))
+                } else {
+                    v
+                }
+            }
+        };
+        let name = match input {
+            Input::Uv(s) => format!("in_uv{s}"),
+            Input::Position(s) => format!("in_position_{}", space_name(s)),
+            Input::Normal(s) => format!("in_normal_{}", space_name(s)),
+            Input::Tangent(s) => format!("in_tangent_{}", space_name(s)),
+            Input::ViewDir(s) => format!("in_view_dir_{}", space_name(s)),
+            Input::TangentSign => "in_tangent_sign".into(),
+            Input::VertexColor => "in_vertex_color".into(),
+            Input::Time => "in_time".into(),
+            Input::LightDir => "in_light_dir".into(),
+            Input::LightColor => "in_light_color".into(),
+            Input::Ambient => "in_ambient".into(),
+            Input::CameraPos => "in_camera_pos".into(),
+        };
+        let _ = writeln!(body.text, "    let {name} = {expr};");
+        body.inputs.insert(input, name.clone());
+        name
+    }
+
+    // ---- expressions ----
+
+    fn arg(&self, body: &Body, h: Handle) -> String {
+        body.names[&h].clone()
+    }
+
+    fn property(&mut self, body: &Body, index: u32, t: Type) -> String {
+        let p = &self.m.properties[index as usize];
+        self.used_props.insert(index as usize);
+        let stored = layout::stored_type(p);
+        let access = format!("material.{}", crate::names::member(p));
+        let _ = body;
+        if stored == t || self.ty(stored) == self.ty(t) {
+            access
+        } else {
+            format!("{}({access})", self.ty(t))
+        }
+    }
+
+    fn sample(
+        &mut self,
+        body: &mut Body,
+        texture: u32,
+        coord: Handle,
+        lod: Option<Handle>,
+    ) -> String {
+        let p = &self.m.properties[texture as usize];
+        self.used_props.insert(texture as usize);
+        if body.stage == Stage::Vertex {
+            self.vertex_textures.insert(texture as usize);
+        }
+        let (t, s) = (crate::names::texture(p), crate::names::sampler(p));
+        let c = self.arg(body, coord);
+        match (lod, body.stage) {
+            (Some(l), _) => format!("textureSampleLevel({t}, {s}, {c}, {})", self.arg(body, l)),
+            (None, Stage::Vertex) => format!("textureSampleLevel({t}, {s}, {c}, 0.0)"),
+            (None, Stage::Fragment) => format!("textureSample({t}, {s}, {c})"),
+        }
+    }
+
+    fn expr(&mut self, body: &mut Body, h: Handle) -> Result<String, String> {
+        let e = self.module.expr(h);
+        let t = e.ty;
+        let arg_ty = |a: Handle| self.module.ty(a);
+        Ok(match &e.op {
+            Op::Literal(l) => self.literal(t, &l.0)?,
+            Op::Input(input) => self.input(body, *input),
+            Op::Property(p) => self.property(body, *p, t),
+            Op::Sample {
+                texture,
+                coord,
+                lod,
+            } => self.sample(body, *texture, *coord, *lod),
+            Op::Convert(a) | Op::Splat(a) => {
+                let ty = self.ty(t);
+                let a_text = self.arg(body, *a);
+                if self.ty(arg_ty(*a)) == ty {
+                    a_text
+                } else {
+                    format!("{ty}({a_text})")
+                }
+            }
+            Op::Swizzle(a, idx) => {
+                let at = arg_ty(*a);
+                let a_text = self.arg(body, *a);
+                match at {
+                    Type::Matrix { cols, .. } => {
+                        let parts: Vec<String> = idx
+                            .iter()
+                            .map(|&k| format!("{a_text}[{}][{}]", k / cols, k % cols))
+                            .collect();
+                        if parts.len() == 1 {
+                            parts[0].clone()
+                        } else {
+                            format!("{}({})", self.ty(t), parts.join(", "))
+                        }
+                    }
+                    _ if at.is_scalar() => {
+                        if idx.len() == 1 {
+                            a_text
+                        } else {
+                            format!("{}({a_text})", self.ty(t))
+                        }
+                    }
+                    _ => {
+                        let mask: String = idx
+                            .iter()
+                            .map(|&i| ['x', 'y', 'z', 'w'][i as usize])
+                            .collect();
+                        format!("{a_text}.{mask}")
+                    }
+                }
+            }
+            Op::Compose(parts) => {
+                let parts: Vec<String> = parts.iter().map(|p| self.arg(body, *p)).collect();
+                format!("{}({})", self.ty(t), parts.join(", "))
+            }
+            Op::Unary(u, a) => {
+                let x = self.arg(body, *a);
+                let at = arg_ty(*a);
+                match u {
+                    UnaryOp::Negate => format!("-({x})"),
+                    UnaryOp::Abs => format!("abs({x})"),
+                    UnaryOp::Floor => format!("floor({x})"),
+                    UnaryOp::Fract => format!("fract({x})"),
+                    UnaryOp::Sqrt => format!("sqrt(max({x}, {}))", self.k_vec(at, 0.0)),
+                    UnaryOp::Rsqrt => format!(
+                        "inverseSqrt(max({x}, {}))",
+                        self.k_vec(at, eval::tiny(at.elem()))
+                    ),
+                    UnaryOp::Sin => format!("sin({x})"),
+                    UnaryOp::Cos => format!("cos({x})"),
+                    UnaryOp::Exp2 => format!("exp2({x})"),
+                    UnaryOp::Log2 => {
+                        format!("log2(max({x}, {}))", self.k_vec(at, eval::tiny(at.elem())))
+                    }
+                    UnaryOp::Saturate => format!("saturate({x})"),
+                    UnaryOp::Normalize => format!("{}({x})", self.normalize_fn(at)),
+                    UnaryOp::Length => format!("length({x})"),
+                    UnaryOp::Dpdx => format!("dpdx({x})"),
+                    UnaryOp::Dpdy => format!("dpdy({x})"),
+                    UnaryOp::Fwidth => format!("fwidth({x})"),
+                    UnaryOp::Transpose => format!("transpose({x})"),
+                }
+            }
+            Op::Binary(b, x, y) => {
+                let (xa, ya) = (self.arg(body, *x), self.arg(body, *y));
+                let xt = arg_ty(*x);
+                match b {
+                    BinaryOp::Add => format!("({xa} + {ya})"),
+                    BinaryOp::Subtract => format!("({xa} - {ya})"),
+                    BinaryOp::Multiply => format!("({xa} * {ya})"),
+                    BinaryOp::Divide => format!("({xa} / {ya})"),
+                    BinaryOp::Min => format!("min({xa}, {ya})"),
+                    BinaryOp::Max => format!("max({xa}, {ya})"),
+                    BinaryOp::Pow => format!("{}({xa}, {ya})", self.pow_fn(xt)),
+                    BinaryOp::PowSchlick => format!("{}({xa}, {ya})", self.schlick_fn(xt)),
+                    BinaryOp::Step => format!("step({xa}, {ya})"),
+                    BinaryOp::Dot if xt.is_scalar() => format!("({xa} * {ya})"),
+                    BinaryOp::Dot => format!("dot({xa}, {ya})"),
+                    BinaryOp::Cross => format!("cross({xa}, {ya})"),
+                    BinaryOp::Distance => format!("distance({xa}, {ya})"),
+                    BinaryOp::Reflect if xt.is_scalar() => {
+                        format!("({xa} - {} * {ya} * {xa} * {ya})", self.k(xt, 2.0))
+                    }
+                    BinaryOp::Reflect => format!("reflect({xa}, {ya})"),
+                    // Cg matrices are stored row-major, so WGSL sees their transposes:
+                    // mul(M, v) = v * M', mul(v, M) = M' * v, mul(A, B) = B' * A'.
+                    BinaryOp::Mul => format!("({ya} * {xa})"),
+                }
+            }
+            Op::Ternary(op, a, b, c) => {
+                let (aa, ba, ca) = (self.arg(body, *a), self.arg(body, *b), self.arg(body, *c));
+                match op {
+                    TernaryOp::Clamp => format!("clamp({aa}, {ba}, {ca})"),
+                    TernaryOp::Lerp => format!("mix({aa}, {ba}, {ca})"),
+                    TernaryOp::Smoothstep => {
+                        format!("{}({aa}, {ba}, {ca})", self.smoothstep_fn(arg_ty(*a)))
+                    }
+                }
+            }
+        })
+    }
+
+    fn local_name(&mut self, body: &mut Body, h: Handle) -> String {
+        let origin = self.module.expr(h).origin;
+        let node = self.module.node_id(origin);
+        let k = body.per_node.entry(origin.node).or_insert(0);
+        let mut name = crate::names::local(node, origin.port, *k);
+        if origin.port.is_none() {
+            *k += 1;
+        }
+        while !body.taken.insert(name.clone()) {
+            name.push('_');
+        }
+        self.local_nodes.insert(name.clone(), origin.node);
+        name
+    }
+
+    /// Emits the live expressions for `roots` into `body`.
+    fn emit_stage(&mut self, body: &mut Body, roots: &[Handle]) {
+        let live = self.module.reachable(roots.iter().copied());
+        for (i, is_live) in live.iter().enumerate() {
+            if !is_live {
+                continue;
+            }
+            let h = Handle(i as u32);
+            let e = self.module.expr(h);
+            // Literals, inputs (already locals) and uniform reads are used by name; so is a
+            // conversion that WGSL does not see (half stored as f32, say).
+            let trivial = matches!(e.op, Op::Literal(_) | Op::Input(_) | Op::Property(_));
+            let text = match self.expr(body, h) {
+                Ok(t) => t,
+                Err(msg) => {
+                    self.errors.push((e.origin.node, msg));
+                    "0".into()
+                }
+            };
+            let fixed =
+                self.strict && e.ty.elem() == Some(Elem::Fixed) && !matches!(e.op, Op::Literal(_));
+            let text = if fixed {
+                format!("{}({text})", self.fixed_fn(e.ty))
+            } else {
+                text
+            };
+            let alias = is_plain_name(&text) && !fixed;
+            if (trivial && !fixed) || alias {
+                body.names.insert(h, text);
+            } else {
+                let name = self.local_name(body, h);
+                let _ = writeln!(body.text, "    let {name} = {text};");
+                body.names.insert(h, name);
+            }
+        }
+    }
+
+    pub fn write(mut self) -> Result<Emitted, EmitError> {
+        let m = self.m;
+        let surface = m.roots.surface;
+
+        // Fragment stage.
+        let mut frag = Body::new(Stage::Fragment);
+        let frag_roots: Vec<Handle> = surface.iter().flat_map(|s| [s.color, s.alpha]).collect();
+        self.emit_stage(&mut frag, &frag_roots);
+        let mut frag_tail = String::new();
+        match surface {
+            Some(s) => {
+                let (c, a) = (self.arg(&frag, s.color), self.arg(&frag, s.alpha));
+                if let Some(clip) = s.alpha_clip {
+                    let _ = writeln!(
+                        frag_tail,
+                        "    if ({a} < {:?}f) {{\n        discard;\n    }}",
+                        clip as f32
+                    );
+                }
+                let _ = writeln!(frag_tail, "    return vec4<f32>({c}, {a});");
+            }
+            None => frag_tail.push_str("    return vec4<f32>(0.5, 0.5, 0.5, 1.0);\n"),
+        }
+
+        // Vertex stage: vertex_output's expressions, then the pass-through of what the fragment
+        // stage reads.
+        let mut vert = Body::new(Stage::Vertex);
+        let vroots: Vec<Handle> = m
+            .roots
+            .vertex_position
+            .iter()
+            .chain(m.roots.vertex_normal.iter())
+            .copied()
+            .collect();
+        self.emit_stage(&mut vert, &vroots);
+        self.attrs.insert(Attr::Position);
+        let obj_pos = match m.roots.vertex_position {
+            Some(h) => self.arg(&vert, h),
+            None => "in.position".into(),
+        };
+        let obj_normal = m.roots.vertex_normal.map(|h| self.arg(&vert, h));
+        let mut vtail = String::new();
+        let _ = writeln!(vtail, "    let obj_pos = {obj_pos};");
+        let _ = writeln!(
+            vtail,
+            "    let world = object.model * vec4<f32>(obj_pos, 1.0);"
+        );
+        let _ = writeln!(vtail, "    var out: Varyings;");
+        let _ = writeln!(vtail, "    out.clip = scene.view_proj * world;");
+        let varyings: Vec<Raw> = self.varyings.iter().copied().collect();
+        for r in &varyings {
+            let (name, _) = r.varying();
+            let value = match r {
+                Raw::WorldPos => "world.xyz".to_owned(),
+                Raw::ObjPos => "obj_pos".to_owned(),
+                Raw::WorldNormal | Raw::ObjNormal => {
+                    let n = match &obj_normal {
+                        Some(n) => n.clone(),
+                        None => {
+                            self.attrs.insert(Attr::Normal);
+                            "in.normal".into()
+                        }
+                    };
+                    if *r == Raw::WorldNormal {
+                        format!("(object.normal_matrix * vec4<f32>({n}, 0.0)).xyz")
+                    } else {
+                        n
+                    }
+                }
+                other => self.raw(&vert, *other),
+            };
+            let _ = writeln!(vtail, "    out.{name} = {value};");
+        }
+        let _ = writeln!(vtail, "    return out;");
+
+        if let Some((node, message)) = self.errors.first().cloned() {
+            return Err(EmitError { node, message });
+        }
+
+        // Assemble.
+        let used: Vec<bool> = (0..m.properties.len())
+            .map(|i| self.used_props.contains(&i))
+            .collect();
+        let layout = layout::compute(m, &used);
+        let mut out = String::new();
+        if self.uses_f16 {
+            out.push_str("enable f16;\n\n");
+        }
+        let _ = writeln!(
+            out,
+            "// Generated by matgraph from \"{}\". Do not edit.",
+            escape_comment(&m.name)
+        );
+        out.push_str(SCENE_DECLS);
+        if !layout.members.is_empty() {
+            out.push_str("\nstruct MaterialUniforms {\n");
+            for mem in &layout.members {
+                let _ = writeln!(
+                    out,
+                    "    {}: {}, // offset {}, size {}",
+                    mem.name, mem.wgsl, mem.offset, mem.size
+                );
+            }
+            out.push_str("}\n@group(1) @binding(0) var<uniform> material: MaterialUniforms;\n");
+        }
+        for t in &layout.textures {
+            let kind = if t.cube {
+                "texture_cube<f32>"
+            } else {
+                "texture_2d<f32>"
+            };
+            let _ = writeln!(
+                out,
+                "@group(1) @binding({}) var {}: {kind};",
+                t.texture_binding, t.texture
+            );
+            let _ = writeln!(
+                out,
+                "@group(1) @binding({}) var {}: sampler;",
+                t.sampler_binding, t.sampler
+            );
+        }
+        out.push_str("\nstruct VertexIn {\n");
+        let attrs: Vec<Attr> = self.attrs.iter().copied().collect();
+        for a in &attrs {
+            let (name, ty) = a.decl();
+            let _ = writeln!(out, "    @location({}) {name}: {ty},", *a as u32);
+        }
+        out.push_str("}\n\nstruct Varyings {\n    @builtin(position) clip: vec4<f32>,\n");
+        for (loc, r) in varyings.iter().enumerate() {
+            let (name, ty) = r.varying();
+            let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
+        }
+        out.push_str("}\n");
+        for text in self.helpers.values() {
+            out.push('\n');
+            out.push_str(text);
+        }
+        let _ = write!(
+            out,
+            "\n@vertex\nfn vs_main(in: VertexIn) -> Varyings {{\n{}{vtail}}}\n",
+            vert.text
+        );
+        let _ = write!(
+            out,
+            "\n@fragment\nfn fs_main(v: Varyings) -> @location(0) vec4<f32> {{\n{}{frag_tail}}}\n",
+            frag.text
+        );
+
+        let interface = Interface {
+            attributes: attrs
+                .iter()
+                .map(|a| (*a as u32, a.decl().0.to_owned(), a.decl().1.to_owned()))
+                .collect(),
+            varyings: varyings
+                .iter()
+                .enumerate()
+                .map(|(i, r)| (i as u32, r.varying().0.to_owned(), r.varying().1.to_owned()))
+                .collect(),
+            helpers: self.helpers.keys().cloned().collect(),
+            vertex_textures: self.vertex_textures.iter().copied().collect(),
+            blend: surface.map(|s| s.blend).unwrap_or_default(),
+            alpha_clip: surface.and_then(|s| s.alpha_clip),
+            lighting: surface.map(|s| s.lighting).unwrap_or(Lighting::Unlit),
+            uses_f16: self.uses_f16,
+        };
+        Ok(Emitted {
+            wgsl: out,
+            layout,
+            interface,
+            local_nodes: self.local_nodes,
+        })
+    }
+}
+
+fn is_plain_name(s: &str) -> bool {
+    s.bytes().all(|c| c.is_ascii_alphanumeric() || c == b'_')
+        && s.starts_with(|c: char| c.is_ascii_alphabetic())
+}
+
+fn space_name(s: Space) -> &'static str {
+    match s {
+        Space::Object => "object",
+        Space::World => "world",
+        Space::View => "view",
+        Space::Tangent => "tangent",
+    }
+}
+
+fn escape_comment(s: &str) -> String {
+    // WGSL line comments end at any line break, including U+2028 and U+2029.
+    s.chars()
+        .map(|c| {
+            if c.is_control() || matches!(c, '\u{2028}' | '\u{2029}') {
+                ' '
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+/// The scene interface every material shares (spec section 6).
+pub const SCENE_DECLS: &str = "
+struct Scene {
+    view_proj: mat4x4<f32>,
+    view: mat4x4<f32>,
+    camera_pos: vec4<f32>,
+    // w == 0: xyz is the direction towards a directional light; w == 1: a point light's position.
+    light_pos: vec4<f32>,
+    // rgb: I_in.
+    light_color: vec4<f32>,
+    // rgb: I_a.
+    ambient: vec4<f32>,
+    // x: seconds.
+    time: vec4<f32>,
+}
+
+struct Object {
+    model: mat4x4<f32>,
+    // inverse transpose of model's upper 3x3, in a mat4x4 for alignment.
+    normal_matrix: mat4x4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> scene: Scene;
+@group(0) @binding(1) var<uniform> object: Object;
+";

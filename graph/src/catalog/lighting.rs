@@ -1,0 +1,191 @@
+//! The seed's lighting models (ambient, Lambert, Phong, Blinn-Phong) and the shared shading
+//! helpers that `surface_output` and `world_refl` use too.
+
+use super::dsl::*;
+use super::*;
+use crate::ir::{BinaryOp, Handle, Input, Space, UnaryOp};
+use crate::lower::Builder;
+use crate::types::{Elem, Type};
+
+/// A tangent-space vector to world space through the TBN basis (B = cross(N, T) * tangent.w).
+pub(crate) fn tangent_to_world(b: &mut Builder, n_ts: Handle) -> Handle {
+    let n_ts = b.convert(n_ts, Elem::Float);
+    let t = b.input(Input::Tangent(Space::World));
+    let n = b.input(Input::Normal(Space::World));
+    let sign = b.input(Input::TangentSign);
+    let bt = b.binary(BinaryOp::Cross, n, t);
+    let bt = b.mul(bt, sign);
+    let (x, y, z) = (
+        b.component(n_ts, 0),
+        b.component(n_ts, 1),
+        b.component(n_ts, 2),
+    );
+    let tx = b.mul(t, x);
+    let by = b.mul(bt, y);
+    let nz = b.mul(n, z);
+    let sum = b.add2(tx, by);
+    let sum = b.add2(sum, nz);
+    b.normalize(sum)
+}
+
+/// max(0, a . b): every dot is clamped at 0 before pow (spec section 5).
+pub(crate) fn clamped_dot(b: &mut Builder, x: Handle, y: Handle) -> Handle {
+    let d = b.dot(x, y);
+    b.max0(d)
+}
+
+/// Blinn-Phong's max(0, N.H), H = normalize(L + V); the guarded normalize makes H = 0 (and so
+/// the highlight 0) when L = -V.
+pub(crate) fn blinn_term(b: &mut Builder, n: Handle, l: Handle, v: Handle) -> Handle {
+    let h = b.add2(l, v);
+    let h = b.normalize(h);
+    clamped_dot(b, n, h)
+}
+
+/// Phong's max(0, R.V), R = reflect(-L, N).
+pub(crate) fn phong_term(b: &mut Builder, n: Handle, l: Handle, v: Handle) -> Handle {
+    let minus_l = b.unary(UnaryOp::Negate, l);
+    let r = b.binary(BinaryOp::Reflect, minus_l, n);
+    clamped_dot(b, r, v)
+}
+
+const NORMAL: InputDef = input(
+    "normal",
+    concrete(Type::FLOAT3),
+    PortDefault::Input(Input::Normal(Space::World)),
+);
+const LIGHT_DIR: InputDef = input(
+    "light_dir",
+    concrete(Type::FLOAT3),
+    PortDefault::Input(Input::LightDir),
+);
+const VIEW_DIR: InputDef = input(
+    "view_dir",
+    concrete(Type::FLOAT3),
+    PortDefault::Input(Input::ViewDir(Space::World)),
+);
+const LIGHT_COLOR: InputDef = input(
+    "light_color",
+    concrete(Type::FLOAT3),
+    PortDefault::Input(Input::LightColor),
+);
+const SHININESS: InputDef = input(
+    "shininess",
+    concrete(Type::FLOAT),
+    PortDefault::Value(&[32.0]),
+);
+const K_SPECULAR: InputDef = input(
+    "k_specular",
+    concrete(Type::FLOAT3),
+    PortDefault::Value(&[1.0, 1.0, 1.0]),
+);
+const FLOAT3_OUT: &[OutputDef] = &[out(OutputType::Concrete(Type::FLOAT3))];
+
+fn specular(
+    ctx: &mut NodeCtx,
+    term: fn(&mut Builder, Handle, Handle, Handle) -> Handle,
+) -> Result<(), Failed> {
+    let (n, l, v) = (
+        ctx.input("normal"),
+        ctx.input("light_dir"),
+        ctx.input("view_dir"),
+    );
+    let method = ctx.setting_str("method").map(str::to_owned);
+    let (i_in, k, shininess) = (
+        ctx.input("light_color"),
+        ctx.input("k_specular"),
+        ctx.input("shininess"),
+    );
+    let b = &mut *ctx.b;
+    let x = term(b, n, l, v);
+    let s = super::math::pow_by_method(b, method.as_deref(), x, shininess);
+    let ik = b.mul(i_in, k);
+    let h = b.mul(ik, s);
+    ctx.out(h)
+}
+
+pub const DEFS: &[&NodeDef] = &[
+    &NodeDef {
+        op: "ambient",
+        category: Category::Lighting,
+        doc: "Ambient light I_a * k_ambient (k_ambient defaults to 1, so the node alone is I_a).",
+        inputs: &[input(
+            "k_ambient",
+            concrete(Type::FLOAT3),
+            PortDefault::Value(&[1.0, 1.0, 1.0]),
+        )],
+        outputs: FLOAT3_OUT,
+        settings: &[],
+        float_only: false,
+        output: OutputKind::None,
+        lower: |ctx| {
+            let ia = ctx.b.input(Input::Ambient);
+            let h = ctx.b.mul(ia, ctx.input("k_ambient"));
+            ctx.out(h)
+        },
+    },
+    &NodeDef {
+        op: "lambert",
+        category: Category::Lighting,
+        doc: "Diffuse light I_in * k_diffuse * max(0, L.N); `albedo` is k_diffuse (default 1).",
+        inputs: &[
+            NORMAL,
+            LIGHT_DIR,
+            LIGHT_COLOR,
+            input(
+                "albedo",
+                concrete(Type::FLOAT3),
+                PortDefault::Value(&[1.0, 1.0, 1.0]),
+            ),
+        ],
+        outputs: FLOAT3_OUT,
+        settings: &[],
+        float_only: false,
+        output: OutputKind::None,
+        lower: |ctx| {
+            let (n, l) = (ctx.input("normal"), ctx.input("light_dir"));
+            let (i_in, k) = (ctx.input("light_color"), ctx.input("albedo"));
+            let b = &mut *ctx.b;
+            let diff = clamped_dot(b, l, n);
+            let ik = b.mul(i_in, k);
+            let h = b.mul(ik, diff);
+            ctx.out(h)
+        },
+    },
+    &NodeDef {
+        op: "phong",
+        category: Category::Lighting,
+        doc: "Phong specular I_in * k_specular * max(0, R.V)^n, R = reflect(-L, N); n is `shininess` (default 32).",
+        inputs: &[
+            NORMAL,
+            LIGHT_DIR,
+            VIEW_DIR,
+            LIGHT_COLOR,
+            SHININESS,
+            K_SPECULAR,
+        ],
+        outputs: FLOAT3_OUT,
+        settings: &[choice("method", METHODS, "exact")],
+        float_only: false,
+        output: OutputKind::None,
+        lower: |ctx| specular(ctx, phong_term),
+    },
+    &NodeDef {
+        op: "blinn_phong",
+        category: Category::Lighting,
+        doc: "Blinn-Phong specular I_in * k_specular * max(0, N.H)^n, H = normalize(L + V) (0 when L = -V).",
+        inputs: &[
+            NORMAL,
+            LIGHT_DIR,
+            VIEW_DIR,
+            LIGHT_COLOR,
+            SHININESS,
+            K_SPECULAR,
+        ],
+        outputs: FLOAT3_OUT,
+        settings: &[choice("method", METHODS, "exact")],
+        float_only: false,
+        output: OutputKind::None,
+        lower: |ctx| specular(ctx, blinn_term),
+    },
+];

@@ -1,0 +1,310 @@
+//! The node catalog: every node kind defined once, as data plus a small lowering function.
+//!
+//! A [`NodeDef`] names the op, its input ports (type and default), its output ports, its settings
+//! and its documentation; `lower` turns one node into typed IR through [`NodeCtx`]. Type checking
+//! (port unification and conversions), WGSL emission, constant folding, the reference evaluator
+//! and the editor all read these definitions; none of them matches on node kinds.
+//!
+//! Adding a node kind: write its `NodeDef` in the module of its category and add it to that
+//! module's `DEFS`; `tests::registry_is_complete` keeps the registry honest.
+
+mod geometry;
+mod lighting;
+mod math;
+mod output;
+mod texture;
+mod vector;
+
+use crate::ir::Input;
+pub use crate::lower::NodeCtx;
+use crate::types::Type;
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+/// How an input port is typed (spec section 2).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum PortType {
+    /// A concrete type; sources convert to it by the section 2 rules.
+    Concrete(Type),
+    /// Generic `T`: a numeric scalar or vector. All `T` ports of a node unify to one width (the
+    /// narrowest vector connected, wider ones truncate with a warning, as in HLSL and Shader
+    /// Graph's Dynamic Vector) and the widest precision.
+    Generic,
+    /// Generic precision, fixed width 3 (cross, reflect of directions).
+    Generic3,
+    /// Anything but a resource, taken as it is (cast, swizzle, split, mul, append).
+    Any,
+}
+
+/// The default of an unconnected input.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum PortDefault {
+    /// Leaving it open is an error.
+    Required,
+    /// Left open, the node sees no value (the node's documentation says what that means).
+    Optional,
+    /// A constant, broadcast to the port's type.
+    Value(&'static [f64]),
+    /// A mesh or scene input.
+    Input(Input),
+}
+
+#[derive(Copy, Clone, Debug)]
+pub struct InputDef {
+    pub name: &'static str,
+    pub ty: PortType,
+    pub default: PortDefault,
+}
+
+/// How an output port is typed.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum OutputType {
+    Concrete(Type),
+    /// The unified generic type.
+    Generic,
+    /// A scalar of the unified generic precision.
+    GenericScalar,
+    /// Decided by the node's lowering (cast, swizzle, constant, property, ...).
+    Computed,
+}
+
+#[derive(Copy, Clone, Debug)]
+pub struct OutputDef {
+    pub name: &'static str,
+    pub ty: OutputType,
+}
+
+#[derive(Copy, Clone, Debug)]
+pub enum SettingKind {
+    /// One of these words.
+    Choice(&'static [&'static str]),
+    /// A number within the bounds.
+    Number { min: f64, max: f64 },
+    /// A type name (`float3`).
+    Type,
+    /// A literal (number, array, bool).
+    Literal,
+    /// A string checked by the node itself (a swizzle mask, a property name).
+    Text,
+}
+
+#[derive(Copy, Clone, Debug)]
+pub struct SettingDef {
+    pub name: &'static str,
+    pub kind: SettingKind,
+    pub required: bool,
+    /// Written out where the setting is optional.
+    pub default: Option<&'static str>,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Category {
+    Input,
+    Constant,
+    Math,
+    Vector,
+    Texture,
+    Lighting,
+    Output,
+}
+
+/// Where a node's outputs may be computed.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum OutputKind {
+    /// An ordinary node.
+    None,
+    /// The fragment output (at most one per material).
+    Surface,
+    /// The vertex output (at most one per material).
+    Vertex,
+}
+
+/// Lowering failed; the reason is already reported through the context.
+#[derive(Debug)]
+pub struct Failed;
+
+pub type Lower = fn(&mut NodeCtx) -> Result<(), Failed>;
+
+pub struct NodeDef {
+    pub op: &'static str,
+    pub category: Category,
+    pub doc: &'static str,
+    pub inputs: &'static [InputDef],
+    pub outputs: &'static [OutputDef],
+    pub settings: &'static [SettingDef],
+    /// Int sources into the generic ports compute as float (transcendental functions).
+    pub float_only: bool,
+    pub output: OutputKind,
+    pub lower: Lower,
+}
+
+impl NodeDef {
+    pub fn input(&self, name: &str) -> Option<&InputDef> {
+        self.inputs.iter().find(|p| p.name == name)
+    }
+
+    pub fn output_port(&self, name: &str) -> Option<&OutputDef> {
+        self.outputs.iter().find(|p| p.name == name)
+    }
+
+    pub fn setting(&self, name: &str) -> Option<&SettingDef> {
+        self.settings.iter().find(|s| s.name == name)
+    }
+}
+
+impl std::fmt::Debug for NodeDef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NodeDef")
+            .field("op", &self.op)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Shorthands for writing definitions.
+pub(crate) mod dsl {
+    use super::*;
+
+    pub const fn input(name: &'static str, ty: PortType, default: PortDefault) -> InputDef {
+        InputDef { name, ty, default }
+    }
+    pub const fn t(name: &'static str) -> InputDef {
+        input(name, PortType::Generic, PortDefault::Required)
+    }
+    pub const fn t_or(name: &'static str, value: &'static [f64]) -> InputDef {
+        input(name, PortType::Generic, PortDefault::Value(value))
+    }
+    pub const fn out(ty: OutputType) -> OutputDef {
+        OutputDef { name: "out", ty }
+    }
+    pub const OUT_T: &[OutputDef] = &[out(OutputType::Generic)];
+    pub const OUT_SCALAR: &[OutputDef] = &[out(OutputType::GenericScalar)];
+    pub const OUT_COMPUTED: &[OutputDef] = &[out(OutputType::Computed)];
+    pub const fn concrete(ty: Type) -> PortType {
+        PortType::Concrete(ty)
+    }
+    pub const fn choice(
+        name: &'static str,
+        choices: &'static [&'static str],
+        default: &'static str,
+    ) -> SettingDef {
+        SettingDef {
+            name,
+            kind: SettingKind::Choice(choices),
+            required: false,
+            default: Some(default),
+        }
+    }
+    pub const METHODS: &[&str] = &["exact", "schlick"];
+}
+
+/// Every node kind, in catalog order.
+pub fn all() -> &'static [&'static NodeDef] {
+    static ALL: OnceLock<Vec<&'static NodeDef>> = OnceLock::new();
+    ALL.get_or_init(|| {
+        [
+            geometry::DEFS,
+            math::DEFS,
+            vector::DEFS,
+            texture::DEFS,
+            lighting::DEFS,
+            output::DEFS,
+        ]
+        .iter()
+        .flat_map(|defs| defs.iter().copied())
+        .collect()
+    })
+}
+
+/// The definition of `op`.
+pub fn lookup(op: &str) -> Option<&'static NodeDef> {
+    static BY_NAME: OnceLock<HashMap<&'static str, &'static NodeDef>> = OnceLock::new();
+    BY_NAME
+        .get_or_init(|| all().iter().map(|d| (d.op, *d)).collect())
+        .get(op)
+        .copied()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The spec's minimum catalog (section 5), which the registry must cover.
+    const SPEC_OPS: &[&str] = &[
+        "uv",
+        "position",
+        "normal",
+        "tangent",
+        "view_dir",
+        "world_refl",
+        "vertex_color",
+        "time",
+        "light_dir",
+        "light_color",
+        "camera_pos",
+        "constant",
+        "property",
+        "add",
+        "subtract",
+        "multiply",
+        "divide",
+        "negate",
+        "one_minus",
+        "abs",
+        "min",
+        "max",
+        "clamp",
+        "saturate",
+        "lerp",
+        "step",
+        "smoothstep",
+        "floor",
+        "fract",
+        "sqrt",
+        "rsqrt",
+        "sin",
+        "cos",
+        "exp2",
+        "log2",
+        "pow",
+        "dot",
+        "cross",
+        "length",
+        "distance",
+        "normalize",
+        "reflect",
+        "fresnel",
+        "cast",
+        "mul",
+        "swizzle",
+        "split",
+        "combine",
+        "append",
+        "texture_sample",
+        "texture_sample_lod",
+        "cube_sample",
+        "normal_unpack",
+        "tiling_offset",
+        "ambient",
+        "lambert",
+        "phong",
+        "blinn_phong",
+        "surface_output",
+        "vertex_output",
+    ];
+
+    #[test]
+    fn registry_is_complete() {
+        for op in SPEC_OPS {
+            assert!(lookup(op).is_some(), "the catalog lacks `{op}`");
+        }
+        let mut seen = std::collections::HashSet::new();
+        for def in all() {
+            assert!(seen.insert(def.op), "`{}` is defined twice", def.op);
+            assert!(!def.doc.is_empty(), "`{}` has no documentation", def.op);
+            assert!(crate::format::is_identifier(def.op));
+            for p in def.inputs {
+                assert!(crate::format::is_identifier(p.name));
+            }
+        }
+    }
+}

@@ -1,0 +1,175 @@
+//! The material's outputs: Unity's SurfaceOutput with its lighting models, and the vertex output.
+
+use super::dsl::*;
+use super::lighting::{blinn_term, clamped_dot, phong_term, tangent_to_world};
+use super::*;
+use crate::ir::{Input, Space};
+use crate::types::{Elem, Type};
+use crate::{Blend, Lighting, SurfaceRoots};
+
+const HALF: Type = Type::scalar(Elem::Half);
+const FIXED: Type = Type::scalar(Elem::Fixed);
+
+pub const DEFS: &[&NodeDef] = &[
+    &NodeDef {
+        op: "surface_output",
+        category: Category::Output,
+        doc: "Unity's SurfaceOutput. `lighting`: unlit (albedo + emission), lambert, phong or blinn_phong \
+              (c = albedo * I_in * max(0, N.L) + I_in * specular_color * spec + I_a * albedo + emission, \
+              spec = max(0, N.H or R.V)^(specular * 128) * gloss). `normal` is tangent space. \
+              `blend`: opaque, alpha or additive; `alpha_clip` discards pixels whose alpha is below it.",
+        inputs: &[
+            input(
+                "albedo",
+                concrete(Type::FLOAT3),
+                PortDefault::Value(&[0.5, 0.5, 0.5]),
+            ),
+            input(
+                "normal",
+                concrete(Type::FLOAT3),
+                PortDefault::Value(&[0.0, 0.0, 1.0]),
+            ),
+            input(
+                "emission",
+                concrete(Type::FLOAT3),
+                PortDefault::Value(&[0.0, 0.0, 0.0]),
+            ),
+            input("specular", concrete(HALF), PortDefault::Value(&[0.078125])),
+            input("gloss", concrete(FIXED), PortDefault::Value(&[1.0])),
+            input(
+                "specular_color",
+                concrete(Type::FLOAT3),
+                PortDefault::Value(&[0.5, 0.5, 0.5]),
+            ),
+            input("alpha", concrete(FIXED), PortDefault::Value(&[1.0])),
+        ],
+        outputs: &[],
+        settings: &[
+            choice(
+                "lighting",
+                &["unlit", "lambert", "phong", "blinn_phong"],
+                "blinn_phong",
+            ),
+            choice("blend", &["opaque", "alpha", "additive"], "opaque"),
+            SettingDef {
+                name: "alpha_clip",
+                kind: SettingKind::Number { min: 0.0, max: 1.0 },
+                required: false,
+                default: None,
+            },
+            choice("method", METHODS, "exact"),
+        ],
+        float_only: false,
+        output: OutputKind::Surface,
+        lower: |ctx| {
+            let lighting = match ctx.setting_str("lighting") {
+                Some("unlit") => Lighting::Unlit,
+                Some("lambert") => Lighting::Lambert,
+                Some("phong") => Lighting::Phong,
+                _ => Lighting::BlinnPhong,
+            };
+            let blend = match ctx.setting_str("blend") {
+                Some("alpha") => Blend::Alpha,
+                Some("additive") => Blend::Additive,
+                _ => Blend::Opaque,
+            };
+            let method = ctx.setting_str("method").map(str::to_owned);
+            let alpha_clip = ctx.setting_number("alpha_clip");
+            let normal_mapped = ctx.is_connected("normal");
+            let [
+                albedo,
+                normal_ts,
+                emission,
+                specular,
+                gloss,
+                spec_color,
+                alpha,
+            ] = [
+                "albedo",
+                "normal",
+                "emission",
+                "specular",
+                "gloss",
+                "specular_color",
+                "alpha",
+            ]
+            .map(|p| ctx.input(p));
+            let b = &mut *ctx.b;
+            let color = if lighting == Lighting::Unlit {
+                b.add2(albedo, emission)
+            } else {
+                let n = if normal_mapped {
+                    tangent_to_world(b, normal_ts)
+                } else {
+                    b.input(Input::Normal(Space::World))
+                };
+                let l = b.input(Input::LightDir);
+                let i_in = b.input(Input::LightColor);
+                let i_a = b.input(Input::Ambient);
+                let diff = clamped_dot(b, n, l);
+                let lit = b.mul(albedo, i_in);
+                let mut c = b.mul(lit, diff);
+                if lighting != Lighting::Lambert {
+                    let v = b.input(Input::ViewDir(Space::World));
+                    let x = if lighting == Lighting::Phong {
+                        phong_term(b, n, l, v)
+                    } else {
+                        blinn_term(b, n, l, v)
+                    };
+                    let specular = b.convert(specular, Elem::Float);
+                    let k128 = b.lit(Type::FLOAT, &[128.0]);
+                    let exponent = b.mul(specular, k128);
+                    let spec = super::math::pow_by_method(b, method.as_deref(), x, exponent);
+                    let gloss = b.convert(gloss, Elem::Float);
+                    let spec = b.mul(spec, gloss);
+                    let highlight = b.mul(i_in, spec_color);
+                    let highlight = b.mul(highlight, spec);
+                    c = b.add2(c, highlight);
+                }
+                let ambient = b.mul(i_a, albedo);
+                let c = b.add2(c, ambient);
+                b.add2(c, emission)
+            };
+            let alpha = b.convert(alpha, Elem::Float);
+            ctx.roots.surface = Some(SurfaceRoots {
+                color,
+                alpha,
+                lighting,
+                blend,
+                alpha_clip,
+            });
+            Ok(())
+        },
+    },
+    &NodeDef {
+        op: "vertex_output",
+        category: Category::Output,
+        doc: "Vertex displacement: the object-space `position` (default: the vertex position) and \
+              `normal` (default: the vertex normal) that the rest of the pipeline sees.",
+        inputs: &[
+            input(
+                "position",
+                concrete(Type::FLOAT3),
+                PortDefault::Input(Input::Position(Space::Object)),
+            ),
+            input(
+                "normal",
+                concrete(Type::FLOAT3),
+                PortDefault::Input(Input::Normal(Space::Object)),
+            ),
+        ],
+        outputs: &[],
+        settings: &[],
+        float_only: false,
+        output: OutputKind::Vertex,
+        lower: |ctx| {
+            if ctx.is_connected("position") {
+                ctx.roots.vertex_position = Some(ctx.input("position"));
+            }
+            if ctx.is_connected("normal") {
+                ctx.roots.vertex_normal = Some(ctx.input("normal"));
+            }
+            Ok(())
+        },
+    },
+];

@@ -1,0 +1,415 @@
+//! The CPU reference evaluator: every IR op in f64, with optional emulation of the precision the
+//! GPU computes in (f32, f16 rounding after each operation, fixed quantisation to 1/256 in
+//! [-2, 2]). Constant folding uses it too, so folded constants and run-time values agree.
+//!
+//! Each op here mirrors the WGSL that `matgraph-codegen` emits for it, guards included.
+
+use crate::ir::{BinaryOp, Handle, Input, Module, Op, TernaryOp, UnaryOp};
+use crate::types::{Elem, Type};
+
+/// Up to 16 components (a float4x4), row-major for matrices.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Value {
+    n: u8,
+    c: [f64; 16],
+}
+
+impl Value {
+    pub fn from_slice(v: &[f64]) -> Value {
+        let mut c = [0.0; 16];
+        c[..v.len()].copy_from_slice(v);
+        Value {
+            n: v.len() as u8,
+            c,
+        }
+    }
+
+    pub fn splat(n: usize, x: f64) -> Value {
+        let mut c = [0.0; 16];
+        c[..n].fill(x);
+        Value { n: n as u8, c }
+    }
+
+    pub fn as_slice(&self) -> &[f64] {
+        &self.c[..self.n as usize]
+    }
+
+    pub fn len(&self) -> usize {
+        self.n as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    fn map(&self, f: impl Fn(f64) -> f64) -> Value {
+        let mut out = *self;
+        for x in &mut out.c[..self.n as usize] {
+            *x = f(*x);
+        }
+        out
+    }
+
+    fn zip(&self, o: &Value, f: impl Fn(f64, f64) -> f64) -> Value {
+        let mut out = *self;
+        for i in 0..self.n as usize {
+            out.c[i] = f(self.c[i], o.c[i]);
+        }
+        out
+    }
+
+    fn dot(&self, o: &Value) -> f64 {
+        (0..self.n as usize).map(|i| self.c[i] * o.c[i]).sum()
+    }
+}
+
+/// How one element kind is rounded after every operation.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Round {
+    /// f64, no rounding: the exact reference.
+    Exact,
+    F32,
+    F16,
+    /// Clamp to [-2, 2], then round to 1/256 (the strict mode's emulated `fixed`), stored in f16.
+    FixedF16,
+    /// The same, stored in f32 (a target without shader-f16).
+    FixedF32,
+}
+
+/// The rounding of each float precision.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct Emulation {
+    pub float: Round,
+    pub half: Round,
+    pub fixed: Round,
+}
+
+/// The precision modes of spec section 7.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// float -> f32, half and fixed -> f16 where the target has shader-f16, else f32.
+    #[default]
+    Declared,
+    /// Everything f32.
+    AllFloat,
+    /// As declared, but fixed is emulated: clamped to [-2, 2] and rounded to 1/256.
+    Strict,
+}
+
+impl Precision {
+    pub const NAMES: &'static [&'static str] = &["declared", "all-float", "strict"];
+
+    pub fn parse(s: &str) -> Option<Precision> {
+        Some(match s {
+            "declared" => Precision::Declared,
+            "all-float" => Precision::AllFloat,
+            "strict" => Precision::Strict,
+            _ => return None,
+        })
+    }
+}
+
+impl Emulation {
+    /// No rounding at all.
+    pub const EXACT: Emulation = Emulation {
+        float: Round::Exact,
+        half: Round::Exact,
+        fixed: Round::Exact,
+    };
+
+    /// What generated code computes in for this mode and target.
+    pub fn of(precision: Precision, shader_f16: bool) -> Emulation {
+        let half = if shader_f16 && precision != Precision::AllFloat {
+            Round::F16
+        } else {
+            Round::F32
+        };
+        let fixed = match precision {
+            Precision::Strict if shader_f16 => Round::FixedF16,
+            Precision::Strict => Round::FixedF32,
+            _ => half,
+        };
+        Emulation {
+            float: Round::F32,
+            half,
+            fixed,
+        }
+    }
+
+    fn round_of(&self, elem: Elem) -> Round {
+        match elem {
+            Elem::Float => self.float,
+            Elem::Half => self.half,
+            Elem::Fixed => self.fixed,
+            Elem::Int | Elem::Bool => Round::Exact,
+        }
+    }
+
+    /// Rounds a value of type `ty` as the emulated hardware would store it.
+    pub fn round(&self, ty: Type, v: Value) -> Value {
+        match ty.elem().map(|e| self.round_of(e)) {
+            None | Some(Round::Exact) => v,
+            Some(Round::F32) => v.map(|x| x as f32 as f64),
+            Some(Round::F16) => v.map(|x| half::f16::from_f64(x).to_f64()),
+            Some(Round::FixedF16) => v.map(|x| half::f16::from_f64(quantize_fixed(x)).to_f64()),
+            Some(Round::FixedF32) => v.map(|x| quantize_fixed(x) as f32 as f64),
+        }
+    }
+}
+
+/// The strict mode's fixed: clamp to [-2, 2], round to the nearest 1/256 (ties to even, as WGSL's
+/// `round`).
+pub fn quantize_fixed(x: f64) -> f64 {
+    (x.clamp(-2.0, 2.0) * 256.0).round_ties_even() / 256.0
+}
+
+/// The smallest positive normal number of a precision: the floor of the rsqrt, log2 and
+/// normalize guards. Half and fixed use f16's, float uses f32's, whatever the target stores.
+pub fn tiny(elem: Option<Elem>) -> f64 {
+    match elem {
+        Some(Elem::Half) | Some(Elem::Fixed) => 6.103_515_625e-5,
+        _ => f32::MIN_POSITIVE as f64,
+    }
+}
+
+/// Guarded pow, as emitted: a base <= 0 gives 0 for exponents > 0 and 1 otherwise.
+pub fn guarded_pow(x: f64, e: f64) -> f64 {
+    if x > 0.0 {
+        x.powf(e)
+    } else if e > 0.0 {
+        0.0
+    } else {
+        1.0
+    }
+}
+
+/// Schlick's x^n ~ x / (n - n x + x).
+pub fn schlick_pow(x: f64, n: f64) -> f64 {
+    x / (n - n * x + x)
+}
+
+/// Computes one pure op from its argument values. `ty` is the result type.
+pub fn apply(op: &Op, ty: Type, args: &[Value], arg_types: &[Type]) -> Value {
+    let arg_ty = |i: usize| arg_types[i];
+    let elem = ty.elem();
+    match op {
+        Op::Literal(l) => Value::from_slice(&l.0),
+        Op::Input(_) | Op::Property(_) | Op::Sample { .. } => Value::splat(ty.components(), 0.0),
+        Op::Convert(_) => {
+            let from = arg_ty(0).elem();
+            args[0].map(|x| match (from, elem) {
+                (_, Some(Elem::Bool)) => f64::from(u8::from(x != 0.0)),
+                (Some(f), Some(Elem::Int)) if f.is_float() => {
+                    x.trunc().clamp(i32::MIN as f64, i32::MAX as f64)
+                }
+                _ => x,
+            })
+        }
+        Op::Splat(_) => Value::splat(ty.components(), args[0].c[0]),
+        Op::Swizzle(_, idx) => {
+            let v: Vec<f64> = idx.iter().map(|&i| args[0].c[i as usize]).collect();
+            Value::from_slice(&v)
+        }
+        Op::Compose(_) => {
+            let v: Vec<f64> = args
+                .iter()
+                .flat_map(|a| a.as_slice().iter().copied())
+                .collect();
+            Value::from_slice(&v)
+        }
+        Op::Unary(u, _) => unary(*u, &args[0], arg_ty(0)),
+        Op::Binary(b, _, _) => binary(*b, &args[0], &args[1], arg_ty(0), arg_ty(1), ty),
+        Op::Ternary(t, _, _, _) => {
+            let (a, b, c) = (&args[0], &args[1], &args[2]);
+            match t {
+                TernaryOp::Clamp => {
+                    let lo = a.zip(b, f64::max);
+                    lo.zip(c, f64::min)
+                }
+                TernaryOp::Lerp => {
+                    let mut out = *a;
+                    for i in 0..a.len() {
+                        out.c[i] = a.c[i] * (1.0 - c.c[i]) + b.c[i] * c.c[i];
+                    }
+                    out
+                }
+                TernaryOp::Smoothstep => {
+                    let tiny = tiny(elem);
+                    let mut out = *a;
+                    for i in 0..a.len() {
+                        let (e0, e1, x) = (a.c[i], b.c[i], c.c[i]);
+                        let d = if e1 == e0 { tiny } else { e1 - e0 };
+                        let t = ((x - e0) / d).clamp(0.0, 1.0);
+                        out.c[i] = t * t * (3.0 - 2.0 * t);
+                    }
+                    out
+                }
+            }
+        }
+    }
+}
+
+fn unary(u: UnaryOp, a: &Value, ty: Type) -> Value {
+    let tiny = tiny(ty.elem());
+    match u {
+        UnaryOp::Negate => a.map(|x| -x),
+        UnaryOp::Abs => a.map(f64::abs),
+        UnaryOp::Floor => a.map(f64::floor),
+        UnaryOp::Fract => a.map(|x| x - x.floor()),
+        UnaryOp::Sqrt => a.map(|x| x.max(0.0).sqrt()),
+        UnaryOp::Rsqrt => a.map(|x| 1.0 / x.max(tiny).sqrt()),
+        UnaryOp::Sin => a.map(f64::sin),
+        UnaryOp::Cos => a.map(f64::cos),
+        UnaryOp::Exp2 => a.map(f64::exp2),
+        UnaryOp::Log2 => a.map(|x| x.max(tiny).log2()),
+        UnaryOp::Saturate => a.map(|x| x.clamp(0.0, 1.0)),
+        UnaryOp::Normalize => {
+            let d = a.dot(a);
+            if d <= tiny {
+                a.map(|_| 0.0)
+            } else {
+                a.map(|x| x / d.sqrt())
+            }
+        }
+        UnaryOp::Length => Value::from_slice(&[a.dot(a).sqrt()]),
+        UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth => a.map(|_| 0.0),
+        UnaryOp::Transpose => {
+            let Type::Matrix { rows, cols, .. } = ty else {
+                return *a;
+            };
+            let (r, c) = (rows as usize, cols as usize);
+            let mut out = *a;
+            for i in 0..r {
+                for j in 0..c {
+                    out.c[j * r + i] = a.c[i * c + j];
+                }
+            }
+            out
+        }
+    }
+}
+
+fn binary(op: BinaryOp, a: &Value, b: &Value, ta: Type, tb: Type, ty: Type) -> Value {
+    let int = ta.elem() == Some(Elem::Int);
+    match op {
+        BinaryOp::Add => a.zip(b, |x, y| x + y),
+        BinaryOp::Subtract => a.zip(b, |x, y| x - y),
+        BinaryOp::Multiply => a.zip(b, |x, y| x * y),
+        // WGSL's integer division truncates, and x / 0 is x.
+        BinaryOp::Divide if int => a.zip(b, |x, y| if y == 0.0 { x } else { (x / y).trunc() }),
+        BinaryOp::Divide => a.zip(b, |x, y| x / y),
+        BinaryOp::Min => a.zip(b, f64::min),
+        BinaryOp::Max => a.zip(b, f64::max),
+        BinaryOp::Pow => a.zip(b, guarded_pow),
+        BinaryOp::PowSchlick => a.zip(b, schlick_pow),
+        BinaryOp::Step => a.zip(b, |edge, x| if x >= edge { 1.0 } else { 0.0 }),
+        BinaryOp::Dot => Value::from_slice(&[a.dot(b)]),
+        BinaryOp::Cross => {
+            let (x, y) = (a.as_slice(), b.as_slice());
+            Value::from_slice(&[
+                x[1] * y[2] - x[2] * y[1],
+                x[2] * y[0] - x[0] * y[2],
+                x[0] * y[1] - x[1] * y[0],
+            ])
+        }
+        BinaryOp::Distance => {
+            let d = a.zip(b, |x, y| x - y);
+            Value::from_slice(&[d.dot(&d).sqrt()])
+        }
+        BinaryOp::Reflect => {
+            let k = 2.0 * b.dot(a);
+            a.zip(b, |i, n| i - k * n)
+        }
+        BinaryOp::Mul => {
+            // Cg semantics over row-major storage.
+            let dims = |t: Type| match t {
+                Type::Matrix { rows, cols, .. } => (rows as usize, cols as usize),
+                Type::Vector { width, .. } => (0, width as usize),
+                _ => (0, 0),
+            };
+            let ((ra, ca), (rb, cb)) = (dims(ta), dims(tb));
+            let mut out = Value::splat(ty.components(), 0.0);
+            match (ra, rb) {
+                (0, _) => {
+                    // row vector x matrix
+                    for j in 0..cb {
+                        out.c[j] = (0..ca).map(|k| a.c[k] * b.c[k * cb + j]).sum();
+                    }
+                }
+                (_, 0) => {
+                    for i in 0..ra {
+                        out.c[i] = (0..ca).map(|k| a.c[i * ca + k] * b.c[k]).sum();
+                    }
+                }
+                _ => {
+                    for i in 0..ra {
+                        for j in 0..cb {
+                            out.c[i * cb + j] =
+                                (0..ca).map(|k| a.c[i * ca + k] * b.c[k * cb + j]).sum();
+                        }
+                    }
+                }
+            }
+            out
+        }
+    }
+}
+
+/// What the evaluator reads from the mesh, scene and material.
+pub trait Env {
+    fn input(&self, input: Input) -> Value;
+    fn property(&self, index: u32) -> Value;
+    /// Samples texture property `texture`; `lod` None: implicit level.
+    fn sample(&self, texture: u32, coord: &Value, lod: Option<f64>) -> Value;
+    /// Screen-space derivative of expression `h` (0 where the evaluator has no neighbours).
+    fn derivative(&self, _op: UnaryOp, _h: Handle) -> Option<Value> {
+        None
+    }
+}
+
+/// Evaluates every expression marked in `live` (all when None), in arena order.
+pub fn evaluate(
+    module: &Module,
+    env: &dyn Env,
+    emu: Emulation,
+    live: Option<&[bool]>,
+) -> Vec<Value> {
+    let mut values: Vec<Value> = Vec::with_capacity(module.exprs.len());
+    let mut args: Vec<Value> = Vec::with_capacity(3);
+    let mut types: Vec<Type> = Vec::with_capacity(3);
+    for (i, e) in module.exprs.iter().enumerate() {
+        if live.is_some_and(|l| !l[i]) {
+            values.push(Value::splat(0, 0.0));
+            continue;
+        }
+        let v = match &e.op {
+            Op::Input(input) => emu.round(Type::FLOAT4, env.input(*input)),
+            Op::Property(p) => emu.round(e.ty, emu.round(Type::FLOAT4, env.property(*p))),
+            Op::Sample {
+                texture,
+                coord,
+                lod,
+            } => {
+                let lod = lod.map(|l| values[l.index()].c[0]);
+                emu.round(
+                    Type::FLOAT4,
+                    env.sample(*texture, &values[coord.index()], lod),
+                )
+            }
+            Op::Unary(u, a) if u.needs_derivatives() => env
+                .derivative(*u, *a)
+                .unwrap_or(Value::splat(e.ty.components(), 0.0)),
+            op => {
+                args.clear();
+                types.clear();
+                op.for_each_arg(|a| {
+                    args.push(values[a.index()]);
+                    types.push(module.ty(a));
+                });
+                emu.round(e.ty, apply(op, e.ty, &args, &types))
+            }
+        };
+        values.push(v);
+    }
+    values
+}

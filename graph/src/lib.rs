@@ -1,0 +1,123 @@
+//! The matgraph material model: the JSON format, the node catalog, Cg-style types, resolution
+//! and type checking, optimisation, and the f64 reference evaluator.
+//!
+//! Pipeline: text -[`format::parse`]-> [`format::Document`] -[`check::check`]-> [`Material`]
+//! (typed, folded, deduplicated IR) -> `matgraph-codegen` (WGSL). Each stage returns its value
+//! together with its diagnostics, so callers can show every problem at once.
+//!
+//! Architecture invariant: this crate depends on neither naga nor wgpu nor egui.
+
+pub mod catalog;
+pub mod check;
+pub mod diag;
+pub mod eval;
+pub mod format;
+pub mod ir;
+pub mod json;
+pub mod limits;
+pub mod lower;
+pub mod source;
+pub mod types;
+
+pub use diag::{Diagnostic, Diagnostics, Severity};
+pub use format::{Document, PropertyDecl, PropertyType};
+pub use ir::Handle;
+pub use types::{Elem, Type};
+
+/// surface_output's lighting model.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Lighting {
+    Unlit,
+    Lambert,
+    Phong,
+    BlinnPhong,
+}
+
+/// surface_output's blend mode (a pipeline setting; the layout report carries it to engines).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub enum Blend {
+    #[default]
+    Opaque,
+    Alpha,
+    Additive,
+}
+
+impl Blend {
+    pub fn name(self) -> &'static str {
+        match self {
+            Blend::Opaque => "opaque",
+            Blend::Alpha => "alpha",
+            Blend::Additive => "additive",
+        }
+    }
+}
+
+/// The fragment stage's results.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct SurfaceRoots {
+    /// Lit colour, float3.
+    pub color: Handle,
+    /// float.
+    pub alpha: Handle,
+    pub lighting: Lighting,
+    pub blend: Blend,
+    /// Discard fragments whose alpha is below this.
+    pub alpha_clip: Option<f64>,
+}
+
+/// What the output nodes computed: the roots of the IR.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Roots {
+    pub surface: Option<SurfaceRoots>,
+    /// Object-space displaced position (float3).
+    pub vertex_position: Option<Handle>,
+    /// Object-space replaced normal (float3).
+    pub vertex_normal: Option<Handle>,
+}
+
+/// A checked material: its properties and its typed, optimised IR.
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub name: String,
+    pub properties: Vec<PropertyDecl>,
+    /// Per property: whether any live node reads it (only those reach the shader).
+    pub used_properties: Vec<bool>,
+    pub module: ir::Module,
+    pub roots: Roots,
+}
+
+impl Material {
+    /// All roots, fragment first.
+    pub fn root_handles(&self) -> Vec<Handle> {
+        let mut v = Vec::new();
+        if let Some(s) = &self.roots.surface {
+            v.push(s.color);
+            v.push(s.alpha);
+        }
+        v.extend(self.roots.vertex_position);
+        v.extend(self.roots.vertex_normal);
+        v
+    }
+}
+
+/// Parses and checks material text. Diagnostics carry spans into `text`.
+pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
+    let (doc, mut diags) = format::parse(text);
+    let material = match doc {
+        Some(doc) if !diags.has_errors() => {
+            let (m, d) = check::check(&doc);
+            diags.extend(d);
+            m
+        }
+        Some(doc) => {
+            // Structure errors: still check what can be checked, to report everything at once,
+            // but produce no material.
+            let (_, d) = check::check(&doc);
+            diags.extend(d);
+            None
+        }
+        None => None,
+    };
+    diags.locate(text);
+    (material, diags)
+}

@@ -1,0 +1,351 @@
+//! Building typed IR: the [`Builder`] (hash-consing, constant folding, type inference) and the
+//! [`NodeCtx`] a node's `lower` function sees.
+
+use crate::catalog::{Failed, NodeDef};
+use crate::diag::{Diagnostic, codes};
+use crate::eval;
+use crate::format::{NodeDecl, SettingValue, SourceDecl};
+use crate::ir::{BinaryOp, Expr, Handle, Input, Literal, Module, Op, Origin, TernaryOp, UnaryOp};
+use crate::types::{Elem, Type};
+use std::collections::HashMap;
+
+/// Appends expressions to a [`Module`], sharing equal ones (common subexpressions) and folding
+/// those whose arguments are all constant.
+#[derive(Default)]
+pub struct Builder {
+    pub module: Module,
+    dedup: HashMap<(Op, Type), Handle>,
+    origin: Option<Origin>,
+    /// Internal typing failures (compiler bugs) and non-finite folds, for the current node.
+    pub problems: Vec<Problem>,
+}
+
+#[derive(Debug, Clone)]
+pub enum Problem {
+    Internal(String),
+    NotFinite(String),
+}
+
+impl Builder {
+    /// Sets the node that new expressions are attributed to.
+    pub fn begin_node(&mut self, node: u32) {
+        self.origin = Some(Origin { node, port: None });
+    }
+
+    pub fn add(&mut self, op: Op, hint: Option<Type>) -> Handle {
+        let mut arg_types = Vec::with_capacity(3);
+        op.for_each_arg(|a| arg_types.push(self.module.ty(a)));
+        let ty = match crate::ir::infer(&op, &arg_types, hint) {
+            Ok(t) => t,
+            Err(e) => {
+                self.problems.push(Problem::Internal(e));
+                // Keep going with a placeholder of a plausible type so later nodes still check.
+                let ty = hint.unwrap_or(Type::FLOAT);
+                return self.add(
+                    Op::Literal(Literal(vec![0.0; ty.components().max(1)])),
+                    Some(ty),
+                );
+            }
+        };
+        if let Some(same) = self.identity(&op, ty) {
+            return same;
+        }
+        let op = self.fold(op, ty);
+        let key = (op, ty);
+        if let Some(h) = self.dedup.get(&key) {
+            return *h;
+        }
+        let h = Handle(self.module.exprs.len() as u32);
+        let origin = self.origin.unwrap_or(Origin {
+            node: 0,
+            port: None,
+        });
+        self.module.exprs.push(Expr {
+            op: key.0.clone(),
+            ty,
+            origin,
+        });
+        self.dedup.insert(key, h);
+        h
+    }
+
+    /// Algebraic identities: x + 0, 0 + x, x - 0, x * 1, 1 * x and x / 1 are x.
+    fn identity(&self, op: &Op, ty: Type) -> Option<Handle> {
+        let is = |h: Handle, k: f64| {
+            self.module
+                .literal(h)
+                .is_some_and(|v| v.iter().all(|c| *c == k))
+        };
+        let keep = |h: Handle| (self.module.ty(h) == ty).then_some(h);
+        match *op {
+            Op::Binary(BinaryOp::Add, a, b) if is(b, 0.0) => keep(a),
+            Op::Binary(BinaryOp::Add, a, b) if is(a, 0.0) => keep(b),
+            Op::Binary(BinaryOp::Subtract, a, b) if is(b, 0.0) => keep(a),
+            Op::Binary(BinaryOp::Multiply, a, b) if is(b, 1.0) => keep(a),
+            Op::Binary(BinaryOp::Multiply, a, b) if is(a, 1.0) => keep(b),
+            Op::Binary(BinaryOp::Divide, a, b) if is(b, 1.0) => keep(a),
+            _ => None,
+        }
+    }
+
+    fn fold(&mut self, op: Op, ty: Type) -> Op {
+        if !op.is_foldable() {
+            return op;
+        }
+        let mut args = Vec::with_capacity(3);
+        let mut types = Vec::with_capacity(3);
+        let mut all_const = true;
+        op.for_each_arg(|a| match self.module.literal(a) {
+            Some(v) => {
+                args.push(eval::Value::from_slice(v));
+                types.push(self.module.ty(a));
+            }
+            None => all_const = false,
+        });
+        if !all_const {
+            return op;
+        }
+        let v = eval::apply(&op, ty, &args, &types);
+        let v = v.as_slice().to_vec();
+        if v.iter().all(|c| c.is_finite()) {
+            Op::Literal(Literal(v))
+        } else {
+            self.problems.push(Problem::NotFinite(format!("{op:?}")));
+            op
+        }
+    }
+
+    /// Marks `h` as the named output of the current node (for generated names).
+    pub fn name_output(&mut self, h: Handle, port: &'static str) {
+        let e = &mut self.module.exprs[h.index()];
+        if let Some(o) = self.origin {
+            if e.origin.node == o.node && e.origin.port.is_none() {
+                e.origin.port = Some(port);
+            }
+        }
+    }
+
+    pub fn lit(&mut self, ty: Type, values: &[f64]) -> Handle {
+        let n = ty.components();
+        let v = if values.len() == 1 {
+            vec![values[0]; n]
+        } else {
+            values.to_vec()
+        };
+        self.add(Op::Literal(Literal(v)), Some(ty))
+    }
+
+    pub fn input(&mut self, input: Input) -> Handle {
+        self.add(Op::Input(input), None)
+    }
+
+    pub fn unary(&mut self, op: UnaryOp, a: Handle) -> Handle {
+        self.add(Op::Unary(op, a), None)
+    }
+
+    pub fn binary(&mut self, op: BinaryOp, a: Handle, b: Handle) -> Handle {
+        self.add(Op::Binary(op, a, b), None)
+    }
+
+    pub fn ternary(&mut self, op: TernaryOp, a: Handle, b: Handle, c: Handle) -> Handle {
+        self.add(Op::Ternary(op, a, b, c), None)
+    }
+
+    pub fn swizzle(&mut self, a: Handle, idx: &[u8]) -> Handle {
+        let t = self.module.ty(a);
+        if t.is_vector_or_scalar()
+            && idx.len() == t.components()
+            && idx.iter().enumerate().all(|(i, &c)| i == c as usize)
+        {
+            return a;
+        }
+        self.add(Op::Swizzle(a, idx.to_vec()), None)
+    }
+
+    pub fn compose(&mut self, parts: &[Handle]) -> Handle {
+        self.add(Op::Compose(parts.to_vec()), None)
+    }
+
+    pub fn ty(&self, h: Handle) -> Type {
+        self.module.ty(h)
+    }
+
+    /// Changes the element kind, keeping the shape.
+    pub fn convert(&mut self, a: Handle, elem: Elem) -> Handle {
+        let t = self.ty(a);
+        if t.elem() == Some(elem) {
+            return a;
+        }
+        self.add(Op::Convert(a), Some(t.with_elem(elem)))
+    }
+
+    /// The one place where implicit conversions happen (spec section 2): precision, int -> float,
+    /// scalar broadcast and truncation. The caller has already classified and reported them.
+    pub fn coerce(&mut self, a: Handle, to: Type) -> Handle {
+        let from = self.ty(a);
+        if from == to {
+            return a;
+        }
+        let Some(elem) = to.elem() else { return a };
+        let a = self.convert(a, elem);
+        match (from, to) {
+            (Type::Vector { width: fw, .. }, Type::Vector { width: tw, .. }) if fw != tw => {
+                if fw == 1 {
+                    self.add(Op::Splat(a), Some(to))
+                } else {
+                    let idx: Vec<u8> = (0..tw).collect();
+                    self.swizzle(a, &idx)
+                }
+            }
+            _ => a,
+        }
+    }
+
+    /// `x` as a constant of `h`'s type.
+    pub fn splat_const(&mut self, like: Handle, x: f64) -> Handle {
+        let t = self.ty(like);
+        self.lit(t, &[x])
+    }
+
+    pub fn component(&mut self, a: Handle, i: u8) -> Handle {
+        self.swizzle(a, &[i])
+    }
+
+    /// Guarded normalize (the zero vector stays zero).
+    pub fn normalize(&mut self, a: Handle) -> Handle {
+        self.unary(UnaryOp::Normalize, a)
+    }
+
+    pub fn dot(&mut self, a: Handle, b: Handle) -> Handle {
+        self.binary(BinaryOp::Dot, a, b)
+    }
+
+    pub fn add2(&mut self, a: Handle, b: Handle) -> Handle {
+        self.binary(BinaryOp::Add, a, b)
+    }
+
+    pub fn sub(&mut self, a: Handle, b: Handle) -> Handle {
+        self.binary(BinaryOp::Subtract, a, b)
+    }
+
+    /// Component-wise product; a scalar operand is broadcast first.
+    pub fn mul(&mut self, a: Handle, b: Handle) -> Handle {
+        let (ta, tb) = (self.ty(a), self.ty(b));
+        let elem = ta
+            .elem()
+            .unwrap_or(Elem::Float)
+            .widest(tb.elem().unwrap_or(Elem::Float));
+        let width = ta.width().unwrap_or(1).max(tb.width().unwrap_or(1));
+        let target = Type::vector(elem, width);
+        let a = self.coerce(a, target);
+        let b = self.coerce(b, target);
+        self.binary(BinaryOp::Multiply, a, b)
+    }
+
+    pub fn max0(&mut self, a: Handle) -> Handle {
+        let zero = self.splat_const(a, 0.0);
+        self.binary(BinaryOp::Max, a, zero)
+    }
+}
+
+/// What a node's `lower` sees: its coerced inputs, settings, and the builder.
+pub struct NodeCtx<'a> {
+    pub def: &'static NodeDef,
+    pub decl: &'a NodeDecl,
+    pub b: &'a mut Builder,
+    /// Per `def.inputs`, after conversion; `None` for an open optional input.
+    pub inputs: Vec<Option<Handle>>,
+    /// The unified generic type, when the node has generic ports.
+    pub generic: Option<Type>,
+    /// Per `def.outputs`.
+    pub outputs: Vec<Option<Handle>>,
+    pub diags: &'a mut Vec<Diagnostic>,
+    pub properties: &'a [crate::format::PropertyDecl],
+    /// Set by output nodes.
+    pub roots: &'a mut crate::Roots,
+}
+
+impl NodeCtx<'_> {
+    /// The value at input `name`. Panics only on a catalog bug (a name that is not a port).
+    pub fn input(&self, name: &str) -> Handle {
+        self.input_opt(name)
+            .unwrap_or_else(|| panic!("`{}` lowers `{name}` without a value", self.def.op))
+    }
+
+    pub fn input_opt(&self, name: &str) -> Option<Handle> {
+        let i = self.def.inputs.iter().position(|p| p.name == name)?;
+        self.inputs[i]
+    }
+
+    pub fn is_connected(&self, name: &str) -> bool {
+        self.decl.inputs.iter().any(|(p, _)| p == name)
+    }
+
+    pub fn setting_str(&self, name: &str) -> Option<&str> {
+        match self.decl.setting(name) {
+            Some(SettingValue::Str(s)) => Some(s),
+            _ => self.def.setting(name).and_then(|s| s.default),
+        }
+    }
+
+    pub fn setting_number(&self, name: &str) -> Option<f64> {
+        match self.decl.setting(name) {
+            Some(SettingValue::Number(x)) => Some(*x),
+            _ => self
+                .def
+                .setting(name)
+                .and_then(|s| s.default)
+                .and_then(|d| d.parse().ok()),
+        }
+    }
+
+    pub fn setting_type(&self, name: &str) -> Option<Type> {
+        match self.decl.setting(name) {
+            Some(SettingValue::Type(t)) => Some(*t),
+            _ => None,
+        }
+    }
+
+    pub fn setting_literal(&self, name: &str) -> Option<&SourceDecl> {
+        match self.decl.setting(name) {
+            Some(SettingValue::Literal(l)) => Some(l),
+            _ => None,
+        }
+    }
+
+    pub fn set_output(&mut self, name: &'static str, h: Handle) {
+        let i = self
+            .def
+            .outputs
+            .iter()
+            .position(|p| p.name == name)
+            .expect("catalog bug: unknown output");
+        self.b.name_output(h, name);
+        self.outputs[i] = Some(h);
+    }
+
+    /// Sets the single output `out`.
+    pub fn out(&mut self, h: Handle) -> Result<(), Failed> {
+        self.set_output("out", h);
+        Ok(())
+    }
+
+    /// Reports an error on this node (at `pointer_suffix` below the node, e.g. `/mask`).
+    pub fn error(
+        &mut self,
+        code: &'static str,
+        pointer_suffix: &str,
+        message: impl Into<String>,
+    ) -> Failed {
+        self.diags.push(
+            Diagnostic::error(code, message)
+                .at(format!("{}{pointer_suffix}", self.decl.pointer()))
+                .node(&self.decl.id),
+        );
+        Failed
+    }
+
+    pub fn setting_error(&mut self, setting: &str, message: impl Into<String>) -> Failed {
+        self.error(codes::BAD_SETTING, &format!("/{setting}"), message)
+    }
+}
