@@ -175,3 +175,25 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
         "f16": interface.uses_f16,
     })
 }
+
+impl Layout {
+    /// The uniform buffer bytes for the given property values (`values[i]` for property `i`,
+    /// components row-major as in the document; `None` takes the property's default).
+    ///
+    /// Matrices are written row-major, which WGSL reads as columns: generated code accounts for
+    /// that (see `wgsl.rs`, `mul`), so engines upload the document's numbers as they are.
+    pub fn pack(&self, m: &Material, values: &[Option<Vec<f64>>]) -> Vec<u8> {
+        let mut bytes = vec![0u8; self.size.max(16) as usize];
+        for mem in &self.members {
+            let p = &m.properties[mem.property];
+            let v = values.get(mem.property).cloned().flatten().unwrap_or_else(|| p.default.clone());
+            let int = p.value_type().elem() == Some(Elem::Int);
+            for (k, x) in v.iter().enumerate().take((mem.size / 4) as usize) {
+                let word = if int { (*x as i32).to_le_bytes() } else { (*x as f32).to_le_bytes() };
+                let at = mem.offset as usize + 4 * k;
+                bytes[at..at + 4].copy_from_slice(&word);
+            }
+        }
+        bytes
+    }
+}
