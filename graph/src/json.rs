@@ -56,80 +56,117 @@ pub fn escape_token(token: &str) -> String {
     }
 }
 
-enum Frame {
-    Object {
-        keys: HashSet<String>,
-        key: Option<String>,
-    },
-    Array {
-        next: usize,
-    },
+/// One open object or array: the reference token that leads to it from its parent, and the
+/// token of the member or element being read now. Pointers are joined from these tokens only
+/// when needed, so deep nesting stays linear.
+struct Frame {
+    token: String,
+    object: bool,
+    keys: HashSet<String>,
+    /// Object: the current member's key (None while waiting for a key). Array: next index.
+    key: Option<String>,
+    next: usize,
+    start: usize,
+}
+
+fn pointer_of(stack: &[Frame], last: Option<&str>) -> String {
+    let mut p = String::new();
+    for f in stack.iter().skip(1) {
+        p.push('/');
+        p.push_str(&f.token);
+    }
+    if let Some(t) = last {
+        p.push('/');
+        p.push_str(t);
+    }
+    p
+}
+
+/// The token of the value about to start inside the innermost frame.
+fn child_token(stack: &mut [Frame]) -> String {
+    match stack.last_mut() {
+        Some(f) if f.object => f.key.as_deref().map(escape_token).unwrap_or_default(),
+        Some(f) => {
+            f.next += 1;
+            (f.next - 1).to_string()
+        }
+        None => String::new(),
+    }
+}
+
+/// After a value ends: an object waits for its next key.
+fn value_done(stack: &mut [Frame]) {
+    if let Some(f) = stack.last_mut() {
+        if f.object {
+            f.key = None;
+        }
+    }
 }
 
 /// Scans `text` (valid JSON) and returns its duplicate keys; with `index`, records every span.
 pub fn scan(text: &str, mut index: Option<&mut SpanIndex>) -> Vec<DuplicateKey> {
     let bytes = text.as_bytes();
     let mut duplicates = Vec::new();
-    let mut stack: Vec<(Frame, String, usize)> = Vec::new(); // frame, its pointer, start
+    let mut stack: Vec<Frame> = Vec::new();
     let mut i = 0;
-    // The pointer of the value about to start.
-    let mut pending: String = String::new();
     while i < bytes.len() {
         let c = bytes[i];
         match c {
-            b' ' | b'\t' | b'\n' | b'\r' | b',' => i += 1,
-            b':' => i += 1,
+            b' ' | b'\t' | b'\n' | b'\r' | b',' | b':' => i += 1,
             b'{' | b'[' => {
-                let frame = if c == b'{' {
-                    Frame::Object {
-                        keys: HashSet::new(),
-                        key: None,
-                    }
-                } else {
-                    Frame::Array { next: 0 }
-                };
-                stack.push((frame, std::mem::take(&mut pending), i));
+                let token = child_token(&mut stack);
+                stack.push(Frame {
+                    token,
+                    object: c == b'{',
+                    keys: HashSet::new(),
+                    key: None,
+                    next: 0,
+                    start: i,
+                });
                 i += 1;
-                pending = next_array_pointer(&mut stack);
             }
             b'}' | b']' => {
                 i += 1;
-                if let Some((_, pointer, start)) = stack.pop() {
-                    if let Some(index) = index.as_deref_mut() {
-                        index.values.insert(pointer, (start, i));
+                if let Some(index) = index.as_deref_mut() {
+                    let p = pointer_of(&stack, None);
+                    if let Some(f) = stack.last() {
+                        index.values.insert(p, (f.start, i));
                     }
                 }
-                pending = next_array_pointer(&mut stack);
+                stack.pop();
+                value_done(&mut stack);
             }
             b'"' => {
                 let start = i;
                 i = string_end(bytes, i);
-                let in_object_expecting_key =
-                    matches!(stack.last(), Some((Frame::Object { key: None, .. }, _, _)));
-                if in_object_expecting_key {
+                let expecting_key = matches!(stack.last(), Some(f) if f.object && f.key.is_none());
+                if expecting_key {
                     let raw = &text[start..i];
                     let key = if raw.contains('\\') {
                         serde_json::from_str::<String>(raw).unwrap_or_default()
                     } else {
                         raw[1..raw.len() - 1].to_owned()
                     };
-                    if let Some((Frame::Object { keys, key: slot }, pointer, _)) = stack.last_mut()
-                    {
-                        let member = format!("{pointer}/{}", escape_token(&key));
-                        if !keys.insert(key.clone()) {
+                    let duplicate = stack
+                        .last_mut()
+                        .is_some_and(|f| !f.keys.insert(key.clone()));
+                    if duplicate || index.is_some() {
+                        let member = pointer_of(&stack, Some(&escape_token(&key)));
+                        if duplicate {
                             duplicates.push(DuplicateKey {
                                 pointer: member.clone(),
                                 span: (start, i),
                             });
                         }
                         if let Some(index) = index.as_deref_mut() {
-                            index.keys.insert(member.clone(), (start, i));
+                            index.keys.insert(member, (start, i));
                         }
-                        *slot = Some(key);
-                        pending = member;
+                    }
+                    if let Some(f) = stack.last_mut() {
+                        f.key = Some(key);
                     }
                 } else {
-                    finish_scalar(&mut stack, &mut index, &mut pending, (start, i));
+                    scalar_done(&mut stack, &mut index, (start, i));
                 }
             }
             _ => {
@@ -139,39 +176,24 @@ pub fn scan(text: &str, mut index: Option<&mut SpanIndex>) -> Vec<DuplicateKey> 
                 {
                     i += 1;
                 }
-                finish_scalar(&mut stack, &mut index, &mut pending, (start, i));
+                scalar_done(&mut stack, &mut index, (start, i));
             }
         }
     }
     duplicates
 }
 
-fn finish_scalar(
-    stack: &mut [(Frame, String, usize)],
-    index: &mut Option<&mut SpanIndex>,
-    pending: &mut String,
-    span: Span,
-) {
+fn scalar_done(stack: &mut [Frame], index: &mut Option<&mut SpanIndex>, span: Span) {
+    let token = child_token(stack);
     if let Some(index) = index.as_deref_mut() {
-        index.values.insert(std::mem::take(pending), span);
-    }
-    *pending = next_array_pointer(stack);
-}
-
-/// After a value ends: an object waits for its next key, an array names its next element.
-fn next_array_pointer(stack: &mut [(Frame, String, usize)]) -> String {
-    match stack.last_mut() {
-        Some((Frame::Array { next }, pointer, _)) => {
-            let p = format!("{pointer}/{next}");
-            *next += 1;
-            p
-        }
-        Some((Frame::Object { key, .. }, _, _)) => {
-            *key = None;
+        let p = if stack.is_empty() {
             String::new()
-        }
-        None => String::new(),
+        } else {
+            pointer_of(stack, Some(&token))
+        };
+        index.values.insert(p, span);
     }
+    value_done(stack);
 }
 
 fn string_end(bytes: &[u8], mut i: usize) -> usize {

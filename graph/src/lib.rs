@@ -16,7 +16,9 @@ pub mod ir;
 pub mod json;
 pub mod limits;
 pub mod lower;
+pub mod scene;
 pub mod source;
+pub mod texture;
 pub mod types;
 
 pub use diag::{Diagnostic, Diagnostics, Severity};
