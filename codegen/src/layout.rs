@@ -186,10 +186,18 @@ impl Layout {
         let mut bytes = vec![0u8; self.size.max(16) as usize];
         for mem in &self.members {
             let p = &m.properties[mem.property];
-            let v = values.get(mem.property).cloned().flatten().unwrap_or_else(|| p.default.clone());
+            let v = values
+                .get(mem.property)
+                .cloned()
+                .flatten()
+                .unwrap_or_else(|| p.default.clone());
             let int = p.value_type().elem() == Some(Elem::Int);
             for (k, x) in v.iter().enumerate().take((mem.size / 4) as usize) {
-                let word = if int { (*x as i32).to_le_bytes() } else { (*x as f32).to_le_bytes() };
+                let word = if int {
+                    (*x as i32).to_le_bytes()
+                } else {
+                    (*x as f32).to_le_bytes()
+                };
                 let at = mem.offset as usize + 4 * k;
                 bytes[at..at + 4].copy_from_slice(&word);
             }

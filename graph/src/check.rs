@@ -281,6 +281,17 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
         }
     }
 
+    // A property is used when a live expression reads it (a `@name` source, a `property` node,
+    // or a texture sample); reads that lowering dropped (specular under unlit, say) do not count.
+    let live = module.reachable(roots.handles());
+    used_props.iter_mut().for_each(|u| *u = false);
+    for (i, e) in module.exprs.iter().enumerate() {
+        match e.op {
+            Op::Property(p) if live[i] => used_props[p as usize] = true,
+            Op::Sample { texture, .. } if live[i] => used_props[texture as usize] = true,
+            _ => {}
+        }
+    }
     for (i, p) in doc.properties.iter().enumerate() {
         if !used_props[i] {
             diags.push(
@@ -300,8 +311,20 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     if diags.has_errors() {
         return (None, diags);
     }
+    let outputs = node_outputs
+        .iter()
+        .zip(&nodes)
+        .map(|(outs, n)| {
+            outs.iter()
+                .flatten()
+                .zip(n.def.outputs)
+                .filter_map(|(h, def)| h.map(|h| (def.name, h)))
+                .collect()
+        })
+        .collect();
     let material = Material {
         name: doc.name.clone().unwrap_or_default(),
+        outputs,
         properties: doc.properties.clone(),
         used_properties: used_props,
         module,

@@ -77,6 +77,20 @@ pub struct Roots {
     pub vertex_normal: Option<Handle>,
 }
 
+impl Roots {
+    /// Every root: the fragment colour and alpha, then the vertex outputs.
+    pub fn handles(&self) -> Vec<Handle> {
+        let mut v = Vec::new();
+        if let Some(s) = &self.surface {
+            v.push(s.color);
+            v.push(s.alpha);
+        }
+        v.extend(self.vertex_position);
+        v.extend(self.vertex_normal);
+        v
+    }
+}
+
 /// A checked material: its properties and its typed, optimised IR.
 #[derive(Clone, Debug)]
 pub struct Material {
@@ -86,20 +100,27 @@ pub struct Material {
     pub used_properties: Vec<bool>,
     pub module: ir::Module,
     pub roots: Roots,
+    /// Per node (indexed like `module.nodes`): its output ports and their values; empty for
+    /// dead nodes, which are not lowered.
+    pub outputs: Vec<Vec<(&'static str, Handle)>>,
 }
 
 impl Material {
-    /// All roots, fragment first.
-    pub fn root_handles(&self) -> Vec<Handle> {
-        let mut v = Vec::new();
-        if let Some(s) = &self.roots.surface {
-            v.push(s.color);
-            v.push(s.alpha);
+    /// The value of `node`'s output `port` (`None`: the default output).
+    pub fn output(&self, node: &str, port: Option<&str>) -> Option<Handle> {
+        let i = self.module.nodes.iter().position(|n| n == node)?;
+        let outs = &self.outputs[i];
+        match port {
+            None => outs.first().map(|(_, h)| *h),
+            Some(p) => outs.iter().find(|(name, _)| *name == p).map(|(_, h)| *h),
         }
-        v.extend(self.roots.vertex_position);
-        v.extend(self.roots.vertex_normal);
-        v
     }
+
+    /// The type of `node`'s output `port`.
+    pub fn output_type(&self, node: &str, port: Option<&str>) -> Option<Type> {
+        self.output(node, port).map(|h| self.module.ty(h))
+    }
+
 }
 
 /// Parses and checks material text. Diagnostics carry spans into `text`.

@@ -1,0 +1,96 @@
+//! Every example material: its WGSL matches the reviewed snapshot (tests/snapshots/), validates
+//! with naga in every precision mode, converts to SPIR-V, and is accepted by tint, the WGSL
+//! compiler of Dawn and Chrome. Set MATGRAPH_BLESS=1 to rewrite the snapshots, then review the
+//! diff.
+
+use matgraph_codegen::targets::{self, Stage, Target};
+use matgraph_codegen::{Options, Precision};
+use std::path::{Path, PathBuf};
+
+fn examples() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("examples/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 10, "expected at least 10 example materials, found {}", files.len());
+    files
+}
+
+fn build(path: &Path, options: &Options) -> matgraph_codegen::Shader {
+    let text = std::fs::read_to_string(path).expect("example is readable");
+    let (result, diags) = matgraph_codegen::build(&text, options);
+    let name = path.display().to_string();
+    assert!(!diags.has_errors(), "{}", diags.render(&name, &text));
+    result.expect("no errors, so a shader").1
+}
+
+#[test]
+fn wgsl_matches_snapshots() {
+    let bless = std::env::var_os("MATGRAPH_BLESS").is_some();
+    let snapshots = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
+    let mut stale = Vec::new();
+    for path in examples() {
+        let shader = build(&path, &Options::default());
+        let snap = snapshots.join(path.file_stem().unwrap()).with_extension("wgsl");
+        if bless {
+            std::fs::write(&snap, &shader.wgsl).expect("snapshot is writable");
+        } else if std::fs::read_to_string(&snap).ok().as_deref() != Some(shader.wgsl.as_str()) {
+            stale.push(snap.display().to_string());
+        }
+        // Determinism: a second build is byte-identical.
+        assert_eq!(build(&path, &Options::default()).wgsl, shader.wgsl, "{}", path.display());
+    }
+    assert!(stale.is_empty(), "WGSL differs from these snapshots (review, then MATGRAPH_BLESS=1 cargo test --test examples): {stale:#?}");
+}
+
+#[test]
+fn every_mode_validates_and_converts() {
+    let modes = [Precision::Declared, Precision::AllFloat, Precision::Strict];
+    for path in examples() {
+        for precision in modes {
+            for shader_f16 in [false, true] {
+                let shader = build(&path, &Options { shader_f16, precision });
+                let spirv = targets::write(&shader, Target::Spirv, Stage::Fragment).expect("SPIR-V");
+                assert_eq!(&spirv[..4], &0x0723_0203u32.to_le_bytes(), "SPIR-V magic");
+                if !shader_f16 {
+                    for target in [Target::Hlsl, Target::Msl] {
+                        targets::write(&shader, target, Stage::Fragment).unwrap_or_else(|e| panic!("{}: {target:?}: {e}", path.display()));
+                    }
+                    for stage in [Stage::Vertex, Stage::Fragment] {
+                        targets::write(&shader, Target::Glsl, stage).unwrap_or_else(|e| panic!("{}: GLSL: {e}", path.display()));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// tint must be on PATH (it is on the project's machines); a missing tint fails, never skips.
+#[test]
+fn tint_accepts_every_example() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for path in examples() {
+        for options in [Options::default(), Options { shader_f16: true, precision: Precision::Strict }] {
+            let shader = build(&path, &options);
+            let wgsl = dir.path().join("shader.wgsl");
+            std::fs::write(&wgsl, &shader.wgsl).expect("write");
+            let out = std::process::Command::new("tint")
+                .args(["--format", "wgsl"])
+                .arg(&wgsl)
+                .arg("-o")
+                .arg(dir.path().join("out.wgsl"))
+                .output()
+                .unwrap_or_else(|e| panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH"));
+            assert!(
+                out.status.success(),
+                "tint rejects {} ({options:?}):\n{}{}",
+                path.display(),
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+}
