@@ -292,8 +292,10 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
             _ => {}
         }
     }
+    // With errors, lowering stopped early: "unused" would be a guess, so say nothing.
+    let lowering_complete = !diags.has_errors();
     for (i, p) in doc.properties.iter().enumerate() {
-        if !used_props[i] {
+        if !used_props[i] && lowering_complete {
             diags.push(
                 Diagnostic::warning(
                     codes::UNUSED_PROPERTY,

@@ -4,7 +4,7 @@
 //!
 //! Each op here mirrors the WGSL that `matgraph-codegen` emits for it, guards included.
 
-use crate::ir::{BinaryOp, Handle, Input, Module, Op, TernaryOp, UnaryOp};
+use crate::ir::{BinaryOp, Input, Module, Op, TernaryOp, UnaryOp};
 use crate::types::{Elem, Type};
 
 /// Up to 16 components (a float4x4), row-major for matrices.
@@ -183,9 +183,10 @@ pub fn guarded_pow(x: f64, e: f64) -> f64 {
     }
 }
 
-/// Schlick's x^n ~ x / (n - n x + x).
+/// Schlick's x^n ~ x / (n - n x + x); a zero denominator (x = n = 0) gives 0, as emitted.
 pub fn schlick_pow(x: f64, n: f64) -> f64 {
-    x / (n - n * x + x)
+    let d = n - n * x + x;
+    x / if d == 0.0 { 1.0 } else { d }
 }
 
 /// Computes one pure op from its argument values. `ty` is the result type.
@@ -272,6 +273,7 @@ fn unary(u: UnaryOp, a: &Value, ty: Type) -> Value {
             }
         }
         UnaryOp::Length => Value::from_slice(&[a.dot(a).sqrt()]),
+        // Pointwise there are no neighbours; `evaluate_quad` computes the real derivatives.
         UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth => a.map(|_| 0.0),
         UnaryOp::Transpose => {
             let Type::Matrix { rows, cols, .. } = ty else {
@@ -355,61 +357,85 @@ fn binary(op: BinaryOp, a: &Value, b: &Value, ta: Type, tb: Type, ty: Type) -> V
     }
 }
 
-/// What the evaluator reads from the mesh, scene and material.
+/// How a texture sample picks its mip level.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Lod {
+    /// An explicit level (texture_sample_lod, or level 0 in the vertex stage).
+    Level(f64),
+    /// Implicit: from the screen-space derivatives of the coordinate (per pixel step in x, y).
+    Derivatives { dx: Value, dy: Value },
+}
+
+/// What the evaluator reads from the mesh, scene and material at one point.
 pub trait Env {
     fn input(&self, input: Input) -> Value;
     fn property(&self, index: u32) -> Value;
-    /// Samples texture property `texture`; `lod` None: implicit level.
-    fn sample(&self, texture: u32, coord: &Value, lod: Option<f64>) -> Value;
-    /// Screen-space derivative of expression `h` (0 where the evaluator has no neighbours).
-    fn derivative(&self, _op: UnaryOp, _h: Handle) -> Option<Value> {
-        None
-    }
+    /// Samples texture property `texture` at `coord` (float2 UV, or a float3 cube direction).
+    fn sample(&self, texture: u32, coord: &Value, lod: Lod) -> Value;
 }
 
-/// Evaluates every expression marked in `live` (all when None), in arena order.
-pub fn evaluate(
-    module: &Module,
-    env: &dyn Env,
-    emu: Emulation,
-    live: Option<&[bool]>,
-) -> Vec<Value> {
-    let mut values: Vec<Value> = Vec::with_capacity(module.exprs.len());
+/// Evaluates every expression marked in `live` (all when None) at one point, in arena order.
+/// Derivatives are 0 here: a point has no neighbours (see [`evaluate_quad`]).
+pub fn evaluate(module: &Module, env: &dyn Env, emu: Emulation, live: Option<&[bool]>) -> Vec<Value> {
+    evaluate_quad(module, [env; 4], emu, live, false).into_iter().map(|q| q[0]).collect()
+}
+
+/// Evaluates a 2x2 pixel quad in lockstep, as a GPU does: lanes 0, 1 are the top row (x, x+1),
+/// lanes 2, 3 the bottom row. Derivatives and implicit texture levels come from the lanes'
+/// differences (fine derivatives: per row for x, per column for y). `vertex_stage`: implicit
+/// samples read level 0.
+pub fn evaluate_quad(module: &Module, envs: [&dyn Env; 4], emu: Emulation, live: Option<&[bool]>, vertex_stage: bool) -> Vec<[Value; 4]> {
+    let empty = Value::splat(0, 0.0);
+    let mut values: Vec<[Value; 4]> = Vec::with_capacity(module.exprs.len());
     let mut args: Vec<Value> = Vec::with_capacity(3);
     let mut types: Vec<Type> = Vec::with_capacity(3);
     for (i, e) in module.exprs.iter().enumerate() {
         if live.is_some_and(|l| !l[i]) {
-            values.push(Value::splat(0, 0.0));
+            values.push([empty; 4]);
             continue;
         }
-        let v = match &e.op {
-            Op::Input(input) => emu.round(Type::FLOAT4, env.input(*input)),
-            Op::Property(p) => emu.round(e.ty, emu.round(Type::FLOAT4, env.property(*p))),
-            Op::Sample {
-                texture,
-                coord,
-                lod,
-            } => {
-                let lod = lod.map(|l| values[l.index()].c[0]);
-                emu.round(
-                    Type::FLOAT4,
-                    env.sample(*texture, &values[coord.index()], lod),
-                )
+        let quad: [Value; 4] = match &e.op {
+            Op::Input(input) => std::array::from_fn(|l| emu.round(Type::FLOAT4, envs[l].input(*input))),
+            Op::Property(p) => std::array::from_fn(|l| emu.round(e.ty, emu.round(Type::FLOAT4, envs[l].property(*p)))),
+            Op::Sample { texture, coord, lod } => {
+                let c = &values[coord.index()];
+                std::array::from_fn(|l| {
+                    let lod = match lod {
+                        Some(h) => Lod::Level(values[h.index()][l].c[0]),
+                        None if vertex_stage => Lod::Level(0.0),
+                        None => Lod::Derivatives { dx: diff(&c[l | 1], &c[l & !1]), dy: diff(&c[l | 2], &c[l & !2]) },
+                    };
+                    emu.round(Type::FLOAT4, envs[l].sample(*texture, &c[l], lod))
+                })
             }
-            Op::Unary(u, a) if u.needs_derivatives() => env
-                .derivative(*u, *a)
-                .unwrap_or(Value::splat(e.ty.components(), 0.0)),
-            op => {
+            Op::Unary(u, a) if u.needs_derivatives() => {
+                let v = &values[a.index()];
+                std::array::from_fn(|l| {
+                    let dx = diff(&v[l | 1], &v[l & !1]);
+                    let dy = diff(&v[l | 2], &v[l & !2]);
+                    let d = match u {
+                        UnaryOp::Dpdx => dx,
+                        UnaryOp::Dpdy => dy,
+                        _ => dx.zip(&dy, |x, y| x.abs() + y.abs()),
+                    };
+                    emu.round(e.ty, d)
+                })
+            }
+            op => std::array::from_fn(|l| {
                 args.clear();
                 types.clear();
                 op.for_each_arg(|a| {
-                    args.push(values[a.index()]);
+                    args.push(values[a.index()][l]);
                     types.push(module.ty(a));
                 });
                 emu.round(e.ty, apply(op, e.ty, &args, &types))
-            }
+            }),
         };
-        values.push(v);
+        values.push(quad);
     }
     values
+}
+
+fn diff(a: &Value, b: &Value) -> Value {
+    a.zip(b, |x, y| x - y)
 }

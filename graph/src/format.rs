@@ -722,7 +722,17 @@ fn parse_node(w: &mut Walker, id: &str, decl: &Value) -> Option<NodeDecl> {
     };
     let mut allowed: Vec<&str> = vec!["op", "in", "editor"];
     allowed.extend(def.settings.iter().map(|s| s.name));
+    let before = w.diags.len();
     w.unknown_fields(m, &pointer, &allowed, &format!("a `{op}` node"));
+    // Name the node, and point out an input written as a setting (`"alpha": 1` beside `in`).
+    let inputs: Vec<&str> = def.inputs.iter().map(|p| p.name).collect();
+    for d in &mut w.diags.0[before..] {
+        d.node = Some(id.to_owned());
+        let key = d.pointer.rsplit('/').next().unwrap_or_default().to_owned();
+        if let Some(port) = closest(&key, &inputs) {
+            d.notes.insert(0, format!("`{port}` is an input of `{op}`: connect it under \"in\": {{ \"{port}\": ... }}"));
+        }
+    }
 
     let mut inputs = Vec::new();
     if let Some(v) = m.get("in") {

@@ -17,6 +17,7 @@ pub mod json;
 pub mod limits;
 pub mod lower;
 pub mod scene;
+pub mod reference;
 pub mod source;
 pub mod texture;
 pub mod types;
@@ -135,7 +136,9 @@ pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
         Some(doc) => {
             // Structure errors: still check what can be checked, to report everything at once,
             // but produce no material.
-            let (_, d) = check::check(&doc);
+            // Dead-node and unused-property warnings would be guesses when nodes were dropped.
+            let (_, mut d) = check::check(&doc);
+            d.0.retain(|x| x.code != diag::codes::DEAD_NODE && x.code != diag::codes::UNUSED_PROPERTY);
             diags.extend(d);
             None
         }

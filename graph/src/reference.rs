@@ -1,0 +1,395 @@
+//! The CPU reference renderer: the preview scene drawn by evaluating the material's IR in f64
+//! (or with any precision emulated) per pixel.
+//!
+//! It rasterises the same meshes with the same camera as the GPU preview (pixel centres,
+//! counter-clockwise front faces, back-face culling, a depth test), interpolates vertex data
+//! perspective-correctly, shades 2x2 quads in lockstep so that derivatives and texture levels
+//! behave as on a GPU, blends over the background, and encodes sRGB. Inputs are computed by the
+//! same formulas the WGSL writer emits (`codegen/src/wgsl.rs`, `Writer::input`).
+
+use crate::eval::{self, Emulation, Env, Lod, Value};
+use crate::ir::{Input, Space};
+use crate::scene::{self, Mesh, Scene, Vec3, cross, dot, transform};
+use crate::texture::{CubeData, TextureData, linear_to_srgb};
+use crate::{Blend, Material, PropertyType};
+
+/// What a texture property samples.
+#[derive(Clone, Debug)]
+pub enum Texture {
+    Flat(TextureData),
+    Cube(CubeData),
+}
+
+impl Texture {
+    /// The property's default texture (a cube property without a file gets the generated sky,
+    /// as in the preview, unless its default is named).
+    pub fn default_for(p: &crate::PropertyDecl) -> Option<Texture> {
+        match p.ty {
+            PropertyType::Texture2d => {
+                let mut t = TextureData::default_named(p.texture_default.as_deref().unwrap_or("white"));
+                t.srgb = p.srgb;
+                Some(Texture::Flat(t))
+            }
+            PropertyType::TextureCube => Some(Texture::Cube(CubeData::sky(64))),
+            _ => None,
+        }
+    }
+}
+
+/// A linear RGBA image, row-major from the top-left pixel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<[f64; 4]>,
+}
+
+impl Image {
+    /// 8-bit sRGB RGBA, as an `Rgba8UnormSrgb` render target stores it.
+    pub fn to_srgb8(&self) -> Vec<u8> {
+        let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+        self.pixels.iter().flat_map(|p| [q(linear_to_srgb(p[0])), q(linear_to_srgb(p[1])), q(linear_to_srgb(p[2])), q(p[3])]).collect()
+    }
+}
+
+/// Everything a reference render needs besides the material.
+pub struct Setup<'a> {
+    pub scene: &'a Scene,
+    pub mesh: &'a Mesh,
+    pub width: u32,
+    pub height: u32,
+    /// Per property (indexed like `Material::properties`); `None` takes the default.
+    pub values: &'a [Option<Vec<f64>>],
+    /// Per property; `None` takes [`Texture::default_for`].
+    pub textures: &'a [Option<Texture>],
+    pub emulation: Emulation,
+}
+
+/// Per-vertex data after the vertex stage, as the varyings carry it.
+#[derive(Copy, Clone, Debug, Default)]
+struct Raws {
+    world_pos: Vec3,
+    world_normal: Vec3,
+    world_tangent: [f64; 4],
+    obj_pos: Vec3,
+    obj_normal: Vec3,
+    obj_tangent: Vec3,
+    uv0: [f64; 2],
+    uv1: [f64; 2],
+    color: [f64; 4],
+}
+
+impl Raws {
+    fn lerp3(v: [&Raws; 3], b: [f64; 3]) -> Raws {
+        let mix = |f: &dyn Fn(&Raws) -> &[f64]| -> Vec<f64> {
+            let n = f(v[0]).len();
+            (0..n).map(|k| b[0] * f(v[0])[k] + b[1] * f(v[1])[k] + b[2] * f(v[2])[k]).collect()
+        };
+        let a3 = |x: Vec<f64>| [x[0], x[1], x[2]];
+        let a2 = |x: Vec<f64>| [x[0], x[1]];
+        let a4 = |x: Vec<f64>| [x[0], x[1], x[2], x[3]];
+        Raws {
+            world_pos: a3(mix(&|r| &r.world_pos)),
+            world_normal: a3(mix(&|r| &r.world_normal)),
+            world_tangent: a4(mix(&|r| &r.world_tangent)),
+            obj_pos: a3(mix(&|r| &r.obj_pos)),
+            obj_normal: a3(mix(&|r| &r.obj_normal)),
+            obj_tangent: a3(mix(&|r| &r.obj_tangent)),
+            uv0: a2(mix(&|r| &r.uv0)),
+            uv1: a2(mix(&|r| &r.uv1)),
+            color: a4(mix(&|r| &r.color)),
+        }
+    }
+}
+
+/// The guarded normalize of the generated code (`mg_normalize_v3f32`).
+fn n3(v: Vec3) -> Vec3 {
+    let d = dot(v, v);
+    if d <= f32::MIN_POSITIVE as f64 { [0.0; 3] } else { v.map(|x| x / d.sqrt()) }
+}
+
+fn xyz(v: [f64; 4]) -> Vec3 {
+    [v[0], v[1], v[2]]
+}
+
+fn v3(v: Vec3) -> Value {
+    Value::from_slice(&v)
+}
+
+/// One point's environment: interpolated data, scene, properties and textures.
+struct Point<'a> {
+    raws: Raws,
+    setup: &'a Setup<'a>,
+    material: &'a Material,
+    textures: &'a [Option<Texture>],
+    normal3: [[f64; 3]; 3],
+}
+
+impl Point<'_> {
+    fn world(&self, input: Input) -> Vec3 {
+        xyz4(self.input(input))
+    }
+
+    fn bitangent(&self) -> Vec3 {
+        let (n, t) = (self.world(Input::Normal(Space::World)), self.world(Input::Tangent(Space::World)));
+        cross(n, t).map(|x| x * self.raws.world_tangent[3])
+    }
+
+    fn to_tangent(&self, d: Vec3) -> Vec3 {
+        let (t, n) = (self.world(Input::Tangent(Space::World)), self.world(Input::Normal(Space::World)));
+        [dot(t, d), dot(self.bitangent(), d), dot(n, d)]
+    }
+
+    fn view_dir(&self, d: Vec3) -> Vec3 {
+        let view = self.setup.scene.view();
+        xyz(transform(&view, [d[0], d[1], d[2], 0.0]))
+    }
+}
+
+fn xyz4(v: Value) -> Vec3 {
+    let s = v.as_slice();
+    [s[0], s[1], s[2]]
+}
+
+impl Env for Point<'_> {
+    fn input(&self, input: Input) -> Value {
+        let r = &self.raws;
+        let scene = self.setup.scene;
+        match input {
+            Input::Uv(0) => Value::from_slice(&r.uv0),
+            Input::Uv(_) => Value::from_slice(&r.uv1),
+            Input::VertexColor => Value::from_slice(&r.color),
+            Input::Time => Value::from_slice(&[scene.time]),
+            Input::LightColor => v3(scene.light_color),
+            Input::Ambient => v3(scene.ambient),
+            Input::CameraPos => v3(scene.eye),
+            Input::LightDir => {
+                let l = scene.light_pos();
+                let d = if l[3] == 0.0 { xyz(l) } else { scene::sub(xyz(l), r.world_pos) };
+                v3(n3(d))
+            }
+            Input::TangentSign => Value::from_slice(&[r.world_tangent[3]]),
+            Input::Position(Space::Object) => v3(r.obj_pos),
+            Input::Position(Space::World) => v3(r.world_pos),
+            Input::Position(Space::View) => {
+                let view = scene.view();
+                v3(xyz(transform(&view, [r.world_pos[0], r.world_pos[1], r.world_pos[2], 1.0])))
+            }
+            Input::Position(Space::Tangent) => v3(self.to_tangent(r.world_pos)),
+            Input::Normal(Space::World) => v3(n3(r.world_normal)),
+            Input::Normal(Space::Object) => v3(n3(r.obj_normal)),
+            Input::Normal(Space::View) => v3(n3(self.view_dir(self.world(Input::Normal(Space::World))))),
+            Input::Normal(Space::Tangent) => v3([0.0, 0.0, 1.0]),
+            Input::Tangent(Space::World) => v3(n3(xyz(r.world_tangent))),
+            Input::Tangent(Space::Object) => v3(n3(r.obj_tangent)),
+            Input::Tangent(Space::View) => v3(n3(self.view_dir(self.world(Input::Tangent(Space::World))))),
+            Input::Tangent(Space::Tangent) => v3([1.0, 0.0, 0.0]),
+            Input::ViewDir(Space::World) => v3(n3(scene::sub(scene.eye, r.world_pos))),
+            Input::ViewDir(Space::Object) => {
+                // transpose(normal matrix) * V: the inverse model matrix for directions.
+                let v = self.world(Input::ViewDir(Space::World));
+                let m = &self.normal3;
+                v3(n3([dot(m[0], v), dot(m[1], v), dot(m[2], v)]))
+            }
+            Input::ViewDir(Space::View) => v3(n3(self.view_dir(self.world(Input::ViewDir(Space::World))))),
+            Input::ViewDir(Space::Tangent) => v3(n3(self.to_tangent(self.world(Input::ViewDir(Space::World))))),
+        }
+    }
+
+    fn property(&self, index: u32) -> Value {
+        let i = index as usize;
+        let p = &self.material.properties[i];
+        let v = self.setup.values.get(i).cloned().flatten().unwrap_or_else(|| p.default.clone());
+        Value::from_slice(&v)
+    }
+
+    fn sample(&self, texture: u32, coord: &Value, lod: Lod) -> Value {
+        let c = coord.as_slice();
+        match &self.textures[texture as usize] {
+            Some(Texture::Flat(t)) => {
+                let level = match lod {
+                    Lod::Level(l) => l,
+                    Lod::Derivatives { dx, dy } => t.lod_for([dx.as_slice()[0], dx.as_slice()[1]], [dy.as_slice()[0], dy.as_slice()[1]]),
+                };
+                Value::from_slice(&t.sample_lod(c[0], c[1], level))
+            }
+            Some(Texture::Cube(cube)) => {
+                let level = match lod {
+                    Lod::Level(l) => l,
+                    Lod::Derivatives { .. } => 0.0,
+                };
+                Value::from_slice(&cube.sample([c[0], c[1], c[2]], level))
+            }
+            None => Value::from_slice(&[0.0, 0.0, 0.0, 1.0]),
+        }
+    }
+}
+
+/// Renders the preview scene with the CPU reference evaluator.
+pub fn render(material: &Material, setup: &Setup) -> Image {
+    let textures: Vec<Option<Texture>> = material
+        .properties
+        .iter()
+        .enumerate()
+        .map(|(i, p)| setup.textures.get(i).cloned().flatten().or_else(|| Texture::default_for(p)))
+        .collect();
+    let scene = setup.scene;
+    let nm = scene.normal_matrix();
+    // transpose of the normal matrix's 3x3, as rows.
+    let normal3 = [[nm[0][0], nm[0][1], nm[0][2]], [nm[1][0], nm[1][1], nm[1][2]], [nm[2][0], nm[2][1], nm[2][2]]];
+    let point = |raws: Raws| Point { raws, setup, material, textures: &textures, normal3 };
+
+    // Vertex stage.
+    let vroots: Vec<_> = material.roots.vertex_position.iter().chain(material.roots.vertex_normal.iter()).copied().collect();
+    let vlive = material.module.reachable(vroots.iter().copied());
+    let verts: Vec<(Raws, [f64; 4])> = setup
+        .mesh
+        .vertices
+        .iter()
+        .map(|v| {
+            let f = |a: &[f32]| a.iter().map(|x| *x as f64).collect::<Vec<f64>>();
+            let (p, n, t) = (f(&v.position), f(&v.normal), f(&v.tangent));
+            let attr = Raws {
+                obj_pos: [p[0], p[1], p[2]],
+                obj_normal: [n[0], n[1], n[2]],
+                obj_tangent: [t[0], t[1], t[2]],
+                uv0: [v.uv0[0] as f64, v.uv0[1] as f64],
+                uv1: [v.uv1[0] as f64, v.uv1[1] as f64],
+                color: std::array::from_fn(|k| v.color[k] as f64),
+                world_tangent: {
+                    let w = transform(&scene.model, [t[0], t[1], t[2], 0.0]);
+                    [w[0], w[1], w[2], t[3]]
+                },
+                world_pos: xyz(transform(&scene.model, [p[0], p[1], p[2], 1.0])),
+                world_normal: xyz(transform(&nm, [n[0], n[1], n[2], 0.0])),
+            };
+            let mut out = attr;
+            if !vroots.is_empty() {
+                let env = point(attr);
+                let values = eval::evaluate_quad(&material.module, [&env; 4], setup.emulation, Some(&vlive), true);
+                if let Some(h) = material.roots.vertex_position {
+                    out.obj_pos = xyz4(values[h.index()][0]);
+                }
+                if let Some(h) = material.roots.vertex_normal {
+                    out.obj_normal = xyz4(values[h.index()][0]);
+                }
+                out.world_pos = xyz(transform(&scene.model, [out.obj_pos[0], out.obj_pos[1], out.obj_pos[2], 1.0]));
+                out.world_normal = xyz(transform(&nm, [out.obj_normal[0], out.obj_normal[1], out.obj_normal[2], 0.0]));
+            }
+            let clip = transform(&scene.view_proj(setup.width as f64 / setup.height as f64), [out.world_pos[0], out.world_pos[1], out.world_pos[2], 1.0]);
+            (out, clip)
+        })
+        .collect();
+
+    // Rasterise: nearest front-facing triangle per pixel centre.
+    let (w, h) = (setup.width as usize, setup.height as usize);
+    let mut depth = vec![f64::INFINITY; w * h];
+    let mut tri_of = vec![u32::MAX; w * h];
+    let ndc = |c: [f64; 4]| [c[0] / c[3], c[1] / c[3], c[2] / c[3]];
+    let tris: Vec<[u32; 3]> = setup.mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+    let edge = |a: [f64; 3], b: [f64; 3], p: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+    let pixel_ndc = |x: usize, y: usize| [(x as f64 + 0.5) / w as f64 * 2.0 - 1.0, 1.0 - (y as f64 + 0.5) / h as f64 * 2.0];
+    for (ti, t) in tris.iter().enumerate() {
+        let c = t.map(|i| verts[i as usize].1);
+        if c.iter().any(|c| c[3] <= 1e-6) {
+            continue;
+        }
+        let p = c.map(ndc);
+        let area = edge(p[0], p[1], [p[2][0], p[2][1]]);
+        if area <= 0.0 {
+            continue; // back face (clockwise in NDC)
+        }
+        let to_px = |x: f64, size: usize| ((x + 1.0) / 2.0 * size as f64).floor();
+        let xs = p.map(|q| to_px(q[0], w));
+        let ys = p.map(|q| to_px(-q[1], h));
+        let x0 = xs.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0) as usize;
+        let x1 = (xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0).min(w as f64 - 1.0).max(0.0) as usize;
+        let y0 = ys.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0) as usize;
+        let y1 = (ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0).min(h as f64 - 1.0).max(0.0) as usize;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let q = pixel_ndc(x, y);
+                let b = [edge(p[1], p[2], q) / area, edge(p[2], p[0], q) / area, edge(p[0], p[1], q) / area];
+                if b.iter().any(|v| *v < 0.0) {
+                    continue;
+                }
+                let z = b[0] * p[0][2] + b[1] * p[1][2] + b[2] * p[2][2];
+                if !(0.0..=1.0).contains(&z) || z >= depth[y * w + x] {
+                    continue;
+                }
+                depth[y * w + x] = z;
+                tri_of[y * w + x] = ti as u32;
+            }
+        }
+    }
+
+    // Shade 2x2 quads: every triangle that covers a pixel of the quad shades the whole quad
+    // (uncovered lanes are helper lanes extrapolated on its plane), as a GPU does.
+    let bg = scene.background;
+    let mut pixels = vec![bg; w * h];
+    let surface = material.roots.surface;
+    let flive = material.module.reachable(surface.iter().flat_map(|s| [s.color, s.alpha]));
+    for qy in (0..h).step_by(2) {
+        for qx in (0..w).step_by(2) {
+            let lanes = [(qx, qy), (qx + 1, qy), (qx, qy + 1), (qx + 1, qy + 1)];
+            let mut done: Vec<u32> = Vec::new();
+            for &(x, y) in &lanes {
+                if x >= w || y >= h {
+                    continue;
+                }
+                let ti = tri_of[y * w + x];
+                if ti == u32::MAX || done.contains(&ti) {
+                    continue;
+                }
+                done.push(ti);
+                let t = tris[ti as usize];
+                let c = t.map(|i| verts[i as usize].1);
+                let p = c.map(ndc);
+                let area = edge(p[0], p[1], [p[2][0], p[2][1]]);
+                let envs: Vec<Point> = lanes
+                    .iter()
+                    .map(|&(lx, ly)| {
+                        let q = pixel_ndc(lx, ly);
+                        let b = [edge(p[1], p[2], q) / area, edge(p[2], p[0], q) / area, edge(p[0], p[1], q) / area];
+                        // Perspective-correct weights.
+                        let bw = [b[0] / c[0][3], b[1] / c[1][3], b[2] / c[2][3]];
+                        let s = bw[0] + bw[1] + bw[2];
+                        let bp = bw.map(|v| v / s);
+                        point(Raws::lerp3(t.map(|i| &verts[i as usize].0), bp))
+                    })
+                    .collect();
+                let Some(s) = surface else {
+                    for (k, &(lx, ly)) in lanes.iter().enumerate() {
+                        if lx < w && ly < h && tri_of[ly * w + lx] == ti {
+                            let _ = k;
+                            pixels[ly * w + lx] = [0.5, 0.5, 0.5, 1.0];
+                        }
+                    }
+                    continue;
+                };
+                let values = eval::evaluate_quad(&material.module, [&envs[0], &envs[1], &envs[2], &envs[3]], setup.emulation, Some(&flive), false);
+                for (k, &(lx, ly)) in lanes.iter().enumerate() {
+                    if lx >= w || ly >= h || tri_of[ly * w + lx] != ti {
+                        continue;
+                    }
+                    let color = values[s.color.index()][k];
+                    let alpha = values[s.alpha.index()][k].as_slice()[0];
+                    if s.alpha_clip.is_some_and(|clip| (alpha as f32) < clip as f32) {
+                        continue;
+                    }
+                    let c = color.as_slice();
+                    let src = [c[0], c[1], c[2], alpha].map(|x| x.clamp(0.0, 1.0));
+                    let dst = pixels[ly * w + lx];
+                    pixels[ly * w + lx] = match s.blend {
+                        Blend::Opaque => src,
+                        Blend::Alpha => std::array::from_fn(|i| {
+                            if i < 3 { src[i] * src[3] + dst[i] * (1.0 - src[3]) } else { src[3] + dst[3] * (1.0 - src[3]) }
+                        }),
+                        Blend::Additive => std::array::from_fn(|i| (src[i] + dst[i]).min(1.0)),
+                    };
+                }
+            }
+        }
+    }
+    Image { width: setup.width, height: setup.height, pixels }
+}
