@@ -270,8 +270,7 @@ fn cases() -> Vec<Case> {
             "wrong_type_nodes",
             "`nodes` is an array: one error, no follow-on `no output node`",
             vec![err(WRONG_JSON_TYPE, "/nodes", 3, 12)],
-        )
-        .bug(),
+        ),
         // --- versions ----------------------------------------------------------------------
         case(
             "version_2",
@@ -350,8 +349,7 @@ fn cases() -> Vec<Case> {
                     .node("tint")
                     .says("did you mean `multiply`?"),
             ],
-        )
-        .bug(),
+        ),
         // --- numbers -----------------------------------------------------------------------
         case(
             "number_too_large",
@@ -448,8 +446,7 @@ fn cases() -> Vec<Case> {
             "bad_property_used",
             "A bad property declaration that a node uses: no follow-on `not declared` error",
             vec![err(BAD_PROPERTY, "/properties/_Gloss/min", 4, 41)],
-        )
-        .bug(),
+        ),
         // --- sources -----------------------------------------------------------------------
         case(
             "unknown_node",
@@ -866,8 +863,7 @@ fn cases() -> Vec<Case> {
                     .says("not finite")
                     .never_says("Handle("),
             ],
-        )
-        .bug(),
+        ),
         case(
             "fold_overflow",
             "Constants whose product overflows f32 (1e30 * 1e30)",
@@ -876,8 +872,7 @@ fn cases() -> Vec<Case> {
                     .node("sq")
                     .never_says("internal"),
             ],
-        )
-        .bug(),
+        ),
         // --- several at once ------------------------------------------------------------------
         case(
             "multiple_errors",
@@ -905,8 +900,7 @@ fn cases() -> Vec<Case> {
                     .node("out")
                     .port("emission"),
             ],
-        )
-        .bug(),
+        ),
     ]
 }
 
@@ -1204,7 +1198,6 @@ case_tests! {
     wrong_type_in,
     wrong_type_op,
     wrong_type_source,
-    #[ignore = "compiler bug: `nodes` of the wrong type also reports a follow-on E0203 `no output node`"]
     wrong_type_nodes,
     version_2,
     version_missing,
@@ -1216,7 +1209,6 @@ case_tests! {
     bad_property_name,
     string_too_long,
     unknown_op,
-    #[ignore = "compiler bug: a node with an unknown op, used by another node, also gives E0101 `no node ... in this material`"]
     unknown_op_referenced,
     number_too_large,
     literal_too_large,
@@ -1231,7 +1223,6 @@ case_tests! {
     property_type,
     property_field_misplaced,
     int_property_fraction,
-    #[ignore = "compiler bug: using a property whose declaration had an error gives E0102 `no property ... is declared`"]
     bad_property_used,
     unknown_node,
     bad_source,
@@ -1279,17 +1270,13 @@ case_tests! {
     stage_ddx_constant,
     stage_fwidth_shared,
     divide_by_zero,
-    #[ignore = "compiler bug: the E0205 message shows IR debug output (`Binary(Divide, Handle(0), Handle(1))`)"]
     divide_by_zero_literals,
-    #[ignore = "compiler bug: constants folding to a value beyond f32 (1e30 * 1e30) emit `inff` and give E0900 instead of E0205"]
     fold_overflow,
     multiple_errors,
-    #[ignore = "compiler bug: when one input of a node fails, errors on its other inputs are not reported"]
     independent_port_errors,
 }
 
 #[test]
-#[ignore = "compiler bug: errors found while reading a node (E0002, E0003, E0005, E0009, E0107) do not name its node and port"]
 fn format_errors_name_their_node_and_port() {
     let failures: Vec<String> = cases()
         .iter()

@@ -184,6 +184,9 @@ impl<'m> Writer<'m> {
 
     fn scalar_lit(&mut self, elem: Elem, x: f64) -> Result<String, String> {
         Ok(match self.scalar(elem) {
+            "f32" if !(x as f32).is_finite() => {
+                return Err(format!("the constant {x} does not fit a float (f32)"));
+            }
             "f32" => format!("{:?}f", x as f32),
             "f16" => {
                 let h = half::f16::from_f64(x);

@@ -54,7 +54,8 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     for i in 0..nodes.len() {
         graph.add_node(i);
     }
-    let mut broken = vec![false; nodes.len()];
+    // Per node, the ports whose sources were found broken (and reported) here.
+    let mut broken: Vec<Vec<&str>> = vec![Vec::new(); nodes.len()];
     for (i, n) in nodes.iter().enumerate() {
         for (port, src) in &n.decl.inputs {
             let SourceDecl::Ref(s) = src else { continue };
@@ -68,10 +69,12 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
             match parse_ref(s) {
                 Err(e) => {
                     diags.push(err(codes::UNKNOWN_NODE, format!("bad source `{s}`: {e}")));
-                    broken[i] = true;
+                    broken[i].push(port);
                 }
                 Ok(r) if r.property => {
-                    if !props.contains_key(r.name) {
+                    if doc.unreadable.properties.contains(r.name) {
+                        broken[i].push(port);
+                    } else if !props.contains_key(r.name) {
                         let names: Vec<&str> =
                             doc.properties.iter().map(|p| p.name.as_str()).collect();
                         let mut d = err(
@@ -82,7 +85,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
                             d = d.note(format!("did you mean `@{best}`?"));
                         }
                         diags.push(d);
-                        broken[i] = true;
+                        broken[i].push(port);
                     }
                 }
                 Ok(r) => match index.get(r.name) {
@@ -90,7 +93,8 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
                         graph.add_edge(NodeIndex::new(j), NodeIndex::new(i), ());
                     }
                     None => {
-                        let declared = doc.nodes.iter().any(|d| d.id == r.name);
+                        let declared = doc.nodes.iter().any(|d| d.id == r.name)
+                            || doc.unreadable.nodes.contains(r.name);
                         if !declared {
                             let names: Vec<&str> =
                                 nodes.iter().map(|n| n.decl.id.as_str()).collect();
@@ -103,7 +107,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
                             }
                             diags.push(d);
                         }
-                        broken[i] = true;
+                        broken[i].push(port);
                     }
                 },
             }
@@ -165,7 +169,8 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
         }
         outputs.extend(of_kind.first());
     }
-    if outputs.is_empty() {
+    let outputs_unknown = doc.unreadable.all_nodes || !doc.unreadable.nodes.is_empty();
+    if outputs.is_empty() && !outputs_unknown {
         diags.push(
             Diagnostic::error(codes::OUTPUTS, "the material has no output node")
                 .at("/nodes")
@@ -209,10 +214,9 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     b.module.nodes = nodes.iter().map(|n| n.decl.id.clone()).collect();
     let mut roots = Roots::default();
     let mut node_outputs: Vec<Option<Vec<Option<Handle>>>> = vec![None; nodes.len()];
-    let mut used_props = vec![false; doc.properties.len()];
     let mut raw = Vec::new();
     for i in order {
-        if !live[i] || broken[i] || on_cycle[i] {
+        if !live[i] || on_cycle[i] {
             continue;
         }
         let info = &nodes[i];
@@ -227,7 +231,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
             &mut b,
             &mut roots,
             &mut raw,
-            &mut used_props,
+            &broken[i],
         ) {
             node_outputs[i] = Some(outs);
         }
@@ -244,7 +248,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
                 Problem::NotFinite(e) => Diagnostic::error(
                     codes::NOT_FINITE,
                     format!(
-                        "node `{}` computes a constant that is not finite ({e})",
+                        "node `{}` computes a constant that is not finite: {e}",
                         info.decl.id
                     ),
                 ),
@@ -284,7 +288,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     // A property is used when a live expression reads it (a `@name` source, a `property` node,
     // or a texture sample); reads that lowering dropped (specular under unlit, say) do not count.
     let live = module.reachable(roots.handles());
-    used_props.iter_mut().for_each(|u| *u = false);
+    let mut used_props = vec![false; doc.properties.len()];
     for (i, e) in module.exprs.iter().enumerate() {
         match e.op {
             Op::Property(p) if live[i] => used_props[p as usize] = true,
@@ -346,7 +350,7 @@ fn lower_node(
     b: &mut Builder,
     roots: &mut Roots,
     diags: &mut Vec<Diagnostic>,
-    used_props: &mut [bool],
+    reported: &[&str],
 ) -> Option<Vec<Option<Handle>>> {
     let (decl, def) = (info.decl, info.def);
     let mut failed = false;
@@ -369,14 +373,16 @@ fn lower_node(
             Some(SourceDecl::Array(v)) => Some(Resolved::Literal(v.clone())),
             Some(SourceDecl::Bool(v)) => Some(Resolved::Bool(*v)),
             Some(SourceDecl::Ref(s)) => {
-                match resolve_ref(s, index, props, doc, node_outputs, defs, b, used_props) {
+                match resolve_ref(s, index, props, doc, node_outputs, defs, b) {
                     Ok(Some(h)) => Some(Resolved::Value(h)),
                     Ok(None) => {
                         failed = true; // the source node failed and was reported
                         None
                     }
                     Err((code, msg)) => {
-                        diags.push(err(code, msg));
+                        if !reported.contains(&port.name) {
+                            diags.push(err(code, msg));
+                        }
                         failed = true;
                         None
                     }
@@ -402,15 +408,18 @@ fn lower_node(
         };
         resolved.push(r);
     }
-    if failed {
-        return None;
-    }
-
     // Unify the generic ports: narrowest connected vector width, widest precision.
     let generic_ports: Vec<usize> = (0..def.inputs.len())
         .filter(|&i| matches!(def.inputs[i].ty, PortType::Generic | PortType::Generic3))
         .collect();
-    let generic = if generic_ports.is_empty() {
+    if failed {
+        // A generic port's source failed: its type is unknown, so the other generic ports cannot
+        // be unified; concrete ports are still checked below, so their errors show too.
+        for &i in &generic_ports {
+            resolved[i] = None;
+        }
+    }
+    let generic = if generic_ports.is_empty() || failed {
         None
     } else {
         let mut width: Option<u8> = None;
@@ -505,7 +514,11 @@ fn lower_node(
                     codes::TYPE_MISMATCH,
                     format!("`{}` takes {t}, not a boolean", port.name),
                 ));
-                return None;
+                {
+                    failed = true;
+                    inputs.push(None);
+                    continue;
+                }
             }
             (Resolved::Literal(v), target) => {
                 let natural = Type::vector(Elem::Float, v.len() as u8);
@@ -518,14 +531,22 @@ fn lower_node(
                         codes::TYPE_MISMATCH,
                         format!("`{}` takes a {t} property, not a literal", port.name),
                     ));
-                    return None;
+                    {
+                        failed = true;
+                        inputs.push(None);
+                        continue;
+                    }
                 }
                 let Some(elem) = t.elem().filter(|e| e.is_numeric()) else {
                     diags.push(err(
                         codes::TYPE_MISMATCH,
                         format!("`{}` takes {t}, not a number", port.name),
                     ));
-                    return None;
+                    {
+                        failed = true;
+                        inputs.push(None);
+                        continue;
+                    }
                 };
                 if elem == Elem::Int && v.iter().any(|x| x.fract() != 0.0) {
                     diags.push(err(
@@ -535,7 +556,11 @@ fn lower_node(
                             port.name
                         ),
                     ));
-                    return None;
+                    {
+                        failed = true;
+                        inputs.push(None);
+                        continue;
+                    }
                 }
                 if elem == Elem::Half && v.iter().any(|x| x.abs() > 65504.0) {
                     diags.push(err(
@@ -545,7 +570,11 @@ fn lower_node(
                             port.name
                         ),
                     ));
-                    return None;
+                    {
+                        failed = true;
+                        inputs.push(None);
+                        continue;
+                    }
                 }
                 let lit = b.lit(natural.with_elem(elem), &v);
                 match convert_to_port(b, lit, t, port.name, &decl.id, &pointer, "a literal", diags)
@@ -560,7 +589,11 @@ fn lower_node(
                         codes::TYPE_MISMATCH,
                         format!("`{}` takes a value, not a {}", port.name, b.ty(h)),
                     ));
-                    return None;
+                    {
+                        failed = true;
+                        inputs.push(None);
+                        continue;
+                    }
                 }
                 h
             }
@@ -573,6 +606,9 @@ fn lower_node(
             }
         };
         inputs.push(Some(h));
+    }
+    if failed {
+        return None;
     }
 
     let mut problems = Vec::new();
@@ -662,14 +698,12 @@ fn resolve_ref(
     node_outputs: &[Option<Vec<Option<Handle>>>],
     defs: &[&'static NodeDef],
     b: &mut Builder,
-    used_props: &mut [bool],
 ) -> Result<Option<Handle>, (&'static str, String)> {
     let r = parse_ref(s).map_err(|e| (codes::UNKNOWN_NODE, e))?;
     let (value, swizzle) = if r.property {
         let &i = props
             .get(r.name)
             .ok_or((codes::UNKNOWN_PROPERTY, format!("no property `{}`", r.name)))?;
-        used_props[i] = true;
         let ty = doc.properties[i].value_type();
         (
             b.add(Op::Property(i as u32), Some(ty)),

@@ -376,15 +376,29 @@ pub trait Env {
 
 /// Evaluates every expression marked in `live` (all when None) at one point, in arena order.
 /// Derivatives are 0 here: a point has no neighbours (see [`evaluate_quad`]).
-pub fn evaluate(module: &Module, env: &dyn Env, emu: Emulation, live: Option<&[bool]>) -> Vec<Value> {
-    evaluate_quad(module, [env; 4], emu, live, false).into_iter().map(|q| q[0]).collect()
+pub fn evaluate(
+    module: &Module,
+    env: &dyn Env,
+    emu: Emulation,
+    live: Option<&[bool]>,
+) -> Vec<Value> {
+    evaluate_quad(module, [env; 4], emu, live, false)
+        .into_iter()
+        .map(|q| q[0])
+        .collect()
 }
 
 /// Evaluates a 2x2 pixel quad in lockstep, as a GPU does: lanes 0, 1 are the top row (x, x+1),
 /// lanes 2, 3 the bottom row. Derivatives and implicit texture levels come from the lanes'
 /// differences (fine derivatives: per row for x, per column for y). `vertex_stage`: implicit
 /// samples read level 0.
-pub fn evaluate_quad(module: &Module, envs: [&dyn Env; 4], emu: Emulation, live: Option<&[bool]>, vertex_stage: bool) -> Vec<[Value; 4]> {
+pub fn evaluate_quad(
+    module: &Module,
+    envs: [&dyn Env; 4],
+    emu: Emulation,
+    live: Option<&[bool]>,
+    vertex_stage: bool,
+) -> Vec<[Value; 4]> {
     let empty = Value::splat(0, 0.0);
     let mut values: Vec<[Value; 4]> = Vec::with_capacity(module.exprs.len());
     let mut args: Vec<Value> = Vec::with_capacity(3);
@@ -395,15 +409,26 @@ pub fn evaluate_quad(module: &Module, envs: [&dyn Env; 4], emu: Emulation, live:
             continue;
         }
         let quad: [Value; 4] = match &e.op {
-            Op::Input(input) => std::array::from_fn(|l| emu.round(Type::FLOAT4, envs[l].input(*input))),
-            Op::Property(p) => std::array::from_fn(|l| emu.round(e.ty, emu.round(Type::FLOAT4, envs[l].property(*p)))),
-            Op::Sample { texture, coord, lod } => {
+            Op::Input(input) => {
+                std::array::from_fn(|l| emu.round(Type::FLOAT4, envs[l].input(*input)))
+            }
+            Op::Property(p) => std::array::from_fn(|l| {
+                emu.round(e.ty, emu.round(Type::FLOAT4, envs[l].property(*p)))
+            }),
+            Op::Sample {
+                texture,
+                coord,
+                lod,
+            } => {
                 let c = &values[coord.index()];
                 std::array::from_fn(|l| {
                     let lod = match lod {
                         Some(h) => Lod::Level(values[h.index()][l].c[0]),
                         None if vertex_stage => Lod::Level(0.0),
-                        None => Lod::Derivatives { dx: diff(&c[l | 1], &c[l & !1]), dy: diff(&c[l | 2], &c[l & !2]) },
+                        None => Lod::Derivatives {
+                            dx: diff(&c[l | 1], &c[l & !1]),
+                            dy: diff(&c[l | 2], &c[l & !2]),
+                        },
                     };
                     emu.round(Type::FLOAT4, envs[l].sample(*texture, &c[l], lod))
                 })

@@ -21,6 +21,17 @@ pub struct Document {
     pub tests: Option<Value>,
     /// Editor layout, ignored by the compiler.
     pub editor: Option<Value>,
+    /// Ids of nodes and names of properties that are declared but could not be read (already
+    /// reported): references to them are not reported again.
+    pub unreadable: Unreadable,
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Unreadable {
+    pub nodes: std::collections::HashSet<String>,
+    pub properties: std::collections::HashSet<String>,
+    /// `nodes` itself was missing or not an object.
+    pub all_nodes: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -167,7 +178,28 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
         );
     }
     let doc = parse_value(&value, &mut diags);
+    name_nodes_and_ports(&mut diags);
     (doc, diags)
+}
+
+/// Every problem found inside a node names it, and the port when it is under `in`
+/// (`/nodes/out/in/albedo`: node `out`, port `albedo`).
+fn name_nodes_and_ports(diags: &mut Diagnostics) {
+    let unescape = |t: &str| t.replace("~1", "/").replace("~0", "~");
+    for d in &mut diags.0 {
+        let Some(rest) = d.pointer.strip_prefix("/nodes/") else {
+            continue;
+        };
+        let mut parts = rest.split('/');
+        let id = parts.next().unwrap_or_default();
+        if id.is_empty() {
+            continue;
+        }
+        d.node.get_or_insert_with(|| unescape(id));
+        if let (Some("in"), Some(port), None) = (parts.next(), parts.next(), d.port.as_ref()) {
+            d.port = Some(unescape(port));
+        }
+    }
 }
 
 fn offset_of(text: &str, line: usize, column: usize) -> usize {
@@ -412,12 +444,16 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
         .and_then(|v| w.string(v, "/name", "`name`"))
         .map(str::to_owned);
 
+    let mut unreadable = Unreadable::default();
     let mut properties = Vec::new();
     if let Some(v) = top.get("properties") {
         if let Some(m) = w.object(v, "/properties", "`properties`") {
             for (pname, decl) in m {
-                if let Some(p) = parse_property(&mut w, pname, decl) {
-                    properties.push(p);
+                match parse_property(&mut w, pname, decl) {
+                    Some(p) => properties.push(p),
+                    None => {
+                        unreadable.properties.insert(pname.clone());
+                    }
                 }
             }
         }
@@ -425,9 +461,14 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
 
     let mut nodes = Vec::new();
     match top.get("nodes") {
-        None => w.error(codes::MISSING_FIELD, "", "missing field `nodes`"),
+        None => {
+            w.error(codes::MISSING_FIELD, "", "missing field `nodes`");
+            unreadable.all_nodes = true;
+        }
         Some(v) => {
-            if let Some(m) = w.object(v, "/nodes", "`nodes`") {
+            let object = w.object(v, "/nodes", "`nodes`");
+            unreadable.all_nodes = object.is_none();
+            if let Some(m) = object {
                 if m.len() > limits::NODES {
                     w.error(
                         codes::LIMIT,
@@ -437,8 +478,11 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
                     return None;
                 }
                 for (id, decl) in m {
-                    if let Some(n) = parse_node(&mut w, id, decl) {
-                        nodes.push(n);
+                    match parse_node(&mut w, id, decl) {
+                        Some(n) => nodes.push(n),
+                        None => {
+                            unreadable.nodes.insert(id.clone());
+                        }
                     }
                 }
             }
@@ -450,6 +494,7 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
         nodes,
         tests: top.get("tests").cloned(),
         editor: top.get("editor").cloned(),
+        unreadable,
     })
 }
 
@@ -730,7 +775,12 @@ fn parse_node(w: &mut Walker, id: &str, decl: &Value) -> Option<NodeDecl> {
         d.node = Some(id.to_owned());
         let key = d.pointer.rsplit('/').next().unwrap_or_default().to_owned();
         if let Some(port) = closest(&key, &inputs) {
-            d.notes.insert(0, format!("`{port}` is an input of `{op}`: connect it under \"in\": {{ \"{port}\": ... }}"));
+            d.notes.insert(
+                0,
+                format!(
+                    "`{port}` is an input of `{op}`: connect it under \"in\": {{ \"{port}\": ... }}"
+                ),
+            );
         }
     }
 

@@ -16,8 +16,8 @@ pub mod ir;
 pub mod json;
 pub mod limits;
 pub mod lower;
-pub mod scene;
 pub mod reference;
+pub mod scene;
 pub mod source;
 pub mod texture;
 pub mod types;
@@ -121,7 +121,6 @@ impl Material {
     pub fn output_type(&self, node: &str, port: Option<&str>) -> Option<Type> {
         self.output(node, port).map(|h| self.module.ty(h))
     }
-
 }
 
 /// Parses and checks material text. Diagnostics carry spans into `text`.
@@ -138,7 +137,9 @@ pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
             // but produce no material.
             // Dead-node and unused-property warnings would be guesses when nodes were dropped.
             let (_, mut d) = check::check(&doc);
-            d.0.retain(|x| x.code != diag::codes::DEAD_NODE && x.code != diag::codes::UNUSED_PROPERTY);
+            d.0.retain(|x| {
+                x.code != diag::codes::DEAD_NODE && x.code != diag::codes::UNUSED_PROPERTY
+            });
             diags.extend(d);
             None
         }

@@ -107,10 +107,21 @@ impl Builder {
         }
         let v = eval::apply(&op, ty, &args, &types);
         let v = v.as_slice().to_vec();
-        if v.iter().all(|c| c.is_finite()) {
+        // The constant must fit the type it is emitted as (f32 at least; half is checked
+        // where f16 is emitted).
+        if v.iter()
+            .all(|c| c.is_finite() && c.abs() <= f32::MAX as f64)
+        {
             Op::Literal(Literal(v))
         } else {
-            self.problems.push(Problem::NotFinite(format!("{op:?}")));
+            let what = match op {
+                Op::Binary(BinaryOp::Divide, ..) => "a division by zero",
+                Op::Binary(BinaryOp::Pow, ..) | Op::Unary(UnaryOp::Exp2, _) => {
+                    "a power that overflows"
+                }
+                _ => "a value beyond the range of f32",
+            };
+            self.problems.push(Problem::NotFinite(what.to_owned()));
             op
         }
     }

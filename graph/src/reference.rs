@@ -26,7 +26,8 @@ impl Texture {
     pub fn default_for(p: &crate::PropertyDecl) -> Option<Texture> {
         match p.ty {
             PropertyType::Texture2d => {
-                let mut t = TextureData::default_named(p.texture_default.as_deref().unwrap_or("white"));
+                let mut t =
+                    TextureData::default_named(p.texture_default.as_deref().unwrap_or("white"));
                 t.srgb = p.srgb;
                 Some(Texture::Flat(t))
             }
@@ -48,7 +49,17 @@ impl Image {
     /// 8-bit sRGB RGBA, as an `Rgba8UnormSrgb` render target stores it.
     pub fn to_srgb8(&self) -> Vec<u8> {
         let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-        self.pixels.iter().flat_map(|p| [q(linear_to_srgb(p[0])), q(linear_to_srgb(p[1])), q(linear_to_srgb(p[2])), q(p[3])]).collect()
+        self.pixels
+            .iter()
+            .flat_map(|p| {
+                [
+                    q(linear_to_srgb(p[0])),
+                    q(linear_to_srgb(p[1])),
+                    q(linear_to_srgb(p[2])),
+                    q(p[3]),
+                ]
+            })
+            .collect()
     }
 }
 
@@ -83,7 +94,9 @@ impl Raws {
     fn lerp3(v: [&Raws; 3], b: [f64; 3]) -> Raws {
         let mix = |f: &dyn Fn(&Raws) -> &[f64]| -> Vec<f64> {
             let n = f(v[0]).len();
-            (0..n).map(|k| b[0] * f(v[0])[k] + b[1] * f(v[1])[k] + b[2] * f(v[2])[k]).collect()
+            (0..n)
+                .map(|k| b[0] * f(v[0])[k] + b[1] * f(v[1])[k] + b[2] * f(v[2])[k])
+                .collect()
         };
         let a3 = |x: Vec<f64>| [x[0], x[1], x[2]];
         let a2 = |x: Vec<f64>| [x[0], x[1]];
@@ -105,7 +118,11 @@ impl Raws {
 /// The guarded normalize of the generated code (`mg_normalize_v3f32`).
 fn n3(v: Vec3) -> Vec3 {
     let d = dot(v, v);
-    if d <= f32::MIN_POSITIVE as f64 { [0.0; 3] } else { v.map(|x| x / d.sqrt()) }
+    if d <= f32::MIN_POSITIVE as f64 {
+        [0.0; 3]
+    } else {
+        v.map(|x| x / d.sqrt())
+    }
 }
 
 fn xyz(v: [f64; 4]) -> Vec3 {
@@ -131,12 +148,18 @@ impl Point<'_> {
     }
 
     fn bitangent(&self) -> Vec3 {
-        let (n, t) = (self.world(Input::Normal(Space::World)), self.world(Input::Tangent(Space::World)));
+        let (n, t) = (
+            self.world(Input::Normal(Space::World)),
+            self.world(Input::Tangent(Space::World)),
+        );
         cross(n, t).map(|x| x * self.raws.world_tangent[3])
     }
 
     fn to_tangent(&self, d: Vec3) -> Vec3 {
-        let (t, n) = (self.world(Input::Tangent(Space::World)), self.world(Input::Normal(Space::World)));
+        let (t, n) = (
+            self.world(Input::Tangent(Space::World)),
+            self.world(Input::Normal(Space::World)),
+        );
         [dot(t, d), dot(self.bitangent(), d), dot(n, d)]
     }
 
@@ -165,7 +188,11 @@ impl Env for Point<'_> {
             Input::CameraPos => v3(scene.eye),
             Input::LightDir => {
                 let l = scene.light_pos();
-                let d = if l[3] == 0.0 { xyz(l) } else { scene::sub(xyz(l), r.world_pos) };
+                let d = if l[3] == 0.0 {
+                    xyz(l)
+                } else {
+                    scene::sub(xyz(l), r.world_pos)
+                };
                 v3(n3(d))
             }
             Input::TangentSign => Value::from_slice(&[r.world_tangent[3]]),
@@ -173,16 +200,23 @@ impl Env for Point<'_> {
             Input::Position(Space::World) => v3(r.world_pos),
             Input::Position(Space::View) => {
                 let view = scene.view();
-                v3(xyz(transform(&view, [r.world_pos[0], r.world_pos[1], r.world_pos[2], 1.0])))
+                v3(xyz(transform(
+                    &view,
+                    [r.world_pos[0], r.world_pos[1], r.world_pos[2], 1.0],
+                )))
             }
             Input::Position(Space::Tangent) => v3(self.to_tangent(r.world_pos)),
             Input::Normal(Space::World) => v3(n3(r.world_normal)),
             Input::Normal(Space::Object) => v3(n3(r.obj_normal)),
-            Input::Normal(Space::View) => v3(n3(self.view_dir(self.world(Input::Normal(Space::World))))),
+            Input::Normal(Space::View) => {
+                v3(n3(self.view_dir(self.world(Input::Normal(Space::World)))))
+            }
             Input::Normal(Space::Tangent) => v3([0.0, 0.0, 1.0]),
             Input::Tangent(Space::World) => v3(n3(xyz(r.world_tangent))),
             Input::Tangent(Space::Object) => v3(n3(r.obj_tangent)),
-            Input::Tangent(Space::View) => v3(n3(self.view_dir(self.world(Input::Tangent(Space::World))))),
+            Input::Tangent(Space::View) => {
+                v3(n3(self.view_dir(self.world(Input::Tangent(Space::World)))))
+            }
             Input::Tangent(Space::Tangent) => v3([1.0, 0.0, 0.0]),
             Input::ViewDir(Space::World) => v3(n3(scene::sub(scene.eye, r.world_pos))),
             Input::ViewDir(Space::Object) => {
@@ -191,15 +225,25 @@ impl Env for Point<'_> {
                 let m = &self.normal3;
                 v3(n3([dot(m[0], v), dot(m[1], v), dot(m[2], v)]))
             }
-            Input::ViewDir(Space::View) => v3(n3(self.view_dir(self.world(Input::ViewDir(Space::World))))),
-            Input::ViewDir(Space::Tangent) => v3(n3(self.to_tangent(self.world(Input::ViewDir(Space::World))))),
+            Input::ViewDir(Space::View) => {
+                v3(n3(self.view_dir(self.world(Input::ViewDir(Space::World)))))
+            }
+            Input::ViewDir(Space::Tangent) => {
+                v3(n3(self.to_tangent(self.world(Input::ViewDir(Space::World)))))
+            }
         }
     }
 
     fn property(&self, index: u32) -> Value {
         let i = index as usize;
         let p = &self.material.properties[i];
-        let v = self.setup.values.get(i).cloned().flatten().unwrap_or_else(|| p.default.clone());
+        let v = self
+            .setup
+            .values
+            .get(i)
+            .cloned()
+            .flatten()
+            .unwrap_or_else(|| p.default.clone());
         Value::from_slice(&v)
     }
 
@@ -209,7 +253,10 @@ impl Env for Point<'_> {
             Some(Texture::Flat(t)) => {
                 let level = match lod {
                     Lod::Level(l) => l,
-                    Lod::Derivatives { dx, dy } => t.lod_for([dx.as_slice()[0], dx.as_slice()[1]], [dy.as_slice()[0], dy.as_slice()[1]]),
+                    Lod::Derivatives { dx, dy } => t.lod_for(
+                        [dx.as_slice()[0], dx.as_slice()[1]],
+                        [dy.as_slice()[0], dy.as_slice()[1]],
+                    ),
                 };
                 Value::from_slice(&t.sample_lod(c[0], c[1], level))
             }
@@ -231,16 +278,39 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         .properties
         .iter()
         .enumerate()
-        .map(|(i, p)| setup.textures.get(i).cloned().flatten().or_else(|| Texture::default_for(p)))
+        .map(|(i, p)| {
+            setup
+                .textures
+                .get(i)
+                .cloned()
+                .flatten()
+                .or_else(|| Texture::default_for(p))
+        })
         .collect();
     let scene = setup.scene;
     let nm = scene.normal_matrix();
     // transpose of the normal matrix's 3x3, as rows.
-    let normal3 = [[nm[0][0], nm[0][1], nm[0][2]], [nm[1][0], nm[1][1], nm[1][2]], [nm[2][0], nm[2][1], nm[2][2]]];
-    let point = |raws: Raws| Point { raws, setup, material, textures: &textures, normal3 };
+    let normal3 = [
+        [nm[0][0], nm[0][1], nm[0][2]],
+        [nm[1][0], nm[1][1], nm[1][2]],
+        [nm[2][0], nm[2][1], nm[2][2]],
+    ];
+    let point = |raws: Raws| Point {
+        raws,
+        setup,
+        material,
+        textures: &textures,
+        normal3,
+    };
 
     // Vertex stage.
-    let vroots: Vec<_> = material.roots.vertex_position.iter().chain(material.roots.vertex_normal.iter()).copied().collect();
+    let vroots: Vec<_> = material
+        .roots
+        .vertex_position
+        .iter()
+        .chain(material.roots.vertex_normal.iter())
+        .copied()
+        .collect();
     let vlive = material.module.reachable(vroots.iter().copied());
     let verts: Vec<(Raws, [f64; 4])> = setup
         .mesh
@@ -266,17 +336,32 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
             let mut out = attr;
             if !vroots.is_empty() {
                 let env = point(attr);
-                let values = eval::evaluate_quad(&material.module, [&env; 4], setup.emulation, Some(&vlive), true);
+                let values = eval::evaluate_quad(
+                    &material.module,
+                    [&env; 4],
+                    setup.emulation,
+                    Some(&vlive),
+                    true,
+                );
                 if let Some(h) = material.roots.vertex_position {
                     out.obj_pos = xyz4(values[h.index()][0]);
                 }
                 if let Some(h) = material.roots.vertex_normal {
                     out.obj_normal = xyz4(values[h.index()][0]);
                 }
-                out.world_pos = xyz(transform(&scene.model, [out.obj_pos[0], out.obj_pos[1], out.obj_pos[2], 1.0]));
-                out.world_normal = xyz(transform(&nm, [out.obj_normal[0], out.obj_normal[1], out.obj_normal[2], 0.0]));
+                out.world_pos = xyz(transform(
+                    &scene.model,
+                    [out.obj_pos[0], out.obj_pos[1], out.obj_pos[2], 1.0],
+                ));
+                out.world_normal = xyz(transform(
+                    &nm,
+                    [out.obj_normal[0], out.obj_normal[1], out.obj_normal[2], 0.0],
+                ));
             }
-            let clip = transform(&scene.view_proj(setup.width as f64 / setup.height as f64), [out.world_pos[0], out.world_pos[1], out.world_pos[2], 1.0]);
+            let clip = transform(
+                &scene.view_proj(setup.width as f64 / setup.height as f64),
+                [out.world_pos[0], out.world_pos[1], out.world_pos[2], 1.0],
+            );
             (out, clip)
         })
         .collect();
@@ -286,9 +371,21 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
     let mut depth = vec![f64::INFINITY; w * h];
     let mut tri_of = vec![u32::MAX; w * h];
     let ndc = |c: [f64; 4]| [c[0] / c[3], c[1] / c[3], c[2] / c[3]];
-    let tris: Vec<[u32; 3]> = setup.mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-    let edge = |a: [f64; 3], b: [f64; 3], p: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
-    let pixel_ndc = |x: usize, y: usize| [(x as f64 + 0.5) / w as f64 * 2.0 - 1.0, 1.0 - (y as f64 + 0.5) / h as f64 * 2.0];
+    let tris: Vec<[u32; 3]> = setup
+        .mesh
+        .indices
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]])
+        .collect();
+    let edge = |a: [f64; 3], b: [f64; 3], p: [f64; 2]| {
+        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+    };
+    let pixel_ndc = |x: usize, y: usize| {
+        [
+            (x as f64 + 0.5) / w as f64 * 2.0 - 1.0,
+            1.0 - (y as f64 + 0.5) / h as f64 * 2.0,
+        ]
+    };
     for (ti, t) in tris.iter().enumerate() {
         let c = t.map(|i| verts[i as usize].1);
         if c.iter().any(|c| c[3] <= 1e-6) {
@@ -303,13 +400,21 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         let xs = p.map(|q| to_px(q[0], w));
         let ys = p.map(|q| to_px(-q[1], h));
         let x0 = xs.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0) as usize;
-        let x1 = (xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0).min(w as f64 - 1.0).max(0.0) as usize;
+        let x1 = (xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0)
+            .min(w as f64 - 1.0)
+            .max(0.0) as usize;
         let y0 = ys.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0) as usize;
-        let y1 = (ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0).min(h as f64 - 1.0).max(0.0) as usize;
+        let y1 = (ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0)
+            .min(h as f64 - 1.0)
+            .max(0.0) as usize;
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let q = pixel_ndc(x, y);
-                let b = [edge(p[1], p[2], q) / area, edge(p[2], p[0], q) / area, edge(p[0], p[1], q) / area];
+                let b = [
+                    edge(p[1], p[2], q) / area,
+                    edge(p[2], p[0], q) / area,
+                    edge(p[0], p[1], q) / area,
+                ];
                 if b.iter().any(|v| *v < 0.0) {
                     continue;
                 }
@@ -328,7 +433,9 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
     let bg = scene.background;
     let mut pixels = vec![bg; w * h];
     let surface = material.roots.surface;
-    let flive = material.module.reachable(surface.iter().flat_map(|s| [s.color, s.alpha]));
+    let flive = material
+        .module
+        .reachable(surface.iter().flat_map(|s| [s.color, s.alpha]));
     for qy in (0..h).step_by(2) {
         for qx in (0..w).step_by(2) {
             let lanes = [(qx, qy), (qx + 1, qy), (qx, qy + 1), (qx + 1, qy + 1)];
@@ -350,7 +457,11 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                     .iter()
                     .map(|&(lx, ly)| {
                         let q = pixel_ndc(lx, ly);
-                        let b = [edge(p[1], p[2], q) / area, edge(p[2], p[0], q) / area, edge(p[0], p[1], q) / area];
+                        let b = [
+                            edge(p[1], p[2], q) / area,
+                            edge(p[2], p[0], q) / area,
+                            edge(p[0], p[1], q) / area,
+                        ];
                         // Perspective-correct weights.
                         let bw = [b[0] / c[0][3], b[1] / c[1][3], b[2] / c[2][3]];
                         let s = bw[0] + bw[1] + bw[2];
@@ -367,14 +478,22 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                     }
                     continue;
                 };
-                let values = eval::evaluate_quad(&material.module, [&envs[0], &envs[1], &envs[2], &envs[3]], setup.emulation, Some(&flive), false);
+                let values = eval::evaluate_quad(
+                    &material.module,
+                    [&envs[0], &envs[1], &envs[2], &envs[3]],
+                    setup.emulation,
+                    Some(&flive),
+                    false,
+                );
                 for (k, &(lx, ly)) in lanes.iter().enumerate() {
                     if lx >= w || ly >= h || tri_of[ly * w + lx] != ti {
                         continue;
                     }
                     let color = values[s.color.index()][k];
                     let alpha = values[s.alpha.index()][k].as_slice()[0];
-                    if s.alpha_clip.is_some_and(|clip| (alpha as f32) < clip as f32) {
+                    if s.alpha_clip
+                        .is_some_and(|clip| (alpha as f32) < clip as f32)
+                    {
                         continue;
                     }
                     let c = color.as_slice();
@@ -383,7 +502,11 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                     pixels[ly * w + lx] = match s.blend {
                         Blend::Opaque => src,
                         Blend::Alpha => std::array::from_fn(|i| {
-                            if i < 3 { src[i] * src[3] + dst[i] * (1.0 - src[3]) } else { src[3] + dst[3] * (1.0 - src[3]) }
+                            if i < 3 {
+                                src[i] * src[3] + dst[i] * (1.0 - src[3])
+                            } else {
+                                src[3] + dst[3] * (1.0 - src[3])
+                            }
                         }),
                         Blend::Additive => std::array::from_fn(|i| (src[i] + dst[i]).min(1.0)),
                     };
@@ -391,5 +514,9 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
             }
         }
     }
-    Image { width: setup.width, height: setup.height, pixels }
+    Image {
+        width: setup.width,
+        height: setup.height,
+        pixels,
+    }
 }
