@@ -15,7 +15,11 @@ fn examples() -> Vec<PathBuf> {
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
     files.sort();
-    assert!(files.len() >= 10, "expected at least 10 example materials, found {}", files.len());
+    assert!(
+        files.len() >= 10,
+        "expected at least 10 example materials, found {}",
+        files.len()
+    );
     files
 }
 
@@ -34,16 +38,26 @@ fn wgsl_matches_snapshots() {
     let mut stale = Vec::new();
     for path in examples() {
         let shader = build(&path, &Options::default());
-        let snap = snapshots.join(path.file_stem().unwrap()).with_extension("wgsl");
+        let snap = snapshots
+            .join(path.file_stem().unwrap())
+            .with_extension("wgsl");
         if bless {
             std::fs::write(&snap, &shader.wgsl).expect("snapshot is writable");
         } else if std::fs::read_to_string(&snap).ok().as_deref() != Some(shader.wgsl.as_str()) {
             stale.push(snap.display().to_string());
         }
         // Determinism: a second build is byte-identical.
-        assert_eq!(build(&path, &Options::default()).wgsl, shader.wgsl, "{}", path.display());
+        assert_eq!(
+            build(&path, &Options::default()).wgsl,
+            shader.wgsl,
+            "{}",
+            path.display()
+        );
     }
-    assert!(stale.is_empty(), "WGSL differs from these snapshots (review, then MATGRAPH_BLESS=1 cargo test --test examples): {stale:#?}");
+    assert!(
+        stale.is_empty(),
+        "WGSL differs from these snapshots (review, then MATGRAPH_BLESS=1 cargo test --test examples): {stale:#?}"
+    );
 }
 
 #[test]
@@ -52,15 +66,24 @@ fn every_mode_validates_and_converts() {
     for path in examples() {
         for precision in modes {
             for shader_f16 in [false, true] {
-                let shader = build(&path, &Options { shader_f16, precision });
-                let spirv = targets::write(&shader, Target::Spirv, Stage::Fragment).expect("SPIR-V");
+                let shader = build(
+                    &path,
+                    &Options {
+                        shader_f16,
+                        precision,
+                    },
+                );
+                let spirv =
+                    targets::write(&shader, Target::Spirv, Stage::Fragment).expect("SPIR-V");
                 assert_eq!(&spirv[..4], &0x0723_0203u32.to_le_bytes(), "SPIR-V magic");
                 if !shader_f16 {
                     for target in [Target::Hlsl, Target::Msl] {
-                        targets::write(&shader, target, Stage::Fragment).unwrap_or_else(|e| panic!("{}: {target:?}: {e}", path.display()));
+                        targets::write(&shader, target, Stage::Fragment)
+                            .unwrap_or_else(|e| panic!("{}: {target:?}: {e}", path.display()));
                     }
                     for stage in [Stage::Vertex, Stage::Fragment] {
-                        targets::write(&shader, Target::Glsl, stage).unwrap_or_else(|e| panic!("{}: GLSL: {e}", path.display()));
+                        targets::write(&shader, Target::Glsl, stage)
+                            .unwrap_or_else(|e| panic!("{}: GLSL: {e}", path.display()));
                     }
                 }
             }
@@ -73,7 +96,13 @@ fn every_mode_validates_and_converts() {
 fn tint_accepts_every_example() {
     let dir = tempfile::tempdir().expect("temp dir");
     for path in examples() {
-        for options in [Options::default(), Options { shader_f16: true, precision: Precision::Strict }] {
+        for options in [
+            Options::default(),
+            Options {
+                shader_f16: true,
+                precision: Precision::Strict,
+            },
+        ] {
             let shader = build(&path, &options);
             let wgsl = dir.path().join("shader.wgsl");
             std::fs::write(&wgsl, &shader.wgsl).expect("write");
@@ -83,7 +112,9 @@ fn tint_accepts_every_example() {
                 .arg("-o")
                 .arg(dir.path().join("out.wgsl"))
                 .output()
-                .unwrap_or_else(|e| panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH"));
+                .unwrap_or_else(|e| {
+                    panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH")
+                });
             assert!(
                 out.status.success(),
                 "tint rejects {} ({options:?}):\n{}{}",
