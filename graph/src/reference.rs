@@ -520,3 +520,180 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         pixels,
     }
 }
+
+/// One shading point with every input given directly: what a graph unit test sets.
+///
+/// Directions are world space; the object transform is the identity, so object-space inputs
+/// equal world-space ones. The camera sits one unit along `view_dir` from `position` and the
+/// light is directional, so `view_dir` and `light_dir` arrive exactly as given.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Probe {
+    pub position: Vec3,
+    pub normal: Vec3,
+    /// xyz: tangent, w: handedness.
+    pub tangent: [f64; 4],
+    pub view_dir: Vec3,
+    pub light_dir: Vec3,
+    pub light_color: Vec3,
+    pub ambient: Vec3,
+    pub uv0: [f64; 2],
+    pub uv1: [f64; 2],
+    pub color: [f64; 4],
+    pub time: f64,
+    /// Property values by name; others take their defaults.
+    pub properties: Vec<(String, Vec<f64>)>,
+}
+
+impl Default for Probe {
+    fn default() -> Self {
+        Probe {
+            position: [0.0; 3],
+            normal: [0.0, 0.0, 1.0],
+            tangent: [1.0, 0.0, 0.0, 1.0],
+            view_dir: [0.0, 0.0, 1.0],
+            light_dir: [0.0, 0.0, 1.0],
+            light_color: [1.0, 1.0, 1.0],
+            ambient: [0.0, 0.0, 0.0],
+            uv0: [0.5, 0.5],
+            uv1: [0.5, 0.5],
+            color: [1.0, 1.0, 1.0, 1.0],
+            time: 0.0,
+            properties: Vec::new(),
+        }
+    }
+}
+
+impl Probe {
+    /// The scene that produces this probe's view and light directions at `position`.
+    pub fn scene(&self) -> Scene {
+        let v = scene::normalize(self.view_dir);
+        Scene {
+            eye: [
+                self.position[0] + v[0],
+                self.position[1] + v[1],
+                self.position[2] + v[2],
+            ],
+            target: self.position,
+            light: scene::Light::Directional {
+                towards: scene::normalize(self.light_dir),
+            },
+            light_color: self.light_color,
+            ambient: self.ambient,
+            time: self.time,
+            ..Scene::default()
+        }
+    }
+
+    /// Property values in the material's order (`None`: default), or the unknown name.
+    pub fn values(&self, material: &Material) -> Result<Vec<Option<Vec<f64>>>, String> {
+        let mut values = vec![None; material.properties.len()];
+        for (name, v) in &self.properties {
+            let i = material
+                .properties
+                .iter()
+                .position(|p| &p.name == name)
+                .ok_or_else(|| format!("the material has no property `{name}`"))?;
+            let want = material.properties[i].value_type().components();
+            let v = if v.len() == 1 && want > 1 {
+                vec![v[0]; want]
+            } else {
+                v.clone()
+            };
+            if v.len() != want {
+                return Err(format!(
+                    "property `{name}` takes {want} numbers, the probe gives {}",
+                    v.len()
+                ));
+            }
+            values[i] = Some(v);
+        }
+        Ok(values)
+    }
+}
+
+/// The values of every expression at one probe point (derivatives are 0 at a single point;
+/// textures sample level 0).
+pub fn probe_values(
+    material: &Material,
+    probe: &Probe,
+    textures: &[Option<Texture>],
+    emulation: Emulation,
+) -> Result<Vec<Value>, String> {
+    let scene = probe.scene();
+    let values = probe.values(material)?;
+    let textures: Vec<Option<Texture>> = material
+        .properties
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            textures
+                .get(i)
+                .cloned()
+                .flatten()
+                .or_else(|| Texture::default_for(p))
+        })
+        .collect();
+    let mesh = Mesh::default();
+    let setup = Setup {
+        scene: &scene,
+        mesh: &mesh,
+        width: 1,
+        height: 1,
+        values: &values,
+        textures: &[],
+        emulation,
+    };
+    let n = probe.normal;
+    let raws = Raws {
+        world_pos: probe.position,
+        world_normal: n,
+        world_tangent: probe.tangent,
+        obj_pos: probe.position,
+        obj_normal: n,
+        obj_tangent: [probe.tangent[0], probe.tangent[1], probe.tangent[2]],
+        uv0: probe.uv0,
+        uv1: probe.uv1,
+        color: probe.color,
+    };
+    let env = Point {
+        raws,
+        setup: &setup,
+        material,
+        textures: &textures,
+        normal3: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+    };
+    Ok(eval::evaluate(&material.module, &env, emulation, None))
+}
+
+/// The surface colour (rgb) and alpha at a probe point, before blending.
+pub fn probe_color(
+    material: &Material,
+    probe: &Probe,
+    emulation: Emulation,
+) -> Result<[f64; 4], String> {
+    let values = probe_values(material, probe, &[], emulation)?;
+    let Some(s) = material.roots.surface else {
+        return Ok([0.5, 0.5, 0.5, 1.0]);
+    };
+    let c = values[s.color.index()];
+    let c = c.as_slice();
+    Ok([c[0], c[1], c[2], values[s.alpha.index()].as_slice()[0]])
+}
+
+/// The value of `node`'s output `port` (default output when None) at a probe point.
+pub fn probe_node(
+    material: &Material,
+    node: &str,
+    port: Option<&str>,
+    probe: &Probe,
+    emulation: Emulation,
+) -> Result<Vec<f64>, String> {
+    let h = material.output(node, port).ok_or_else(|| match port {
+        Some(p) => {
+            format!("node `{node}` has no live output `{p}` (is it dead, or an output node?)")
+        }
+        None => format!("node `{node}` has no live output (is it dead, or an output node?)"),
+    })?;
+    let values = probe_values(material, probe, &[], emulation)?;
+    Ok(values[h.index()].as_slice().to_vec())
+}
