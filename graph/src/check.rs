@@ -331,6 +331,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     let material = Material {
         name: doc.name.clone().unwrap_or_default(),
         outputs,
+        tests: doc.tests.clone(),
         properties: doc.properties.clone(),
         used_properties: used_props,
         module,

@@ -17,8 +17,8 @@ pub struct Document {
     pub name: Option<String>,
     pub properties: Vec<PropertyDecl>,
     pub nodes: Vec<NodeDecl>,
-    /// The optional graph unit tests, kept as written.
-    pub tests: Option<Value>,
+    /// The optional graph unit tests (`"tests"`).
+    pub tests: Vec<TestDecl>,
     /// Editor layout, ignored by the compiler.
     pub editor: Option<Value>,
     /// Ids of nodes and names of properties that are declared but could not be read (already
@@ -77,6 +77,169 @@ impl PropertyDecl {
     pub fn pointer(&self) -> String {
         format!("/properties/{}", escape_token(&self.name))
     }
+}
+
+/// One graph unit test: inputs at a point -> the expected value of the surface colour (rgba) or of
+/// a node's output, within a tolerance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TestDecl {
+    pub name: String,
+    /// JSON pointer of the test, for reports.
+    pub pointer: String,
+    /// Probe inputs by name (`normal`, `light_dir`, `view_dir`, `light_color`, `ambient`,
+    /// `position`, `tangent`, `uv`, `uv1`, `color`, `time`).
+    pub inputs: Vec<(String, Vec<f64>)>,
+    pub properties: Vec<(String, Vec<f64>)>,
+    /// The node whose output is checked; None: the surface colour and alpha.
+    pub node: Option<String>,
+    pub port: Option<String>,
+    pub expect: Vec<f64>,
+    pub tolerance: f64,
+}
+
+/// Probe inputs a test may set, with their component counts.
+pub const TEST_INPUTS: &[(&str, usize)] = &[
+    ("position", 3),
+    ("normal", 3),
+    ("tangent", 4),
+    ("view_dir", 3),
+    ("light_dir", 3),
+    ("light_color", 3),
+    ("ambient", 3),
+    ("uv", 2),
+    ("uv1", 2),
+    ("color", 4),
+    ("time", 1),
+];
+
+const TEST_FIELDS: &[&str] = &[
+    "name",
+    "inputs",
+    "properties",
+    "node",
+    "port",
+    "expect",
+    "tolerance",
+];
+
+fn parse_tests(w: &mut Walker, v: &Value) -> Vec<TestDecl> {
+    let Value::Array(items) = v else {
+        w.error(
+            codes::WRONG_JSON_TYPE,
+            "/tests",
+            "`tests` is an array of test objects",
+        );
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for (i, t) in items.iter().enumerate() {
+        let pointer = format!("/tests/{i}");
+        let Some(m) = w.object(t, &pointer, "a test") else {
+            continue;
+        };
+        w.unknown_fields(m, &pointer, TEST_FIELDS, "a test");
+        let name = m
+            .get("name")
+            .and_then(|v| w.string(v, &format!("{pointer}/name"), "`name`"))
+            .map_or_else(|| format!("test {i}"), str::to_owned);
+        let mut named = |field: &str,
+                         allowed: Option<&[(&str, usize)]>|
+         -> Vec<(String, Vec<f64>)> {
+            let mut vals = Vec::new();
+            let Some(v) = m.get(field) else { return vals };
+            let fptr = format!("{pointer}/{field}");
+            let Some(obj) = w.object(v, &fptr, &format!("`{field}`")) else {
+                return vals;
+            };
+            for (k, x) in obj {
+                let kptr = format!("{fptr}/{}", escape_token(k));
+                if let Some(allowed) = allowed {
+                    match allowed.iter().find(|(n, _)| n == k) {
+                        None => {
+                            let names: Vec<&str> = allowed.iter().map(|(n, _)| *n).collect();
+                            w.diags.push(
+                                Diagnostic::error(
+                                    codes::UNKNOWN_FIELD,
+                                    format!("unknown test input `{k}`"),
+                                )
+                                .at(&kptr)
+                                .at_key()
+                                .note(format!("test inputs are: {}", names.join(", "))),
+                            );
+                            continue;
+                        }
+                        Some((_, n)) => {
+                            if let Some(values) = w.numbers(x, &kptr, "a test input") {
+                                if values.len() != *n {
+                                    w.error(
+                                        codes::WRONG_JSON_TYPE,
+                                        &kptr,
+                                        format!("`{k}` takes {n} numbers, found {}", values.len()),
+                                    );
+                                } else {
+                                    vals.push((k.clone(), values));
+                                }
+                            }
+                            continue;
+                        }
+                    }
+                }
+                if let Some(values) = w.numbers(x, &kptr, "a property value") {
+                    vals.push((k.clone(), values));
+                }
+            }
+            vals
+        };
+        let inputs = named("inputs", Some(TEST_INPUTS));
+        let properties = named("properties", None);
+        let node = m
+            .get("node")
+            .and_then(|v| w.string(v, &format!("{pointer}/node"), "`node`"))
+            .map(str::to_owned);
+        let port = m
+            .get("port")
+            .and_then(|v| w.string(v, &format!("{pointer}/port"), "`port`"))
+            .map(str::to_owned);
+        let Some(expect) = (match m.get("expect") {
+            Some(v) => w.numbers(v, &format!("{pointer}/expect"), "`expect`"),
+            None => {
+                w.error(
+                    codes::MISSING_FIELD,
+                    &pointer,
+                    "a test needs `expect`: the expected value",
+                );
+                None
+            }
+        }) else {
+            continue;
+        };
+        let tolerance = match m.get("tolerance") {
+            None => 1e-4,
+            Some(v) => match w.number(v, &format!("{pointer}/tolerance"), "`tolerance`") {
+                Some(t) if t >= 0.0 => t,
+                Some(_) => {
+                    w.error(
+                        codes::BAD_NUMBER,
+                        &format!("{pointer}/tolerance"),
+                        "a tolerance is not negative",
+                    );
+                    continue;
+                }
+                None => continue,
+            },
+        };
+        out.push(TestDecl {
+            name,
+            pointer,
+            inputs,
+            properties,
+            node,
+            port,
+            expect,
+            tolerance,
+        });
+    }
+    out
 }
 
 /// What an input port is connected to, as written.
@@ -492,7 +655,10 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
         name,
         properties,
         nodes,
-        tests: top.get("tests").cloned(),
+        tests: top
+            .get("tests")
+            .map(|v| parse_tests(&mut w, v))
+            .unwrap_or_default(),
         editor: top.get("editor").cloned(),
         unreadable,
     })

@@ -21,6 +21,7 @@ pub mod scene;
 pub mod source;
 pub mod texture;
 pub mod types;
+pub mod unit;
 
 pub use diag::{Diagnostic, Diagnostics, Severity};
 pub use format::{Document, PropertyDecl, PropertyType};
@@ -104,6 +105,8 @@ pub struct Material {
     /// Per node (indexed like `module.nodes`): its output ports and their values; empty for
     /// dead nodes, which are not lowered.
     pub outputs: Vec<Vec<(&'static str, Handle)>>,
+    /// The document's graph unit tests.
+    pub tests: Vec<format::TestDecl>,
 }
 
 impl Material {

@@ -168,3 +168,33 @@ fn fixed_is_quantised_in_strict_mode() {
     .unwrap();
     assert!((declared[0] - 2.7).abs() < 2e-3, "{declared:?}");
 }
+
+#[test]
+fn the_tests_section_runs_on_the_reference() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/simple_surface.json"
+    );
+    let m = material(&std::fs::read_to_string(path).unwrap());
+    let outcomes = matgraph_graph::unit::run(&m, Emulation::EXACT);
+    assert_eq!(outcomes.len(), 3);
+    for o in &outcomes {
+        assert!(
+            o.passed(),
+            "{}: {:?} (got {:?})",
+            o.name,
+            o.failure,
+            o.actual
+        );
+    }
+    // A wrong expectation fails, with the size of the miss.
+    let mut wrong = m.clone();
+    wrong.tests[0].expect[0] += 0.01;
+    let o = &matgraph_graph::unit::run(&wrong, Emulation::EXACT)[0];
+    assert!(
+        o.failure
+            .as_deref()
+            .is_some_and(|f| f.contains("off by 1.000e-2")),
+        "{o:?}"
+    );
+}

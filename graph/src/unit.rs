@@ -1,0 +1,109 @@
+//! Graph unit tests: the `"tests"` section of a material run on the reference evaluator.
+//!
+//! A test sets probe inputs (see [`format::TEST_INPUTS`]) and property values, and expects the
+//! surface colour and alpha (rgba) or a node's output within a tolerance. The GPU side (a one-pixel
+//! render of the same probe) lives in `matgraph-preview`.
+
+use crate::Material;
+use crate::eval::Emulation;
+use crate::format::{self, TestDecl};
+use crate::reference::{self, Probe};
+
+/// A test's result on one evaluator.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    pub name: String,
+    pub pointer: String,
+    /// The value computed, when it could be.
+    pub actual: Option<Vec<f64>>,
+    pub expected: Vec<f64>,
+    pub tolerance: f64,
+    /// Why the test failed; None when it passed.
+    pub failure: Option<String>,
+}
+
+impl Outcome {
+    pub fn passed(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+/// The probe a test describes.
+pub fn probe(test: &TestDecl) -> Probe {
+    let mut p = Probe {
+        properties: test.properties.clone(),
+        ..Probe::default()
+    };
+    for (name, v) in &test.inputs {
+        let v3 = || [v[0], v[1], v[2]];
+        match name.as_str() {
+            "position" => p.position = v3(),
+            "normal" => p.normal = v3(),
+            "tangent" => p.tangent = [v[0], v[1], v[2], v[3]],
+            "view_dir" => p.view_dir = v3(),
+            "light_dir" => p.light_dir = v3(),
+            "light_color" => p.light_color = v3(),
+            "ambient" => p.ambient = v3(),
+            "uv" => p.uv0 = [v[0], v[1]],
+            "uv1" => p.uv1 = [v[0], v[1]],
+            "color" => p.color = [v[0], v[1], v[2], v[3]],
+            "time" => p.time = v[0],
+            _ => debug_assert!(
+                format::TEST_INPUTS.iter().all(|(n, _)| n != name),
+                "unhandled test input {name}"
+            ),
+        }
+    }
+    p
+}
+
+/// Compares a computed value with a test's expectation.
+pub fn judge(test: &TestDecl, actual: Result<Vec<f64>, String>) -> Outcome {
+    let failure = match &actual {
+        Err(e) => Some(e.clone()),
+        Ok(v) if v.len() != test.expect.len() => Some(format!(
+            "the value has {} components, `expect` has {}",
+            v.len(),
+            test.expect.len()
+        )),
+        Ok(v) => {
+            let worst = v
+                .iter()
+                .zip(&test.expect)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            (worst.is_nan() || worst > test.tolerance).then(|| {
+                format!(
+                    "off by {worst:.3e}, more than the tolerance {:.1e}",
+                    test.tolerance
+                )
+            })
+        }
+    };
+    Outcome {
+        name: test.name.clone(),
+        pointer: test.pointer.clone(),
+        actual: actual.ok(),
+        expected: test.expect.clone(),
+        tolerance: test.tolerance,
+        failure,
+    }
+}
+
+/// Runs every test of `material` on the reference evaluator with `emulation`.
+pub fn run(material: &Material, emulation: Emulation) -> Vec<Outcome> {
+    material
+        .tests
+        .iter()
+        .map(|t| {
+            let p = probe(t);
+            let actual = match &t.node {
+                None => reference::probe_color(material, &p, emulation).map(|c| c.to_vec()),
+                Some(node) => {
+                    reference::probe_node(material, node, t.port.as_deref(), &p, emulation)
+                }
+            };
+            judge(t, actual)
+        })
+        .collect()
+}
