@@ -107,6 +107,84 @@ enum Command {
         #[arg(long, value_enum, default_value = "human")]
         format: Format,
     },
+    /// Render the preview scene headless with wgpu and write a PNG (8-bit sRGB).
+    ///
+    /// Texture properties without --texture take their declared default (white, black, gray,
+    /// bump). Cube properties without --cube use a generated sky (a black or white cube shows
+    /// nothing useful in a preview).
+    Render(RenderArgs),
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum MeshArg {
+    Sphere,
+    Cube,
+    Plane,
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// Material file, or - for standard input.
+    input: String,
+    /// Output PNG (- for standard output). Replaced atomically; left untouched on errors.
+    #[arg(short, long)]
+    output: String,
+    #[arg(long, value_enum, default_value = "sphere")]
+    mesh: MeshArg,
+    /// Image width and height in pixels.
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    size: u32,
+    /// A texture2d property's image: NAME=FILE.png (repeatable). Decoded as sRGB unless the
+    /// property says "srgb": false (normal maps).
+    #[arg(long = "texture", value_name = "NAME=FILE.png")]
+    textures: Vec<String>,
+    /// A texturecube property's six faces, in the order +X,-X,+Y,-Y,+Z,-Z:
+    /// NAME=px.png,nx.png,py.png,ny.png,pz.png,nz.png (repeatable).
+    #[arg(long = "cube", value_name = "NAME=PX,NX,PY,NY,PZ,NZ")]
+    cubes: Vec<String>,
+    /// Directional light: the direction towards the light (default -0.5,0.6,0.8).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true, conflicts_with = "point_light")]
+    light_dir: Option<[f64; 3]>,
+    /// Point light at this world position instead of the directional light.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    point_light: Option<[f64; 3]>,
+    /// Light colour I_in (linear, default 1,1,1).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
+    light_color: Option<[f64; 3]>,
+    /// Ambient colour I_a (linear, default 0.1,0.1,0.12).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
+    ambient: Option<[f64; 3]>,
+    /// Camera position, looking at the origin (default 0,0,3.2).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    camera: Option<[f64; 3]>,
+    /// Scene time in seconds (the `time` node).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    time: f64,
+    /// Precision mode (half and fixed use f16 when the adapter has shader-f16).
+    #[arg(long, value_enum, default_value = "declared")]
+    precision: PrecisionArg,
+    /// Diagnostics format.
+    #[arg(long, value_enum, default_value = "human")]
+    format: Format,
+    // `--reference` (render on the CPU reference evaluator, f64) belongs here; see `render`.
+}
+
+fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three numbers separated by commas (x,y,z), got `{s}`"
+        ));
+    }
+    let mut out = [0.0; 3];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        let x: f64 = p.parse().map_err(|_| format!("`{p}` is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("`{p}` is not a finite number"));
+        }
+        *o = x;
+    }
+    Ok(out)
 }
 
 /// Exit status: 0 success, 1 the material has errors, 2 bad usage or I/O.
@@ -138,6 +216,7 @@ fn main() -> ExitCode {
             codegen,
             format,
         } => check(&files, &codegen.options(), format),
+        Command::Render(args) => render(&args),
     }
 }
 
@@ -282,4 +361,185 @@ fn check(files: &[String], options: &Options, format: Format) -> ExitCode {
         );
     }
     ExitCode::from(status)
+}
+
+fn precision(p: PrecisionArg) -> Precision {
+    match p {
+        PrecisionArg::Declared => Precision::Declared,
+        PrecisionArg::AllFloat => Precision::AllFloat,
+        PrecisionArg::Strict => Precision::Strict,
+    }
+}
+
+/// Splits `NAME=VALUE`.
+fn name_value<'a>(flag: &str, arg: &'a str) -> Result<(&'a str, &'a str), String> {
+    match arg.split_once('=') {
+        Some((n, v)) if !n.is_empty() && !v.is_empty() => Ok((n, v)),
+        _ => Err(format!("{flag} expects NAME=FILE, got `{arg}`")),
+    }
+}
+
+/// The scene for the command-line options (defaults: `Scene::default()`).
+fn render_scene(args: &RenderArgs) -> Result<matgraph_graph::scene::Scene, String> {
+    use matgraph_graph::scene::{Light, Scene, normalize};
+    let mut scene = Scene::default();
+    if let Some(d) = args.light_dir {
+        if d == [0.0; 3] {
+            return Err("--light-dir must not be the zero vector".into());
+        }
+        scene.light = Light::Directional {
+            towards: normalize(d),
+        };
+    }
+    if let Some(p) = args.point_light {
+        scene.light = Light::Point { position: p };
+    }
+    if let Some(c) = args.light_color {
+        scene.light_color = c;
+    }
+    if let Some(a) = args.ambient {
+        scene.ambient = a;
+    }
+    if let Some(e) = args.camera {
+        if e == scene.target {
+            return Err("--camera must not be at the origin (the camera looks at it)".into());
+        }
+        // look_at with up = +y degenerates when looking straight up or down.
+        let d = matgraph_graph::scene::normalize(e);
+        if d[0].abs() < 1e-9 && d[2].abs() < 1e-9 {
+            return Err("--camera must not be straight above or below the origin".into());
+        }
+        scene.eye = e;
+    }
+    scene.time = args.time;
+    Ok(scene)
+}
+
+/// Reads the --texture and --cube files, decoded by each property's `srgb` flag.
+fn render_textures(
+    args: &RenderArgs,
+    material: &matgraph_graph::Material,
+) -> Result<matgraph_preview::Textures, String> {
+    let mut textures = matgraph_preview::Textures::with_sky();
+    let srgb_of = |name: &str| {
+        material
+            .properties
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| p.srgb)
+            .unwrap_or(true)
+    };
+    for arg in &args.textures {
+        let (name, file) = name_value("--texture", arg)?;
+        if textures.images.contains_key(name) {
+            return Err(format!("--texture gives `{name}` twice"));
+        }
+        let t = matgraph_preview::load_png(Path::new(file), srgb_of(name))
+            .map_err(|e| e.to_string())?;
+        textures.images.insert(name.to_owned(), t);
+    }
+    for arg in &args.cubes {
+        let (name, files) = name_value("--cube", arg)?;
+        if textures.cubes.contains_key(name) {
+            return Err(format!("--cube gives `{name}` twice"));
+        }
+        let files: Vec<&str> = files.split(',').collect();
+        if files.len() != 6 {
+            return Err(format!(
+                "--cube {name}= needs six files separated by commas (+X,-X,+Y,-Y,+Z,-Z), got {}",
+                files.len()
+            ));
+        }
+        let c = matgraph_preview::load_cube(&files, srgb_of(name)).map_err(|e| e.to_string())?;
+        textures.cubes.insert(name.to_owned(), c);
+    }
+    textures.check(material).map_err(|e| e.to_string())?;
+    Ok(textures)
+}
+
+fn render(args: &RenderArgs) -> ExitCode {
+    use matgraph_graph::scene::MeshKind;
+    let (name, text) = match read_input(&args.input) {
+        Ok(x) => x,
+        Err(e) => return io_error(&e),
+    };
+    if matches!(args.format, Format::Json) && args.output == "-" {
+        return io_error(
+            "with --format json the diagnostics use standard output: give the image a file with -o",
+        );
+    }
+    let scene = match render_scene(args) {
+        Ok(s) => s,
+        Err(e) => return io_error(&e),
+    };
+    let precision = precision(args.precision);
+    // Mesa's device-select Vulkan layer prints "error: XDG_RUNTIME_DIR is invalid or not set"
+    // on headless machines while it probes for a display; wgpu chooses the adapter itself.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        // SAFETY: the main thread, before anything here has started another thread.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+
+    // `--reference` goes here: compile with `Options { shader_f16: false, precision }`, evaluate
+    // the scene on the CPU reference evaluator (f64) instead of opening a GPU, and join the
+    // path below at "Write the image" with the same sRGB encoding.
+
+    let mut renderer = match matgraph_preview::Renderer::new() {
+        Ok(r) => r,
+        Err(e) => {
+            // Still report the material's own errors: they need no GPU.
+            let options = Options {
+                shader_f16: false,
+                precision,
+            };
+            let (result, diags) = matgraph_codegen::build(&text, &options);
+            print_diagnostics(&name, &text, &diags, args.format);
+            if result.is_none() {
+                return ExitCode::from(EXIT_MATERIAL);
+            }
+            return io_error(&e.to_string());
+        }
+    };
+    let options = Options {
+        shader_f16: renderer.shader_f16(),
+        precision,
+    };
+    let (result, diags) = matgraph_codegen::build(&text, &options);
+    print_diagnostics(&name, &text, &diags, args.format);
+    let Some((material, shader)) = result else {
+        return ExitCode::from(EXIT_MATERIAL);
+    };
+    let textures = match render_textures(args, &material) {
+        Ok(t) => t,
+        Err(e) => return io_error(&e),
+    };
+    if let Err(e) = renderer.set_material(&material, &shader, &textures) {
+        eprintln!("error: {e}");
+        return ExitCode::from(match e {
+            matgraph_preview::PreviewError::Gpu(_) => EXIT_MATERIAL,
+            _ => EXIT_IO,
+        });
+    }
+    renderer.set_mesh(match args.mesh {
+        MeshArg::Sphere => MeshKind::Sphere,
+        MeshArg::Cube => MeshKind::Cube,
+        MeshArg::Plane => MeshKind::Plane,
+    });
+    renderer.set_scene(&scene);
+    let image = match renderer.render(args.size, args.size) {
+        Ok(i) => i,
+        Err(e) => return io_error(&e.to_string()),
+    };
+
+    // Write the image.
+    let png = match matgraph_preview::encode_png(&image) {
+        Ok(p) => p,
+        Err(e) => return io_error(&e.to_string()),
+    };
+    if let Err(e) = write_output(Some(&args.output), &png) {
+        return io_error(&e);
+    }
+    ExitCode::SUCCESS
 }

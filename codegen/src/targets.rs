@@ -34,8 +34,34 @@ pub enum Stage {
     Fragment,
 }
 
+/// Why a target could not be written.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TargetError {
+    /// The target cannot express this shader as built (a usage problem, not a bug).
+    Unsupported(String),
+    /// naga's backend failed on a validated module: a matgraph or naga bug.
+    Backend(String),
+}
+
+impl std::fmt::Display for TargetError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TargetError::Unsupported(m) | TargetError::Backend(m) => f.write_str(m),
+        }
+    }
+}
+
 /// The shader in `target`'s form: text, or SPIR-V words as little-endian bytes.
-pub fn write(shader: &Shader, target: Target, glsl_stage: Stage) -> Result<Vec<u8>, String> {
+pub fn write(shader: &Shader, target: Target, glsl_stage: Stage) -> Result<Vec<u8>, TargetError> {
+    if target == Target::Glsl && shader.interface.uses_f16 {
+        return Err(TargetError::Unsupported(
+            "naga's GLSL backend has no 16-bit floats: build the GLSL without --f16 (half and fixed then become float)".into(),
+        ));
+    }
+    write_backend(shader, target, glsl_stage).map_err(TargetError::Backend)
+}
+
+fn write_backend(shader: &Shader, target: Target, glsl_stage: Stage) -> Result<Vec<u8>, String> {
     let (m, info) = (&shader.module, &shader.info);
     match target {
         Target::Wgsl => Ok(shader.wgsl.clone().into_bytes()),

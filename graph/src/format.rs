@@ -322,9 +322,14 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
                 .next()
                 .unwrap_or(&message)
                 .to_owned();
+            // The span covers the character at the error, never part of one (fuzz finding).
+            let end = text[offset..]
+                .chars()
+                .next()
+                .map_or(offset, |c| offset + c.len_utf8());
             diags.push(
                 Diagnostic::error(codes::JSON_SYNTAX, format!("invalid JSON: {message}"))
-                    .span((offset, (offset + 1).min(text.len()).max(offset))),
+                    .span((offset, end)),
             );
             return (None, diags);
         }
@@ -369,7 +374,12 @@ fn offset_of(text: &str, line: usize, column: usize) -> usize {
     let mut offset = 0;
     for (i, l) in text.split_inclusive('\n').enumerate() {
         if i + 1 == line {
-            return offset + column.saturating_sub(1).min(l.len());
+            // serde_json counts columns in bytes: step back to the start of the character.
+            let mut at = offset + column.saturating_sub(1).min(l.len());
+            while !text.is_char_boundary(at) {
+                at -= 1;
+            }
+            return at;
         }
         offset += l.len();
     }
