@@ -166,7 +166,9 @@ struct RenderArgs {
     /// Diagnostics format.
     #[arg(long, value_enum, default_value = "human")]
     format: Format,
-    // `--reference` (render on the CPU reference evaluator, f64) belongs here; see `render`.
+    /// Render on the CPU reference evaluator (f64, no GPU needed) instead of wgpu.
+    #[arg(long)]
+    reference: bool,
 }
 
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
@@ -256,9 +258,15 @@ fn print_diagnostics(name: &str, text: &str, diags: &Diagnostics, format: Format
         }
         Format::Json => {
             let v = diags.to_json(name, text);
-            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+            print_stdout(&serde_json::to_string_pretty(&v).unwrap_or_default());
         }
     }
+}
+
+/// Prints a line to standard output; a closed pipe (`| head`) is not an error worth a panic.
+fn print_stdout(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{text}");
 }
 
 fn write_output(path: Option<&str>, bytes: &[u8]) -> Result<(), String> {
@@ -303,6 +311,7 @@ fn build(
     };
     let bytes = match targets::write(&shader, target, stage) {
         Ok(b) => b,
+        Err(targets::TargetError::Unsupported(e)) => return io_error(&e),
         Err(e) => {
             eprintln!(
                 "error[E0900]: internal compiler error: naga could not write {target:?}: {e}"
@@ -355,9 +364,8 @@ fn check(files: &[String], options: &Options, format: Format) -> ExitCode {
         }
     }
     if matches!(format, Format::Json) {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&serde_json::Value::Array(all_json)).unwrap_or_default()
+        print_stdout(
+            &serde_json::to_string_pretty(&serde_json::Value::Array(all_json)).unwrap_or_default(),
         );
     }
     ExitCode::from(status)
@@ -482,9 +490,16 @@ fn render(args: &RenderArgs) -> ExitCode {
         unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }
 
-    // `--reference` goes here: compile with `Options { shader_f16: false, precision }`, evaluate
-    // the scene on the CPU reference evaluator (f64) instead of opening a GPU, and join the
-    // path below at "Write the image" with the same sRGB encoding.
+    let mesh = match args.mesh {
+        MeshArg::Sphere => MeshKind::Sphere,
+        MeshArg::Cube => MeshKind::Cube,
+        MeshArg::Plane => MeshKind::Plane,
+    };
+    let mut scene = scene;
+    scene.model = matgraph_graph::scene::Scene::model_for(mesh);
+    if args.reference {
+        return render_reference(args, &name, &text, &scene, mesh, precision);
+    }
 
     let mut renderer = match matgraph_preview::Renderer::new() {
         Ok(r) => r,
@@ -522,23 +537,78 @@ fn render(args: &RenderArgs) -> ExitCode {
             _ => EXIT_IO,
         });
     }
-    renderer.set_mesh(match args.mesh {
-        MeshArg::Sphere => MeshKind::Sphere,
-        MeshArg::Cube => MeshKind::Cube,
-        MeshArg::Plane => MeshKind::Plane,
-    });
+    renderer.set_mesh(mesh);
     renderer.set_scene(&scene);
     let image = match renderer.render(args.size, args.size) {
         Ok(i) => i,
         Err(e) => return io_error(&e.to_string()),
     };
+    write_png(&args.output, &image)
+}
 
-    // Write the image.
-    let png = match matgraph_preview::encode_png(&image) {
+/// `render --reference`: the same scene drawn by the CPU reference evaluator in f64.
+fn render_reference(
+    args: &RenderArgs,
+    name: &str,
+    text: &str,
+    scene: &matgraph_graph::scene::Scene,
+    mesh: matgraph_graph::scene::MeshKind,
+    precision: Precision,
+) -> ExitCode {
+    use matgraph_graph::reference::{self, Setup, Texture};
+    let options = Options {
+        shader_f16: false,
+        precision,
+    };
+    let (result, diags) = matgraph_codegen::build(text, &options);
+    print_diagnostics(name, text, &diags, args.format);
+    let Some((material, _)) = result else {
+        return ExitCode::from(EXIT_MATERIAL);
+    };
+    let textures = match render_textures(args, &material) {
+        Ok(t) => t,
+        Err(e) => return io_error(&e),
+    };
+    // The same texel data the GPU would upload; cubes without a file get the sky, as there.
+    let per_property: Vec<Option<Texture>> = material
+        .properties
+        .iter()
+        .map(|p| {
+            textures
+                .images
+                .get(&p.name)
+                .map(|t| Texture::Flat(t.clone()))
+                .or_else(|| {
+                    textures
+                        .cubes
+                        .get(&p.name)
+                        .map(|c| Texture::Cube(c.clone()))
+                })
+        })
+        .collect();
+    let m = mesh.mesh();
+    let setup = Setup {
+        scene,
+        mesh: &m,
+        width: args.size,
+        height: args.size,
+        values: &[],
+        textures: &per_property,
+        emulation: matgraph_graph::eval::Emulation::EXACT,
+    };
+    let image = reference::render(&material, &setup);
+    let Some(image) = image::RgbaImage::from_raw(args.size, args.size, image.to_srgb8()) else {
+        return io_error("internal error: reference image has the wrong size");
+    };
+    write_png(&args.output, &image)
+}
+
+fn write_png(output: &str, image: &image::RgbaImage) -> ExitCode {
+    let png = match matgraph_preview::encode_png(image) {
         Ok(p) => p,
         Err(e) => return io_error(&e.to_string()),
     };
-    if let Err(e) = write_output(Some(&args.output), &png) {
+    if let Err(e) = write_output(Some(output), &png) {
         return io_error(&e);
     }
     ExitCode::SUCCESS

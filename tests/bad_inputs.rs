@@ -120,6 +120,9 @@ impl Case {
         self
     }
 
+    /// Marks a case that shows an open compiler bug (kept out of the catalogue); unused while
+    /// there are none.
+    #[allow(dead_code)]
     fn bug(mut self) -> Self {
         self.bug = true;
         self

@@ -271,17 +271,17 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     let in_vertex = module.reachable(vertex_roots);
     let mut reported = std::collections::HashSet::new();
     for (i, e) in module.exprs.iter().enumerate() {
-        if in_vertex[i] {
-            if let Op::Unary(u, _) = e.op {
-                if u.needs_derivatives() && reported.insert(e.origin.node) {
-                    let n = nodes[e.origin.node as usize].decl;
-                    diags.push(
+        if in_vertex[i]
+            && let Op::Unary(u, _) = e.op
+            && u.needs_derivatives()
+            && reported.insert(e.origin.node)
+        {
+            let n = nodes[e.origin.node as usize].decl;
+            diags.push(
                         Diagnostic::error(codes::STAGE, format!("node `{}` needs screen-space derivatives, which only the fragment stage has, but it feeds `vertex_output`", n.id))
                             .at(n.pointer())
                             .node(&n.id),
                     );
-                }
-            }
         }
     }
 
@@ -581,7 +581,11 @@ fn lower_node(
                 match convert_to_port(b, lit, t, port.name, &decl.id, &pointer, "a literal", diags)
                 {
                     Some(h) => h,
-                    None => return None,
+                    None => {
+                        failed = true;
+                        inputs.push(None);
+                        continue;
+                    }
                 }
             }
             (Resolved::Value(h), None) => {
@@ -602,7 +606,11 @@ fn lower_node(
                 let what = describe_source(decl, port.name);
                 match convert_to_port(b, h, t, port.name, &decl.id, &pointer, &what, diags) {
                     Some(h) => h,
-                    None => return None,
+                    None => {
+                        failed = true;
+                        inputs.push(None);
+                        continue;
+                    }
                 }
             }
         };

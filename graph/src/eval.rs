@@ -362,8 +362,9 @@ fn binary(op: BinaryOp, a: &Value, b: &Value, ta: Type, tb: Type, ty: Type) -> V
 pub enum Lod {
     /// An explicit level (texture_sample_lod, or level 0 in the vertex stage).
     Level(f64),
-    /// Implicit: from the screen-space derivatives of the coordinate (per pixel step in x, y).
-    Derivatives { dx: Value, dy: Value },
+    /// Implicit: from the screen-space derivatives of the coordinate (per pixel step in x, y;
+    /// the first two or three components).
+    Derivatives { dx: [f64; 3], dy: [f64; 3] },
 }
 
 /// What the evaluator reads from the mesh, scene and material at one point.
@@ -426,8 +427,8 @@ pub fn evaluate_quad(
                         Some(h) => Lod::Level(values[h.index()][l].c[0]),
                         None if vertex_stage => Lod::Level(0.0),
                         None => Lod::Derivatives {
-                            dx: diff(&c[l | 1], &c[l & !1]),
-                            dy: diff(&c[l | 2], &c[l & !2]),
+                            dx: first3(diff(&c[l | 1], &c[l & !1])),
+                            dy: first3(diff(&c[l | 2], &c[l & !2])),
                         },
                     };
                     emu.round(Type::FLOAT4, envs[l].sample(*texture, &c[l], lod))
@@ -459,6 +460,10 @@ pub fn evaluate_quad(
         values.push(quad);
     }
     values
+}
+
+fn first3(v: Value) -> [f64; 3] {
+    [v.c[0], v.c[1], v.c[2]]
 }
 
 fn diff(a: &Value, b: &Value) -> Value {

@@ -619,14 +619,14 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
 
     let mut unreadable = Unreadable::default();
     let mut properties = Vec::new();
-    if let Some(v) = top.get("properties") {
-        if let Some(m) = w.object(v, "/properties", "`properties`") {
-            for (pname, decl) in m {
-                match parse_property(&mut w, pname, decl) {
-                    Some(p) => properties.push(p),
-                    None => {
-                        unreadable.properties.insert(pname.clone());
-                    }
+    if let Some(v) = top.get("properties")
+        && let Some(m) = w.object(v, "/properties", "`properties`")
+    {
+        for (pname, decl) in m {
+            match parse_property(&mut w, pname, decl) {
+                Some(p) => properties.push(p),
+                None => {
+                    unreadable.properties.insert(pname.clone());
                 }
             }
         }
@@ -961,34 +961,34 @@ fn parse_node(w: &mut Walker, id: &str, decl: &Value) -> Option<NodeDecl> {
     }
 
     let mut inputs = Vec::new();
-    if let Some(v) = m.get("in") {
-        if let Some(ins) = w.object(v, &format!("{pointer}/in"), "`in`") {
-            for (port, src) in ins {
-                let pptr = format!("{pointer}/in/{}", escape_token(port));
-                if def.input(port).is_none() {
-                    let names: Vec<&str> = def.inputs.iter().map(|p| p.name).collect();
-                    let mut d = Diagnostic::error(
-                        codes::UNKNOWN_INPUT,
-                        format!("`{op}` has no input `{port}`"),
-                    )
-                    .at(&pptr)
-                    .at_key()
-                    .node(id)
-                    .port(port);
-                    if let Some(best) = closest(port, &names) {
-                        d = d.note(format!("did you mean `{best}`?"));
-                    }
-                    if names.is_empty() {
-                        d = d.note(format!("`{op}` takes no inputs"));
-                    } else {
-                        d = d.note(format!("its inputs are: {}", names.join(", ")));
-                    }
-                    w.diags.push(d);
-                    continue;
+    if let Some(v) = m.get("in")
+        && let Some(ins) = w.object(v, &format!("{pointer}/in"), "`in`")
+    {
+        for (port, src) in ins {
+            let pptr = format!("{pointer}/in/{}", escape_token(port));
+            if def.input(port).is_none() {
+                let names: Vec<&str> = def.inputs.iter().map(|p| p.name).collect();
+                let mut d = Diagnostic::error(
+                    codes::UNKNOWN_INPUT,
+                    format!("`{op}` has no input `{port}`"),
+                )
+                .at(&pptr)
+                .at_key()
+                .node(id)
+                .port(port);
+                if let Some(best) = closest(port, &names) {
+                    d = d.note(format!("did you mean `{best}`?"));
                 }
-                if let Some(s) = w.source(src, &pptr) {
-                    inputs.push((port.clone(), s));
+                if names.is_empty() {
+                    d = d.note(format!("`{op}` takes no inputs"));
+                } else {
+                    d = d.note(format!("its inputs are: {}", names.join(", ")));
                 }
+                w.diags.push(d);
+                continue;
+            }
+            if let Some(s) = w.source(src, &pptr) {
+                inputs.push((port.clone(), s));
             }
         }
     }

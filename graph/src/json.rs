@@ -96,10 +96,10 @@ fn child_token(stack: &mut [Frame]) -> String {
 
 /// After a value ends: an object waits for its next key.
 fn value_done(stack: &mut [Frame]) {
-    if let Some(f) = stack.last_mut() {
-        if f.object {
-            f.key = None;
-        }
+    if let Some(f) = stack.last_mut()
+        && f.object
+    {
+        f.key = None;
     }
 }
 

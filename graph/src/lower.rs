@@ -129,10 +129,11 @@ impl Builder {
     /// Marks `h` as the named output of the current node (for generated names).
     pub fn name_output(&mut self, h: Handle, port: &'static str) {
         let e = &mut self.module.exprs[h.index()];
-        if let Some(o) = self.origin {
-            if e.origin.node == o.node && e.origin.port.is_none() {
-                e.origin.port = Some(port);
-            }
+        if let Some(o) = self.origin
+            && e.origin.node == o.node
+            && e.origin.port.is_none()
+        {
+            e.origin.port = Some(port);
         }
     }
 

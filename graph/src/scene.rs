@@ -294,7 +294,7 @@ pub fn cube() -> Mesh {
     mesh
 }
 
-/// A plane facing +z (towards the default camera), from -1 to 1, slightly tilted back.
+/// A plane facing +z (towards the default camera), from -1 to 1.
 pub fn plane() -> Mesh {
     let mut mesh = Mesh::default();
     quad(
@@ -353,7 +353,35 @@ impl Default for Scene {
     }
 }
 
+/// A rotation about the y axis, then about the x axis (radians).
+pub fn rotation_yx(yaw: f64, pitch: f64) -> Mat4 {
+    let (sy, cy) = yaw.sin_cos();
+    let (sx, cx) = pitch.sin_cos();
+    let ry: Mat4 = [
+        [cy, 0.0, -sy, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [sy, 0.0, cy, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    let rx: Mat4 = [
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, cx, sx, 0.0],
+        [0.0, -sx, cx, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    mat_mul(&rx, &ry)
+}
+
 impl Scene {
+    /// The preview's model matrix for a mesh: the cube turned to show three faces, the sphere
+    /// and the plane as they are (the plane faces the camera).
+    pub fn model_for(mesh: MeshKind) -> Mat4 {
+        match mesh {
+            MeshKind::Cube => rotation_yx(-35f64.to_radians(), 25f64.to_radians()),
+            MeshKind::Sphere | MeshKind::Plane => IDENTITY,
+        }
+    }
+
     pub fn view(&self) -> Mat4 {
         look_at(self.eye, self.target, [0.0, 1.0, 0.0])
     }

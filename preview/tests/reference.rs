@@ -104,7 +104,10 @@ fn gpu_and_reference_agree_on_every_example() {
         let (material, shader) =
             built.unwrap_or_else(|| panic!("{}", diags.render(&path.display().to_string(), &text)));
         for mesh in [MeshKind::Sphere, MeshKind::Cube, MeshKind::Plane] {
-            let scene = Scene::default();
+            let scene = Scene {
+                model: Scene::model_for(mesh),
+                ..Scene::default()
+            };
             renderer.set_scene(&scene);
             renderer.set_mesh(mesh);
             renderer
