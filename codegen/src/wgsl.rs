@@ -197,6 +197,8 @@ impl<'m> Writer<'m> {
                 }
                 format!("{:?}h", h.to_f32())
             }
+            // -2147483648i would negate an out-of-range literal.
+            "i32" if x == i32::MIN as f64 => "(-2147483647i - 1i)".to_owned(),
             "i32" => format!("{}i", x as i64),
             _ => (x != 0.0).to_string(),
         })
@@ -584,9 +586,21 @@ impl<'m> Writer<'m> {
                     UnaryOp::Saturate => format!("saturate({x})"),
                     UnaryOp::Normalize => format!("{}({x})", self.normalize_fn(at)),
                     UnaryOp::Length => format!("length({x})"),
-                    UnaryOp::Dpdx => format!("dpdx({x})"),
-                    UnaryOp::Dpdy => format!("dpdy({x})"),
-                    UnaryOp::Fwidth => format!("fwidth({x})"),
+                    // WGSL's derivatives take f32 only: a half value goes through f32.
+                    UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth => {
+                        let f = match u {
+                            UnaryOp::Dpdx => "dpdx",
+                            UnaryOp::Dpdy => "dpdy",
+                            _ => "fwidth",
+                        };
+                        let ty = self.ty(at);
+                        let wide = self.ty(at.with_elem(Elem::Float));
+                        if ty == wide {
+                            format!("{f}({x})")
+                        } else {
+                            format!("{ty}({f}({wide}({x})))")
+                        }
+                    }
                     UnaryOp::Transpose => format!("transpose({x})"),
                 }
             }
@@ -597,6 +611,21 @@ impl<'m> Writer<'m> {
                     BinaryOp::Add => format!("({xa} + {ya})"),
                     BinaryOp::Subtract => format!("({xa} - {ya})"),
                     BinaryOp::Multiply => format!("({xa} * {ya})"),
+                    // WGSL makes an integer division by a constant zero an error, while x / 0 is
+                    // x at run time: divide by 1 where the constant divisor is 0.
+                    BinaryOp::Divide
+                        if xt.elem() == Some(Elem::Int)
+                            && self.module.literal(*y).is_some_and(|v| v.contains(&0.0)) =>
+                    {
+                        let v: Vec<f64> = self
+                            .module
+                            .literal(*y)
+                            .unwrap_or_default()
+                            .iter()
+                            .map(|c| if *c == 0.0 { 1.0 } else { *c })
+                            .collect();
+                        format!("({xa} / {})", self.literal(xt, &v)?)
+                    }
                     BinaryOp::Divide => format!("({xa} / {ya})"),
                     BinaryOp::Min => format!("min({xa}, {ya})"),
                     BinaryOp::Max => format!("max({xa}, {ya})"),
@@ -663,8 +692,11 @@ impl<'m> Writer<'m> {
                     "0".into()
                 }
             };
-            let fixed =
-                self.strict && e.ty.elem() == Some(Elem::Fixed) && !matches!(e.op, Op::Literal(_));
+            // Fixed matrices are not emulated (as in the evaluator): only scalars and vectors.
+            let fixed = e.ty.is_vector_or_scalar()
+                && self.strict
+                && e.ty.elem() == Some(Elem::Fixed)
+                && !matches!(e.op, Op::Literal(_));
             let text = if fixed {
                 format!("{}({text})", self.fixed_fn(e.ty))
             } else {

@@ -549,11 +549,11 @@ fn lower_node(
                         continue;
                     }
                 };
-                if elem == Elem::Int && v.iter().any(|x| x.fract() != 0.0) {
+                if elem == Elem::Int && v.iter().any(|x| !crate::types::is_i32(*x)) {
                     diags.push(err(
                         codes::BAD_LITERAL,
                         format!(
-                            "`{}` takes {t}: the literal must be a whole number",
+                            "`{}` takes {t}: the literal must be a whole number within the range of i32",
                             port.name
                         ),
                     ));

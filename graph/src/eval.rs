@@ -147,7 +147,13 @@ impl Emulation {
 
     /// Rounds a value of type `ty` as the emulated hardware would store it.
     pub fn round(&self, ty: Type, v: Value) -> Value {
-        match ty.elem().map(|e| self.round_of(e)) {
+        let round = ty.elem().map(|e| self.round_of(e)).map(|r| match (r, ty) {
+            // Fixed matrices are stored, not emulated: quantisation covers scalars and vectors.
+            (Round::FixedF16, Type::Matrix { .. }) => Round::F16,
+            (Round::FixedF32, Type::Matrix { .. }) => Round::F32,
+            (r, _) => r,
+        });
+        match round {
             None | Some(Round::Exact) => v,
             Some(Round::F32) => v.map(|x| x as f32 as f64),
             Some(Round::F16) => v.map(|x| half::f16::from_f64(x).to_f64()),

@@ -109,9 +109,16 @@ impl Builder {
         let v = v.as_slice().to_vec();
         // The constant must fit the type it is emitted as (f32 at least; half is checked
         // where f16 is emitted).
-        if v.iter()
-            .all(|c| c.is_finite() && c.abs() <= f32::MAX as f64)
-        {
+        let int = ty.elem() == Some(Elem::Int);
+        let fits = |c: &f64| {
+            c.is_finite()
+                && if int {
+                    (i32::MIN as f64..=i32::MAX as f64).contains(c)
+                } else {
+                    c.abs() <= f32::MAX as f64
+                }
+        };
+        if v.iter().all(fits) {
             Op::Literal(Literal(v))
         } else {
             let what = match op {
@@ -119,6 +126,8 @@ impl Builder {
                 Op::Binary(BinaryOp::Pow, ..) | Op::Unary(UnaryOp::Exp2, _) => {
                     "a power that overflows"
                 }
+                _ if int => "an integer beyond the range of i32",
+                _ if int => "an integer beyond the range of i32",
                 _ => "a value beyond the range of f32",
             };
             self.problems.push(Problem::NotFinite(what.to_owned()));

@@ -180,6 +180,11 @@ impl fmt::Display for Type {
     }
 }
 
+/// Whether `x` is a whole number that an i32 holds.
+pub fn is_i32(x: f64) -> bool {
+    x.fract() == 0.0 && (i32::MIN as f64..=i32::MAX as f64).contains(&x)
+}
+
 /// What happens when a value of one type meets a port of another (spec section 2).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Conversion {

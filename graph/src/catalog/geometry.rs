@@ -223,11 +223,11 @@ pub const DEFS: &[&NodeDef] = &[
                     format!("a {} literal does not fit type {ty}", natural),
                 ));
             }
-            if ty.elem() == Some(Elem::Int) && values.iter().any(|x| x.fract() != 0.0) {
+            if ty.elem() == Some(Elem::Int) && values.iter().any(|x| !crate::types::is_i32(*x)) {
                 return Err(ctx.error(
                     codes::BAD_LITERAL,
                     "/value",
-                    "an int constant must be a whole number",
+                    "an int constant must be a whole number within the range of i32",
                 ));
             }
             if ty.elem() == Some(Elem::Half) && values.iter().any(|x| x.abs() > 65504.0) {
