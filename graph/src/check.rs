@@ -59,10 +59,10 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     for (i, n) in nodes.iter().enumerate() {
         for (port, src) in &n.decl.inputs {
             let SourceDecl::Ref(s) = src else { continue };
-            let pointer = n.decl.input_pointer(port);
+            // Pointers are built only for diagnostics: most inputs never need one.
             let err = |code, msg: String| {
                 Diagnostic::error(code, msg)
-                    .at(&pointer)
+                    .at(n.decl.input_pointer(port))
                     .node(&n.decl.id)
                     .port(port)
             };
@@ -362,10 +362,9 @@ fn lower_node(
             .iter()
             .find(|(p, _)| p == port.name)
             .map(|(_, s)| s);
-        let pointer = decl.input_pointer(port.name);
         let err = |code, msg: String| {
             Diagnostic::error(code, msg)
-                .at(&pointer)
+                .at(decl.input_pointer(port.name))
                 .node(&decl.id)
                 .port(port.name)
         };
@@ -498,10 +497,9 @@ fn lower_node(
             PortType::Generic | PortType::Generic3 => generic,
             PortType::Any => None,
         };
-        let pointer = decl.input_pointer(port.name);
         let err = |code, msg: String| {
             Diagnostic::error(code, msg)
-                .at(&pointer)
+                .at(decl.input_pointer(port.name))
                 .node(&decl.id)
                 .port(port.name)
         };
@@ -578,7 +576,7 @@ fn lower_node(
                     }
                 }
                 let lit = b.lit(natural.with_elem(elem), &v);
-                match convert_to_port(b, lit, t, port.name, &decl.id, &pointer, "a literal", diags)
+                match convert_to_port(b, lit, t, port.name, decl, "a literal", diags)
                 {
                     Some(h) => h,
                     None => {
@@ -604,7 +602,7 @@ fn lower_node(
             }
             (Resolved::Value(h), Some(t)) => {
                 let what = describe_source(decl, port.name);
-                match convert_to_port(b, h, t, port.name, &decl.id, &pointer, &what, diags) {
+                match convert_to_port(b, h, t, port.name, decl, &what, diags) {
                     Some(h) => h,
                     None => {
                         failed = true;
@@ -652,13 +650,13 @@ fn convert_to_port(
     h: Handle,
     to: Type,
     port: &str,
-    node: &str,
-    pointer: &str,
+    decl: &NodeDecl,
     what: &str,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<Handle> {
+    let node = decl.id.as_str();
     let from = b.ty(h);
-    let at = |d: Diagnostic| d.at(pointer).node(node).port(port);
+    let at = |d: Diagnostic| d.at(decl.input_pointer(port)).node(node).port(port);
     match conversion(from, to) {
         Conversion::Identity | Conversion::Implicit => {}
         Conversion::Narrowing => diags.push(at(Diagnostic::warning(
