@@ -576,8 +576,7 @@ fn lower_node(
                     }
                 }
                 let lit = b.lit(natural.with_elem(elem), &v);
-                match convert_to_port(b, lit, t, port.name, decl, "a literal", diags)
-                {
+                match convert_to_port(b, lit, t, port.name, decl, "a literal", diags) {
                     Some(h) => h,
                     None => {
                         failed = true;
