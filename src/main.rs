@@ -8,6 +8,9 @@ use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod batch;
+mod test_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "matgraph",
@@ -76,11 +79,17 @@ impl CodegenArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Compile a material; the output is validated by naga before it is written.
+    /// Compile a material, or every material of a directory; the output is validated by naga
+    /// before it is written.
+    ///
+    /// With a directory, every *.json in it is compiled in parallel into the -o directory as
+    /// <stem>.wgsl, <stem>.layout.json and <stem>.rs (typed uniforms), like the build-script API
+    /// `matgraph_codegen::build::compile_dir`; --watch then rebuilds each material as it changes.
     Build {
-        /// Material file, or - for standard input.
+        /// Material file, - for standard input, or a directory of materials.
         input: String,
-        /// Output file (default: standard output; - too). Replaced atomically; left untouched on errors.
+        /// Output file (default: standard output; - too), or the output directory when the input
+        /// is a directory. Replaced atomically; left untouched on errors.
         #[arg(short, long)]
         output: Option<String>,
         /// Write the uniform layout and bindings report (JSON) here.
@@ -96,6 +105,10 @@ enum Command {
         /// Diagnostics format.
         #[arg(long, value_enum, default_value = "human")]
         format: Format,
+        /// With a directory: keep running and rebuild each material when it changes, printing
+        /// its diagnostics as they come.
+        #[arg(long)]
+        watch: bool,
     },
     /// Check materials and print their diagnostics.
     Check {
@@ -113,6 +126,11 @@ enum Command {
     /// bump). Cube properties without --cube use a generated sky (a black or white cube shows
     /// nothing useful in a preview).
     Render(RenderArgs),
+    /// Run a material's "tests" section on the CPU reference evaluator and on the GPU (a
+    /// one-pixel render per test). Exit status 1 when a test fails.
+    Test(test_cmd::TestArgs),
+    /// Print the JSON Schema of the material format (for editors: validation and completion).
+    Schema,
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -201,9 +219,38 @@ fn main() -> ExitCode {
             output,
             layout,
             target,
+            stage: _,
+            codegen,
+            format,
+            watch,
+        } if watch || Path::new(&input).is_dir() => {
+            if !Path::new(&input).is_dir() {
+                return io_error(&format!(
+                    "--watch takes a directory of materials, and `{input}` is not one"
+                ));
+            }
+            if layout.is_some() || !matches!(target, TargetArg::Wgsl) {
+                return io_error(
+                    "building a directory writes WGSL and a layout report per material: --layout and --target apply to one file",
+                );
+            }
+            batch::run(batch::BatchArgs {
+                dir: Path::new(&input),
+                out: output.as_deref(),
+                options: codegen.options(),
+                format,
+                watch,
+            })
+        }
+        Command::Build {
+            input,
+            output,
+            layout,
+            target,
             stage,
             codegen,
             format,
+            watch: _,
         } => build(
             &input,
             output.as_deref(),
@@ -219,6 +266,23 @@ fn main() -> ExitCode {
             format,
         } => check(&files, &codegen.options(), format),
         Command::Render(args) => render(&args),
+        Command::Test(args) => test_cmd::run(&args),
+        Command::Schema => {
+            let schema = matgraph_codegen::schema::schema();
+            print_stdout(&serde_json::to_string_pretty(&schema).unwrap_or_default());
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+/// Mesa's device-select Vulkan layer prints "error: XDG_RUNTIME_DIR is invalid or not set"
+/// on headless machines while it probes for a display; wgpu chooses the adapter itself.
+fn quiet_device_select() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        // SAFETY: called from the main thread before anything here has started another thread.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }
 }
 

@@ -333,6 +333,11 @@ fn cases() -> Vec<Case> {
             "A string over the 4096-byte limit",
             vec![err(LIMIT, "/name", 4, 5).says("4097 bytes")],
         ),
+        case(
+            "nesting_too_deep",
+            "Arrays and objects nested deeper than 127 levels",
+            vec![err(LIMIT, "", 4, 148).says("the limit is 127 levels")],
+        ),
         // --- ops ---------------------------------------------------------------------------
         case(
             "unknown_op",
@@ -911,7 +916,7 @@ fn cases() -> Vec<Case> {
 const MEANINGS: &[(&str, &str)] = &[
     (
         "E0001",
-        "The file is not JSON (syntax, a number beyond f64, NaN, nesting too deep).",
+        "The file is not JSON (syntax, a number beyond f64, NaN).",
     ),
     (
         "E0002",
@@ -945,7 +950,7 @@ const MEANINGS: &[(&str, &str)] = &[
     ),
     (
         "E0011",
-        "An input limit exceeded: file size, node count, string length.",
+        "An input limit exceeded: file size, node count, string length, nesting depth (docs/limits.md).",
     ),
     (
         "E0101",
@@ -1211,6 +1216,7 @@ case_tests! {
     pointer_escape,
     bad_property_name,
     string_too_long,
+    nesting_too_deep,
     unknown_op,
     unknown_op_referenced,
     number_too_large,

@@ -5,9 +5,12 @@
 //! module is validated by naga before it is returned: a material that type-checked but fails
 //! validation is a matgraph bug, reported as error E0900 naming the node behind the failing line.
 
+pub mod build;
 pub mod fs;
 pub mod layout;
 pub mod names;
+pub mod rust;
+pub mod schema;
 pub mod targets;
 pub mod wgsl;
 
@@ -57,6 +60,7 @@ impl Shader {
 
 /// Emits and validates WGSL for a checked material.
 pub fn generate(material: &Material, options: &Options) -> Result<Shader, Diagnostics> {
+    names::check(material)?;
     let emitted = wgsl::Writer::new(material, options).write().map_err(|e| {
         let node = &material.module.nodes[e.node as usize];
         let mut d = Diagnostics::default();

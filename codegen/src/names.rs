@@ -2,7 +2,31 @@
 //! `[A-Za-z_][A-Za-z0-9_]*`) behind a fixed prefix, so no document text reaches WGSL unchecked
 //! and no name can be a WGSL keyword or reserved word, or start with `__`.
 
-use matgraph_graph::PropertyDecl;
+use matgraph_graph::diag::{Diagnostic, Diagnostics, codes};
+use matgraph_graph::format::is_identifier;
+use matgraph_graph::{Material, PropertyDecl};
+
+/// Refuses a material holding a node id or property name that is not an identifier. `check`
+/// never makes one, but `Material`'s fields are public: this keeps the guarantee above for
+/// materials built or changed by other code too.
+pub fn check(m: &Material) -> Result<(), Diagnostics> {
+    let nodes = m.module.nodes.iter().map(|n| ("node id", n));
+    let props = m.properties.iter().map(|p| ("property name", &p.name));
+    match nodes.chain(props).find(|(_, name)| !is_identifier(name)) {
+        None => Ok(()),
+        Some((what, name)) => {
+            let mut d = Diagnostics::default();
+            d.push(
+                Diagnostic::error(
+                    codes::INTERNAL,
+                    format!("internal compiler error: the {what} {name:?} is not an identifier"),
+                )
+                .note("this material was not made by `check`; names must match [A-Za-z_][A-Za-z0-9_]*"),
+            );
+            Err(d)
+        }
+    }
+}
 
 /// The material uniform member of a property: the property name itself when it starts with a
 /// single `_` and a letter or digit (Unity's `_Color`; WGSL keywords never start with `_`),

@@ -197,20 +197,24 @@ impl Diagnostics {
 
     /// Machine-readable form: one object per diagnostic.
     pub fn to_json(&self, file_name: &str, text: &str) -> serde_json::Value {
+        // All positions in one pass: one scan per diagnostic is quadratic on big files.
+        let starts: Vec<usize> = self.0.iter().map(|d| d.span.map_or(0, |s| s.0)).collect();
+        let positions = json::line_cols(text, &starts);
         serde_json::Value::Array(
             self.0
                 .iter()
-                .map(|d| diagnostic_json(d, file_name, text))
+                .zip(positions)
+                .map(|(d, at)| diagnostic_json(d, file_name, d.span.map_or((0, 0), |_| at)))
                 .collect(),
         )
     }
 }
 
-fn diagnostic_json(d: &Diagnostic, file_name: &str, text: &str) -> serde_json::Value {
-    let (line, column) = d
-        .span
-        .map(|(s, _)| json::line_col(text, s))
-        .unwrap_or((0, 0));
+fn diagnostic_json(
+    d: &Diagnostic,
+    file_name: &str,
+    (line, column): (usize, usize),
+) -> serde_json::Value {
     json!({
         "file": file_name,
         "code": d.code,

@@ -327,10 +327,18 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
                 .chars()
                 .next()
                 .map_or(offset, |c| offset + c.len_utf8());
-            diags.push(
+            let d = if message.starts_with("recursion limit exceeded") {
+                Diagnostic::error(
+                    codes::LIMIT,
+                    format!(
+                        "arrays and objects nest too deep here; the limit is {} levels",
+                        limits::NESTING_DEPTH
+                    ),
+                )
+            } else {
                 Diagnostic::error(codes::JSON_SYNTAX, format!("invalid JSON: {message}"))
-                    .span((offset, end)),
-            );
+            };
+            diags.push(d.span((offset, end)));
             return (None, diags);
         }
     };
@@ -590,7 +598,16 @@ fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
-const TOP_FIELDS: &[&str] = &["matgraph", "name", "properties", "nodes", "tests", "editor"];
+// `$schema`: lets an editor find the JSON Schema (`matgraph schema`); the compiler ignores it.
+const TOP_FIELDS: &[&str] = &[
+    "matgraph",
+    "name",
+    "properties",
+    "nodes",
+    "tests",
+    "editor",
+    "$schema",
+];
 const PROPERTY_FIELDS: &[&str] = &["type", "default", "min", "max", "hdr", "srgb", "display"];
 const TEXTURE_DEFAULTS: &[&str] = &["white", "black", "gray", "bump"];
 const CUBE_DEFAULTS: &[&str] = &["black", "white"];
@@ -833,12 +850,12 @@ fn parse_property(w: &mut Walker, name: &str, decl: &Value) -> Option<PropertyDe
                 }
             };
             if vt.elem() == Some(crate::types::Elem::Int)
-                && default.iter().any(|x| x.fract() != 0.0)
+                && default.iter().any(|x| !crate::types::is_i32(*x))
             {
                 w.error(
                     codes::BAD_PROPERTY,
                     &dptr,
-                    "an int property's default must be a whole number",
+                    "an int property's default must be a whole number within the range of i32",
                 );
             }
             if let PropertyType::Range { .. } = ty {

@@ -218,6 +218,32 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// [`line_col`] of many offsets in one pass over the text, so that the diagnostics of a big
+/// file cost linear time, not one scan from the start per diagnostic.
+pub fn line_cols(text: &str, offsets: &[usize]) -> Vec<(usize, usize)> {
+    let mut order: Vec<usize> = (0..offsets.len()).collect();
+    order.sort_by_key(|&i| offsets[i]);
+    let mut out = vec![(1, 1); offsets.len()];
+    let (mut line, mut col) = (1, 1);
+    let mut chars = text.char_indices().peekable();
+    for i in order {
+        while let Some(&(at, c)) = chars.peek() {
+            if at >= offsets[i] {
+                break;
+            }
+            if c == '\n' {
+                line += 1;
+                col = 1;
+            } else {
+                col += 1;
+            }
+            chars.next();
+        }
+        out[i] = (line, col);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -252,5 +278,16 @@ mod tests {
     fn line_and_column_are_one_based() {
         assert_eq!(line_col("ab\ncd", 4), (2, 2));
         assert_eq!(line_col("ab", 0), (1, 1));
+    }
+
+    #[test]
+    fn line_cols_agree_with_line_col() {
+        let text = "{\n  \"ä\": [1,\n 2]\u{2028}, \"b\": 3}\n";
+        let offsets: Vec<usize> = (0..=text.len())
+            .rev()
+            .filter(|i| text.is_char_boundary(*i))
+            .collect();
+        let expected: Vec<_> = offsets.iter().map(|o| line_col(text, *o)).collect();
+        assert_eq!(line_cols(text, &offsets), expected);
     }
 }

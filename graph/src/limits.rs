@@ -10,3 +10,7 @@ pub const STRING_LEN: usize = 4096;
 pub const IDENTIFIER_LEN: usize = 64;
 /// Largest magnitude of a number in a document (fits f32 with room).
 pub const NUMBER_MAGNITUDE: f64 = 1.0e30;
+/// Deepest nesting of arrays and objects (the document itself is level 1): serde_json's
+/// recursion limit, which refuses deeper input before it can overflow the stack. Reported as
+/// E0011 (`format::parse`).
+pub const NESTING_DEPTH: usize = 127;

@@ -33,6 +33,8 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
 
+pub mod probe;
+
 pub use image::RgbaImage;
 pub use matgraph_graph::scene;
 pub use matgraph_graph::texture;
@@ -256,6 +258,14 @@ pub fn encode_png(img: &RgbaImage) -> Result<Vec<u8>, PreviewError> {
     Ok(out)
 }
 
+/// Which pipeline `build_material` makes: the preview's (sRGB colour, depth, back faces culled)
+/// or a probe's (float colour, no depth, no culling, no blending).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Pass {
+    Preview,
+    Probe,
+}
+
 /// The per-material GPU state that `set_material` rebuilds.
 struct MaterialState {
     material: Material,
@@ -462,7 +472,7 @@ impl Renderer {
             )));
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let built = self.build_material(material, shader, textures);
+        let built = self.build_material(material, shader, textures, Pass::Preview);
         let error = pollster::block_on(scope.pop());
         let state = built?;
         if let Some(e) = error {
@@ -481,6 +491,7 @@ impl Renderer {
         material: &Material,
         shader: &Shader,
         textures: &Textures,
+        pass: Pass,
     ) -> Result<MaterialState, PreviewError> {
         let device = &self.device;
         let layout = &shader.layout;
@@ -591,26 +602,38 @@ impl Renderer {
                 topology: wgpu::PrimitiveTopology::TriangleList,
                 strip_index_format: None,
                 front_face: wgpu::FrontFace::Ccw,
-                cull_mode: Some(wgpu::Face::Back),
+                cull_mode: match pass {
+                    Pass::Preview => Some(wgpu::Face::Back),
+                    Pass::Probe => None,
+                },
                 unclipped_depth: false,
                 polygon_mode: wgpu::PolygonMode::Fill,
                 conservative: false,
             },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(interface.blend == Blend::Opaque),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            depth_stencil: match pass {
+                Pass::Preview => Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(interface.blend == Blend::Opaque),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                Pass::Probe => None,
+            },
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("fs_main"),
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend,
+                    format: match pass {
+                        Pass::Preview => COLOR_FORMAT,
+                        Pass::Probe => probe::FORMAT,
+                    },
+                    blend: match pass {
+                        Pass::Preview => blend,
+                        Pass::Probe => None,
+                    },
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
             }),

@@ -1,0 +1,444 @@
+//! Graph unit tests on the GPU: a material's colour, or any node's output, at one
+//! [`Probe`] point, computed by the generated WGSL in a one-pixel render.
+//!
+//! How a probe renders:
+//! - A variant of the material is compiled whose `surface_output` is replaced by the value under
+//!   test, written unlit and unblended as the pixel: components 0-2 as rgb and 3 as alpha, zero
+//!   padded; a value with more than four components (a matrix) takes one render per four. Its
+//!   `vertex_output` is dropped, as the reference probe ignores it: the probe gives the point's
+//!   position and normal directly. Every expression is then computed in the fragment stage.
+//! - The camera sits at `position + normalize(view_dir)` looking at `position` (the probe's
+//!   scene, [`Probe::scene`]) with a very narrow field of view ([`FOV_Y_DEGREES`]), the object
+//!   transform is the identity and the light is directional towards `light_dir`, so view and
+//!   light directions arrive as given, and barely change across the pixel.
+//! - One triangle in the plane through `position` facing the camera covers the 1x1 target. Its
+//!   corners project to the NDC points (-1, -1), (3, -1), (-1, 3), which lie on the rasteriser's
+//!   sub-pixel grid, so the pixel centre (NDC 0, 0) has the exact barycentrics (1/2, 1/4, 1/4)
+//!   and the interpolated position is `position` to f32 rounding. Every other attribute (normal,
+//!   tangent, uv, colour) is the same at the three corners, so it arrives exactly and its
+//!   derivatives are zero: textures sample mip level 0, as in the reference probe.
+//! - The target is `Rgba32Float`: values above 1, below 0 and at full f32 precision survive.
+//!
+//! Textures take their declared defaults, cubes the generated sky (as [`reference::probe_values`]
+//! does), so both evaluators see the same texels.
+//!
+//! [`reference::probe_values`]: matgraph_graph::reference::probe_values
+
+use crate::{Pass, PreviewError, Renderer, Textures};
+use matgraph_codegen::Options;
+use matgraph_graph::ir::{Expr, Literal, Op, Origin};
+use matgraph_graph::reference::Probe;
+use matgraph_graph::scene::{self, Scene, Vertex};
+use matgraph_graph::unit::{self, Outcome};
+use matgraph_graph::{Blend, Elem, Handle, Lighting, Material, Roots, SurfaceRoots, Type};
+
+/// The probe target's format.
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// The probe camera's field of view: narrow, so that the one pixel spans 1.7e-4 radians and
+/// quantities that follow the position (view direction, reflection vector) change by no more
+/// than that across it; their texture lookups stay at mip level 0, as in the reference.
+pub const FOV_Y_DEGREES: f64 = 0.01;
+
+/// What a probe reads.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Target<'a> {
+    /// The surface colour (rgb) and alpha, before blending and alpha clipping.
+    Color,
+    /// A node's output (`port` None: its default output).
+    Node {
+        node: &'a str,
+        port: Option<&'a str>,
+    },
+}
+
+fn push(m: &mut Material, op: Op, ty: Type, origin: Origin) -> Handle {
+    m.module.exprs.push(Expr { op, ty, origin });
+    Handle(m.module.exprs.len() as u32 - 1)
+}
+
+fn to_float(m: &mut Material, h: Handle, origin: Origin) -> Handle {
+    let ty = m.module.ty(h);
+    if ty.elem() == Some(Elem::Float) {
+        h
+    } else {
+        push(m, Op::Convert(h), ty.with_elem(Elem::Float), origin)
+    }
+}
+
+/// The variant materials whose pixels hold the target's value, four components each, and the
+/// number of components.
+pub fn variants(material: &Material, target: Target) -> Result<(Vec<Material>, usize), String> {
+    let mut base = material.clone();
+    base.roots.vertex_position = None;
+    base.roots.vertex_normal = None;
+    let value = match target {
+        Target::Color => {
+            let Some(s) = material.roots.surface else {
+                // No surface output: the shader writes the fixed grey, as the reference says.
+                base.roots.surface = None;
+                return Ok((vec![base], 4));
+            };
+            let origin = material.module.expr(s.color).origin;
+            let c = to_float(&mut base, s.color, origin);
+            let a = to_float(&mut base, s.alpha, origin);
+            push(&mut base, Op::Compose(vec![c, a]), Type::FLOAT4, origin)
+        }
+        Target::Node { node, port } => material.output(node, port).ok_or_else(|| match port {
+            Some(p) => {
+                format!("node `{node}` has no live output `{p}` (is it dead, or an output node?)")
+            }
+            None => format!("node `{node}` has no live output (is it dead, or an output node?)"),
+        })?,
+    };
+    let ty = base.module.ty(value);
+    if !(ty.is_vector_or_scalar() || matches!(ty, Type::Matrix { .. })) {
+        return Err(format!("a {ty} value cannot be probed"));
+    }
+    let n = ty.components();
+    let origin = Origin {
+        port: None,
+        ..base.module.expr(value).origin
+    };
+    let mut out = Vec::new();
+    for first in (0..n).step_by(4) {
+        let mut m = base.clone();
+        let k = (n - first).min(4);
+        let part = if ty.is_vector_or_scalar() && first == 0 && k == n {
+            value
+        } else {
+            let idx: Vec<u8> = (first..first + k).map(|i| i as u8).collect();
+            let elem = ty.elem().unwrap_or(Elem::Float);
+            push(
+                &mut m,
+                Op::Swizzle(value, idx),
+                Type::vector(elem, k as u8),
+                origin,
+            )
+        };
+        let part = to_float(&mut m, part, origin);
+        let rgba = if k == 4 {
+            part
+        } else {
+            let zeros = push(
+                &mut m,
+                Op::Literal(Literal(vec![0.0; 4 - k])),
+                Type::vector(Elem::Float, (4 - k) as u8),
+                origin,
+            );
+            push(&mut m, Op::Compose(vec![part, zeros]), Type::FLOAT4, origin)
+        };
+        let color = push(
+            &mut m,
+            Op::Swizzle(rgba, vec![0, 1, 2]),
+            Type::FLOAT3,
+            origin,
+        );
+        let alpha = push(&mut m, Op::Swizzle(rgba, vec![3]), Type::FLOAT, origin);
+        m.roots = Roots {
+            surface: Some(SurfaceRoots {
+                color,
+                alpha,
+                lighting: Lighting::Unlit,
+                blend: Blend::Opaque,
+                alpha_clip: None,
+            }),
+            vertex_position: None,
+            vertex_normal: None,
+        };
+        out.push(m);
+    }
+    Ok((out, n))
+}
+
+/// The triangle that covers the probe's pixel in `scene`'s camera (see the module
+/// documentation).
+fn triangle(probe: &Probe, scene: &Scene) -> Result<[Vertex; 3], String> {
+    let v = scene::sub(scene.eye, scene.target);
+    let d = scene::dot(v, v).sqrt();
+    if d.is_nan() || d <= 1e-9 {
+        return Err("a probe's view_dir must not be the zero vector".into());
+    }
+    let view = scene.view();
+    let right = [view[0][0], view[1][0], view[2][0]];
+    let up = [view[0][1], view[1][1], view[2][1]];
+    if scene::dot(right, right) < 0.5 {
+        return Err(
+            "a GPU probe's view_dir must not be straight up or down (+y or -y): the camera's \
+             look-at needs a horizontal component"
+                .into(),
+        );
+    }
+    // At distance d, NDC (x, y) is view-space (x * d * tan(fov/2) * aspect, y * d * tan(fov/2)).
+    let h = d * (scene.fov_y_degrees.to_radians() / 2.0).tan();
+    let f = |x: f64| x as f32;
+    let corner = |nx: f64, ny: f64| {
+        let p: [f64; 3] =
+            std::array::from_fn(|i| probe.position[i] + nx * h * right[i] + ny * h * up[i]);
+        Vertex {
+            position: p.map(f),
+            normal: probe.normal.map(f),
+            tangent: probe.tangent.map(f),
+            uv0: probe.uv0.map(f),
+            uv1: probe.uv1.map(f),
+            color: probe.color.map(f),
+        }
+    };
+    Ok([corner(-1.0, -1.0), corner(3.0, -1.0), corner(-1.0, 3.0)])
+}
+
+impl Renderer {
+    /// The target's value at the probe point, computed by the generated WGSL in a one-pixel
+    /// render (see the module documentation). `options` are the code generation settings (use
+    /// `shader_f16: false` unless [`Renderer::shader_f16`]). The preview state (material, scene,
+    /// mesh, target) is left as it was.
+    pub fn probe(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        probe: &Probe,
+        target: Target,
+    ) -> Result<Vec<f64>, PreviewError> {
+        if options.shader_f16 && !self.shader_f16 {
+            return Err(PreviewError::Usage(format!(
+                "shader_f16 is set but the adapter `{}` has no shader-f16",
+                self.adapter_info.name
+            )));
+        }
+        let values = probe.values(material).map_err(PreviewError::Usage)?;
+        let (variants, n) = variants(material, target).map_err(PreviewError::Usage)?;
+        let scene = Scene {
+            fov_y_degrees: FOV_Y_DEGREES,
+            ..probe.scene()
+        };
+        let tri = triangle(probe, &scene).map_err(PreviewError::Usage)?;
+        let mut out = Vec::with_capacity(n.div_ceil(4) * 4);
+        for v in &variants {
+            let shader = matgraph_codegen::generate(v, options).map_err(|d| {
+                let text: Vec<String> = d.iter().map(|x| x.message.clone()).collect();
+                PreviewError::Gpu(format!(
+                    "the probe shader for `{}` did not compile: {}",
+                    material.name,
+                    text.join("; ")
+                ))
+            })?;
+            let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let state = self.build_material(v, &shader, &Textures::with_sky(), Pass::Probe);
+            let error = pollster::block_on(scope.pop());
+            let state = state?;
+            if let Some(e) = error {
+                return Err(PreviewError::Gpu(format!(
+                    "wgpu rejected the probe shader for `{}`: {e}",
+                    material.name
+                )));
+            }
+            if let Some(buf) = &state.uniform {
+                self.queue
+                    .write_buffer(buf, 0, &state.layout.pack(v, &values));
+            }
+            out.extend(self.draw_probe(&state, &scene, &tri)?);
+        }
+        out.truncate(n);
+        Ok(out)
+    }
+
+    /// The surface colour (rgb) and alpha at the probe point on the GPU.
+    pub fn probe_color(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        probe: &Probe,
+    ) -> Result<[f64; 4], PreviewError> {
+        let v = self.probe(material, options, probe, Target::Color)?;
+        Ok([v[0], v[1], v[2], v[3]])
+    }
+
+    /// `node`'s output `port` (None: its default output) at the probe point on the GPU.
+    pub fn probe_node(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        node: &str,
+        port: Option<&str>,
+        probe: &Probe,
+    ) -> Result<Vec<f64>, PreviewError> {
+        self.probe(material, options, probe, Target::Node { node, port })
+    }
+
+    /// Runs the material's `"tests"` section on the GPU (the counterpart of
+    /// `matgraph_graph::unit::run`). A test whose probe cannot render fails with the reason.
+    pub fn run_tests(&mut self, material: &Material, options: &Options) -> Vec<Outcome> {
+        material
+            .tests
+            .iter()
+            .map(|t| {
+                let p = unit::probe(t);
+                let target = match &t.node {
+                    None => Target::Color,
+                    Some(node) => Target::Node {
+                        node,
+                        port: t.port.as_deref(),
+                    },
+                };
+                let actual = self
+                    .probe(material, options, &p, target)
+                    .map_err(|e| e.to_string());
+                unit::judge(t, actual)
+            })
+            .collect()
+    }
+
+    fn draw_probe(
+        &self,
+        state: &crate::MaterialState,
+        scene: &Scene,
+        tri: &[Vertex; 3],
+    ) -> Result<[f64; 4], PreviewError> {
+        use wgpu::util::DeviceExt;
+        let device = &self.device;
+        let uniform = |label, contents: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
+        };
+        let scene_buf = uniform("probe scene", &scene.scene_uniform(1.0));
+        let object_buf = uniform("probe object", &scene.object_uniform());
+        let scene_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("probe scene"),
+            layout: &self.scene_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: scene_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: object_buf.as_entire_binding(),
+                },
+            ],
+        });
+        let bytes: Vec<u8> = tri.iter().flat_map(|v| v.to_bytes()).collect();
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("probe triangle"),
+            contents: &bytes,
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let target = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("probe pixel"),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = target.create_view(&Default::default());
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe read-back"),
+            size: wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("probe"),
+        });
+        {
+            // Cleared to NaN: a pixel the triangle missed cannot pass for a value.
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("probe"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: f64::NAN,
+                            g: f64::NAN,
+                            b: f64::NAN,
+                            a: f64::NAN,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&state.pipeline);
+            pass.set_bind_group(0, &scene_group, &[]);
+            pass.set_bind_group(1, &state.bind_group, &[]);
+            pass.set_vertex_buffer(0, vertices.slice(..));
+            pass.draw(0..3, 0..1);
+        }
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &target,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT),
+                    rows_per_image: Some(1),
+                },
+            },
+            wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.queue.submit([encoder.finish()]);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(PreviewError::Gpu(format!("wgpu rejected the probe: {e}")));
+        }
+        let slice = readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| PreviewError::Gpu(format!("waiting for the probe failed: {e}")))?;
+        match rx.recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => {
+                return Err(PreviewError::Gpu(format!(
+                    "cannot read the probe back: {e}"
+                )));
+            }
+            Err(_) => {
+                return Err(PreviewError::Gpu(
+                    "the probe read-back never finished".into(),
+                ));
+            }
+        }
+        let px = {
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| PreviewError::Gpu(format!("cannot map the probe: {e}")))?;
+            std::array::from_fn(|i| {
+                f32::from_le_bytes([
+                    data[4 * i],
+                    data[4 * i + 1],
+                    data[4 * i + 2],
+                    data[4 * i + 3],
+                ]) as f64
+            })
+        };
+        readback.unmap();
+        Ok(px)
+    }
+}

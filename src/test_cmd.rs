@@ -1,0 +1,171 @@
+//! `matgraph test MAT.json [--gpu | --reference]`: runs a material's `"tests"` section on the
+//! CPU reference evaluator (f64) and on the GPU (one-pixel renders, `Renderer::run_tests`).
+
+use crate::{EXIT_MATERIAL, Format, PrecisionArg, print_diagnostics, print_stdout};
+use matgraph_codegen::{Options, Precision};
+use matgraph_graph::eval::Emulation;
+use matgraph_graph::unit::{self, Outcome};
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct TestArgs {
+    /// Material file, or - for standard input.
+    input: String,
+    /// Run on the GPU only.
+    #[arg(long)]
+    gpu: bool,
+    /// Run on the CPU reference evaluator only.
+    #[arg(long)]
+    reference: bool,
+    /// Precision mode of the generated code (and, for strict, of the reference's fixed
+    /// emulation). half and fixed compute in f32 on the GPU unless --f16.
+    #[arg(long, value_enum, default_value = "declared")]
+    precision: PrecisionArg,
+    /// Use shader-f16 on the GPU when the adapter has it (half and fixed in f16).
+    #[arg(long)]
+    f16: bool,
+    /// Results as human-readable lines or as a JSON array.
+    #[arg(long, value_enum, default_value = "human")]
+    format: Format,
+}
+
+fn numbers(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+pub fn run(args: &TestArgs) -> ExitCode {
+    let (name, text) = match crate::read_input(&args.input) {
+        Ok(x) => x,
+        Err(e) => return crate::io_error(&e),
+    };
+    let precision = crate::precision(args.precision);
+    let (reference, gpu) = match (args.reference, args.gpu) {
+        (false, false) | (true, true) => (true, true),
+        (r, g) => (r, g),
+    };
+    let mut options = Options {
+        shader_f16: false,
+        precision,
+    };
+    let (result, diags) = matgraph_codegen::build(&text, &options);
+    print_diagnostics(&name, &text, &diags, Format::Human);
+    let Some((material, _)) = result else {
+        return ExitCode::from(EXIT_MATERIAL);
+    };
+    if material.tests.is_empty() {
+        eprintln!(
+            "matgraph: `{name}` has no tests (a \"tests\" section: inputs -> expected output, see the README)"
+        );
+        return ExitCode::SUCCESS;
+    }
+    let mut renderer = None;
+    if gpu {
+        crate::quiet_device_select();
+        match matgraph_preview::Renderer::new() {
+            Ok(r) => {
+                eprintln!("matgraph: gpu: {}", r.adapter_description());
+                renderer = Some(r);
+            }
+            Err(e) => {
+                return crate::io_error(&format!(
+                    "the GPU tests need an adapter: {e} (or run only the reference: --reference)"
+                ));
+            }
+        }
+    }
+    let gpu_material = if args.f16 && renderer.as_ref().is_some_and(|r| r.shader_f16()) {
+        options.shader_f16 = true;
+        match matgraph_codegen::build(&text, &options).0 {
+            Some((m, _)) => m,
+            None => return ExitCode::from(EXIT_MATERIAL),
+        }
+    } else {
+        material.clone()
+    };
+
+    let mut runs: Vec<(&str, Vec<Outcome>)> = Vec::new();
+    if reference {
+        let emulation = match precision {
+            Precision::Strict => Emulation::of(Precision::Strict, false),
+            _ => Emulation::EXACT,
+        };
+        runs.push(("reference", unit::run(&material, emulation)));
+    }
+    if let Some(r) = &mut renderer {
+        runs.push(("gpu", r.run_tests(&gpu_material, &options)));
+    }
+
+    // Each test's line in the file.
+    let mut index = matgraph_graph::json::SpanIndex::default();
+    matgraph_graph::json::scan(&text, Some(&mut index));
+    let line_of = |pointer: &str| {
+        index
+            .value(pointer)
+            .map(|(s, _)| matgraph_graph::json::line_col(&text, s).0)
+            .unwrap_or(0)
+    };
+
+    let total: usize = runs.iter().map(|(_, o)| o.len()).sum();
+    let passed: usize = runs
+        .iter()
+        .map(|(_, o)| o.iter().filter(|x| x.passed()).count())
+        .sum();
+    match args.format {
+        Format::Human => {
+            let mut out = String::new();
+            for i in 0..material.tests.len() {
+                for (side, outcomes) in &runs {
+                    let o = &outcomes[i];
+                    let at = format!("{name}:{}", line_of(&o.pointer));
+                    match &o.failure {
+                        None => out.push_str(&format!("{at}: ok    {side:<9}  {}\n", o.name)),
+                        Some(f) => {
+                            out.push_str(&format!("{at}: FAIL  {side:<9}  {}: {f}\n", o.name));
+                            out.push_str(&format!("    expected {}\n", numbers(&o.expected)));
+                            if let Some(a) = &o.actual {
+                                out.push_str(&format!("    got      {}\n", numbers(a)));
+                            }
+                        }
+                    }
+                }
+            }
+            let sides: Vec<&str> = runs.iter().map(|(s, _)| *s).collect();
+            out.push_str(&format!(
+                "matgraph test: {passed} of {total} passed ({} test{} on the {})",
+                material.tests.len(),
+                if material.tests.len() == 1 { "" } else { "s" },
+                sides.join(" and the ")
+            ));
+            print_stdout(&out);
+        }
+        Format::Json => {
+            let (name, line_of) = (&name, &line_of);
+            let items: Vec<serde_json::Value> = runs
+                .iter()
+                .flat_map(|(side, outcomes)| {
+                    outcomes.iter().map(move |o| {
+                        serde_json::json!({
+                            "file": name,
+                            "name": o.name,
+                            "pointer": o.pointer,
+                            "line": line_of(&o.pointer),
+                            "evaluator": side,
+                            "passed": o.passed(),
+                            "expected": o.expected,
+                            "actual": o.actual,
+                            "tolerance": o.tolerance,
+                            "failure": o.failure,
+                        })
+                    })
+                })
+                .collect();
+            print_stdout(&serde_json::to_string_pretty(&items).unwrap_or_default());
+        }
+    }
+    if passed == total {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_MATERIAL)
+    }
+}

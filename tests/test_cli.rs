@@ -1,0 +1,130 @@
+//! `matgraph test MAT.json`: the "tests" section on the reference evaluator and on the GPU
+//! (lavapipe here; without an adapter the GPU cases fail with the install hint).
+
+use std::process::{Command, Output, Stdio};
+
+fn matgraph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_matgraph"))
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+fn example(name: &str) -> String {
+    format!("{}/examples/{name}.json", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn passing_tests_run_on_both_evaluators() {
+    let o = matgraph(&["test", &example("simple_surface")]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{err}");
+    assert_eq!(out.matches("ok    reference").count(), 3, "{out}");
+    assert_eq!(out.matches("ok    gpu").count(), 3, "{out}");
+    assert!(out.contains("simple_surface.json:13: ok"), "{out}");
+    assert!(
+        out.contains("matgraph test: 6 of 6 passed (3 tests on the reference and the gpu)"),
+        "{out}"
+    );
+    assert!(err.contains("gpu: "), "{err}");
+}
+
+#[test]
+fn node_tests_pass_on_both() {
+    let o = matgraph(&["test", &example("blinn_phong_by_hand")]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{err}");
+    assert!(out.contains("8 of 8 passed"), "{out}");
+}
+
+#[test]
+fn one_evaluator_only() {
+    let o = matgraph(&["test", &example("simple_surface"), "--reference"]);
+    let (out, _) = text(&o);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(!out.contains("gpu"), "{out}");
+    let o = matgraph(&["test", &example("simple_surface"), "--gpu"]);
+    let (out, _) = text(&o);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(!out.contains("reference  "), "{out}");
+    assert!(out.contains("3 of 3 passed"), "{out}");
+}
+
+#[test]
+fn a_wrong_expectation_fails_on_both_with_exit_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text_in = std::fs::read_to_string(example("simple_surface")).unwrap();
+    let wrong = text_in.replace(
+        "\"expect\": [0.5, 0.5, 0.5, 1]",
+        "\"expect\": [0.5, 0.6, 0.5, 1]",
+    );
+    assert_ne!(wrong, text_in);
+    let path = tmp.path().join("wrong.json");
+    std::fs::write(&path, wrong).unwrap();
+    let o = matgraph(&["test", path.to_str().unwrap()]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(
+        out.contains("wrong.json:17: FAIL  reference  light at 60 degrees"),
+        "{out}"
+    );
+    assert!(out.contains("wrong.json:17: FAIL  gpu"), "{out}");
+    assert!(out.contains("off by 1.000e-1"), "{out}");
+    assert!(out.contains("    expected [0.5, 0.6, 0.5, 1]"), "{out}");
+    assert!(out.contains("4 of 6 passed"), "{out}");
+
+    // JSON results.
+    let o = matgraph(&["test", path.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let items = v.as_array().unwrap();
+    assert_eq!(items.len(), 6);
+    let failed: Vec<&serde_json::Value> = items.iter().filter(|i| i["passed"] == false).collect();
+    assert_eq!(failed.len(), 2);
+    assert_eq!(failed[0]["pointer"], "/tests/1");
+    assert_eq!(failed[0]["line"], 17);
+}
+
+#[test]
+fn material_errors_exit_1_and_io_errors_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.json");
+    std::fs::write(
+        &bad,
+        r#"{ "matgraph": 1, "nodes": { "out": { "op": "surface_output", "in": { "albedo": "nope" } } },
+            "tests": [ { "expect": [0, 0, 0, 1] } ] }"#,
+    )
+    .unwrap();
+    let o = matgraph(&["test", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).1.contains("nope"));
+    let o = matgraph(&["test", "/nonexistent/m.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    // A test naming a dead node fails with the reason, on both.
+    let dead = tmp.path().join("dead.json");
+    std::fs::write(
+        &dead,
+        r#"{ "matgraph": 1, "nodes": { "t": { "op": "time" }, "out": { "op": "surface_output" } },
+            "tests": [ { "node": "t", "expect": 0 } ] }"#,
+    )
+    .unwrap();
+    let o = matgraph(&["test", dead.to_str().unwrap()]);
+    let (out, _) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert_eq!(out.matches("has no live output").count(), 2, "{out}");
+}
+
+#[test]
+fn a_material_without_tests_says_so() {
+    let o = matgraph(&["test", &example("bumped_specular")]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(text(&o).1.contains("has no tests"));
+}
