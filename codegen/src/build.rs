@@ -77,13 +77,15 @@ impl FileResult {
 
     /// One line per warning: `file:line:column: warning[code]: message`.
     pub fn warning_lines(&self) -> Vec<String> {
-        self.diagnostics
-            .warnings()
-            .map(|d| {
-                let (line, col) = d
-                    .span
-                    .map(|(s, _)| matgraph_graph::json::line_col(&self.text, s))
-                    .unwrap_or((0, 0));
+        // All positions in one pass over the text (one scan per warning is quadratic).
+        let warnings: Vec<_> = self.diagnostics.warnings().collect();
+        let starts: Vec<usize> = warnings.iter().map(|d| d.span.map_or(0, |s| s.0)).collect();
+        let positions = matgraph_graph::json::line_cols(&self.text, &starts);
+        warnings
+            .iter()
+            .zip(positions)
+            .map(|(d, at)| {
+                let (line, col) = d.span.map_or((0, 0), |_| at);
                 format!(
                     "{}:{line}:{col}: warning[{}]: {}",
                     self.source.display(),

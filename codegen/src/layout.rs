@@ -104,7 +104,8 @@ pub fn compute(m: &Material, used: &[bool]) -> Layout {
     layout
 }
 
-fn type_name(p: &matgraph_graph::PropertyDecl) -> String {
+/// The property type as the document spells it (`range`, `color`, `float3`, ...).
+pub(crate) fn type_name(p: &matgraph_graph::PropertyDecl) -> String {
     match &p.ty {
         PropertyType::Value(t) => t.to_string(),
         PropertyType::Range { .. } => "range".into(),

@@ -23,6 +23,7 @@
 
 use crate::Shader;
 use crate::layout::Member;
+use crate::layout::type_name;
 use matgraph_graph::{Elem, Material};
 use std::fmt::Write;
 
@@ -246,17 +247,6 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
         "/// The vertex and fragment entry points.\n#[allow(dead_code)]\npub const VERTEX_ENTRY: &str = \"vs_main\";\n#[allow(dead_code)]\npub const FRAGMENT_ENTRY: &str = \"fs_main\";"
     );
     out
-}
-
-fn type_name(p: &matgraph_graph::PropertyDecl) -> String {
-    use matgraph_graph::PropertyType;
-    match &p.ty {
-        PropertyType::Value(t) => t.to_string(),
-        PropertyType::Range { .. } => "range".into(),
-        PropertyType::Color { .. } => "color".into(),
-        PropertyType::Texture2d => "texture2d".into(),
-        PropertyType::TextureCube => "texturecube".into(),
-    }
 }
 
 #[cfg(test)]
