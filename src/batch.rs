@@ -120,6 +120,70 @@ pub fn run(args: BatchArgs) -> ExitCode {
     watch(&args, &out)
 }
 
+/// `matgraph build MAT.json [-o OUT] --watch`: `build` once, then again each time the file is
+/// saved, until killed. Its directory is watched, not the file: editors often save by writing a
+/// new file and renaming it over the old one.
+pub fn watch_file(path: &Path, mut build: impl FnMut() -> ExitCode) -> ExitCode {
+    use notify::{RecursiveMode, Watcher};
+    let _ = build();
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let Some(name) = path.file_name().map(|n| n.to_owned()) else {
+        return crate::io_error(&format!("`{}` names no file", path.display()));
+    };
+    let (tx, rx) = mpsc::channel();
+    let mut watcher = match notify::recommended_watcher(move |event| {
+        let _ = tx.send(event);
+    }) {
+        Ok(w) => w,
+        Err(e) => return crate::io_error(&format!("cannot watch files: {e}")),
+    };
+    if let Err(e) = watcher.watch(dir, RecursiveMode::NonRecursive) {
+        return crate::io_error(&format!("cannot watch `{}`: {e}", dir.display()));
+    }
+    eprint_flush(&format!(
+        "matgraph: watching `{}` for changes (Ctrl-C stops)\n",
+        path.display()
+    ));
+    loop {
+        let first: notify::Result<notify::Event> = match rx.recv() {
+            Ok(e) => e,
+            Err(_) => return crate::io_error("the file watcher stopped"),
+        };
+        let mut events = vec![first];
+        while let Ok(e) = rx.recv_timeout(DEBOUNCE) {
+            events.push(e);
+        }
+        let touched = events.iter().any(|e| match e {
+            Ok(e) => {
+                !matches!(e.kind, notify::EventKind::Access(_))
+                    && e.paths
+                        .iter()
+                        .any(|p| p.file_name() == Some(name.as_os_str()))
+            }
+            Err(_) => false,
+        });
+        if !touched {
+            continue;
+        }
+        if !path.is_file() {
+            eprint_flush(&format!(
+                "matgraph: `{}` was removed (its outputs stay)\n",
+                path.display()
+            ));
+            continue;
+        }
+        let ok = build() == ExitCode::SUCCESS;
+        eprint_flush(&format!(
+            "matgraph: {} `{}`\n",
+            if ok { "rebuilt" } else { "failed to build" },
+            path.display()
+        ));
+    }
+}
+
 /// Rebuilds each material that changes, until killed.
 fn watch(args: &BatchArgs, out: &Path) -> ExitCode {
     use notify::{RecursiveMode, Watcher};

@@ -223,12 +223,7 @@ fn main() -> ExitCode {
             codegen,
             format,
             watch,
-        } if watch || Path::new(&input).is_dir() => {
-            if !Path::new(&input).is_dir() {
-                return io_error(&format!(
-                    "--watch takes a directory of materials, and `{input}` is not one"
-                ));
-            }
+        } if Path::new(&input).is_dir() => {
             if layout.is_some() || !matches!(target, TargetArg::Wgsl) {
                 return io_error(
                     "building a directory writes WGSL and a layout report per material: --layout and --target apply to one file",
@@ -250,16 +245,30 @@ fn main() -> ExitCode {
             stage,
             codegen,
             format,
-            watch: _,
-        } => build(
-            &input,
-            output.as_deref(),
-            layout.as_deref(),
-            target,
-            stage,
-            &codegen.options(),
-            format,
-        ),
+            watch,
+        } => {
+            let options = codegen.options();
+            let once = || {
+                build(
+                    &input,
+                    output.as_deref(),
+                    layout.as_deref(),
+                    target,
+                    stage,
+                    &options,
+                    format,
+                )
+            };
+            if !watch {
+                return once();
+            }
+            if input == "-" || !Path::new(&input).is_file() {
+                return io_error(&format!(
+                    "--watch takes a material file or a directory of materials, and `{input}` is neither"
+                ));
+            }
+            batch::watch_file(Path::new(&input), once)
+        }
         Command::Check {
             files,
             codegen,
@@ -292,10 +301,10 @@ fn read_input(input: &str) -> Result<(String, String), String> {
         std::io::stdin()
             .read_to_string(&mut text)
             .map_err(|e| format!("cannot read standard input: {e}"))?;
-        Ok(("<stdin>".into(), text))
+        Ok(("<stdin>".into(), matgraph_graph::strip_bom(text)))
     } else {
         let bytes = std::fs::read(input).map_err(|e| format!("cannot read `{input}`: {e}"))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
+        let text = matgraph_graph::decode_text(bytes).map_err(|e| {
             format!(
                 "`{input}` is not UTF-8 text (invalid byte at offset {})",
                 e.utf8_error().valid_up_to()

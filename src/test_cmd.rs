@@ -44,6 +44,8 @@ pub fn run(args: &TestArgs) -> ExitCode {
         (false, false) | (true, true) => (true, true),
         (r, g) => (r, g),
     };
+    // Without --gpu, a machine with no adapter still runs the reference, and says so.
+    let gpu_optional = !args.gpu;
     let mut options = Options {
         shader_f16: false,
         precision,
@@ -66,6 +68,11 @@ pub fn run(args: &TestArgs) -> ExitCode {
             Ok(r) => {
                 eprintln!("matgraph: gpu: {}", r.adapter_description());
                 renderer = Some(r);
+            }
+            Err(e @ matgraph_preview::PreviewError::NoAdapter(_)) if gpu_optional => {
+                eprintln!(
+                    "matgraph: gpu: skipped, only the reference runs: {e} (--gpu makes this an error)"
+                );
             }
             Err(e) => {
                 return crate::io_error(&format!(

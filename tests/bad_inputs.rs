@@ -152,7 +152,7 @@ fn cases() -> Vec<Case> {
         case(
             "number_1e400",
             "A number beyond f64 (1e400) is a JSON error",
-            vec![err(JSON_SYNTAX, "", 4, 45).says("number out of range")],
+            vec![err(JSON_SYNTAX, "", 4, 41).says("number out of range")],
         ),
         case(
             "nan_literal",
@@ -288,7 +288,7 @@ fn cases() -> Vec<Case> {
         case(
             "version_string",
             "The version as a string (\"1\")",
-            vec![err(VERSION, "/matgraph", 2, 15)],
+            vec![err(VERSION, "/matgraph", 2, 15).says("the integer 1, not the string \"1\"")],
         ),
         case(
             "unicode_column",
@@ -737,15 +737,19 @@ fn cases() -> Vec<Case> {
         ),
         case(
             "narrowing",
-            "Warning: a float into a half port",
+            "Warning: constants that half and fixed cannot hold (other narrowing is silent)",
             vec![
-                warn(NARROWING, "/nodes/out/in/specular", 7, 58)
+                warn(NARROWING, "/nodes/out/in/specular", 5, 58)
                     .node("out")
                     .port("specular")
-                    .says("float")
-                    .says("half")
-                    .says("`@_Shininess`")
-                    .says("`out`"),
+                    .says("`big` (float) narrows to half")
+                    .says("70000")
+                    .says("65504"),
+                warn(NARROWING, "/nodes/out/in/gloss", 5, 74)
+                    .node("out")
+                    .port("gloss")
+                    .says("fixed")
+                    .says("[-2, 2]"),
             ],
         )
         .compiles(),
@@ -768,9 +772,6 @@ fn cases() -> Vec<Case> {
                 warn(TRUNCATION, "/nodes/sum/in/b", 6, 51)
                     .node("sum")
                     .port("b"),
-                warn(NARROWING, "/nodes/out/in/alpha", 7, 55)
-                    .node("out")
-                    .port("alpha"),
             ],
         )
         .compiles(),
@@ -998,7 +999,7 @@ const MEANINGS: &[(&str, &str)] = &[
     ),
     (
         "W0002",
-        "Narrowing: a float into a half or fixed port (both ends named).",
+        "A constant narrowed into a half or fixed port that cannot hold it (|x| > 65504 for half, outside [-2, 2] for fixed). Other narrowing is silent, as in Cg, and listed in the layout report.",
     ),
     (
         "W0003",

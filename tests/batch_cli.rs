@@ -101,8 +101,8 @@ fn batch_usage_errors_exit_2() {
         vec!["build", "m", "-o", "out", "--layout", "l.json"],
         vec!["build", "m", "-o", "out", "--target", "spirv"],
         vec!["build", "m", "-o", "m"],
-        vec!["build", "m/red.json", "-o", "x.wgsl", "--watch"],
         vec!["build", "missing", "-o", "out", "--watch"],
+        vec!["build", "-", "-o", "x.wgsl", "--watch"],
     ] {
         let o = matgraph(&args, tmp.path());
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -201,4 +201,46 @@ fn watch_rebuilds_on_change_and_reports_errors_as_they_come() {
     // A new file is built too.
     std::fs::write(src.join("b.json"), RED).unwrap();
     w.wait_for("the new file", |_| out.join("b.wgsl").exists());
+}
+
+#[test]
+fn watch_of_one_file_rebuilds_it_on_each_save() {
+    let tmp = tempfile::tempdir().unwrap();
+    let src = tmp.path().join("m");
+    std::fs::create_dir(&src).unwrap();
+    std::fs::write(src.join("a.json"), RED).unwrap();
+    std::fs::write(src.join("other.json"), RED).unwrap();
+    let w = Watcher::start(
+        tmp.path(),
+        &[
+            "build",
+            "m/a.json",
+            "-o",
+            "a.wgsl",
+            "--layout",
+            "a.layout.json",
+            "--watch",
+        ],
+    );
+    w.wait_for("the first build and the watch", |e| e.contains("watching"));
+    let wgsl = || std::fs::read_to_string(tmp.path().join("a.wgsl")).unwrap_or_default();
+    let first = wgsl();
+    assert!(first.contains("fn fs_main"), "{}", w.stderr());
+    assert!(tmp.path().join("a.layout.json").exists());
+
+    // Another file in the folder changing rebuilds nothing.
+    std::fs::write(src.join("other.json"), BLUE).unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(!w.stderr().contains("rebuilt"), "{}", w.stderr());
+
+    std::fs::write(src.join("a.json"), BLUE).unwrap();
+    w.wait_for("the rebuild", |e| e.contains("rebuilt") && wgsl() != first);
+    assert!(!wgsl().contains("mg_light_dir"), "unlit now");
+    let rebuilt = wgsl();
+
+    std::fs::write(src.join("a.json"), BROKEN).unwrap();
+    w.wait_for("the diagnostics", |e| {
+        e.contains("nope") && e.contains("failed to build")
+    });
+    assert_eq!(wgsl(), rebuilt, "a broken save keeps the last good output");
 }

@@ -28,12 +28,12 @@ const BAD: &str = r#"{
 "#;
 const BAD_LINE: &str = r#"    "out": { "op": "surface_output", "in": { "albedo": "uv" } }"#;
 
-/// Compiles with a narrowing warning at line 4, column 58.
+/// Compiles with a truncation warning at line 4, column 56.
 const WARNS: &str = r#"{
   "matgraph": 1,
   "nodes": {
-    "out": { "op": "surface_output", "in": { "specular": "t" } },
-    "t":   { "op": "time" }
+    "out": { "op": "surface_output", "in": { "albedo": "c" } },
+    "c":   { "op": "vertex_color" }
   }
 }
 "#;
@@ -199,7 +199,7 @@ fn check_several_files_reports_each() {
         got,
         vec![
             ("bad.json".to_owned(), "E0201".to_owned()),
-            ("warns.json".to_owned(), "W0002".to_owned())
+            ("warns.json".to_owned(), "W0003".to_owned())
         ]
     );
 }
@@ -225,8 +225,8 @@ fn warnings_do_not_fail_the_build() {
     let out = matgraph(dir.path(), &["build", "warns.json", "-o", "out.wgsl"]);
     assert_eq!(code(&out), 0, "{}", show(&out));
     let err = stderr(&out);
-    assert!(err.contains("warning[W0002]"), "{}", show(&out));
-    assert!(err.contains("warns.json:4:58"), "{}", show(&out));
+    assert!(err.contains("warning[W0003]"), "{}", show(&out));
+    assert!(err.contains("warns.json:4:56"), "{}", show(&out));
     assert!(dir.path().join("out.wgsl").exists());
 }
 
@@ -416,4 +416,47 @@ fn unwritable_output_exits_2() {
     assert_eq!(code(&out), 2, "{}", show(&out));
     assert!(stderr(&out).contains("no_such_dir"), "{}", show(&out));
     assert_eq!(listing(dir.path()), vec!["good.json"]);
+}
+
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    let with_bom = format!("\u{feff}{WARNS}");
+    let dir = dir_with(&[("bom.json", with_bom.as_str())]);
+    let out = matgraph(dir.path(), &["build", "bom.json", "-o", "out.wgsl"]);
+    assert_eq!(code(&out), 0, "{}", show(&out));
+    // Positions are those an editor shows: the mark takes no column.
+    assert!(stderr(&out).contains("bom.json:4:56"), "{}", show(&out));
+    assert!(dir.path().join("out.wgsl").exists());
+}
+
+/// README command 1: the showcase example prints its WGSL and nothing on standard error (its
+/// float `_Shininess` range narrows silently into the half port `specular`, as in Cg), and the
+/// layout report lists that narrowing point.
+#[test]
+fn the_readme_example_builds_silently_and_reports_its_narrowing() {
+    let example = format!(
+        "{}/examples/bumped_specular.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let dir = dir_with(&[]);
+    let out = matgraph(dir.path(), &["build", &example]);
+    assert_eq!(code(&out), 0, "{}", show(&out));
+    assert_eq!(stderr(&out), "", "{}", show(&out));
+    assert!(stdout(&out).contains("fn fs_main"), "{}", show(&out));
+
+    let out = matgraph(
+        dir.path(),
+        &["build", &example, "-o", "b.wgsl", "--layout", "b.json"],
+    );
+    assert_eq!(code(&out), 0, "{}", show(&out));
+    let layout: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("b.json")).unwrap()).unwrap();
+    let points = layout["narrowing"].as_array().expect("a narrowing list");
+    assert!(
+        points.iter().any(|p| p["node"] == "out"
+            && p["port"] == "specular"
+            && p["from"] == "float"
+            && p["to"] == "half"),
+        "{points:?}"
+    );
 }

@@ -33,10 +33,30 @@ fn build(path: &Path, options: &Options) -> matgraph_codegen::Shader {
 
 #[test]
 fn wgsl_matches_snapshots() {
-    let bless = std::env::var_os("MATGRAPH_BLESS").is_some();
+    let bless = std::env::var_os("MATGRAPH_BLESS").is_some_and(|v| v == "1");
     let snapshots = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
     let mut stale = Vec::new();
-    for path in examples() {
+    let examples = examples();
+    // A snapshot whose example is gone (renamed, removed) is stale too.
+    let mut orphans: Vec<String> = std::fs::read_dir(&snapshots)
+        .expect("tests/snapshots/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "wgsl"))
+        .filter(|snap| !examples.iter().any(|e| e.file_stem() == snap.file_stem()))
+        .map(|p| p.display().to_string())
+        .collect();
+    orphans.sort();
+    if bless {
+        for o in &orphans {
+            std::fs::remove_file(o).expect("orphaned snapshot is removable");
+        }
+    } else {
+        assert!(
+            orphans.is_empty(),
+            "snapshots without an example (remove them, or MATGRAPH_BLESS=1): {orphans:#?}"
+        );
+    }
+    for path in examples {
         let shader = build(&path, &Options::default());
         let snap = snapshots
             .join(path.file_stem().unwrap())

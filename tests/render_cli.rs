@@ -1,5 +1,8 @@
-//! `matgraph render`: exit codes, atomic output, PNG size. Needs a GPU adapter (lavapipe:
-//! `apt-get install mesa-vulkan-drivers`); without one the success cases fail with that hint.
+//! `matgraph render`: exit codes, atomic output, PNG size. The cases that draw need a GPU adapter
+//! (lavapipe: `apt-get install mesa-vulkan-drivers`); without one they say that they skipped
+//! (a failure under `MATGRAPH_REQUIRE_GPU=1`).
+
+use matgraph_preview::gpu_test;
 
 use std::path::Path;
 use std::process::Command;
@@ -21,6 +24,9 @@ fn png_size(bytes: &[u8]) -> (u32, u32) {
 
 #[test]
 fn renders_a_png_of_the_requested_size() {
+    if !gpu_test::available() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.png");
     let o = matgraph()
@@ -67,9 +73,11 @@ fn usage_and_io_errors_exit_2() {
     let out = dir.path().join("out.png");
     let corrupt = dir.path().join("corrupt.png");
     std::fs::write(&corrupt, b"\x89PNG\r\n\x1a\nnot really").unwrap();
+    let pixel = dir.path().join("pixel.png");
+    image::RgbaImage::new(1, 1).save(&pixel).unwrap();
     let simple = example("simple_surface");
     let bumped = example("bumped_specular");
-    let cases: Vec<(Vec<String>, &str)> = vec![
+    let mut cases: Vec<(Vec<String>, &str)> = vec![
         (vec!["/nonexistent/m.json".into()], "cannot read"),
         (
             vec![simple.clone(), "--light-dir".into(), "0,0,0".into()],
@@ -83,6 +91,9 @@ fn usage_and_io_errors_exit_2() {
             vec![simple.clone(), "--size".into(), "0".into()],
             "1..=8192",
         ),
+    ];
+    // Texture files are read once the adapter has compiled the material.
+    let texture_cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec![
                 bumped.clone(),
@@ -103,9 +114,9 @@ fn usage_and_io_errors_exit_2() {
             vec![
                 bumped.clone(),
                 "--texture".into(),
-                format!("_Typo={}", corrupt.display()),
+                format!("_Typo={}", pixel.display()),
             ],
-            "",
+            "the material has no property `_Typo` (its texture properties: _MainTex, _BumpMap)",
         ),
         (
             vec![
@@ -116,6 +127,9 @@ fn usage_and_io_errors_exit_2() {
             "six files",
         ),
     ];
+    if gpu_test::available() {
+        cases.extend(texture_cases);
+    }
     for (args, says) in cases {
         let o = matgraph()
             .arg("render")

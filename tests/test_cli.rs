@@ -1,6 +1,8 @@
 //! `matgraph test MAT.json`: the "tests" section on the reference evaluator and on the GPU
-//! (lavapipe here; without an adapter the GPU cases fail with the install hint).
+//! (lavapipe here; without an adapter the GPU cases say that they skipped, and fail under
+//! `MATGRAPH_REQUIRE_GPU=1`).
 
+use matgraph_preview::gpu_test;
 use std::process::{Command, Output, Stdio};
 
 fn matgraph(args: &[&str]) -> Output {
@@ -24,6 +26,9 @@ fn text(o: &Output) -> (String, String) {
 
 #[test]
 fn passing_tests_run_on_both_evaluators() {
+    if !gpu_test::available() {
+        return;
+    }
     let o = matgraph(&["test", &example("simple_surface")]);
     let (out, err) = text(&o);
     assert_eq!(o.status.code(), Some(0), "{out}{err}");
@@ -39,6 +44,9 @@ fn passing_tests_run_on_both_evaluators() {
 
 #[test]
 fn node_tests_pass_on_both() {
+    if !gpu_test::available() {
+        return;
+    }
     let o = matgraph(&["test", &example("blinn_phong_by_hand")]);
     let (out, err) = text(&o);
     assert_eq!(o.status.code(), Some(0), "{out}{err}");
@@ -51,6 +59,9 @@ fn one_evaluator_only() {
     let (out, _) = text(&o);
     assert_eq!(o.status.code(), Some(0));
     assert!(!out.contains("gpu"), "{out}");
+    if !gpu_test::available() {
+        return;
+    }
     let o = matgraph(&["test", &example("simple_surface"), "--gpu"]);
     let (out, _) = text(&o);
     assert_eq!(o.status.code(), Some(0));
@@ -60,6 +71,9 @@ fn one_evaluator_only() {
 
 #[test]
 fn a_wrong_expectation_fails_on_both_with_exit_1() {
+    if !gpu_test::available() {
+        return;
+    }
     let tmp = tempfile::tempdir().unwrap();
     let text_in = std::fs::read_to_string(example("simple_surface")).unwrap();
     let wrong = text_in.replace(
@@ -109,6 +123,9 @@ fn material_errors_exit_1_and_io_errors_exit_2() {
     let o = matgraph(&["test", "/nonexistent/m.json"]);
     assert_eq!(o.status.code(), Some(2));
     // A test naming a dead node fails with the reason, on both.
+    if !gpu_test::available() {
+        return;
+    }
     let dead = tmp.path().join("dead.json");
     std::fs::write(
         &dead,
@@ -127,4 +144,71 @@ fn a_material_without_tests_says_so() {
     let o = matgraph(&["test", &example("bumped_specular")]);
     assert_eq!(o.status.code(), Some(0));
     assert!(text(&o).1.contains("has no tests"));
+}
+
+/// A NaN never lies within a tolerance: `0 / 0` at uv = (0, 0) must fail, not pass (the worst
+/// error was once taken with `f64::max`, which drops NaN).
+#[test]
+fn a_nan_result_fails_on_both_evaluators() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("nan.json");
+    std::fs::write(
+        &path,
+        r#"{ "matgraph": 1, "nodes": {
+  "uv": { "op": "uv" },
+  "q": { "op": "divide", "in": { "a": "uv.x", "b": "uv.y" } },
+  "out": { "op": "surface_output", "lighting": "unlit", "in": { "albedo": "q" } } },
+  "tests": [ { "name": "0 / 0", "node": "q", "inputs": { "uv": [0, 0] }, "expect": 0.5 },
+             { "name": "1 / 2", "node": "q", "inputs": { "uv": [0.25, 0.5] }, "expect": 0.5 } ] }"#,
+    )
+    .unwrap();
+    let file = path.to_str().unwrap();
+    let o = matgraph(&["test", file, "--reference"]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(
+        out.contains("FAIL  reference  0 / 0: component 0 is NaN"),
+        "{out}"
+    );
+    assert!(out.contains("ok    reference  1 / 2"), "{out}");
+    assert!(out.contains("1 of 2 passed"), "{out}");
+    if !gpu_test::available() {
+        return;
+    }
+    // On the GPU, 0 / 0 is whatever the driver makes of it (NaN on lavapipe): never 0.5.
+    let o = matgraph(&["test", file, "--gpu"]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(out.contains("FAIL  gpu        0 / 0"), "{out}");
+    assert!(out.contains("ok    gpu        1 / 2"), "{out}");
+}
+
+/// On a machine without any adapter (the Vulkan loader pointed at no driver), plain `matgraph
+/// test` runs the reference and says that the GPU was skipped; `--gpu` is an I/O error (exit 2).
+#[test]
+fn without_an_adapter_the_reference_still_runs() {
+    let run = |extra: &[&str]| {
+        let mut args = vec!["test".to_owned(), example("simple_surface")];
+        args.extend(extra.iter().map(|s| s.to_string()));
+        Command::new(env!("CARGO_BIN_EXE_matgraph"))
+            .args(&args)
+            .env("VK_ICD_FILENAMES", "/nonexistent/matgraph-no-driver.json")
+            .env("VK_DRIVER_FILES", "/nonexistent/matgraph-no-driver.json")
+            .stdin(Stdio::null())
+            .output()
+            .unwrap()
+    };
+    let o = run(&[]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{err}");
+    assert!(err.contains("gpu: skipped"), "{err}");
+    assert!(err.contains("mesa-vulkan-drivers"), "{err}");
+    assert!(
+        out.contains("3 of 3 passed (3 tests on the reference)"),
+        "{out}"
+    );
+    let o = run(&["--gpu"]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{out}{err}");
+    assert!(err.contains("the GPU tests need an adapter"), "{err}");
 }

@@ -345,7 +345,7 @@ pub fn compile_file(source: &Path, out_dir: &Path, options: &Options) -> FileRes
             return result;
         }
     };
-    result.text = match String::from_utf8(bytes) {
+    result.text = match matgraph_graph::decode_text(bytes) {
         Ok(t) => t,
         Err(e) => {
             result.io_error = Some(format!(

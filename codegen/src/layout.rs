@@ -170,6 +170,9 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
         "vertex_attributes": interface.attributes.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
         "varyings": interface.varyings.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
         "helpers": interface.helpers,
+        // Implicit float -> half / fixed conversions: silent in the diagnostics, as in Cg, and
+        // listed here so that they can be audited.
+        "narrowing": m.narrowings.iter().map(|n| json!({"node": n.node, "port": n.port, "from": n.from.to_string(), "to": n.to.to_string()})).collect::<Vec<_>>(),
         "entry_points": { "vertex": "vs_main", "fragment": "fs_main" },
         "blend": interface.blend.name(),
         "alpha_clip": interface.alpha_clip,

@@ -13,7 +13,7 @@ use crate::ir::{Handle, Op};
 use crate::lower::{Builder, NodeCtx, Problem};
 use crate::source::{parse_ref, parse_swizzle};
 use crate::types::{Conversion, Elem, Type, conversion};
-use crate::{Material, Roots};
+use crate::{Material, Narrowing, Roots};
 use petgraph::graph::{DiGraph, NodeIndex};
 use std::collections::HashMap;
 
@@ -261,6 +261,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     }
 
     // Stages: what feeds vertex_output runs per vertex, and must not need the fragment stage.
+    let narrowings = std::mem::take(&mut b.narrowings);
     let module = b.module;
     let vertex_roots: Vec<Handle> = roots
         .vertex_position
@@ -330,6 +331,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
         .collect();
     let material = Material {
         name: doc.name.clone().unwrap_or_default(),
+        narrowings,
         outputs,
         tests: doc.tests.clone(),
         properties: doc.properties.clone(),
@@ -575,6 +577,23 @@ fn lower_node(
                         continue;
                     }
                 }
+                if let Some(why) = (elem == Elem::Fixed)
+                    .then(|| unrepresentable(Some(&v), t))
+                    .flatten()
+                {
+                    diags.push(
+                        Diagnostic::warning(
+                            codes::NARROWING,
+                            format!(
+                                "the literal at the fixed port `{}` of `{}`: {why}",
+                                port.name, decl.id
+                            ),
+                        )
+                        .at(decl.input_pointer(port.name))
+                        .node(decl.id.as_str())
+                        .port(port.name),
+                    );
+                }
                 let lit = b.lit(natural.with_elem(elem), &v);
                 match convert_to_port(b, lit, t, port.name, decl, "a literal", diags) {
                     Some(h) => h,
@@ -656,22 +675,34 @@ fn convert_to_port(
     let node = decl.id.as_str();
     let from = b.ty(h);
     let at = |d: Diagnostic| d.at(decl.input_pointer(port)).node(node).port(port);
-    match conversion(from, to) {
-        Conversion::Identity | Conversion::Implicit => {}
-        Conversion::Narrowing => diags.push(at(Diagnostic::warning(
-            codes::NARROWING,
-            format!("{what} ({from}) narrows to {to} at input `{port}` of `{node}`"),
-        ))),
-        Conversion::Truncation => diags.push(at(Diagnostic::warning(
-            codes::TRUNCATION,
-            format!("{what} ({from}) is truncated to {to} at input `{port}` of `{node}`"),
-        ))),
-        Conversion::NarrowingTruncation => diags.push(at(Diagnostic::warning(
-            codes::TRUNCATION,
-            format!(
-                "{what} ({from}) is truncated and narrowed to {to} at input `{port}` of `{node}`"
-            ),
-        ))),
+    let conv = conversion(from, to);
+    if matches!(
+        conv,
+        Conversion::Narrowing | Conversion::NarrowingTruncation
+    ) {
+        // Silent, as in Cg (spec section 2), but recorded for the layout report; only a
+        // constant that the narrower type cannot hold is worth a warning.
+        b.narrowings.push(Narrowing {
+            node: node.to_owned(),
+            port: port.to_owned(),
+            from,
+            to,
+        });
+        if let Some(why) = unrepresentable(b.module.literal(h), to) {
+            diags.push(at(Diagnostic::warning(
+                codes::NARROWING,
+                format!("{what} ({from}) narrows to {to} at input `{port}` of `{node}`: {why}"),
+            )));
+        }
+    }
+    match conv {
+        Conversion::Identity | Conversion::Implicit | Conversion::Narrowing => {}
+        Conversion::Truncation | Conversion::NarrowingTruncation => {
+            diags.push(at(Diagnostic::warning(
+                codes::TRUNCATION,
+                format!("{what} ({from}) is truncated to {to} at input `{port}` of `{node}`"),
+            )))
+        }
         Conversion::Error => {
             let hint = match (from, to) {
                 (Type::Vector { width: fw, .. }, Type::Vector { width: tw, .. })
@@ -692,6 +723,30 @@ fn convert_to_port(
         }
     }
     Some(b.coerce(h, to))
+}
+
+/// Why a constant's components cannot be held by the narrower `to` (half: |x| <= 65504; fixed:
+/// the range [-2, 2]); None for a value that is not a constant, or one that fits.
+fn unrepresentable(constant: Option<&[f64]>, to: Type) -> Option<String> {
+    let v = constant?;
+    let worst = v.iter().copied().fold(0.0, |m: f64, x| m.max(x.abs()));
+    match to.elem()? {
+        Elem::Half if worst > 65504.0 => Some(format!(
+            "the constant {} is beyond half's largest finite value 65504",
+            v.iter()
+                .copied()
+                .find(|x| x.abs() == worst)
+                .unwrap_or(worst)
+        )),
+        Elem::Fixed if worst > 2.0 => Some(format!(
+            "the constant {} is outside fixed's range [-2, 2]",
+            v.iter()
+                .copied()
+                .find(|x| x.abs() == worst)
+                .unwrap_or(worst)
+        )),
+        _ => None,
+    }
 }
 
 /// Resolves a source string to the value it names (after its swizzle).

@@ -315,13 +315,22 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
     let value: Value = match serde_json::from_str(text) {
         Ok(v) => v,
         Err(e) => {
-            let offset = offset_of(text, e.line(), e.column());
+            let mut offset = offset_of(text, e.line(), e.column());
             let message = e.to_string();
             let message = message
                 .split(" at line ")
                 .next()
                 .unwrap_or(&message)
                 .to_owned();
+            if message.starts_with("number out of range") {
+                // serde_json stops at the number's last digit; point at its start instead.
+                let number =
+                    |c: u8| c.is_ascii_digit() || matches!(c, b'-' | b'+' | b'.' | b'e' | b'E');
+                let bytes = text.as_bytes();
+                while offset > 0 && offset <= bytes.len() && number(bytes[offset - 1]) {
+                    offset -= 1;
+                }
+            }
             // The span covers the character at the error, never part of one (fuzz finding).
             let end = text[offset..]
                 .chars()
@@ -623,6 +632,13 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
             "missing field `matgraph`: the format version, 1",
         ),
         Some(v) if v.as_u64() == Some(1) || v.as_f64() == Some(1.0) => {}
+        Some(Value::String(s)) => w.error(
+            codes::VERSION,
+            "/matgraph",
+            format!(
+                "the format version is the integer 1, not the string {s:?}: write `\"matgraph\": 1`"
+            ),
+        ),
         Some(v) => w.error(
             codes::VERSION,
             "/matgraph",

@@ -107,6 +107,33 @@ pub struct Material {
     pub outputs: Vec<Vec<(&'static str, Handle)>>,
     /// The document's graph unit tests.
     pub tests: Vec<format::TestDecl>,
+    /// Every implicit narrowing (float into a half or fixed port) among the live nodes: silent,
+    /// as in Cg, and listed in the layout report so that a user can audit them.
+    pub narrowings: Vec<Narrowing>,
+}
+
+/// A material file's bytes as text: UTF-8, with a leading byte-order mark dropped (some editors
+/// write one; JSON has no place for it). Positions in diagnostics then count from the first
+/// character after the mark, as an editor shows them.
+pub fn decode_text(bytes: Vec<u8>) -> Result<String, std::string::FromUtf8Error> {
+    String::from_utf8(bytes).map(strip_bom)
+}
+
+/// `text` without a leading byte-order mark.
+pub fn strip_bom(text: String) -> String {
+    match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_owned(),
+        None => text,
+    }
+}
+
+/// Where a value narrows implicitly (spec section 2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Narrowing {
+    pub node: String,
+    pub port: String,
+    pub from: Type,
+    pub to: Type,
 }
 
 impl Material {

@@ -18,6 +18,8 @@ pub struct Builder {
     origin: Option<Origin>,
     /// Internal typing failures (compiler bugs) and non-finite folds, for the current node.
     pub problems: Vec<Problem>,
+    /// The implicit float -> half / fixed conversions at ports, in lowering order.
+    pub narrowings: Vec<crate::Narrowing>,
 }
 
 #[derive(Debug, Clone)]

@@ -67,16 +67,28 @@ pub fn judge(test: &TestDecl, actual: Result<Vec<f64>, String>) -> Outcome {
             test.expect.len()
         )),
         Ok(v) => {
-            let worst = v
+            // "not within tolerance" rather than "above it": a NaN compares false either way,
+            // and must fail.
+            let diffs: Vec<f64> = v
                 .iter()
                 .zip(&test.expect)
                 .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            (worst.is_nan() || worst > test.tolerance).then(|| {
-                format!(
-                    "off by {worst:.3e}, more than the tolerance {:.1e}",
-                    test.tolerance
-                )
+                .collect();
+            let within = |d: f64| d.partial_cmp(&test.tolerance).is_some_and(|o| o.is_le());
+            let off = diffs.iter().position(|d| !within(*d));
+            off.map(|k| {
+                if diffs[k].is_nan() {
+                    format!(
+                        "component {k} is {} (expected {}): not a number",
+                        v[k], test.expect[k]
+                    )
+                } else {
+                    let worst = diffs.iter().copied().fold(0.0, f64::max);
+                    format!(
+                        "off by {worst:.3e}, more than the tolerance {:.1e}",
+                        test.tolerance
+                    )
+                }
             })
         }
     };
@@ -106,4 +118,55 @@ pub fn run(material: &Material, emulation: Emulation) -> Vec<Outcome> {
             judge(t, actual)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn test_decl(expect: Vec<f64>, tolerance: f64) -> TestDecl {
+        TestDecl {
+            name: "t".into(),
+            pointer: "/tests/0".into(),
+            inputs: vec![],
+            properties: vec![],
+            node: None,
+            port: None,
+            expect,
+            tolerance,
+        }
+    }
+
+    #[test]
+    fn a_nan_component_fails_wherever_it_is() {
+        let t = test_decl(vec![0.5, 0.5, 0.5], 1e-3);
+        for k in 0..3 {
+            let mut v = vec![0.5; 3];
+            v[k] = f64::NAN;
+            let o = judge(&t, Ok(v));
+            let f = o.failure.expect("NaN passed");
+            assert!(f.contains(&format!("component {k} is NaN")), "{f}");
+        }
+        let o = judge(&t, Ok(vec![f64::NAN; 3]));
+        assert!(!o.passed());
+    }
+
+    #[test]
+    fn tolerance_is_inclusive_and_infinities_fail() {
+        let t = test_decl(vec![0.5], 0.25);
+        assert!(judge(&t, Ok(vec![0.75])).passed());
+        assert!(judge(&t, Ok(vec![0.25])).passed());
+        assert!(!judge(&t, Ok(vec![0.7500001])).passed());
+        assert!(!judge(&t, Ok(vec![f64::INFINITY])).passed());
+        let inf = test_decl(vec![f64::INFINITY], 0.25);
+        // inf - inf is NaN: even an infinite expectation is not met by an infinite value.
+        assert!(!judge(&inf, Ok(vec![f64::INFINITY])).passed());
+    }
+
+    #[test]
+    fn the_message_names_the_worst_error() {
+        let t = test_decl(vec![0.5, 0.5], 1e-3);
+        let f = judge(&t, Ok(vec![0.6, 0.5])).failure.unwrap();
+        assert!(f.contains("off by 1.000e-1"), "{f}");
+    }
 }

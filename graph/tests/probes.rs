@@ -85,7 +85,13 @@ fn where_methods_fail_the_guards_hold() {
         ..Probe::default()
     };
     let c = probe_color(&m, &probe, Emulation::EXACT).unwrap();
-    assert!(c.iter().all(|x| x.is_finite()), "{c:?}");
+    // No highlight: the diffuse and ambient terms alone, k * (I_in * N.L + I_a), N.L = 0.8.
+    let k = [0.8, 0.4, 0.2];
+    let want: Vec<f64> = (0..3)
+        .map(|i| k[i] * (probe.light_color[i] * 0.8 + probe.ambient[i]))
+        .collect();
+    assert!(close(&c[..3], &want, 1e-12), "L = -V: {c:?} vs {want:?}");
+    assert_eq!(c[3], 1.0);
     // Phong with R.V < 0 (light behind the viewer's reflection): no highlight.
     let m = material(&LIT.replace("LIGHTING", "phong"));
     let probe = Probe {

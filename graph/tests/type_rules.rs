@@ -428,11 +428,15 @@ fn textures_and_lighting() {
 
 #[test]
 fn port_conversions_follow_section_2() {
-    // float into a half port narrows (warning); a narrower vector into a wider port is an error.
-    let (_, d) = compile_surface(r#""albedo": "@v3", "specular": "@f""#);
+    // float into a half port narrows silently (recorded for the layout report); a narrower
+    // vector into a wider port is an error.
+    let (m, d) = compile_surface(r#""albedo": "@v3", "specular": "@f""#);
+    assert!(!d.warnings().any(|w| w.code == "W0002"), "{d:?}");
+    let n = &m.expect("compiles").narrowings;
     assert!(
-        d.warnings()
-            .any(|w| w.code == "W0002" && w.port.as_deref() == Some("specular"))
+        n.iter()
+            .any(|n| n.node == "out" && n.port == "specular" && n.to.to_string() == "half"),
+        "{n:?}"
     );
     let (_, d) = compile_surface(r#""albedo": "@v2""#);
     assert!(

@@ -33,6 +33,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
 
+pub mod gpu_test;
 pub mod probe;
 
 pub use image::RgbaImage;

@@ -205,13 +205,26 @@ impl Renderer {
                 self.adapter_info.name
             )));
         }
-        let values = probe.values(material).map_err(PreviewError::Usage)?;
-        let (variants, n) = variants(material, target).map_err(PreviewError::Usage)?;
         let scene = Scene {
             fov_y_degrees: FOV_Y_DEGREES,
             ..probe.scene()
         };
         let tri = triangle(probe, &scene).map_err(PreviewError::Usage)?;
+        self.probe_with_triangle(material, options, probe, target, &scene, &tri)
+    }
+
+    /// [`Renderer::probe`] drawing the given triangle (a test moves it off the pixel).
+    fn probe_with_triangle(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        probe: &Probe,
+        target: Target,
+        scene: &Scene,
+        tri: &[Vertex; 3],
+    ) -> Result<Vec<f64>, PreviewError> {
+        let values = probe.values(material).map_err(PreviewError::Usage)?;
+        let (variants, n) = variants(material, target).map_err(PreviewError::Usage)?;
         let mut out = Vec::with_capacity(n.div_ceil(4) * 4);
         for v in &variants {
             let shader = matgraph_codegen::generate(v, options).map_err(|d| {
@@ -236,7 +249,7 @@ impl Renderer {
                 self.queue
                     .write_buffer(buf, 0, &state.layout.pack(v, &values));
             }
-            out.extend(self.draw_probe(&state, &scene, &tri)?);
+            out.extend(self.draw_probe(&state, scene, tri)?);
         }
         out.truncate(n);
         Ok(out)
@@ -440,5 +453,61 @@ impl Renderer {
         };
         readback.unmap();
         Ok(px)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn material(text: &str) -> Material {
+        let (m, d) = matgraph_codegen::build(text, &Options::default());
+        m.unwrap_or_else(|| panic!("{}", d.render_with("test", text, false)))
+            .0
+    }
+
+    /// The probe target is cleared to NaN so that a pixel no triangle covers reads as NaN, and a
+    /// NaN must fail the test, not pass it (`f64::max` would have dropped it).
+    #[test]
+    fn a_probe_triangle_that_misses_its_pixel_fails_the_test() {
+        let Some(mut r) = crate::gpu_test::renderer() else {
+            return;
+        };
+        let m = material(
+            r#"{ "matgraph": 1, "nodes": { "out": { "op": "surface_output", "lighting": "unlit",
+                 "in": { "albedo": [0.5, 0.5, 0.5] } } },
+                 "tests": [ { "expect": [0.5, 0.5, 0.5, 1] } ] }"#,
+        );
+        let options = Options::default();
+        let t = &m.tests[0];
+        let p = unit::probe(t);
+        let scene = Scene {
+            fov_y_degrees: FOV_Y_DEGREES,
+            ..p.scene()
+        };
+        let tri = triangle(&p, &scene).unwrap();
+        let hit = r
+            .probe_with_triangle(&m, &options, &p, Target::Color, &scene, &tri)
+            .unwrap();
+        assert!(unit::judge(t, Ok(hit)).passed());
+        // The same triangle, pushed far to one side: it covers no pixel centre.
+        let off = (tri[1].position[0] - tri[0].position[0]) * 10.0;
+        let missed = tri.map(|mut v| {
+            v.position[0] += off;
+            v.position[1] += off;
+            v
+        });
+        let got = r
+            .probe_with_triangle(&m, &options, &p, Target::Color, &scene, &missed)
+            .unwrap();
+        assert!(got.iter().all(|x| x.is_nan()), "{got:?}");
+        let outcome = unit::judge(t, Ok(got));
+        assert!(
+            outcome
+                .failure
+                .as_deref()
+                .is_some_and(|f| f.contains("not a number")),
+            "{outcome:?}"
+        );
     }
 }

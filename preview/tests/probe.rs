@@ -90,7 +90,9 @@ fn close(gpu: &[f64], reference: &[f64], tol: f64) -> bool {
 /// 8-bit texel accuracy where textures are sampled.
 #[test]
 fn every_node_of_every_example_agrees_with_the_reference() {
-    let mut r = common::renderer();
+    let Some(mut r) = common::renderer() else {
+        return;
+    };
     let mut failures = Vec::new();
     let mut checked = 0;
     for path in examples() {
@@ -148,7 +150,9 @@ fn every_node_of_every_example_agrees_with_the_reference() {
 /// The examples' `"tests"` sections pass on the GPU as on the reference.
 #[test]
 fn tests_sections_pass_on_the_gpu() {
-    let mut r = common::renderer();
+    let Some(mut r) = common::renderer() else {
+        return;
+    };
     let mut ran = 0;
     for path in examples() {
         let text = std::fs::read_to_string(&path).unwrap();
@@ -197,7 +201,9 @@ const VALUES: &str = r#"{ "matgraph": 1,
 /// Values an 8-bit target would lose: above 1, negative, tiny, large, a whole matrix, ints.
 #[test]
 fn the_float_target_keeps_every_value() {
-    let mut r = common::renderer();
+    let Some(mut r) = common::renderer() else {
+        return;
+    };
     let m = material(VALUES);
     let o = Options::default();
     let p = Probe::default();
@@ -228,7 +234,9 @@ fn the_float_target_keeps_every_value() {
 
 #[test]
 fn bad_targets_and_probes_are_errors() {
-    let mut r = common::renderer();
+    let Some(mut r) = common::renderer() else {
+        return;
+    };
     let m = material(VALUES);
     let o = Options::default();
     let e = r
@@ -270,7 +278,9 @@ fn example_asserting_on_a_graph() {
                  "in": { "albedo": "@_Color.rgb", "specular": "@_Shininess", "gloss": 1,
                          "specular_color": [1, 1, 1], "alpha": "ndotl" } } } }"#;
     let m = material(text);
-    let mut gpu = common::renderer();
+    let Some(mut gpu) = common::renderer() else {
+        return;
+    };
     let options = Options::default();
 
     // Light at 60 degrees from the normal: N.L = 0.5 on both evaluators.

@@ -7,7 +7,7 @@ use matgraph_codegen::{Options, Precision};
 use matgraph_graph::eval::Emulation;
 use matgraph_graph::reference::{self, Setup};
 use matgraph_graph::scene::{MeshKind, Scene};
-use matgraph_preview::{Renderer, Textures};
+use matgraph_preview::Textures;
 use std::path::{Path, PathBuf};
 
 const SIZE: u32 = 96;
@@ -90,7 +90,9 @@ fn save(path: &Path, w: u32, h: u32, rgba: &[u8]) {
 
 #[test]
 fn gpu_and_reference_agree_on_every_example() {
-    let mut renderer = Renderer::new().unwrap_or_else(|e| panic!("{e}"));
+    let Some(mut renderer) = matgraph_preview::gpu_test::renderer() else {
+        return;
+    };
     let options = Options {
         shader_f16: renderer.shader_f16(),
         precision: Precision::Declared,

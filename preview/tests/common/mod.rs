@@ -8,12 +8,10 @@ use matgraph_graph::scene::{self, Scene, Vec3};
 use matgraph_graph::texture::linear_to_srgb;
 use matgraph_preview::{Renderer, RgbaImage, Textures};
 
-/// A renderer, or a failing test that says how to get an adapter (never a silent skip).
-pub fn renderer() -> Renderer {
-    match Renderer::new() {
-        Ok(r) => r,
-        Err(e) => panic!("the GPU tests need an adapter: {e}"),
-    }
+/// A renderer, or None after one line on standard error saying that the test skipped and how to
+/// get an adapter (a failure under `MATGRAPH_REQUIRE_GPU=1`: never a silent skip).
+pub fn renderer() -> Option<Renderer> {
+    matgraph_preview::gpu_test::renderer()
 }
 
 pub fn compile(r: &Renderer, text: &str) -> (Material, Shader) {
