@@ -42,7 +42,7 @@ fn node_tests_pass_on_both() {
     let o = matgraph(&["test", &example("blinn_phong_by_hand")]);
     let (out, err) = text(&o);
     assert_eq!(o.status.code(), Some(0), "{out}{err}");
-    assert!(out.contains("8 of 8 passed"), "{out}");
+    assert!(out.contains("14 of 14 passed"), "{out}");
 }
 
 #[test]
