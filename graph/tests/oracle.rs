@@ -14,7 +14,8 @@
 //! value) without a case, so a new node kind or setting value needs an oracle here.
 //!
 //! Limits of the probe (`reference::Probe`): the object transform is the identity, so object
-//! space equals world space here; the view-space position and view direction of a probe are
+//! space equals world space in the cases (`object_space_under_a_non_identity_transform` renders
+//! a rotated, non-uniformly scaled, translated sphere instead); the view-space position and view direction of a probe are
 //! always (0, 0, -1) and (0, 0, 1) (the camera sits one unit along `view_dir`). Derivatives are 0
 //! at a probe point, so `ddx`, `ddy` and `fwidth` run on a 2x2 quad with an environment of the
 //! test's own, and blending and alpha clipping on a reference render.
@@ -223,4 +224,138 @@ fn the_completeness_check_can_fail() {
     }
     assert!(missing.contains(&("swizzle".into(), "mask".into(), "rgba".into())));
     assert!(missing.contains(&("swizzle".into(), String::new(), String::new())));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Object space under a non-identity object transform (the probe's is the identity).
+
+type M3 = [[f64; 3]; 3];
+
+fn m3_mul_v(m: &M3, v: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|r| (0..3).map(|k| m[r][k] * v[k]).sum())
+}
+
+fn m3_mul(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
+}
+
+fn m3_transpose(m: &M3) -> M3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| m[c][r]))
+}
+
+/// The inverse by the adjugate.
+fn m3_inverse(m: &M3) -> M3 {
+    let c = |r: usize, k: usize| {
+        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+        m[r1][k1] * m[r2][k2] - m[r1][k2] * m[r2][k1]
+    };
+    let det: f64 = (0..3).map(|k| m[0][k] * c(0, k)).sum();
+    std::array::from_fn(|r| std::array::from_fn(|k| c(k, r) / det))
+}
+
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    v.map(|x| x / l)
+}
+
+/// For every pixel of the sphere under a rotated, non-uniformly scaled and translated object
+/// transform M (3x3 part A, translation t), the object- and world-space inputs keep their
+/// relations: p_world = A p_obj + t, n_world = normalize(A^-T n_obj), t_world =
+/// normalize(A t_obj), v_obj = normalize(A^-1 v_world).
+#[test]
+fn object_space_under_a_non_identity_transform() {
+    use matgraph_graph::eval::Emulation;
+    use matgraph_graph::reference::{Setup, render};
+    use matgraph_graph::scene::{Scene, sphere};
+    let (cy, sy) = (0.5f64.cos(), 0.5f64.sin());
+    let (cx, sx) = (0.3f64.cos(), 0.3f64.sin());
+    let ry: M3 = [[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]];
+    let rx: M3 = [[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]];
+    let s: M3 = [[1.2, 0.0, 0.0], [0.0, 0.8, 0.0], [0.0, 0.0, 1.0]];
+    let a = m3_mul(&m3_mul(&rx, &ry), &s);
+    let t = [0.1, -0.05, 0.2];
+    // Column-major, as the scene stores it.
+    let mut model = [[0.0; 4]; 4];
+    for (c, col) in model.iter_mut().enumerate().take(3) {
+        *col = [a[0][c], a[1][c], a[2][c], 0.0];
+    }
+    model[3] = [t[0], t[1], t[2], 1.0];
+    let scene = Scene {
+        model,
+        ..Scene::default()
+    };
+    let mesh = sphere(32, 16);
+    let size = 16;
+    let image = |op: &str, space: &str| {
+        let text = format!(
+            r#"{{ "matgraph": 1, "nodes": {{
+                "p": {{ "op": "{op}", "space": "{space}" }},
+                "e": {{ "op": "multiply", "in": {{ "a": "p", "b": 0.25 }} }},
+                "c": {{ "op": "add", "in": {{ "a": "e", "b": 0.5 }} }},
+                "out": {{ "op": "surface_output", "lighting": "unlit", "in": {{ "albedo": "c" }} }} }} }}"#
+        );
+        let (m, d) = matgraph_graph::compile(&text);
+        let m = m.unwrap_or_else(|| panic!("{}", d.render("t.json", &text)));
+        let img = render(
+            &m,
+            &Setup {
+                scene: &scene,
+                mesh: &mesh,
+                width: size,
+                height: size,
+                values: &[],
+                textures: &[],
+                emulation: Emulation::EXACT,
+            },
+        );
+        img.pixels
+            .iter()
+            .map(|p| (*p != scene.background).then(|| [0, 1, 2].map(|i| (p[i] - 0.5) / 0.25)))
+            .collect::<Vec<_>>()
+    };
+    let inv = m3_inverse(&a);
+    let inv_t = m3_transpose(&inv);
+    type Relation = Box<dyn Fn([f64; 3], [f64; 3]) -> [f64; 3]>;
+    let relations: [(&str, Relation); 4] = [
+        (
+            "position: world = A obj + t",
+            Box::new(move |obj, _| {
+                let p = m3_mul_v(&a, obj);
+                [p[0] + t[0], p[1] + t[1], p[2] + t[2]]
+            }),
+        ),
+        (
+            "normal: world = normalize(A^-T obj)",
+            Box::new(move |obj, _| unit(m3_mul_v(&inv_t, obj))),
+        ),
+        (
+            "tangent: world = normalize(A obj)",
+            Box::new(move |obj, _| unit(m3_mul_v(&a, obj))),
+        ),
+        (
+            "view_dir: obj = normalize(A^-1 world)",
+            Box::new(move |_, world| unit(m3_mul_v(&inv, world))),
+        ),
+    ];
+    for ((what, relation), op) in relations
+        .iter()
+        .zip(["position", "normal", "tangent", "view_dir"])
+    {
+        let (obj, world) = (image(op, "object"), image(op, "world"));
+        let mut covered = 0;
+        for (o, w) in obj.iter().zip(&world) {
+            let (Some(o), Some(w)) = (o, w) else { continue };
+            covered += 1;
+            // view_dir's relation gives the object-space vector from the world one.
+            let (want, got) = if op == "view_dir" {
+                (relation(*o, *w), *o)
+            } else {
+                (relation(*o, *w), *w)
+            };
+            let err = (0..3).map(|i| (want[i] - got[i]).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-9, "{what}: {got:?} vs {want:?} (obj {o:?})");
+        }
+        assert!(covered > 50, "{op}: only {covered} pixels on the sphere");
+    }
 }
