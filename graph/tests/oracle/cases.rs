@@ -496,8 +496,13 @@ impl Env for QuadEnv<'_> {
     fn property(&self, index: u32) -> Value {
         Value::from_slice(&self.material.properties[index as usize].default)
     }
-    fn sample(&self, _: u32, _: &Value, _: Lod) -> Value {
-        Value::from_slice(&[0.0, 0.0, 0.0, 1.0])
+    /// Reports the UV derivatives an implicit sample picks its level from (du/dx, dv/dx, du/dy,
+    /// dv/dy); an explicit level as (level, 0, 0, 0).
+    fn sample(&self, _: u32, _: &Value, lod: Lod) -> Value {
+        match lod {
+            Lod::Derivatives { dx, dy } => Value::from_slice(&[dx[0], dx[1], dy[0], dy[1]]),
+            Lod::Level(l) => Value::from_slice(&[l, 0.0, 0.0, 0.0]),
+        }
     }
 }
 
@@ -1219,7 +1224,18 @@ fn derivative_cases() -> Vec<Case> {
         .target(Target::Quad { uvs, lane })
     };
     let abs_sum = |x: [f64; 2], y: [f64; 2]| [x[0].abs() + y[0].abs(), x[1].abs() + y[1].abs()];
+    let sampled = |lane: usize, dx: [f64; 2], dy: [f64; 2]| {
+        case(
+            &format!("texture_sample's implicit level: the derivatives of its uv, lane {lane}"),
+            r#""sq": { "op": "multiply", "in": { "a": "u", "b": "u" } }, "u": { "op": "uv" },
+            "t": { "op": "texture_sample", "in": { "texture": "@_T", "uv": "sq" } }"#,
+            &[dx[0], dx[1], dy[0], dy[1]],
+        )
+        .target(Target::Quad { uvs, lane })
+    };
     vec![
+        sampled(0, d(0, 1), d(0, 2)),
+        sampled(3, d(2, 3), d(1, 3)),
         quad("ddx", 0, d(0, 1)),
         quad("ddx", 3, d(2, 3)),
         quad("ddy", 1, d(1, 3)),
