@@ -21,7 +21,9 @@ use matgraph_preview::probe;
 
 #[test]
 fn gpu_probes_match_the_independent_formulas() {
-    let mut r = common::renderer();
+    let Some(mut r) = common::renderer() else {
+        return;
+    };
     let options = Options::default();
     let (mut ran, mut failures) = (0, Vec::new());
     for c in cases() {
