@@ -145,3 +145,49 @@ fn tint_accepts_every_example() {
         }
     }
 }
+
+/// Every example with its stages split into functions of two locals (the split that big
+/// materials get, `wgsl::split`): naga validates it (`generate` does) and tint accepts it.
+#[test]
+fn split_stages_validate_and_tint_accepts_them() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut split = 0;
+    for path in examples() {
+        let text = std::fs::read_to_string(&path).expect("example is readable");
+        let (material, diags) = matgraph_graph::compile(&text);
+        let name = path.display().to_string();
+        let material = material.unwrap_or_else(|| panic!("{}", diags.render(&name, &text)));
+        for options in [
+            Options::default(),
+            Options {
+                shader_f16: true,
+                precision: Precision::Strict,
+            },
+        ] {
+            let shader = matgraph_codegen::generate_split_at(&material, &options, 2)
+                .unwrap_or_else(|d| panic!("{name} ({options:?}): {}", d.render(&name, &text)));
+            if shader.wgsl.contains("fn fs_part_1(") {
+                split += 1;
+            }
+            let wgsl = dir.path().join("split.wgsl");
+            std::fs::write(&wgsl, &shader.wgsl).expect("write");
+            let out = std::process::Command::new("tint")
+                .args(["--format", "wgsl"])
+                .arg(&wgsl)
+                .arg("-o")
+                .arg(dir.path().join("out.wgsl"))
+                .output()
+                .unwrap_or_else(|e| {
+                    panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH")
+                });
+            assert!(
+                out.status.success(),
+                "tint rejects split {name} ({options:?}):\n{}{}\n{}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr),
+                shader.wgsl
+            );
+        }
+    }
+    assert!(split >= 20, "only {split} example builds were split");
+}

@@ -60,17 +60,30 @@ impl Shader {
 
 /// Emits and validates WGSL for a checked material.
 pub fn generate(material: &Material, options: &Options) -> Result<Shader, Diagnostics> {
+    generate_split_at(material, options, wgsl::SPLIT_LOCALS)
+}
+
+/// [`generate`], splitting each stage with more than `locals` locals into functions (see
+/// `wgsl::split`); `usize::MAX` never splits. For tests and benchmarks of the split.
+pub fn generate_split_at(
+    material: &Material,
+    options: &Options,
+    locals: usize,
+) -> Result<Shader, Diagnostics> {
     names::check(material)?;
-    let emitted = wgsl::Writer::new(material, options).write().map_err(|e| {
-        let node = &material.module.nodes[e.node as usize];
-        let mut d = Diagnostics::default();
-        d.push(
-            Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
-                .node(node)
-                .at(format!("/nodes/{node}")),
-        );
-        d
-    })?;
+    let emitted = wgsl::Writer::new(material, options)
+        .split_at(locals)
+        .write()
+        .map_err(|e| {
+            let node = &material.module.nodes[e.node as usize];
+            let mut d = Diagnostics::default();
+            d.push(
+                Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
+                    .node(node)
+                    .at(format!("/nodes/{node}")),
+            );
+            d
+        })?;
     let (module, info) = validate(&emitted.wgsl, options.shader_f16).map_err(|(msg, line)| {
         let node = line.as_deref().and_then(|l| node_of_line(l, &emitted.local_nodes)).map(|n| material.module.nodes[n as usize].clone());
         let mut d = Diagnostic::error(codes::INTERNAL, format!("internal compiler error: the generated WGSL does not validate: {msg}"))
@@ -92,8 +105,19 @@ pub fn generate(material: &Material, options: &Options) -> Result<Shader, Diagno
     })
 }
 
+/// The node behind a generated line: `let n_x = ...;`, or in a split stage `fs_n_x = ...;`
+/// (`wgsl::split`).
 fn node_of_line(line: &str, locals: &std::collections::HashMap<String, u32>) -> Option<u32> {
-    let name = line.trim().strip_prefix("let ")?.split([' ', '=']).next()?;
+    let line = line.trim();
+    let name = line
+        .strip_prefix("let ")
+        .unwrap_or(line)
+        .split([' ', '='])
+        .next()?;
+    let name = ["fs_", "vs_"]
+        .iter()
+        .find_map(|p| name.strip_prefix(p))
+        .unwrap_or(name);
     locals.get(name).copied()
 }
 

@@ -14,6 +14,9 @@ use matgraph_graph::{Elem, Lighting, Material, Type};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::fmt::Write;
 
+mod split;
+pub use split::SPLIT_LOCALS;
+
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 enum Stage {
     Vertex,
@@ -91,12 +94,23 @@ pub struct Writer<'m> {
     /// Generated local name -> node index, to name the node behind a validation error.
     pub local_nodes: HashMap<String, u32>,
     errors: Vec<(u32, String)>,
+    /// A stage with more locals than this is split into functions of at most this many (see
+    /// [`split`]).
+    split_at: usize,
+}
+
+/// One local of a stage: `let {name} = {expr};` (or, in a split stage, an assignment to a
+/// private variable of type `ty`).
+struct Line {
+    name: String,
+    ty: String,
+    expr: String,
 }
 
 /// Per-stage emission state.
 struct Body {
     stage: Stage,
-    text: String,
+    lines: Vec<Line>,
     names: HashMap<Handle, String>,
     inputs: HashMap<Input, String>,
     taken: HashSet<String>,
@@ -107,7 +121,7 @@ impl Body {
     fn new(stage: Stage) -> Body {
         Body {
             stage,
-            text: String::new(),
+            lines: Vec::new(),
             names: HashMap::new(),
             inputs: HashMap::new(),
             taken: HashSet::new(),
@@ -145,7 +159,15 @@ impl<'m> Writer<'m> {
             attrs: BTreeSet::new(),
             local_nodes: HashMap::new(),
             errors: Vec::new(),
+            split_at: SPLIT_LOCALS,
         }
+    }
+
+    /// Splits stages with more than `locals` locals into functions (default [`SPLIT_LOCALS`]);
+    /// tests use a small number to exercise the split on small materials.
+    pub fn split_at(mut self, locals: usize) -> Self {
+        self.split_at = locals;
+        self
     }
 
     // ---- types and literals ----
@@ -462,7 +484,17 @@ impl<'m> Writer<'m> {
             Input::Ambient => "in_ambient".into(),
             Input::CameraPos => "in_camera_pos".into(),
         };
-        let _ = writeln!(body.text, "    let {name} = {expr};");
+        let ty = match input {
+            Input::Uv(_) => "vec2<f32>",
+            Input::VertexColor => "vec4<f32>",
+            Input::Time | Input::TangentSign => "f32",
+            _ => "vec3<f32>",
+        };
+        body.lines.push(Line {
+            name: name.clone(),
+            ty: ty.to_owned(),
+            expr,
+        });
         body.inputs.insert(input, name.clone());
         name
     }
@@ -707,7 +739,12 @@ impl<'m> Writer<'m> {
                 body.names.insert(h, text);
             } else {
                 let name = self.local_name(body, h);
-                let _ = writeln!(body.text, "    let {name} = {text};");
+                let ty = self.ty(e.ty);
+                body.lines.push(Line {
+                    name: name.clone(),
+                    ty,
+                    expr: text,
+                });
                 body.names.insert(h, name);
             }
         }
@@ -851,15 +888,36 @@ impl<'m> Writer<'m> {
             out.push('\n');
             out.push_str(text);
         }
+        let vs = split::stage_body(
+            &vert.lines,
+            &vtail,
+            "vs",
+            "in: VertexIn",
+            "in",
+            self.split_at,
+        );
+        let fs = split::stage_body(
+            &frag.lines,
+            &frag_tail,
+            "fs",
+            "v: Varyings",
+            "v",
+            self.split_at,
+        );
+        let (vtail, frag_tail) = (&vs.tail, &fs.tail);
+        for part in [&vs, &fs] {
+            out.push_str(&part.privates);
+            out.push_str(&part.functions);
+        }
         let _ = write!(
             out,
             "\n@vertex\nfn vs_main(in: VertexIn) -> Varyings {{\n{}{vtail}}}\n",
-            vert.text
+            vs.entry
         );
         let _ = write!(
             out,
             "\n@fragment\nfn fs_main(v: Varyings) -> @location(0) vec4<f32> {{\n{}{frag_tail}}}\n",
-            frag.text
+            fs.entry
         );
 
         let interface = Interface {
