@@ -13,6 +13,10 @@
 //! `MATGRAPH_MINIMIZE=path cargo test -p matgraph-codegen --test random_graphs minimize -- --ignored --nocapture`.
 
 use matgraph_codegen::{Options, Precision};
+use matgraph_graph::eval::{Emulation, Value as Ev};
+use matgraph_graph::ir::{Literal, Op};
+use matgraph_graph::reference::Probe;
+use matgraph_graph::{Elem, Handle, Material};
 use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::strategy::ValueTree;
@@ -1392,7 +1396,22 @@ proptest! {
     }
 }
 
-/// Most generated documents must build, or the property tests the checker, not code generation.
+/// Error codes the generator may legitimately meet, with why: every other rejection is an
+/// unknown error and fails `success_rate` (the generator's model of the type rules and the
+/// compiler disagree, which is a bug in one of them).
+const EXPECTED_REJECTIONS: &[(&str, &str)] = &[
+    (
+        "E0107",
+        "`EXTREME` draws int literals beyond i32 (3e9), which are a user error",
+    ),
+    (
+        "E0205",
+        "`EXTREME` literals can fold to a constant beyond f32's range (1e30 * 1e20)",
+    ),
+];
+
+/// Most generated documents must build, or the property tests the checker, not code generation;
+/// none may break an invariant or hit a known bug, and every rejection must be an expected one.
 #[test]
 fn success_rate() {
     let n = cases().min(400);
@@ -1400,7 +1419,9 @@ fn success_rate() {
     let strategy = plan();
     let (mut built, mut total) = (0usize, 0usize);
     let mut codes: BTreeMap<&'static str, usize> = BTreeMap::new();
-    let (mut failures, mut known) = (0, 0);
+    let mut failures: Vec<String> = Vec::new();
+    let mut known = 0;
+    let mut unknown: Vec<String> = Vec::new();
     let (mut node_count, mut dead) = (0, 0);
     for _ in 0..n {
         let plan = strategy.new_tree(&mut runner).unwrap().current();
@@ -1424,26 +1445,319 @@ fn success_rate() {
                 }
                 for c in o.rejected {
                     *codes.entry(c).or_default() += 1;
+                    if !EXPECTED_REJECTIONS.iter().any(|(e, _)| *e == c) && unknown.len() < 3 {
+                        unknown.push(format!("{c}:\n{text}"));
+                    }
                 }
                 if !o.known.is_empty() {
                     known += 1;
                 }
             }
-            Err(_) => failures += 1,
+            Err(e) => failures.push(format!("{e}\n---- document ----\n{text}")),
         }
     }
     println!(
         "{built}/{total} generated documents build in all 6 modes ({:.1}%), {known} hit a known \
-         bug, {failures} break an invariant; mean {:.1} nodes, {:.0}% of them live; rejections \
+         bug, {} break an invariant; mean {:.1} nodes, {:.0}% of them live; rejections \
          by code (per mode): {codes:?}",
         100.0 * built as f64 / total as f64,
+        failures.len(),
         node_count as f64 / total as f64,
         100.0 - 100.0 * dead as f64 / node_count as f64
+    );
+    assert!(
+        failures.is_empty(),
+        "{} generated documents break an invariant; the first:\n{}",
+        failures.len(),
+        failures[0]
+    );
+    assert_eq!(known, 0, "documents hit a known bug (KNOWN_BUGS)");
+    let unexpected: Vec<_> = codes
+        .keys()
+        .filter(|c| !EXPECTED_REJECTIONS.iter().any(|(e, _)| e == *c))
+        .collect();
+    assert!(
+        unexpected.is_empty(),
+        "rejections with codes the generator should never meet: {unexpected:?}; e.g.\n{}",
+        unknown.join("\n----\n")
     );
     assert!(
         built * 10 >= total * 7,
         "only {built} of {total} generated documents build; rejections: {codes:?}"
     );
+}
+
+// ---------------------------------------------------------------------------------------------
+// A semantic oracle: the same graph evaluated as declared (half and fixed in f16, what a target
+// with shader-f16 computes) and all-float (everything f32) on the reference evaluator agrees
+// within f16 error.
+//
+// The bound, per output component: each live half or fixed expression rounds once to f16 (unit
+// roundoff u = 2^-11), so to first order the declared value is off by at most
+// u * (rounding points + 1) * max(1, |value|, the largest half intermediate) for well-conditioned
+// operations, plus what the graph's conditioning amplifies. The amplification is measured, not
+// guessed: the all-float graph is evaluated again with every leaf (inputs, property values and
+// float literals) perturbed by +u, -u and alternating +-u, and 4x the largest change is added.
+// Points where f16-sized input perturbations move the output by more than 1% are ill-conditioned
+// (a discontinuity such as step, floor or an int conversion right at its threshold, or
+// catastrophic cancellation) and are skipped, counted by reason; so are points beyond f16's range
+// (65504) or non-finite. The test bounds the skips and needs a minimum number of checked points.
+
+const U16: f64 = 1.0 / 2048.0;
+
+fn oracle_probes() -> Vec<Probe> {
+    let n = |v: [f64; 3]| {
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        v.map(|x| x / l)
+    };
+    vec![
+        Probe {
+            normal: n([0.2, 0.3, 0.93]),
+            tangent: [0.98, -0.06, -0.19, 1.0],
+            view_dir: n([0.1, -0.2, 0.97]),
+            light_dir: n([-0.5, 0.6, 0.8]),
+            light_color: [0.9, 0.8, 0.7],
+            ambient: [0.1, 0.1, 0.12],
+            uv0: [0.3, 0.7],
+            uv1: [0.6, 0.2],
+            color: [0.8, 0.6, 0.4, 0.9],
+            time: 1.25,
+            position: [0.1, 0.2, 0.7],
+            ..Probe::default()
+        },
+        Probe {
+            normal: n([-0.6, 0.1, 0.5]),
+            tangent: [0.0, 1.0, 0.0, -1.0],
+            view_dir: n([0.3, 0.3, 0.9]),
+            light_dir: n([0.7, -0.2, 0.4]),
+            light_color: [1.5, 1.2, 1.0],
+            ambient: [0.05, 0.07, 0.1],
+            uv0: [1.7, -0.4],
+            uv1: [0.05, 0.95],
+            color: [0.2, 0.9, 0.5, 0.4],
+            time: 7.5,
+            position: [-0.4, 0.5, 0.3],
+            ..Probe::default()
+        },
+    ]
+}
+
+/// The material and probe with every leaf scaled by 1 + sign(k) * u (k counts the leaves).
+fn perturbed(material: &Material, probe: &Probe, sign: &dyn Fn(usize) -> f64) -> (Material, Probe) {
+    let mut k = 0;
+    let mut f = |x: &mut f64| {
+        *x *= 1.0 + sign(k) * U16;
+        k += 1;
+    };
+    let mut m = material.clone();
+    for e in &mut m.module.exprs {
+        if let Op::Literal(Literal(v)) = &mut e.op
+            && e.ty.elem().is_some_and(Elem::is_float)
+        {
+            v.iter_mut().for_each(&mut f);
+        }
+    }
+    let mut p = probe.clone();
+    for v in [
+        &mut p.position[..],
+        &mut p.normal[..],
+        &mut p.tangent[..3],
+        &mut p.view_dir[..],
+        &mut p.light_dir[..],
+        &mut p.light_color[..],
+        &mut p.ambient[..],
+        &mut p.uv0[..],
+        &mut p.uv1[..],
+        &mut p.color[..],
+        std::slice::from_mut(&mut p.time),
+    ] {
+        v.iter_mut().for_each(&mut f);
+    }
+    for prop in &material.properties {
+        if prop.value_type().elem().is_some_and(Elem::is_float) {
+            let mut v = prop.default.clone();
+            v.iter_mut().for_each(&mut f);
+            p.properties.push((prop.name.clone(), v));
+        }
+    }
+    (m, p)
+}
+
+#[derive(Default, Debug)]
+struct OracleTally {
+    /// Points (graph x probe) compared.
+    checked: usize,
+    /// Of those, graphs without half or fixed values, which must agree exactly.
+    exact: usize,
+    skipped: BTreeMap<&'static str, usize>,
+    failures: Vec<String>,
+    /// The largest |declared - all-float| / bound seen (how much of the bound is used).
+    worst_ratio: f64,
+}
+
+/// Checks one document at every probe; `declared` is what is compared with all-float (the
+/// declared mode on a target with shader-f16, except in the test that the oracle can fail).
+fn oracle(text: &str, declared: Emulation, tally: &mut OracleTally) {
+    let (Some(material), _) = matgraph_graph::compile(text) else {
+        return;
+    };
+    let roots = material.roots.handles();
+    if roots.is_empty() {
+        return;
+    }
+    let live = material.module.reachable(roots.iter().copied());
+    let module = &material.module;
+    let is_half = |i: usize| {
+        module.exprs[i]
+            .ty
+            .elem()
+            .is_some_and(|e| matches!(e, Elem::Half | Elem::Fixed))
+    };
+    let rounding_points = (0..module.exprs.len())
+        .filter(|&i| live[i] && is_half(i))
+        .count();
+    let all_float = Emulation::of(Precision::AllFloat, false);
+    for probe in oracle_probes() {
+        let eval = |m: &Material, p: &Probe, e| {
+            matgraph_graph::reference::probe_values(m, p, &[], e).expect("probe")
+        };
+        let f = eval(&material, &probe, all_float);
+        let d = eval(&material, &probe, declared);
+        let comps = |v: &[Ev], h: Handle| v[h.index()].as_slice().to_vec();
+        if rounding_points == 0 {
+            tally.checked += 1;
+            tally.exact += 1;
+            for &h in &roots {
+                if comps(&f, h) != comps(&d, h) && !comps(&f, h).iter().any(|x| x.is_nan()) {
+                    tally.failures.push(format!(
+                        "no half values, yet declared {:?} != all-float {:?}\n{text}",
+                        comps(&d, h),
+                        comps(&f, h)
+                    ));
+                }
+            }
+            continue;
+        }
+        let half_values: Vec<f64> = (0..module.exprs.len())
+            .filter(|&i| live[i] && is_half(i))
+            .flat_map(|i| f[i].as_slice().to_vec())
+            .collect();
+        if half_values
+            .iter()
+            .any(|x| !x.is_finite() || x.abs() > 65504.0)
+        {
+            *tally.skipped.entry("beyond f16 range").or_default() += 1;
+            continue;
+        }
+        let m_half = half_values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let perturbations: Vec<Vec<Ev>> = [&(|_| 1.0) as &dyn Fn(usize) -> f64, &|_| -1.0, &|k| {
+            if k % 2 == 0 { 1.0 } else { -1.0 }
+        }]
+        .iter()
+        .map(|s| {
+            let (m, p) = perturbed(&material, &probe, *s);
+            eval(&m, &p, all_float)
+        })
+        .collect();
+        let mut skip = None;
+        let mut worst: Option<String> = None;
+        'roots: for &h in &roots {
+            let (fv, dv) = (comps(&f, h), comps(&d, h));
+            for c in 0..fv.len() {
+                let (x, y) = (fv[c], dv[c]);
+                if !x.is_finite() || !y.is_finite() {
+                    skip = Some("non-finite");
+                    break 'roots;
+                }
+                let delta = perturbations
+                    .iter()
+                    .map(|p| (p[h.index()].as_slice()[c] - x).abs())
+                    .fold(0.0f64, f64::max);
+                let scale = x.abs().max(1.0);
+                if !(delta <= 0.01 * scale) {
+                    skip = Some("ill-conditioned");
+                    break 'roots;
+                }
+                let tol = U16 * (rounding_points + 1) as f64 * scale.max(m_half) + 4.0 * delta;
+                tally.worst_ratio = tally.worst_ratio.max((y - x).abs() / tol);
+                if (y - x).abs() > tol && worst.is_none() {
+                    worst = Some(format!(
+                        "root {h:?}[{c}]: declared {y}, all-float {x}, |diff| {:e} > bound {tol:e} \
+                         ({rounding_points} rounding points, largest half value {m_half}, \
+                         perturbation change {delta:e}); probe {probe:?}",
+                        (y - x).abs()
+                    ));
+                }
+            }
+        }
+        match skip {
+            Some(reason) => *tally.skipped.entry(reason).or_default() += 1,
+            None => {
+                tally.checked += 1;
+                if let Some(w) = worst {
+                    tally.failures.push(format!("{w}\n{text}"));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn declared_and_all_float_agree_within_f16_error() {
+    let n = cases().min(300);
+    let mut runner = TestRunner::deterministic();
+    let strategy = plan();
+    let mut tally = OracleTally::default();
+    for _ in 0..n {
+        let plan = strategy.new_tree(&mut runner).unwrap().current();
+        oracle(
+            &document(&plan),
+            Emulation::of(Precision::Declared, true),
+            &mut tally,
+        );
+    }
+    let skipped: usize = tally.skipped.values().sum();
+    println!(
+        "oracle: {} points checked ({} exact, without half values), {skipped} skipped {:?}, {} \
+         failures; the largest difference used {:.1}% of its bound",
+        tally.checked,
+        tally.exact,
+        tally.skipped,
+        tally.failures.len(),
+        tally.worst_ratio * 100.0
+    );
+    assert!(
+        tally.failures.is_empty(),
+        "{} points disagree beyond f16 error; the first:\n{}",
+        tally.failures.len(),
+        tally.failures[0]
+    );
+    assert!(
+        tally.checked - tally.exact >= n as usize / 2,
+        "too few points with half values checked: {tally:?}"
+    );
+    assert!(
+        skipped * 2 <= tally.checked,
+        "too many points skipped: {:?} for {} checked",
+        tally.skipped,
+        tally.checked
+    );
+}
+
+/// The oracle can fail: strict mode clamps fixed values to [-2, 2], which is no rounding error.
+#[test]
+fn the_oracle_catches_a_semantic_difference() {
+    let doc = r#"{"matgraph":1,"properties":{"k":{"type":"fixed","default":1.5}},"nodes":{
+        "m":{"op":"multiply","in":{"a":"@k","b":3}},
+        "out":{"op":"surface_output","lighting":"unlit","in":{"albedo":"m"}}}}"#;
+    let mut strict = OracleTally::default();
+    oracle(doc, Emulation::of(Precision::Strict, true), &mut strict);
+    assert_eq!(strict.checked, 2, "{strict:?}");
+    assert_eq!(strict.failures.len(), 2, "{strict:?}");
+    let mut declared = OracleTally::default();
+    oracle(doc, Emulation::of(Precision::Declared, true), &mut declared);
+    assert_eq!(declared.checked, 2, "{declared:?}");
+    assert!(declared.failures.is_empty(), "{declared:?}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1654,11 +1968,30 @@ fn minimize_document() {
 
 // ---------------------------------------------------------------------------------------------
 // Regressions: minimal documents for the bugs this test found (all fixed in e90a97c). Each must
-// build in every mode, or be rejected with a user-facing error, never E0900.
+// build, validate and be deterministic in all six modes, or, where the fix is a diagnostic, be
+// rejected in all six modes with exactly that code.
 
 fn assert_sound(doc: &str) {
-    if let Err(e) = check_catching(doc, false) {
-        panic!("{e}");
+    match check_catching(doc, false) {
+        Err(e) => panic!("{e}"),
+        Ok(o) => assert_eq!(
+            o.built,
+            ALL_OPTIONS.len(),
+            "the document must build in every mode; rejected with {:?}",
+            o.rejected
+        ),
+    }
+}
+
+fn assert_rejected(doc: &str, code: &str) {
+    match check_catching(doc, false) {
+        Err(e) => panic!("{e}"),
+        Ok(o) => assert_eq!(
+            o.rejected,
+            vec![code; ALL_OPTIONS.len()],
+            "the document must be rejected with {code} (only) in every mode; built in {}",
+            o.built
+        ),
     }
 }
 
@@ -1672,12 +2005,20 @@ fn bug_derivative_of_half_with_shader_f16() {
     );
 }
 
-/// pow(10, 50) folds to 1e50 in f64, which is finite, but is `inff` as an f32 literal.
+/// pow(10, 50) folds to 1e50 in f64, which is finite, but is `inff` as an f32 literal: now a
+/// constant beyond f32's range is E0205.
 #[test]
 fn bug_constant_beyond_f32_range_emits_inff() {
-    assert_sound(
+    assert_rejected(
         r#"{"matgraph":1,"nodes":{
             "p":{"op":"pow","in":{"a":10,"b":50}},
+            "out":{"op":"surface_output","in":{"albedo":"p"}}}}"#,
+        "E0205",
+    );
+    // Just inside f32's range, the constant builds (and naga accepts its literal).
+    assert_sound(
+        r#"{"matgraph":1,"nodes":{
+            "p":{"op":"pow","in":{"a":10,"b":38}},
             "out":{"op":"surface_output","in":{"albedo":"p"}}}}"#,
     );
 }
@@ -1703,12 +2044,20 @@ fn bug_int_division_by_constant_zero() {
     );
 }
 
-/// An int literal (or folded int constant) outside i32 is emitted as it is (`3000000000i`).
+/// An int literal (or folded int constant) outside i32 is emitted as it is (`3000000000i`): now
+/// E0107.
 #[test]
 fn bug_int_literal_beyond_i32() {
-    assert_sound(
+    assert_rejected(
         r#"{"matgraph":1,"properties":{"i":{"type":"int"}},"nodes":{
             "n":{"op":"add","in":{"a":3000000000,"b":"@i"}},
+            "out":{"op":"surface_output","in":{"alpha":"n"}}}}"#,
+        "E0107",
+    );
+    // i32::MAX itself builds.
+    assert_sound(
+        r#"{"matgraph":1,"properties":{"i":{"type":"int"}},"nodes":{
+            "n":{"op":"add","in":{"a":2147483647,"b":"@i"}},
             "out":{"op":"surface_output","in":{"alpha":"n"}}}}"#,
     );
 }
