@@ -1674,7 +1674,7 @@ fn oracle(text: &str, declared: Emulation, tally: &mut OracleTally) {
                     .map(|p| (p[h.index()].as_slice()[c] - x).abs())
                     .fold(0.0f64, f64::max);
                 let scale = x.abs().max(1.0);
-                if !(delta <= 0.01 * scale) {
+                if delta.is_nan() || delta > 0.01 * scale {
                     skip = Some("ill-conditioned");
                     break 'roots;
                 }

@@ -43,6 +43,10 @@ pub struct Image {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<[f64; 4]>,
+    /// Per pixel: a front-facing triangle covers its centre (discarded fragments included).
+    pub covered: Vec<bool>,
+    /// Per pixel: a fragment survived the alpha clip and was written.
+    pub drawn: Vec<bool>,
 }
 
 impl Image {
@@ -432,6 +436,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
     // (uncovered lanes are helper lanes extrapolated on its plane), as a GPU does.
     let bg = scene.background;
     let mut pixels = vec![bg; w * h];
+    let mut drawn = vec![false; w * h];
     let surface = material.roots.surface;
     let flive = material
         .module
@@ -474,6 +479,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                         if lx < w && ly < h && tri_of[ly * w + lx] == ti {
                             let _ = k;
                             pixels[ly * w + lx] = [0.5, 0.5, 0.5, 1.0];
+                            drawn[ly * w + lx] = true;
                         }
                     }
                     continue;
@@ -499,6 +505,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                     let c = color.as_slice();
                     let src = [c[0], c[1], c[2], alpha].map(|x| x.clamp(0.0, 1.0));
                     let dst = pixels[ly * w + lx];
+                    drawn[ly * w + lx] = true;
                     pixels[ly * w + lx] = match s.blend {
                         Blend::Opaque => src,
                         Blend::Alpha => std::array::from_fn(|i| {
@@ -518,6 +525,8 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         width: setup.width,
         height: setup.height,
         pixels,
+        covered: tri_of.iter().map(|t| *t != u32::MAX).collect(),
+        drawn,
     }
 }
 
