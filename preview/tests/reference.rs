@@ -495,7 +495,13 @@ fn gpu_and_reference_agree_on_every_example() {
             );
             let diff = diff_image(&gpu, &cpu, &mask);
             save(&out_dir.join(format!("{name}-diff.png")), SIZE, SIZE, &diff);
-            failures.push(format!("{name}: {}", problems.join(", ")));
+            failures.push(format!(
+                "{name}: {} (per channel r, g, b: mean {:.2?}, p99 {:?}, max {:?})",
+                problems.join(", "),
+                c.mean,
+                c.p99,
+                c.max
+            ));
         }
     }
     eprintln!(
