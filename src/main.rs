@@ -123,8 +123,10 @@ enum Command {
     /// Render the preview scene headless with wgpu and write a PNG (8-bit sRGB).
     ///
     /// Texture properties without --texture take their declared default (white, black, gray,
-    /// bump). Cube properties without --cube use a generated sky (a black or white cube shows
-    /// nothing useful in a preview).
+    /// bump, or the PNG file it names, relative to the material file). Cube properties without
+    /// --cube use the six files their default names, or else a generated sky (a black or white
+    /// cube shows nothing useful in a preview). A default's file that cannot be loaded is an
+    /// error in the material (E0301, exit status 1).
     Render(RenderArgs),
     /// Run a material's "tests" section on the CPU reference evaluator and on the GPU (a
     /// one-pixel render per test). Exit status 1 when a test fails.
@@ -356,7 +358,10 @@ fn build(
         Ok(x) => x,
         Err(e) => return io_error(&e),
     };
-    let (result, diags) = matgraph_codegen::build(&text, options);
+    let (result, mut diags) = matgraph_codegen::build(&text, options);
+    if let Some((material, _)) = &result {
+        texture_file_warnings(&mut diags, material, input, &text);
+    }
     // With JSON diagnostics on stdout, the shader must go to a file.
     print_diagnostics(&name, &text, &diags, format);
     let Some((material, shader)) = result else {
@@ -414,9 +419,10 @@ fn check(files: &[String], options: &Options, format: Format) -> ExitCode {
                 continue;
             }
         };
-        let (result, diags) = matgraph_codegen::build(&text, options);
-        if result.is_none() {
-            status = status.max(EXIT_MATERIAL);
+        let (result, mut diags) = matgraph_codegen::build(&text, options);
+        match &result {
+            None => status = status.max(EXIT_MATERIAL),
+            Some((material, _)) => texture_file_warnings(&mut diags, material, file, &text),
         }
         match format {
             Format::Human => print_diagnostics(&name, &text, &diags, format),
@@ -433,6 +439,20 @@ fn check(files: &[String], options: &Options, format: Format) -> ExitCode {
         );
     }
     ExitCode::from(status)
+}
+
+/// `build` and `check`: a warning (W0301) for each texture default's file that cannot be opened,
+/// relative to the material file `input`'s directory.
+fn texture_file_warnings(
+    diags: &mut Diagnostics,
+    material: &matgraph_graph::Material,
+    input: &str,
+    text: &str,
+) {
+    let base = matgraph_graph::files::base_dir(input);
+    let mut w = matgraph_graph::files::check_texture_files(&material.properties, &base);
+    w.locate(text);
+    diags.extend(w);
 }
 
 fn precision(p: PrecisionArg) -> Precision {
@@ -487,8 +507,28 @@ fn render_scene(args: &RenderArgs) -> Result<matgraph_graph::scene::Scene, Strin
     Ok(scene)
 }
 
-/// Reads the --texture and --cube files, decoded by each property's `srgb` flag.
+/// The --texture and --cube files, then the files the texture defaults name (relative to the
+/// material file) for properties without a flag, each decoded by its property's `srgb` flag. A
+/// flag's file that cannot be loaded is an I/O error (exit 2); a default's is an error in the
+/// material (E0301 at the property's default, exit 1), printed here.
 fn render_textures(
+    args: &RenderArgs,
+    material: &matgraph_graph::Material,
+    name: &str,
+    text: &str,
+) -> Result<matgraph_preview::Textures, ExitCode> {
+    let mut textures = flag_textures(args, material).map_err(|e| io_error(&e))?;
+    let mut diags = textures.load_defaults(material, &matgraph_graph::files::base_dir(&args.input));
+    if !diags.is_empty() {
+        diags.locate(text);
+        print_diagnostics(name, text, &diags, args.format);
+        return Err(ExitCode::from(EXIT_MATERIAL));
+    }
+    Ok(textures)
+}
+
+/// Reads the --texture and --cube files, decoded by each property's `srgb` flag.
+fn flag_textures(
     args: &RenderArgs,
     material: &matgraph_graph::Material,
 ) -> Result<matgraph_preview::Textures, String> {
@@ -590,9 +630,9 @@ fn render(args: &RenderArgs) -> ExitCode {
     let Some((material, shader)) = result else {
         return ExitCode::from(EXIT_MATERIAL);
     };
-    let textures = match render_textures(args, &material) {
+    let textures = match render_textures(args, &material, &name, &text) {
         Ok(t) => t,
-        Err(e) => return io_error(&e),
+        Err(code) => return code,
     };
     if let Err(e) = renderer.set_material(&material, &shader, &textures) {
         eprintln!("error: {e}");
@@ -619,7 +659,7 @@ fn render_reference(
     mesh: matgraph_graph::scene::MeshKind,
     precision: Precision,
 ) -> ExitCode {
-    use matgraph_graph::reference::{self, Setup, Texture};
+    use matgraph_graph::reference::{self, Setup};
     let options = Options {
         shader_f16: false,
         precision,
@@ -629,27 +669,12 @@ fn render_reference(
     let Some((material, _)) = result else {
         return ExitCode::from(EXIT_MATERIAL);
     };
-    let textures = match render_textures(args, &material) {
+    let textures = match render_textures(args, &material, name, text) {
         Ok(t) => t,
-        Err(e) => return io_error(&e),
+        Err(code) => return code,
     };
     // The same texel data the GPU would upload; cubes without a file get the sky, as there.
-    let per_property: Vec<Option<Texture>> = material
-        .properties
-        .iter()
-        .map(|p| {
-            textures
-                .images
-                .get(&p.name)
-                .map(|t| Texture::Flat(t.clone()))
-                .or_else(|| {
-                    textures
-                        .cubes
-                        .get(&p.name)
-                        .map(|c| Texture::Cube(c.clone()))
-                })
-        })
-        .collect();
+    let per_property = textures.for_reference(&material);
     let m = mesh.mesh();
     let setup = Setup {
         scene,

@@ -53,6 +53,14 @@ pub fn run(args: &TestArgs) -> ExitCode {
     let Some((material, _)) = result else {
         return ExitCode::from(EXIT_MATERIAL);
     };
+    // The texture defaults' files, as `render` loads them; a broken one is an error (E0301).
+    let mut textures = matgraph_preview::Textures::with_sky();
+    let mut load = textures.load_defaults(&material, &matgraph_graph::files::base_dir(&args.input));
+    if !load.is_empty() {
+        load.locate(&text);
+        print_diagnostics(&name, &text, &load, Format::Human);
+        return ExitCode::from(EXIT_MATERIAL);
+    }
     if material.tests.is_empty() {
         eprintln!(
             "matgraph: `{name}` has no tests (a \"tests\" section: inputs -> expected output, see the README)"
@@ -90,10 +98,14 @@ pub fn run(args: &TestArgs) -> ExitCode {
             Precision::Strict => Emulation::of(Precision::Strict, false),
             _ => Emulation::EXACT,
         };
-        runs.push(("reference", unit::run(&material, emulation)));
+        let per_property = textures.for_reference(&material);
+        runs.push((
+            "reference",
+            unit::run_with(&material, emulation, &per_property),
+        ));
     }
     if let Some(r) = &mut renderer {
-        runs.push(("gpu", r.run_tests(&gpu_material, &options)));
+        runs.push(("gpu", r.run_tests_with(&gpu_material, &options, &textures)));
     }
 
     // Each test's line in the file.

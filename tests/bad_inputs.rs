@@ -426,6 +426,16 @@ fn cases() -> Vec<Case> {
             vec![err(BAD_PROPERTY, "/properties/_MainTex/default", 4, 51).says("`red`")],
         ),
         case(
+            "texture_file_missing",
+            "A texture default names a file that is not there (a warning for build and check; render and test fail with E0301)",
+            vec![
+                warn(TEXTURE_FILE, "/properties/_MainTex/default", 4, 51)
+                    .says("textures/no_such_file.png")
+                    .says("_MainTex"),
+            ],
+        )
+        .compiles(),
+        case(
             "color_over_one",
             "A colour above 1 without `hdr`",
             vec![err(BAD_PROPERTY, "/properties/_Color/default", 4, 45).says("hdr")],
@@ -1005,6 +1015,14 @@ const MEANINGS: &[(&str, &str)] = &[
         "Truncation: a wider vector into a narrower port (HLSL rule).",
     ),
     ("W0004", "An unused property: it is left out of the shader."),
+    (
+        "E0301",
+        "A texture default's image file cannot be read or decoded where the pixels are needed (`render`, `render --reference`, `test`); located at the property's default.",
+    ),
+    (
+        "W0301",
+        "A texture default names an image file that cannot be opened (`build`, `check`): the shader still builds, the layout report carries the path, `render` and `test` fail.",
+    ),
 ];
 
 // ---------------------------------------------------------------------------------------------
@@ -1020,6 +1038,23 @@ fn bad_dir() -> PathBuf {
 fn read_case(name: &str) -> String {
     let path = bad_dir().join(format!("{name}.json"));
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Builds a case as `matgraph check` does: the compiler's diagnostics, then a warning for each
+/// texture default's file that cannot be opened, relative to `tests/bad/` (as a relative path:
+/// the catalogue must not depend on where the repository is).
+fn build_case(text: &str) -> (Option<()>, matgraph_graph::Diagnostics) {
+    let (result, mut diags) = build(text, &Options::default());
+    let Some((material, _)) = result else {
+        return (None, diags);
+    };
+    let mut files = matgraph_graph::files::check_texture_files(
+        &material.properties,
+        std::path::Path::new("tests/bad"),
+    );
+    files.locate(text);
+    diags.extend(files);
+    (Some(()), diags)
 }
 
 fn find_case(name: &str) -> Case {
@@ -1073,7 +1108,7 @@ fn full_text(d: &Diagnostic) -> String {
 /// or port missing in a `node_port_gap` case is a failure too.
 fn compare(case: &Case, strict: bool) -> Result<(), String> {
     let text = read_case(case.name);
-    let (result, diags) = build(&text, &Options::default());
+    let (result, diags) = build_case(&text);
     let mut problems = Vec::new();
     if result.is_some() != case.compiles {
         problems.push(if case.compiles {
@@ -1227,6 +1262,7 @@ case_tests! {
     range_default_outside,
     range_missing_max,
     texture_default,
+    texture_file_missing,
     color_over_one,
     default_length,
     property_type,
@@ -1321,7 +1357,7 @@ fn every_case_has_a_file_and_a_test() {
 fn every_diagnostic_has_a_location() {
     for c in cases() {
         let text = read_case(c.name);
-        let (_, diags) = build(&text, &Options::default());
+        let (_, diags) = build_case(&text);
         for d in diags.iter() {
             assert!(
                 d.span.is_some(),
@@ -1418,7 +1454,7 @@ fn catalogue() -> String {
         }
         let text = read_case(c.name);
         let file = format!("{}.json", c.name);
-        let (_, diags) = build(&text, &Options::default());
+        let (_, diags) = build_case(&text);
         let _ = write!(
             out,
             "\n<a id=\"{0}\"></a>\n#### {1}\n\n`tests/bad/{0}.json`:\n\n```json\n{2}```\n\n```text\n{3}```\n",

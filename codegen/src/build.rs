@@ -361,6 +361,12 @@ pub fn compile_file(source: &Path, out_dir: &Path, options: &Options) -> FileRes
     let Some((material, shader)) = built else {
         return result;
     };
+    // Texture defaults that name files: warn when one cannot be opened (the pixels are the
+    // renderer's business; the layout report carries the paths).
+    let base = source.parent().unwrap_or(Path::new(""));
+    let mut missing = matgraph_graph::files::check_texture_files(&material.properties, base);
+    missing.locate(&result.text);
+    result.diagnostics.extend(missing);
     let outputs = Outputs {
         wgsl: out_dir.join(format!("{}.wgsl", result.stem)),
         layout: out_dir.join(format!("{}.layout.json", result.stem)),

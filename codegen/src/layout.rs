@@ -159,7 +159,12 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
                 "group": 1,
                 "texture": { "name": t.texture, "binding": t.texture_binding },
                 "sampler": { "name": t.sampler, "binding": t.sampler_binding },
-                "default": p.texture_default,
+                // The built-in name, or the file(s) as written (relative to the material file).
+                "default": match (t.cube, p.texture_files.as_slice()) {
+                    (_, []) => json!(p.texture_default),
+                    (false, [f, ..]) => json!(f),
+                    (true, files) => json!(files),
+                },
                 "srgb": p.srgb,
                 "stages": if interface.vertex_textures.contains(&t.property) { vec!["vertex", "fragment"] } else { vec!["fragment"] },
             })

@@ -190,7 +190,7 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
 
     // Textures.
     out.push_str(
-        "/// A texture property's bindings in [`GROUP`].\n#[derive(Clone, Copy, Debug, PartialEq, Eq)]\n#[allow(dead_code)]\npub struct TextureBinding {\n    /// The property's name in the material.\n    pub property: &'static str,\n    /// The WGSL texture variable and its binding.\n    pub texture: &'static str,\n    pub texture_binding: u32,\n    /// The WGSL sampler variable and its binding.\n    pub sampler: &'static str,\n    pub sampler_binding: u32,\n    /// A `texture_cube<f32>` (else `texture_2d<f32>`).\n    pub cube: bool,\n    /// The texels are sRGB-encoded colour (upload as an `*UnormSrgb` format).\n    pub srgb: bool,\n    /// The property's default texture: white, black, gray or bump.\n    pub default: &'static str,\n    /// Also sampled in the vertex stage (bind with VERTEX | FRAGMENT visibility).\n    pub vertex: bool,\n}\n\n",
+        "/// A texture property's bindings in [`GROUP`].\n#[derive(Clone, Copy, Debug, PartialEq, Eq)]\n#[allow(dead_code)]\npub struct TextureBinding {\n    /// The property's name in the material.\n    pub property: &'static str,\n    /// The WGSL texture variable and its binding.\n    pub texture: &'static str,\n    pub texture_binding: u32,\n    /// The WGSL sampler variable and its binding.\n    pub sampler: &'static str,\n    pub sampler_binding: u32,\n    /// A `texture_cube<f32>` (else `texture_2d<f32>`).\n    pub cube: bool,\n    /// The texels are sRGB-encoded colour (upload as an `*UnormSrgb` format).\n    pub srgb: bool,\n    /// The property's default texture: white, black, gray, bump (sky for cubes), or the PNG file(s) it names, relative to the material file (a cube's six joined by commas).\n    pub default: &'static str,\n    /// Also sampled in the vertex stage (bind with VERTEX | FRAGMENT visibility).\n    pub vertex: bool,\n}\n\n",
     );
     out.push_str("/// Every texture the shader binds, in binding order.\n#[allow(dead_code)]\npub const TEXTURES: &[TextureBinding] = &[\n");
     for t in &layout.textures {
@@ -205,7 +205,8 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
             t.sampler_binding,
             t.cube,
             p.srgb,
-            p.texture_default.as_deref().unwrap_or("white"),
+            p.texture_default_text()
+                .unwrap_or_else(|| "white".to_owned()),
             shader.interface.vertex_textures.contains(&t.property),
         );
     }

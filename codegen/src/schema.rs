@@ -265,13 +265,20 @@ fn property_schema() -> Value {
     c["default"]["description"] = json!("linear [r, g, b, a], 0..1 unless \"hdr\": true");
     cases.push(when(vec!["color"], json!({ "properties": c })));
     let mut t = only(&["srgb"]);
-    t["default"] = json!({ "enum": ["white", "black", "gray", "bump"] });
+    let png = json!({ "type": "string", "pattern": "^.+\\.[pP][nN][gG]$", "description": "a PNG file, relative to the material file" });
+    t["default"] = json!({ "anyOf": [
+        { "enum": matgraph_graph::format::TEXTURE_DEFAULTS },
+        png,
+    ] });
     cases.push(when(
         vec!["texture2d", "sampler2D"],
         json!({ "properties": t }),
     ));
     let mut tc = only(&["srgb"]);
-    tc["default"] = json!({ "enum": ["black", "white"] });
+    tc["default"] = json!({ "anyOf": [
+        { "enum": matgraph_graph::format::CUBE_DEFAULTS },
+        { "type": "array", "items": png, "minItems": 6, "maxItems": 6, "description": "six faces: +X, -X, +Y, -Y, +Z, -Z" },
+    ] });
     cases.push(when(
         vec!["texturecube", "samplerCUBE"],
         json!({ "properties": tc }),

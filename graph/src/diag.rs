@@ -43,6 +43,10 @@ pub mod codes {
     pub const NARROWING: &str = "W0002";
     pub const TRUNCATION: &str = "W0003";
     pub const UNUSED_PROPERTY: &str = "W0004";
+    // Image files named by texture defaults (graph/src/files.rs): an error where the pixels are
+    // needed (render, test), a warning where they are not (build, check).
+    pub const TEXTURE_LOAD: &str = "E0301";
+    pub const TEXTURE_FILE: &str = "W0301";
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -55,8 +55,14 @@ pub struct PropertyDecl {
     pub ty: PropertyType,
     /// Numeric default (components, row-major for matrices); empty for textures.
     pub default: Vec<f64>,
-    /// Texture default: white, black, gray or bump.
+    /// Texture default when it is a built-in name: white, black, gray or bump (texture2d);
+    /// black, white or sky (texturecube). `None` for numeric properties and for file defaults.
     pub texture_default: Option<String>,
+    /// Texture default given as image files, as written in the document (relative to the
+    /// material file): one PNG for a texture2d, six (+X -X +Y -Y +Z -Z) for a texturecube.
+    /// Empty for built-in defaults. Loading them is the renderer's business (`build` and
+    /// `check` only warn when one cannot be opened, `files::check_texture_files`).
+    pub texture_files: Vec<String>,
     pub srgb: bool,
     /// Label for the editor's inspector.
     pub display: Option<String>,
@@ -76,6 +82,16 @@ impl PropertyDecl {
 
     pub fn pointer(&self) -> String {
         format!("/properties/{}", escape_token(&self.name))
+    }
+
+    /// The texture default as written: the built-in name, the PNG path, or the six cube face
+    /// paths joined by commas. `None` for numeric properties.
+    pub fn texture_default_text(&self) -> Option<String> {
+        if !self.texture_files.is_empty() {
+            Some(self.texture_files.join(","))
+        } else {
+            self.texture_default.clone()
+        }
     }
 }
 
@@ -609,8 +625,15 @@ const TOP_FIELDS: &[&str] = &[
     "$schema",
 ];
 const PROPERTY_FIELDS: &[&str] = &["type", "default", "min", "max", "hdr", "srgb", "display"];
-const TEXTURE_DEFAULTS: &[&str] = &["white", "black", "gray", "bump"];
-const CUBE_DEFAULTS: &[&str] = &["black", "white"];
+pub const TEXTURE_DEFAULTS: &[&str] = &["white", "black", "gray", "bump"];
+pub const CUBE_DEFAULTS: &[&str] = &["black", "white", "sky"];
+
+/// A texture default names a file when it ends in `.png` (any case).
+fn is_png_path(s: &str) -> bool {
+    s.len() > 4
+        && s.get(s.len() - 4..)
+            .is_some_and(|e| e.eq_ignore_ascii_case(".png"))
+}
 
 fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
     let mut w = Walker { diags };
@@ -772,6 +795,7 @@ fn parse_property(w: &mut Walker, name: &str, decl: &Value) -> Option<PropertyDe
         ty: ty.clone(),
         default: Vec::new(),
         texture_default: None,
+        texture_files: Vec::new(),
         srgb: true,
         display,
     };
@@ -783,25 +807,68 @@ fn parse_property(w: &mut Walker, name: &str, decl: &Value) -> Option<PropertyDe
             } else {
                 CUBE_DEFAULTS
             };
+            let cube = ty == PropertyType::TextureCube;
+            let bad_default = |w: &mut Walker, s: &str| {
+                let files = if cube {
+                    "six PNG paths (+X, -X, +Y, -Y, +Z, -Z)"
+                } else {
+                    "a PNG path (ending in .png)"
+                };
+                w.error(
+                    codes::BAD_PROPERTY,
+                    &dptr,
+                    format!(
+                        "unknown texture default `{s}`: expected one of {}, or {files}",
+                        allowed.join(", ")
+                    ),
+                );
+            };
+            let mut files = Vec::new();
             let d = match m.get("default") {
-                None => "white".to_owned(),
-                Some(v) => match w.string(v, &dptr, "a texture default") {
-                    Some(s) if allowed.contains(&s) => s.to_owned(),
-                    Some(s) => {
+                None => Some("white".to_owned()),
+                Some(Value::Array(items)) if cube => {
+                    if items.len() != 6 {
                         w.error(
                             codes::BAD_PROPERTY,
                             &dptr,
                             format!(
-                                "unknown texture default `{s}`: expected one of {}",
-                                allowed.join(", ")
+                                "a texturecube default has six PNG paths (+X, -X, +Y, -Y, +Z, -Z), found {}",
+                                items.len()
                             ),
                         );
+                        return None;
+                    }
+                    for (i, v) in items.iter().enumerate() {
+                        let ip = format!("{dptr}/{i}");
+                        match w.string(v, &ip, "a cube face path") {
+                            Some(s) if is_png_path(s) => files.push(s.to_owned()),
+                            Some(s) => {
+                                w.error(
+                                    codes::BAD_PROPERTY,
+                                    &ip,
+                                    format!("cube face `{s}` is not a PNG path (ending in .png)"),
+                                );
+                                return None;
+                            }
+                            None => return None,
+                        }
+                    }
+                    None
+                }
+                Some(v) => match w.string(v, &dptr, "a texture default") {
+                    Some(s) if allowed.contains(&s) => Some(s.to_owned()),
+                    Some(s) if !cube && is_png_path(s) => {
+                        files.push(s.to_owned());
+                        None
+                    }
+                    Some(s) => {
+                        bad_default(w, s);
                         return None;
                     }
                     None => return None,
                 },
             };
-            prop.srgb = d != "bump";
+            prop.srgb = d.as_deref() != Some("bump");
             if let Some(v) = m.get("srgb") {
                 match v.as_bool() {
                     Some(b) => prop.srgb = b,
@@ -812,7 +879,8 @@ fn parse_property(w: &mut Walker, name: &str, decl: &Value) -> Option<PropertyDe
                     ),
                 }
             }
-            prop.texture_default = Some(d);
+            prop.texture_default = d;
+            prop.texture_files = files;
         }
         _ => {
             let vt = prop.value_type();

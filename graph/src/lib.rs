@@ -11,6 +11,7 @@ pub mod catalog;
 pub mod check;
 pub mod diag;
 pub mod eval;
+pub mod files;
 pub mod format;
 pub mod ir;
 pub mod json;

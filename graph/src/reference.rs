@@ -671,7 +671,17 @@ pub fn probe_color(
     probe: &Probe,
     emulation: Emulation,
 ) -> Result<[f64; 4], String> {
-    let values = probe_values(material, probe, &[], emulation)?;
+    probe_color_with(material, probe, &[], emulation)
+}
+
+/// [`probe_color`] with texture data per property (`None`: [`Texture::default_for`]).
+pub fn probe_color_with(
+    material: &Material,
+    probe: &Probe,
+    textures: &[Option<Texture>],
+    emulation: Emulation,
+) -> Result<[f64; 4], String> {
+    let values = probe_values(material, probe, textures, emulation)?;
     let Some(s) = material.roots.surface else {
         return Ok([0.5, 0.5, 0.5, 1.0]);
     };
@@ -688,12 +698,24 @@ pub fn probe_node(
     probe: &Probe,
     emulation: Emulation,
 ) -> Result<Vec<f64>, String> {
+    probe_node_with(material, node, port, probe, &[], emulation)
+}
+
+/// [`probe_node`] with texture data per property (`None`: [`Texture::default_for`]).
+pub fn probe_node_with(
+    material: &Material,
+    node: &str,
+    port: Option<&str>,
+    probe: &Probe,
+    textures: &[Option<Texture>],
+    emulation: Emulation,
+) -> Result<Vec<f64>, String> {
     let h = material.output(node, port).ok_or_else(|| match port {
         Some(p) => {
             format!("node `{node}` has no live output `{p}` (is it dead, or an output node?)")
         }
         None => format!("node `{node}` has no live output (is it dead, or an output node?)"),
     })?;
-    let values = probe_values(material, probe, &[], emulation)?;
+    let values = probe_values(material, probe, textures, emulation)?;
     Ok(values[h.index()].as_slice().to_vec())
 }

@@ -92,16 +92,31 @@ pub fn judge(test: &TestDecl, actual: Result<Vec<f64>, String>) -> Outcome {
 
 /// Runs every test of `material` on the reference evaluator with `emulation`.
 pub fn run(material: &Material, emulation: Emulation) -> Vec<Outcome> {
+    run_with(material, emulation, &[])
+}
+
+/// [`run`] with texture data per property (`None`: the property's built-in default).
+pub fn run_with(
+    material: &Material,
+    emulation: Emulation,
+    textures: &[Option<reference::Texture>],
+) -> Vec<Outcome> {
     material
         .tests
         .iter()
         .map(|t| {
             let p = probe(t);
             let actual = match &t.node {
-                None => reference::probe_color(material, &p, emulation).map(|c| c.to_vec()),
-                Some(node) => {
-                    reference::probe_node(material, node, t.port.as_deref(), &p, emulation)
-                }
+                None => reference::probe_color_with(material, &p, textures, emulation)
+                    .map(|c| c.to_vec()),
+                Some(node) => reference::probe_node_with(
+                    material,
+                    node,
+                    t.port.as_deref(),
+                    &p,
+                    textures,
+                    emulation,
+                ),
             };
             judge(t, actual)
         })

@@ -18,17 +18,19 @@
 //!   additive `one, one`.
 //!
 //! Textures: a material's texture properties take their declared defaults (`white`, `black`,
-//! `gray`, `bump` for 2D; `black`, `white` for cubes, as uniform cubes) unless [`Textures`]
-//! holds data for the property's name. With [`Textures::sky_cubes`] set, cube properties without
+//! `gray`, `bump` for 2D; `black`, `white` for cubes, as uniform cubes, `sky` as the generated
+//! sky) unless [`Textures`] holds data for the property's name. A default that names image files
+//! is loaded into [`Textures`] by [`Textures::load_defaults`]; without that it renders as white. With [`Textures::sky_cubes`] set, cube properties without
 //! user data get the generated sky `CubeData::sky(64)` instead of their default (a black cube shows
 //! nothing in a preview; `matgraph render` sets it). 2D textures use `Repeat` addressing, cubes
 //! `ClampToEdge`; filtering is linear with linear mip blending over the CPU-built mip chain.
 
 use matgraph_codegen::Shader;
 use matgraph_codegen::layout::Layout;
+use matgraph_graph::diag::codes;
 use matgraph_graph::scene::{Mesh, MeshKind, Scene, Vertex};
 use matgraph_graph::texture::{CubeData, TextureData};
-use matgraph_graph::{Blend, Material, PropertyType};
+use matgraph_graph::{Blend, Diagnostic, Diagnostics, Material, PropertyType};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
@@ -99,6 +101,72 @@ impl Textures {
             sky_cubes: true,
             ..Textures::default()
         }
+    }
+
+    /// Loads the image files that `material`'s texture defaults name (spec section 4), relative
+    /// to `base` (the material file's directory), for each texture property that has no data
+    /// here yet: data given before (`--texture`, `--cube`) overrides the default. 2D files are
+    /// read as [`load_png`] reads them, cube faces as [`load_cube`], decoded by the property's
+    /// `srgb` flag.
+    ///
+    /// Each property whose file cannot be read or decoded gives one error (E0301) located at its
+    /// default (`/properties/NAME/default`) and naming the property and the path; the diagnostics
+    /// have pointers, not spans (`Diagnostics::locate`).
+    pub fn load_defaults(&mut self, material: &Material, base: &Path) -> Diagnostics {
+        use matgraph_graph::files;
+        let mut diags = Diagnostics::default();
+        for p in &material.properties {
+            if p.texture_files.is_empty()
+                || self.images.contains_key(&p.name)
+                || self.cubes.contains_key(&p.name)
+            {
+                continue;
+            }
+            let paths: Vec<std::path::PathBuf> = p
+                .texture_files
+                .iter()
+                .map(|f| files::resolve(base, f))
+                .collect();
+            let loaded = match p.ty {
+                PropertyType::TextureCube => load_cube(&paths, p.srgb).map(|c| {
+                    self.cubes.insert(p.name.clone(), c);
+                }),
+                _ => load_png(&paths[0], p.srgb).map(|t| {
+                    self.images.insert(p.name.clone(), t);
+                }),
+            };
+            if let Err(e) = loaded {
+                diags.push(
+                    Diagnostic::error(
+                        codes::TEXTURE_LOAD,
+                        format!("the default texture of `{}` cannot be loaded: {e}", p.name),
+                    )
+                    .at(format!("{}/default", p.pointer()))
+                    .note("paths are relative to the material file; --texture or --cube overrides a default"),
+                );
+            }
+        }
+        diags
+    }
+
+    /// The same texel data for the CPU reference, per property of `material` (`None` where this
+    /// holds nothing: the reference then takes `Texture::default_for`, which matches what
+    /// [`Renderer::set_material`] uploads for a built-in default with [`Textures::sky_cubes`]).
+    pub fn for_reference(
+        &self,
+        material: &Material,
+    ) -> Vec<Option<matgraph_graph::reference::Texture>> {
+        use matgraph_graph::reference::Texture;
+        material
+            .properties
+            .iter()
+            .map(|p| {
+                self.images
+                    .get(&p.name)
+                    .map(|t| Texture::Flat(t.clone()))
+                    .or_else(|| self.cubes.get(&p.name).map(|c| Texture::Cube(c.clone())))
+            })
+            .collect()
     }
 
     /// Checks that every name given is a texture property of `material` of the right kind.
@@ -668,10 +736,11 @@ impl Renderer {
                             p.name
                         )));
                     }
-                    None if textures.sky_cubes => self
-                        .sky
-                        .get_or_insert_with(|| CubeData::sky(SKY_SIZE))
-                        .clone(),
+                    None if textures.sky_cubes || p.texture_default.as_deref() == Some("sky") => {
+                        self.sky
+                            .get_or_insert_with(|| CubeData::sky(SKY_SIZE))
+                            .clone()
+                    }
                     None => {
                         let mut c =
                             CubeData::uniform(p.texture_default.as_deref().unwrap_or("black"));

@@ -199,6 +199,19 @@ impl Renderer {
         probe: &Probe,
         target: Target,
     ) -> Result<Vec<f64>, PreviewError> {
+        self.probe_with(material, options, probe, target, &Textures::with_sky())
+    }
+
+    /// [`Renderer::probe`] with texture data (e.g. the files the defaults name,
+    /// [`Textures::load_defaults`]); give the reference the same ([`Textures::for_reference`]).
+    pub fn probe_with(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        probe: &Probe,
+        target: Target,
+        textures: &Textures,
+    ) -> Result<Vec<f64>, PreviewError> {
         if options.shader_f16 && !self.shader_f16 {
             return Err(PreviewError::Usage(format!(
                 "shader_f16 is set but the adapter `{}` has no shader-f16",
@@ -223,7 +236,7 @@ impl Renderer {
                 ))
             })?;
             let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let state = self.build_material(v, &shader, &Textures::with_sky(), Pass::Probe);
+            let state = self.build_material(v, &shader, textures, Pass::Probe);
             let error = pollster::block_on(scope.pop());
             let state = state?;
             if let Some(e) = error {
@@ -268,6 +281,16 @@ impl Renderer {
     /// Runs the material's `"tests"` section on the GPU (the counterpart of
     /// `matgraph_graph::unit::run`). A test whose probe cannot render fails with the reason.
     pub fn run_tests(&mut self, material: &Material, options: &Options) -> Vec<Outcome> {
+        self.run_tests_with(material, options, &Textures::with_sky())
+    }
+
+    /// [`Renderer::run_tests`] with texture data (see [`Renderer::probe_with`]).
+    pub fn run_tests_with(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        textures: &Textures,
+    ) -> Vec<Outcome> {
         material
             .tests
             .iter()
@@ -281,7 +304,7 @@ impl Renderer {
                     },
                 };
                 let actual = self
-                    .probe(material, options, &p, target)
+                    .probe_with(material, options, &p, target, textures)
                     .map_err(|e| e.to_string());
                 unit::judge(t, actual)
             })

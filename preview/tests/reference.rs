@@ -103,6 +103,11 @@ fn gpu_and_reference_agree_on_every_example() {
         let (built, diags) = matgraph_codegen::build(&text, &options);
         let (material, shader) =
             built.unwrap_or_else(|| panic!("{}", diags.render(&path.display().to_string(), &text)));
+        // The example's default texture files, the same texels for both renderers.
+        let mut textures = Textures::with_sky();
+        let load = textures.load_defaults(&material, path.parent().expect("examples/"));
+        assert!(load.is_empty(), "{}: {load:?}", path.display());
+        let per_property = textures.for_reference(&material);
         for mesh in [MeshKind::Sphere, MeshKind::Cube, MeshKind::Plane] {
             let scene = Scene {
                 model: Scene::model_for(mesh),
@@ -111,7 +116,7 @@ fn gpu_and_reference_agree_on_every_example() {
             renderer.set_scene(&scene);
             renderer.set_mesh(mesh);
             renderer
-                .set_material(&material, &shader, &Textures::with_sky())
+                .set_material(&material, &shader, &textures)
                 .expect("set_material");
             let gpu = renderer.render(SIZE, SIZE).expect("render").into_raw();
             let m = mesh.mesh();
@@ -121,7 +126,7 @@ fn gpu_and_reference_agree_on_every_example() {
                 width: SIZE,
                 height: SIZE,
                 values: &[],
-                textures: &[],
+                textures: &per_property,
                 emulation,
             };
             let image = reference::render(&material, &setup);

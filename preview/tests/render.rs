@@ -324,7 +324,11 @@ fn every_example_renders_on_every_mesh() {
     for path in paths {
         let text = std::fs::read_to_string(&path).unwrap();
         let (m, s) = compile(&r, &text);
-        r.set_material(&m, &s, &Textures::with_sky())
+        // With the example's default texture files, as `matgraph render` loads them.
+        let mut textures = Textures::with_sky();
+        let load = textures.load_defaults(&m, path.parent().unwrap());
+        assert!(load.is_empty(), "{}: {load:?}", path.display());
+        r.set_material(&m, &s, &textures)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         for mesh in [MeshKind::Sphere, MeshKind::Cube, MeshKind::Plane] {
             r.set_mesh(mesh);
