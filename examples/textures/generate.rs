@@ -30,7 +30,7 @@ pub fn all() -> Vec<(&'static str, RgbaImage)> {
         ("bricks_normal_rgb.png", normal_map(&height, Encoding::Rgb)),
         ("bricks_normal_ag.png", normal_map(&height, Encoding::Ag)),
         ("bricks_normal_rg.png", normal_map(&height, Encoding::Rg)),
-        ("bricks_height.png", height_map(&height)),
+        ("bricks_height.png", height_map(&parallax_height())),
         ("bricks_gloss.png", bricks_gloss()),
         ("uv_grid.png", uv_grid()),
         ("leaves.png", leaves()),
@@ -113,7 +113,7 @@ fn brick_height() -> Vec<f64> {
         for x in 0..BRICK_SIZE {
             let ((col, row), d) = brick_at(x, y);
             let face = smoothstep(0.0, BEVEL, d);
-            let rough = value_noise(x, y, 8, BRICK_SIZE, 7) - 0.5;
+            let rough = value_noise(x, y, 16, BRICK_SIZE, 7) - 0.5;
             let tilt = rand2(col, row, 3) * 0.15;
             h.push(face * (0.8 + tilt + 0.2 * rough));
         }
@@ -127,7 +127,7 @@ fn bricks_albedo() -> RgbaImage {
         let mortar = [0.78, 0.76, 0.72];
         let k = 0.8 + 0.4 * rand2(col, row, 11);
         let brick = [0.66 * k, 0.29 * k, 0.2 * k];
-        let dirt = 0.85 + 0.3 * value_noise(x, y, 4, BRICK_SIZE, 5);
+        let dirt = 0.9 + 0.2 * value_noise(x, y, 8, BRICK_SIZE, 5);
         let t = smoothstep(-0.5, 0.5, d);
         let c: [f64; 3] = std::array::from_fn(|i| (mortar[i] * (1.0 - t) + brick[i] * t) * dirt);
         Rgba([byte(c[0]), byte(c[1]), byte(c[2]), 255])
@@ -142,6 +142,20 @@ fn bricks_gloss() -> RgbaImage {
         let g = byte(g);
         Rgba([g, g, g, 255])
     })
+}
+
+/// A smoother height for parallax mapping: the bricks' layout with a wide bevel and no noise.
+/// Parallax offsets follow the height's value, and the GPU and the CPU reference pick slightly
+/// different mip levels of a minified texture: sharp detail there would move the lookups apart.
+fn parallax_height() -> Vec<f64> {
+    let mut h = Vec::with_capacity((BRICK_SIZE * BRICK_SIZE) as usize);
+    for y in 0..BRICK_SIZE {
+        for x in 0..BRICK_SIZE {
+            let (_, d) = brick_at(x, y);
+            h.push(smoothstep(-1.5, 3.0 * BEVEL, d));
+        }
+    }
+    h
 }
 
 /// The height in every channel (the parallax example reads alpha).
@@ -268,7 +282,9 @@ fn face_dir(face: usize, s: f64, t: f64) -> [f64; 3] {
 }
 
 /// One face of a small environment: a blue sky with a warm sun towards the preview's light, a
-/// bright horizon with a red band towards +X and a green one towards -X, and a checkered floor.
+/// bright horizon, reddish towards +X and greenish towards -X, and a brown ground with a lighter
+/// ring. Everything is smooth: the CPU reference samples cubes at mip level 0 where the GPU
+/// picks a level from the derivatives, so sharp detail would show up as a difference.
 fn env_face(face: usize) -> RgbaImage {
     const N: u32 = 32;
     RgbaImage::from_fn(N, N, |x, y| {
@@ -283,27 +299,26 @@ fn env_face(face: usize) -> RgbaImage {
             let k = d[1];
             let mut c = [0.85 - 0.6 * k, 0.88 - 0.4 * k, 0.95 - 0.1 * k];
             // Coloured bands just above the horizon.
-            let band = 1.0 - smoothstep(0.05, 0.2, k);
+            let band = 1.0 - smoothstep(0.0, 0.45, k);
             let side = d[0];
-            if side > 0.3 {
-                c = [c[0], c[1] * (1.0 - band * 0.7), c[2] * (1.0 - band * 0.7)];
-            } else if side < -0.3 {
-                c = [c[0] * (1.0 - band * 0.7), c[1], c[2] * (1.0 - band * 0.7)];
-            }
+            let (red, green) = (smoothstep(0.0, 0.8, side), smoothstep(0.0, 0.8, -side));
+            c = [
+                c[0] * (1.0 - 0.6 * band * green),
+                c[1] * (1.0 - 0.6 * band * red),
+                c[2] * (1.0 - 0.6 * band * (red + green)),
+            ];
             // The sun, towards (-0.5, 0.6, 0.8) normalised.
             let sun = [-0.5, 0.6, 0.8];
             let sl = (0.25f64 + 0.36 + 0.64).sqrt();
             let cos = (d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / sl;
-            let glow = smoothstep(0.93, 0.99, cos);
+            let glow = 0.8 * smoothstep(0.8, 1.0, cos);
             [c[0] + glow, c[1] + 0.9 * glow, c[2] + 0.6 * glow]
         } else {
-            // Floor at y = -1: a checkerboard of 0.5-unit squares.
-            let (fx, fz) = (d[0] / -d[1], d[2] / -d[1]);
-            let check = ((fx * 2.0).floor() as i64 + (fz * 2.0).floor() as i64).rem_euclid(2);
-            let fade = smoothstep(0.0, 0.3, -d[1]);
-            let base = if check == 0 { 0.45 } else { 0.2 };
-            let v = base * fade + 0.35 * (1.0 - fade);
-            [v, v * 0.9, v * 0.8]
+            // The ground: warm, darkening towards the nadir, with a soft lighter ring.
+            let k = -d[1];
+            let ring = smoothstep(0.2, 0.45, k) * (1.0 - smoothstep(0.45, 0.75, k));
+            let v = 0.42 - 0.25 * smoothstep(0.0, 1.0, k) + 0.12 * ring;
+            [v, v * 0.85, v * 0.7]
         };
         Rgba([byte(c[0]), byte(c[1]), byte(c[2]), 255])
     })
