@@ -436,6 +436,15 @@ fn cases() -> Vec<Case> {
         )
         .compiles(),
         case(
+            "texture_cube_faces",
+            "A texturecube default with five face paths (it takes six: +X -X +Y -Y +Z -Z)",
+            vec![
+                err(BAD_PROPERTY, "/properties/_Cube/default", 4, 50)
+                    .says("six PNG paths")
+                    .says("found 5"),
+            ],
+        ),
+        case(
             "color_over_one",
             "A colour above 1 without `hdr`",
             vec![err(BAD_PROPERTY, "/properties/_Color/default", 4, 45).says("hdr")],
@@ -1263,6 +1272,7 @@ case_tests! {
     range_missing_max,
     texture_default,
     texture_file_missing,
+    texture_cube_faces,
     color_over_one,
     default_length,
     property_type,
