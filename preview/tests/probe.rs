@@ -11,9 +11,12 @@ mod common;
 use matgraph_codegen::Options;
 use matgraph_graph::eval::Emulation;
 use matgraph_graph::ir::{Op, UnaryOp};
-use matgraph_graph::reference::{Probe, probe_color, probe_node};
+use matgraph_graph::reference::{
+    Probe, probe_color, probe_color_with, probe_node, probe_node_with,
+};
 use matgraph_graph::scene::normalize;
 use matgraph_graph::{Material, unit};
+use matgraph_preview::Textures;
 use matgraph_preview::probe::Target;
 use std::path::{Path, PathBuf};
 
@@ -87,7 +90,10 @@ fn close(gpu: &[f64], reference: &[f64], tol: f64) -> bool {
 /// Every live output of every node of every example (materials using derivatives excepted: at a
 /// point the reference takes them as 0, while the probe's triangle has a real slope), at three
 /// probe points: the one-pixel GPU render equals the f64 reference to f32 accuracy, and to
-/// 8-bit texel accuracy where textures are sampled.
+/// 8-bit texel accuracy where textures are sampled. With the examples' image files (filtered
+/// between texels, unlike the 1x1 built-in defaults) the tolerance is 2/255: lavapipe filters
+/// 8-bit textures in 8-bit fixed point (the result is a multiple of 1/255, the weights of 1/256),
+/// and `normal_unpack` doubles that.
 #[test]
 fn every_node_of_every_example_agrees_with_the_reference() {
     let mut r = common::renderer();
@@ -104,8 +110,20 @@ fn every_node_of_every_example_agrees_with_the_reference() {
             .exprs
             .iter()
             .any(|e| matches!(e.op, Op::Sample { .. }));
-        let tol = if samples { 2e-3 } else { 2e-5 };
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        // The example's default texture files, the same texels for both evaluators.
+        let mut textures = Textures::with_sky();
+        let load = textures.load_defaults(&m, path.parent().unwrap());
+        assert!(load.is_empty(), "{name}: {load:?}");
+        let tol = match (
+            samples,
+            textures.images.is_empty() && textures.cubes.is_empty(),
+        ) {
+            (false, _) => 2e-5,
+            (true, true) => 2e-3,
+            (true, false) => 2.0 / 255.0,
+        };
+        let per_property = textures.for_reference(&m);
         let mut targets: Vec<(String, Option<&str>)> = vec![];
         for (i, outs) in m.outputs.iter().enumerate() {
             for (port, _) in outs {
@@ -113,18 +131,21 @@ fn every_node_of_every_example_agrees_with_the_reference() {
             }
         }
         for probe in probes() {
-            let want = probe_color(&m, &probe, Emulation::EXACT).unwrap();
+            let want = probe_color_with(&m, &probe, &per_property, Emulation::EXACT).unwrap();
             let got = r
-                .probe(&m, &Options::default(), &probe, Target::Color)
+                .probe_with(&m, &Options::default(), &probe, Target::Color, &textures)
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
             checked += 1;
             if !close(&got, &want, tol) {
                 failures.push(format!("{name} colour: gpu {got:?} reference {want:?}"));
             }
             for (node, port) in &targets {
-                let want = probe_node(&m, node, *port, &probe, Emulation::EXACT).unwrap();
+                let want =
+                    probe_node_with(&m, node, *port, &probe, &per_property, Emulation::EXACT)
+                        .unwrap();
+                let target = Target::Node { node, port: *port };
                 let got = r
-                    .probe_node(&m, &Options::default(), node, *port, &probe)
+                    .probe_with(&m, &Options::default(), &probe, target, &textures)
                     .unwrap_or_else(|e| panic!("{name} {node}: {e}"));
                 checked += 1;
                 if !close(&got, &want, tol) {
