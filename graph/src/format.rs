@@ -625,7 +625,9 @@ const TOP_FIELDS: &[&str] = &[
     "$schema",
 ];
 const PROPERTY_FIELDS: &[&str] = &["type", "default", "min", "max", "hdr", "srgb", "display"];
+/// The built-in `texture2d` defaults (any other default is a PNG path).
 pub const TEXTURE_DEFAULTS: &[&str] = &["white", "black", "gray", "bump"];
+/// The built-in `texturecube` defaults (any other default is six PNG paths).
 pub const CUBE_DEFAULTS: &[&str] = &["black", "white", "sky"];
 
 /// A texture default names a file when it ends in `.png` (any case).
