@@ -217,21 +217,29 @@ fn uv_grid() -> RgbaImage {
     })
 }
 
-/// Leaves for the alpha-clip example: four leaf shapes (alpha 1 inside, fading out at the edge,
+/// Leaves for the alpha-clip example: sixteen leaf shapes (alpha 1 inside, fading out at the edge,
 /// 0 between them), green with a lighter midrib.
 fn leaves() -> RgbaImage {
     const N: u32 = 64;
-    // Centres, half-lengths along the leaf and across it, and the leaf direction.
-    let leaves: [([f64; 2], f64, f64, [f64; 2]); 4] = [
-        ([16.0, 16.0], 14.0, 6.5, [0.8, 0.6]),
-        ([48.0, 18.0], 13.0, 6.0, [-0.6, 0.8]),
-        ([18.0, 48.0], 13.0, 6.0, [0.6, 0.8]),
-        ([47.0, 47.0], 14.0, 6.5, [0.8, -0.6]),
-    ];
+    const CELL: u32 = 16;
+    // One leaf per 16 x 16 cell: centre, half-lengths along the leaf and across it, and the
+    // leaf's direction (one of four, by a hash of the cell).
+    let dirs = [[0.8, 0.6], [-0.6, 0.8], [0.6, 0.8], [0.8, -0.6]];
+    let mut leaves = Vec::new();
+    for j in 0..N / CELL {
+        for i in 0..N / CELL {
+            let c = [
+                (i * CELL) as f64 + 8.0 + 2.0 * (rand2(i, j, 31) - 0.5),
+                (j * CELL) as f64 + 8.0 + 2.0 * (rand2(i, j, 37) - 0.5),
+            ];
+            let d = dirs[(hash(i * 7 + j * 13) % 4) as usize];
+            leaves.push((c, 7.5, 3.6, d));
+        }
+    }
     RgbaImage::from_fn(N, N, |x, y| {
         let p = [x as f64 + 0.5, y as f64 + 0.5];
         let mut best = (0.0f64, 0.0f64);
-        for (c, a, b, d) in leaves {
+        for &(c, a, b, d) in &leaves {
             let (rx, ry) = (p[0] - c[0], p[1] - c[1]);
             let (along, across) = (rx * d[0] + ry * d[1], -rx * d[1] + ry * d[0]);
             // A leaf: an ellipse whose width narrows towards the tip.
