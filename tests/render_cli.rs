@@ -116,7 +116,7 @@ fn usage_and_io_errors_exit_2() {
                 "--texture".into(),
                 format!("_Typo={}", pixel.display()),
             ],
-            "the material has no property `_Typo` (its texture properties: _MainTex, _BumpMap)",
+            "the material has no property `_Typo` (its texture properties: _MainTex, _BumpMap, _GlossMap)",
         ),
         (
             vec![

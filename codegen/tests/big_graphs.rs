@@ -11,8 +11,16 @@ fn assert_builds(text: &str, nodes: usize) {
     let (built, diags) = matgraph_codegen::build(text, &Options::default());
     assert!(!diags.has_errors(), "{:?}", diags.0.first());
     let (_, shader) = built.expect("a shader");
-    // One `let` per node at least: nothing was folded or shared away.
-    assert!(shader.wgsl.matches("let ").count() >= nodes - 1);
+    // One local per node at least (a `let`, or in a stage split into parts a private
+    // variable): nothing was folded or shared away.
+    let locals = shader.wgsl.matches("let ").count() + shader.wgsl.matches("var<private> ").count();
+    assert!(locals >= nodes - 1, "{locals} locals");
+    // A stage this long is split into parts of at most SPLIT_LOCALS locals each.
+    let parts = shader.wgsl.matches("\nfn fs_part_").count();
+    assert!(
+        parts >= nodes / matgraph_codegen::wgsl::SPLIT_LOCALS,
+        "{parts} parts"
+    );
     matgraph_codegen::validate(&shader.wgsl, false).expect("valid WGSL");
 }
 

@@ -199,6 +199,19 @@ impl Renderer {
         probe: &Probe,
         target: Target,
     ) -> Result<Vec<f64>, PreviewError> {
+        self.probe_with(material, options, probe, target, &Textures::with_sky())
+    }
+
+    /// [`Renderer::probe`] with texture data (e.g. the files the defaults name,
+    /// [`Textures::load_defaults`]); give the reference the same ([`Textures::for_reference`]).
+    pub fn probe_with(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        probe: &Probe,
+        target: Target,
+        textures: &Textures,
+    ) -> Result<Vec<f64>, PreviewError> {
         if options.shader_f16 && !self.shader_f16 {
             return Err(PreviewError::Usage(format!(
                 "shader_f16 is set but the adapter `{}` has no shader-f16",
@@ -210,18 +223,19 @@ impl Renderer {
             ..probe.scene()
         };
         let tri = triangle(probe, &scene).map_err(PreviewError::Usage)?;
-        self.probe_with_triangle(material, options, probe, target, &scene, &tri)
+        self.probe_with_triangle(material, options, probe, target, textures, (&scene, &tri))
     }
 
-    /// [`Renderer::probe`] drawing the given triangle (a test moves it off the pixel).
+    /// [`Renderer::probe_with`] drawing the given triangle in the given scene (a test moves it
+    /// off the pixel).
     fn probe_with_triangle(
         &mut self,
         material: &Material,
         options: &Options,
         probe: &Probe,
         target: Target,
-        scene: &Scene,
-        tri: &[Vertex; 3],
+        textures: &Textures,
+        (scene, tri): (&Scene, &[Vertex; 3]),
     ) -> Result<Vec<f64>, PreviewError> {
         let values = probe.values(material).map_err(PreviewError::Usage)?;
         let (variants, n) = variants(material, target).map_err(PreviewError::Usage)?;
@@ -236,7 +250,7 @@ impl Renderer {
                 ))
             })?;
             let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let state = self.build_material(v, &shader, &Textures::with_sky(), Pass::Probe);
+            let state = self.build_material(v, &shader, textures, Pass::Probe);
             let error = pollster::block_on(scope.pop());
             let state = state?;
             if let Some(e) = error {
@@ -281,6 +295,16 @@ impl Renderer {
     /// Runs the material's `"tests"` section on the GPU (the counterpart of
     /// `matgraph_graph::unit::run`). A test whose probe cannot render fails with the reason.
     pub fn run_tests(&mut self, material: &Material, options: &Options) -> Vec<Outcome> {
+        self.run_tests_with(material, options, &Textures::with_sky())
+    }
+
+    /// [`Renderer::run_tests`] with texture data (see [`Renderer::probe_with`]).
+    pub fn run_tests_with(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        textures: &Textures,
+    ) -> Vec<Outcome> {
         material
             .tests
             .iter()
@@ -294,7 +318,7 @@ impl Renderer {
                     },
                 };
                 let actual = self
-                    .probe(material, options, &p, target)
+                    .probe_with(material, options, &p, target, textures)
                     .map_err(|e| e.to_string());
                 unit::judge(t, actual)
             })
@@ -486,8 +510,9 @@ mod tests {
             ..p.scene()
         };
         let tri = triangle(&p, &scene).unwrap();
+        let textures = Textures::with_sky();
         let hit = r
-            .probe_with_triangle(&m, &options, &p, Target::Color, &scene, &tri)
+            .probe_with_triangle(&m, &options, &p, Target::Color, &textures, (&scene, &tri))
             .unwrap();
         assert!(unit::judge(t, Ok(hit)).passed());
         // The same triangle, pushed far to one side: it covers no pixel centre.
@@ -498,7 +523,14 @@ mod tests {
             v
         });
         let got = r
-            .probe_with_triangle(&m, &options, &p, Target::Color, &scene, &missed)
+            .probe_with_triangle(
+                &m,
+                &options,
+                &p,
+                Target::Color,
+                &textures,
+                (&scene, &missed),
+            )
             .unwrap();
         assert!(got.iter().all(|x| x.is_nan()), "{got:?}");
         let outcome = unit::judge(t, Ok(got));
