@@ -3,8 +3,8 @@
 //! emission and (b) naga validation of the result; plus a per-stage breakdown of the largest
 //! graphs.
 //!
-//! `cargo bench -p matgraph-codegen --bench compile` (about five minutes, most of it naga's WGSL
-//! front end on the 100k-node graphs, which is superlinear).
+//! `cargo bench -p matgraph-codegen --bench compile` (a few minutes, most of it naga's WGSL front
+//! end on the 100k-node graphs; see docs/compile_time.md for whole-process figures).
 
 #[path = "../tests/common/big_graph.rs"]
 mod big_graph;
