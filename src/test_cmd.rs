@@ -1,8 +1,10 @@
 //! `matgraph test MAT.json [--gpu | --reference]`: runs a material's `"tests"` section on the
-//! CPU reference evaluator (f64) and on the GPU (one-pixel renders, `Renderer::run_tests`).
+//! CPU reference evaluator and on the GPU (one-pixel renders, `Renderer::run_tests`). The
+//! reference rounds as the GPU path computes (`Emulation::of(precision, f16)`): f32, and f16 for
+//! half and fixed under `--f16`, so a test of half rounding passes on both.
 
 use crate::{EXIT_MATERIAL, Format, PrecisionArg, print_diagnostics, print_stdout};
-use matgraph_codegen::{Options, Precision};
+use matgraph_codegen::Options;
 use matgraph_graph::eval::Emulation;
 use matgraph_graph::unit::{self, Outcome};
 use std::process::ExitCode;
@@ -17,11 +19,12 @@ pub struct TestArgs {
     /// Run on the CPU reference evaluator only.
     #[arg(long)]
     reference: bool,
-    /// Precision mode of the generated code (and, for strict, of the reference's fixed
-    /// emulation). half and fixed compute in f32 on the GPU unless --f16.
+    /// Precision mode of the generated code and of the reference's emulation. half and fixed
+    /// compute in f32 on both evaluators unless --f16.
     #[arg(long, value_enum, default_value = "declared")]
     precision: PrecisionArg,
-    /// Use shader-f16 on the GPU when the adapter has it (half and fixed in f16).
+    /// half and fixed in f16: shader-f16 on the GPU when the adapter has it, and f16 rounding
+    /// after every operation on the reference.
     #[arg(long)]
     f16: bool,
     /// Results as human-readable lines or as a JSON array.
@@ -89,7 +92,15 @@ pub fn run(args: &TestArgs) -> ExitCode {
             }
         }
     }
-    let gpu_material = if args.f16 && renderer.as_ref().is_some_and(|r| r.shader_f16()) {
+    // Whether half and fixed compute in f16: asked for, and (where the GPU runs) the adapter has
+    // shader-f16. The reference follows the same flag, so both evaluate at the same precision.
+    let f16 = args.f16 && renderer.as_ref().is_none_or(|r| r.shader_f16());
+    if args.f16 && !f16 {
+        eprintln!(
+            "matgraph: gpu: the adapter has no shader-f16, half and fixed compute in f32 on both evaluators"
+        );
+    }
+    let gpu_material = if f16 && renderer.is_some() {
         options.shader_f16 = true;
         match matgraph_codegen::build(&text, &options).0 {
             Some((m, _)) => m,
@@ -101,10 +112,9 @@ pub fn run(args: &TestArgs) -> ExitCode {
 
     let mut runs: Vec<(&str, Vec<Outcome>)> = Vec::new();
     if reference {
-        let emulation = match precision {
-            Precision::Strict => Emulation::of(Precision::Strict, false),
-            _ => Emulation::EXACT,
-        };
+        // The GPU's rounding: float in f32; half and fixed in f16 with --f16, else f32; strict's
+        // fixed quantised to 1/256 as well.
+        let emulation = Emulation::of(precision, f16);
         let per_property = textures.for_reference(&material);
         runs.push((
             "reference",

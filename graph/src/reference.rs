@@ -265,11 +265,12 @@ impl Env for Point<'_> {
                 Value::from_slice(&t.sample_lod(c[0], c[1], level))
             }
             Some(Texture::Cube(cube)) => {
+                let dir = [c[0], c[1], c[2]];
                 let level = match lod {
                     Lod::Level(l) => l,
-                    Lod::Derivatives { .. } => 0.0,
+                    Lod::Derivatives { dx, dy } => cube.lod_for(dir, dx, dy),
                 };
-                Value::from_slice(&cube.sample([c[0], c[1], c[2]], level))
+                Value::from_slice(&cube.sample(dir, level))
             }
             None => Value::from_slice(&[0.0, 0.0, 0.0, 1.0]),
         }

@@ -1,6 +1,8 @@
 //! Texel data shared by the GPU preview (which uploads it) and the CPU reference (which samples
 //! it the way the GPU's sampler does): 8-bit RGBA levels with a CPU-built mip chain, default
-//! textures, a generated sky cubemap, and bilinear / trilinear sampling with repeat addressing.
+//! textures, a generated sky cubemap, and bilinear / trilinear sampling with repeat addressing
+//! (2D) or seamless across faces (cubes), with the level of detail a GPU derives from the
+//! coordinate's screen-space derivatives.
 
 /// One 2D image (or one cube face) with its mip chain; texels are 8-bit RGBA, row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -235,27 +237,33 @@ impl CubeData {
         CubeData { faces }
     }
 
+    /// Trilinear, seamless sample at a fractional level of detail, as a WebGPU cube sampler with
+    /// linear min/mag/mipmap filters does: levels `floor(lod)` and the next, blended by the
+    /// fraction.
     pub fn sample(&self, dir: [f64; 3], lod: f64) -> [f64; 4] {
         let (face, u, v) = cube_face(dir);
-        self.faces[face].sample_lod_clamped(u, v, lod)
+        let max = (self.faces[face].levels.len() - 1) as f64;
+        let lod = if lod.is_nan() { 0.0 } else { lod.clamp(0.0, max) };
+        let (l0, f) = (lod.floor(), lod - lod.floor());
+        let a = self.sample_level(face, u, v, l0 as usize);
+        if f == 0.0 {
+            return a;
+        }
+        let b = self.sample_level(face, u, v, l0 as usize + 1);
+        std::array::from_fn(|k| a[k] * (1.0 - f) + b[k] * f)
     }
-}
 
-impl TextureData {
-    /// Like `sample_lod`, but clamping at the edges (cube faces).
-    pub fn sample_lod_clamped(&self, u: f64, v: f64, lod: f64) -> [f64; 4] {
-        let max = (self.levels.len() - 1) as f64;
-        let lod = lod.clamp(0.0, max);
-        let level = lod.round() as usize;
-        let (w, h) = self.level_size(level);
-        let (x, y) = (
-            (u * w as f64 - 0.5).clamp(0.0, w as f64 - 1.0),
-            (v * h as f64 - 0.5).clamp(0.0, h as f64 - 1.0),
-        );
+    /// Bilinear sample of one level of one face. WebGPU cube sampling is seamless: a tap past a
+    /// face's edge reads the adjacent face's texel (the one nearest to the tap's direction; at a
+    /// corner, one of the three texels that meet there).
+    fn sample_level(&self, face: usize, u: f64, v: f64, level: usize) -> [f64; 4] {
+        let t = &self.faces[face];
+        let level = level.min(t.levels.len() - 1);
+        let (w, h) = t.level_size(level);
+        let (x, y) = (u * w as f64 - 0.5, v * h as f64 - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let (x0, y0) = (x0 as i64, y0 as i64);
-        let clamp = |v: i64, n: u32| v.clamp(0, n as i64 - 1);
         let mut out = [0.0; 4];
         for (dx, dy, wgt) in [
             (0, 0, (1.0 - fx) * (1.0 - fy)),
@@ -263,14 +271,72 @@ impl TextureData {
             (0, 1, (1.0 - fx) * fy),
             (1, 1, fx * fy),
         ] {
-            let c = self.texel(level, clamp(x0 + dx, w), clamp(y0 + dy, h));
+            let c = self.texel(face, level, x0 + dx, y0 + dy);
             for k in 0..4 {
                 out[k] += wgt * c[k];
             }
         }
         out
     }
+
+    /// Texel (x, y) of a face's level; coordinates past the edge continue on the adjacent face.
+    fn texel(&self, face: usize, level: usize, x: i64, y: i64) -> [f64; 4] {
+        let t = &self.faces[face];
+        let (w, h) = t.level_size(level);
+        if (0..w as i64).contains(&x) && (0..h as i64).contains(&y) {
+            return t.texel(level, x, y);
+        }
+        let s = (x as f64 + 0.5) / w as f64 * 2.0 - 1.0;
+        let tt = (y as f64 + 0.5) / h as f64 * 2.0 - 1.0;
+        let (f2, u2, v2) = cube_face(face_dir(face, s, tt));
+        let t2 = &self.faces[f2];
+        let level = level.min(t2.levels.len() - 1);
+        let (w2, h2) = t2.level_size(level);
+        let ix = ((u2 * w2 as f64).floor() as i64).clamp(0, w2 as i64 - 1);
+        let iy = ((v2 * h2 as f64).floor() as i64).clamp(0, h2 as i64 - 1);
+        t2.texel(level, ix, iy)
+    }
+
+    /// The level of detail of an implicit cube sample, as Vulkan defines it for cube maps: the
+    /// direction `d` and its screen-space derivatives `dx`, `dy` (per pixel step) are projected
+    /// onto `d`'s major-axis face, s = (sc / |ma| + 1) / 2 (t likewise), so
+    /// ds/dx = (dsc/dx |ma| - sc d|ma|/dx) / (2 ma^2); rho is the longer of the two screen steps
+    /// in face texels, lambda = log2(rho) (0 where rho is 0 or the direction is 0).
+    pub fn lod_for(&self, d: [f64; 3], dx: [f64; 3], dy: [f64; 3]) -> f64 {
+        let (face, _, _) = cube_face(d);
+        let (sv, tv, mv) = FACE_AXES[face];
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let ma = dot(d, mv);
+        if ma <= 0.0 || !ma.is_finite() {
+            return 0.0;
+        }
+        let (sc, tc) = (dot(d, sv), dot(d, tv));
+        let size = self.faces[face].width as f64;
+        let step = |g: [f64; 3]| {
+            let dma = dot(g, mv);
+            let ds = (dot(g, sv) * ma - sc * dma) / (2.0 * ma * ma);
+            let dt = (dot(g, tv) * ma - tc * dma) / (2.0 * ma * ma);
+            size * (ds * ds + dt * dt).sqrt()
+        };
+        let rho = step(dx).max(step(dy));
+        if rho > 0.0 && rho.is_finite() {
+            rho.log2()
+        } else {
+            0.0
+        }
+    }
 }
+
+/// Per face (+X, -X, +Y, -Y, +Z, -Z): the axes whose dot products with a direction give sc, tc
+/// and the major-axis magnitude |ma| (the same table as [`cube_face`]).
+const FACE_AXES: [([f64; 3], [f64; 3], [f64; 3]); 6] = [
+    ([0.0, 0.0, -1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]),
+    ([0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]),
+    ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]),
+    ([1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]),
+    ([1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]),
+    ([-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]),
+];
 
 /// The direction of face-local coordinates s, t in -1..1 (inverse of `cube_face`).
 fn face_dir(face: usize, s: f64, t: f64) -> [f64; 3] {
@@ -321,6 +387,62 @@ mod tests {
                 "face {face}: {u} {v}"
             );
         }
+    }
+
+    /// A sky of `size` texels a side whose faces are solid colours (face k: red = k * 40).
+    fn solid_faces(size: u32) -> CubeData {
+        CubeData {
+            faces: std::array::from_fn(|k| {
+                let texel = [k as u8 * 40, 0, 0, 255];
+                TextureData::new(size, size, vec![texel; (size * size) as usize], false)
+            }),
+        }
+    }
+
+    #[test]
+    fn cube_lod_is_log2_of_face_texels_per_pixel() {
+        let cube = solid_faces(64);
+        // Straight at +Z's centre, a step of 2/64 in x (the face spans x in -1..1 over 64
+        // texels, so 2/64 in x is one texel) per pixel: lambda = log2(1) = 0; N texels: log2 N.
+        for n in [1.0, 2.0, 4.0, 8.0, 16.0, 3.0] {
+            let dx = [n * 2.0 / 64.0, 0.0, 0.0];
+            let lod = cube.lod_for([0.0, 0.0, 1.0], dx, [0.0; 3]);
+            assert!((lod - f64::log2(n)).abs() < 1e-9, "{n}: {lod}");
+            // The y derivative counts as well, the longer of the two wins; and so does any
+            // direction length (the projection divides by |ma|).
+            let lod = cube.lod_for([0.0, 0.0, 3.0], [0.0; 3], [0.0, 3.0 * n * 2.0 / 64.0, 0.0]);
+            assert!((lod - f64::log2(n)).abs() < 1e-9, "{n} along y: {lod}");
+        }
+        // A derivative along the direction itself moves nothing on the face: lambda 0 (clamped).
+        assert_eq!(cube.lod_for([0.0, 0.0, 1.0], [0.0, 0.0, 0.5], [0.0; 3]), 0.0);
+        // Off-centre the face coordinate changes more slowly along the major axis: at
+        // d = (0.5, 0, 1), a step dz = 0.25 gives ds = -sc dma / (2 ma^2) = -0.0625, 4 texels.
+        let lod = cube.lod_for([0.5, 0.0, 1.0], [0.0, 0.0, 0.25], [0.0; 3]);
+        assert!((lod - 2.0).abs() < 1e-9, "{lod}");
+        // On -X: sc = z, so a step in z spans texels there too.
+        let lod = cube.lod_for([-1.0, 0.1, 0.0], [0.0, 0.0, 8.0 * 2.0 / 64.0], [0.0; 3]);
+        assert!((lod - 3.0).abs() < 1e-9, "{lod}");
+    }
+
+    #[test]
+    fn cube_sampling_is_trilinear_and_seamless() {
+        // Level 0 of +Z red 160, its 1x1 top level too; a gradient face would blur, so check
+        // the blend between levels with different colours instead.
+        let mut cube = solid_faces(4);
+        let z = &mut cube.faces[4];
+        z.levels[1] = vec![[0, 0, 0, 255]; 4];
+        let red = |c: [f64; 4]| c[0] * 255.0;
+        assert!((red(cube.sample([0.0, 0.0, 1.0], 0.0)) - 160.0).abs() < 1e-9);
+        assert!(red(cube.sample([0.0, 0.0, 1.0], 1.0)).abs() < 1e-9);
+        assert!((red(cube.sample([0.0, 0.0, 1.0], 0.25)) - 120.0).abs() < 1e-9);
+        // At +Z's right edge (s = 1, i.e. x = z) the bilinear footprint straddles +Z (160) and
+        // +X (0) half and half: seamless, not clamped to +Z.
+        let cube = solid_faces(4);
+        let edge = red(cube.sample([1.0, 0.1, 1.0 + 1e-9], 0.0));
+        assert!((edge - 80.0).abs() < 1e-3, "{edge}");
+        // A texel's width inside the edge, only +Z.
+        let inside = red(cube.sample([0.75, 0.1, 1.0], 0.0));
+        assert!((inside - 160.0).abs() < 1e-9, "{inside}");
     }
 
     #[test]

@@ -35,18 +35,6 @@ const BOUNDS: Bounds = Bounds {
 /// loosened global one): (file stem, mesh or None for every mesh, bounds, cause).
 const EXCEPTIONS: &[(&str, Option<MeshKind>, Bounds, &str)] = &[
     (
-        "cubemap_fresnel",
-        Some(MeshKind::Sphere),
-        // Measured: mean 0.36, p99 8, max 28; with a one-level cube both agree (max 1).
-        Bounds {
-            mean: 0.5,
-            p99: 10.0,
-            max: 32.0,
-        },
-        "the reference samples cube maps at level 0, the GPU picks mip levels from the \
-         reflection vector's derivatives, which are large at the sphere's limb (issue 11)",
-    ),
-    (
         "flat_shaded",
         Some(MeshKind::Sphere),
         // Measured: two pixels, 7 and 14 steps; everything else within 1.
@@ -401,13 +389,13 @@ fn cases(options: &Options) -> Vec<(matgraph_codegen::Shader, Vec<Case>)> {
     out
 }
 
-fn render_reference(case: &Case, emulation: Emulation) -> Image {
+fn render_reference(case: &Case, emulation: Emulation, size: u32) -> Image {
     let m = case.mesh.mesh();
     let setup = Setup {
         scene: &case.scene,
         mesh: &m,
-        width: SIZE,
-        height: SIZE,
+        width: size,
+        height: size,
         values: &case.values,
         textures: &case.textures,
         emulation,
@@ -451,7 +439,7 @@ fn gpu_and_reference_agree_on_every_example() {
             .expect("set_material");
         renderer.set_properties(&case.values).expect("properties");
         let gpu = renderer.render(SIZE, SIZE).expect("render").into_raw();
-        let image = render_reference(case, emulation);
+        let image = render_reference(case, emulation, SIZE);
         let cpu = image.to_srgb8();
         let mask = compared(&image);
         let c = compare(&gpu, &cpu, &mask);
@@ -518,6 +506,60 @@ fn gpu_and_reference_agree_on_every_example() {
     );
 }
 
+/// What issue 11 asks of cube reflections at every size (what the other materials achieve).
+const CUBE_BOUNDS: Bounds = Bounds {
+    mean: 1.0,
+    p99: 2.0,
+    max: 8.0,
+};
+
+/// Cube reflections at several sizes: the smaller the picture, the larger the reflection
+/// vector's derivatives and the higher the mip level the GPU picks (the sharp horizon of the
+/// generated sky shows a wrong level at once). The reference must pick the same level.
+#[test]
+fn cube_reflections_agree_at_every_size() {
+    let Some(mut renderer) = common::renderer() else {
+        return;
+    };
+    let options = Options {
+        shader_f16: renderer.shader_f16(),
+        precision: Precision::Declared,
+    };
+    let emulation = Emulation::of(options.precision, options.shader_f16);
+    let (mut failures, mut compared_cases) = (Vec::new(), 0);
+    for (shader, cases) in cases(&options)
+        .iter()
+        .filter(|(_, c)| c[0].name.starts_with("cubemap_fresnel-"))
+    {
+        for case in cases {
+            for size in [64, 128, 256] {
+                renderer.set_scene(&case.scene);
+                renderer.set_mesh(case.mesh);
+                renderer
+                    .set_material(&case.material, shader, &case.gpu_textures)
+                    .expect("set_material");
+                renderer.set_properties(&case.values).expect("properties");
+                let gpu = renderer.render(size, size).expect("render").into_raw();
+                let image = render_reference(case, emulation, size);
+                let mask = compared(&image);
+                let c = compare(&gpu, &image.to_srgb8(), &mask);
+                let (mean, p99, max) = c.worst();
+                eprintln!(
+                    "{} at {size} px: {} pixels, mean {mean:.3}, p99 {p99}, max {max}",
+                    case.name, c.pixels
+                );
+                compared_cases += 1;
+                let problems = c.violations(&CUBE_BOUNDS);
+                if !problems.is_empty() {
+                    failures.push(format!("{} at {size} px: {}", case.name, problems.join(", ")));
+                }
+            }
+        }
+    }
+    assert_eq!(compared_cases, 9, "cubemap_fresnel on three meshes at three sizes");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 // ---------------------------------------------------------------------------------------------
 // The comparison can fail (CPU only).
 
@@ -537,7 +579,7 @@ fn one_case(stem: &str, mesh: MeshKind) -> Case {
 fn the_max_bound_catches_a_small_wrong_highlight() {
     let case = one_case("phong_by_hand", MeshKind::Sphere);
     let emulation = Emulation::of(Precision::Declared, false);
-    let image = render_reference(&case, emulation);
+    let image = render_reference(&case, emulation, SIZE);
     let cpu = image.to_srgb8();
     let mask = compared(&image);
     assert!(
@@ -581,7 +623,7 @@ fn the_comparison_catches_a_perturbed_formula() {
     // The specular exponent 20% off: what a wrong `pow` or a wrong property load would draw.
     let case = one_case("phong_by_hand", MeshKind::Sphere);
     let emulation = Emulation::of(Precision::Declared, false);
-    let good = render_reference(&case, emulation);
+    let good = render_reference(&case, emulation, SIZE);
     let i = case
         .material
         .properties
@@ -591,7 +633,7 @@ fn the_comparison_catches_a_perturbed_formula() {
     let mut bad = case;
     let s = bad.material.properties[i].default[0];
     bad.values[i] = Some(vec![s * 1.2]);
-    let wrong = render_reference(&bad, emulation);
+    let wrong = render_reference(&bad, emulation, SIZE);
     let mask = compared(&good);
     let c = compare(&wrong.to_srgb8(), &good.to_srgb8(), &mask);
     assert!(
@@ -617,7 +659,7 @@ fn textures_differ_in_their_channels_and_alpha_clip_discards() {
     assert!(alphas.iter().any(|a| *a < 64) && alphas.iter().any(|a| *a > 192));
     // alpha_clip (clip 0.3) discards part of the surface but not all of it.
     let case = one_case("alpha_clip", MeshKind::Sphere);
-    let image = render_reference(&case, Emulation::of(Precision::Declared, false));
+    let image = render_reference(&case, Emulation::of(Precision::Declared, false), SIZE);
     let covered = image.covered.iter().filter(|c| **c).count();
     let drawn = image.drawn.iter().filter(|c| **c).count();
     assert!(
