@@ -212,3 +212,99 @@ fn without_an_adapter_the_reference_still_runs() {
     assert_eq!(o.status.code(), Some(2), "{out}{err}");
     assert!(err.contains("the GPU tests need an adapter"), "{err}");
 }
+
+/// Half rounding is testable: under `--f16` the reference rounds half to f16 after each operation
+/// as shader-f16 code does, so 1/3 becomes the nearest f16, 1365 / 4096 = 0.333251953125, and 2049
+/// (between f16's neighbours 2048 and 2050, a tie) becomes 2048. Without `--f16` half computes in
+/// f32 on both evaluators and the same tests fail. Strict fixed quantises to 1/256: 85 / 256.
+#[test]
+fn half_rounding_follows_the_precision_flags_on_both_evaluators() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("half.json");
+    std::fs::write(
+        &path,
+        r#"{ "matgraph": 1, "nodes": {
+  "uv": { "op": "uv" },
+  "h": { "op": "cast", "to": "half", "in": { "in": "uv.x" } },
+  "big": { "op": "cast", "to": "half", "in": { "in": "uv.y" } },
+  "f": { "op": "cast", "to": "fixed", "in": { "in": "uv.x" } },
+  "out": { "op": "surface_output", "lighting": "unlit",
+           "in": { "albedo": "h", "emission": "big", "alpha": "f" } } },
+  "tests": [
+    { "name": "1/3 in half", "node": "h", "inputs": { "uv": [0.3333333333, 0] },
+      "expect": 0.333251953125, "tolerance": 1e-7 },
+    { "name": "2049 in half", "node": "big", "inputs": { "uv": [0, 2049] },
+      "expect": 2048, "tolerance": 0 } ] }"#,
+    )
+    .unwrap();
+    let file = path.to_str().unwrap();
+    let o = matgraph(&["test", file, "--reference", "--f16"]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{err}");
+    assert!(out.contains("2 of 2 passed"), "{out}");
+    // Without emulation of f16 the reference computes half in f32: 1/3 stays 0.33333334.
+    let o = matgraph(&["test", file, "--reference"]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(
+        out.contains("FAIL  reference  1/3 in half: off by 8.1"),
+        "{out}"
+    );
+    assert!(out.contains("    got      [2049]"), "{out}");
+    assert!(out.contains("0 of 2 passed"), "{out}");
+    // all-float ignores --f16 on both sides.
+    let o = matgraph(&[
+        "test",
+        file,
+        "--reference",
+        "--f16",
+        "--precision",
+        "all-float",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o).0);
+
+    // Strict: fixed is 1/3 quantised to 85 / 256, with and without f16.
+    let strict = tmp.path().join("strict.json");
+    let t = std::fs::read_to_string(&path).unwrap();
+    let (head, _) = t.split_once("\"tests\"").unwrap();
+    std::fs::write(
+        &strict,
+        format!(
+            r#"{head} "tests": [ {{ "name": "1/3 in fixed", "node": "f",
+                "inputs": {{ "uv": [0.3333333333, 0] }}, "expect": 0.33203125, "tolerance": 1e-7 }} ] }}"#
+        ),
+    )
+    .unwrap();
+    let strict = strict.to_str().unwrap();
+    for extra in [&[][..], &["--f16"][..]] {
+        let mut args = vec!["test", strict, "--reference", "--precision", "strict"];
+        args.extend_from_slice(extra);
+        let o = matgraph(&args);
+        assert_eq!(o.status.code(), Some(0), "{extra:?}: {}", text(&o).0);
+    }
+    let o = matgraph(&["test", strict, "--reference", "--f16"]);
+    assert_eq!(o.status.code(), Some(1), "declared: {}", text(&o).0);
+
+    if !gpu_test::available() {
+        return;
+    }
+    // Both evaluators, same flags, same results (lavapipe has shader-f16; an adapter without it
+    // computes half in f32 on both, and says so).
+    let o = matgraph(&["test", file, "--f16"]);
+    let (out, err) = text(&o);
+    if err.contains("no shader-f16") {
+        assert_eq!(o.status.code(), Some(1), "{out}{err}");
+        return;
+    }
+    assert_eq!(o.status.code(), Some(0), "{out}{err}");
+    assert!(out.contains("ok    gpu        1/3 in half"), "{out}");
+    assert!(out.contains("ok    gpu        2049 in half"), "{out}");
+    assert!(out.contains("4 of 4 passed"), "{out}");
+    let o = matgraph(&["test", file]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(out.contains("FAIL  gpu        1/3 in half"), "{out}");
+    assert!(out.contains("0 of 4 passed"), "{out}");
+    let o = matgraph(&["test", strict, "--precision", "strict", "--f16"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o).0);
+}

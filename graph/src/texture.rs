@@ -243,7 +243,11 @@ impl CubeData {
     pub fn sample(&self, dir: [f64; 3], lod: f64) -> [f64; 4] {
         let (face, u, v) = cube_face(dir);
         let max = (self.faces[face].levels.len() - 1) as f64;
-        let lod = if lod.is_nan() { 0.0 } else { lod.clamp(0.0, max) };
+        let lod = if lod.is_nan() {
+            0.0
+        } else {
+            lod.clamp(0.0, max)
+        };
         let (l0, f) = (lod.floor(), lod - lod.floor());
         let a = self.sample_level(face, u, v, l0 as usize);
         if f == 0.0 {
@@ -414,7 +418,10 @@ mod tests {
             assert!((lod - f64::log2(n)).abs() < 1e-9, "{n} along y: {lod}");
         }
         // A derivative along the direction itself moves nothing on the face: lambda 0 (clamped).
-        assert_eq!(cube.lod_for([0.0, 0.0, 1.0], [0.0, 0.0, 0.5], [0.0; 3]), 0.0);
+        assert_eq!(
+            cube.lod_for([0.0, 0.0, 1.0], [0.0, 0.0, 0.5], [0.0; 3]),
+            0.0
+        );
         // Off-centre the face coordinate changes more slowly along the major axis: at
         // d = (0.5, 0, 1), a step dz = 0.25 gives ds = -sc dma / (2 ma^2) = -0.0625, 4 texels.
         let lod = cube.lod_for([0.5, 0.0, 1.0], [0.0, 0.0, 0.25], [0.0; 3]);

@@ -33,20 +33,18 @@ const BOUNDS: Bounds = Bounds {
 
 /// Examples that disagree for a known reason, each with its own measured bound (never a
 /// loosened global one): (file stem, mesh or None for every mesh, bounds, cause).
-const EXCEPTIONS: &[(&str, Option<MeshKind>, Bounds, &str)] = &[
-    (
-        "flat_shaded",
-        Some(MeshKind::Sphere),
-        // Measured: two pixels, 7 and 14 steps; everything else within 1.
-        Bounds {
-            mean: 0.25,
-            p99: 1.0,
-            max: 16.0,
-        },
-        "two pixel centres lie 8e-4 px from an interior triangle edge, closer than lavapipe's \
+const EXCEPTIONS: &[(&str, Option<MeshKind>, Bounds, &str)] = &[(
+    "flat_shaded",
+    Some(MeshKind::Sphere),
+    // Measured: two pixels, 7 and 14 steps; everything else within 1.
+    Bounds {
+        mean: 0.25,
+        p99: 1.0,
+        max: 16.0,
+    },
+    "two pixel centres lie 8e-4 px from an interior triangle edge, closer than lavapipe's \
          1/256 px vertex snapping, so the GPU shades the neighbouring facet",
-    ),
-];
+)];
 
 #[derive(Copy, Clone, Debug)]
 struct Bounds {
@@ -551,12 +549,19 @@ fn cube_reflections_agree_at_every_size() {
                 compared_cases += 1;
                 let problems = c.violations(&CUBE_BOUNDS);
                 if !problems.is_empty() {
-                    failures.push(format!("{} at {size} px: {}", case.name, problems.join(", ")));
+                    failures.push(format!(
+                        "{} at {size} px: {}",
+                        case.name,
+                        problems.join(", ")
+                    ));
                 }
             }
         }
     }
-    assert_eq!(compared_cases, 9, "cubemap_fresnel on three meshes at three sizes");
+    assert_eq!(
+        compared_cases, 9,
+        "cubemap_fresnel on three meshes at three sizes"
+    );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
