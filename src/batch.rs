@@ -120,11 +120,36 @@ pub fn run(args: BatchArgs) -> ExitCode {
     watch(&args, &out)
 }
 
+type Events = mpsc::Receiver<notify::Result<notify::Event>>;
+
+/// Watches `dir` (not its subfolders); the watcher stops when dropped.
+fn watch_dir(dir: &Path) -> Result<(notify::RecommendedWatcher, Events), String> {
+    use notify::{RecursiveMode, Watcher};
+    let (tx, rx) = mpsc::channel();
+    let mut watcher = notify::recommended_watcher(move |event| {
+        let _ = tx.send(event);
+    })
+    .map_err(|e| format!("cannot watch files: {e}"))?;
+    watcher
+        .watch(dir, RecursiveMode::NonRecursive)
+        .map_err(|e| format!("cannot watch `{}`: {e}", dir.display()))?;
+    Ok((watcher, rx))
+}
+
+/// The next burst of events: the first, then all that follow within [`DEBOUNCE`] of each other
+/// (editors write in bursts). None when the watcher has stopped.
+fn next_burst(rx: &Events) -> Option<Vec<notify::Result<notify::Event>>> {
+    let mut events = vec![rx.recv().ok()?];
+    while let Ok(e) = rx.recv_timeout(DEBOUNCE) {
+        events.push(e);
+    }
+    Some(events)
+}
+
 /// `matgraph build MAT.json [-o OUT] --watch`: `build` once, then again each time the file is
 /// saved, until killed. Its directory is watched, not the file: editors often save by writing a
 /// new file and renaming it over the old one.
 pub fn watch_file(path: &Path, mut build: impl FnMut() -> ExitCode) -> ExitCode {
-    use notify::{RecursiveMode, Watcher};
     let _ = build();
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -133,29 +158,18 @@ pub fn watch_file(path: &Path, mut build: impl FnMut() -> ExitCode) -> ExitCode 
     let Some(name) = path.file_name().map(|n| n.to_owned()) else {
         return crate::io_error(&format!("`{}` names no file", path.display()));
     };
-    let (tx, rx) = mpsc::channel();
-    let mut watcher = match notify::recommended_watcher(move |event| {
-        let _ = tx.send(event);
-    }) {
+    let (_watcher, rx) = match watch_dir(dir) {
         Ok(w) => w,
-        Err(e) => return crate::io_error(&format!("cannot watch files: {e}")),
+        Err(e) => return crate::io_error(&e),
     };
-    if let Err(e) = watcher.watch(dir, RecursiveMode::NonRecursive) {
-        return crate::io_error(&format!("cannot watch `{}`: {e}", dir.display()));
-    }
     eprint_flush(&format!(
         "matgraph: watching `{}` for changes (Ctrl-C stops)\n",
         path.display()
     ));
     loop {
-        let first: notify::Result<notify::Event> = match rx.recv() {
-            Ok(e) => e,
-            Err(_) => return crate::io_error("the file watcher stopped"),
+        let Some(events) = next_burst(&rx) else {
+            return crate::io_error("the file watcher stopped");
         };
-        let mut events = vec![first];
-        while let Ok(e) = rx.recv_timeout(DEBOUNCE) {
-            events.push(e);
-        }
         let touched = events.iter().any(|e| match e {
             Ok(e) => {
                 !matches!(e.kind, notify::EventKind::Access(_))
@@ -186,30 +200,18 @@ pub fn watch_file(path: &Path, mut build: impl FnMut() -> ExitCode) -> ExitCode 
 
 /// Rebuilds each material that changes, until killed.
 fn watch(args: &BatchArgs, out: &Path) -> ExitCode {
-    use notify::{RecursiveMode, Watcher};
-    let (tx, rx) = mpsc::channel();
-    let mut watcher = match notify::recommended_watcher(move |event| {
-        let _ = tx.send(event);
-    }) {
+    let (_watcher, rx) = match watch_dir(args.dir) {
         Ok(w) => w,
-        Err(e) => return crate::io_error(&format!("cannot watch files: {e}")),
+        Err(e) => return crate::io_error(&e),
     };
-    if let Err(e) = watcher.watch(args.dir, RecursiveMode::NonRecursive) {
-        return crate::io_error(&format!("cannot watch `{}`: {e}", args.dir.display()));
-    }
     eprint_flush(&format!(
         "matgraph: watching `{}` for changes (Ctrl-C stops)\n",
         args.dir.display()
     ));
     loop {
-        let first: notify::Result<notify::Event> = match rx.recv() {
-            Ok(e) => e,
-            Err(_) => return crate::io_error("the file watcher stopped"),
+        let Some(events) = next_burst(&rx) else {
+            return crate::io_error("the file watcher stopped");
         };
-        let mut events = vec![first];
-        while let Ok(e) = rx.recv_timeout(DEBOUNCE) {
-            events.push(e);
-        }
         let mut changed: Vec<PathBuf> = Vec::new();
         for event in events {
             match event {

@@ -111,7 +111,32 @@ fn every_mode_validates_and_converts() {
     }
 }
 
-/// tint must be on PATH (it is on the project's machines); a missing tint fails, never skips.
+/// Runs tint (Dawn's WGSL compiler) on `wgsl` in `dir`: Err with what it printed when it rejects
+/// the module. tint must be on PATH (it is on the project's machines); a missing tint fails,
+/// never skips.
+fn tint(dir: &Path, wgsl: &str) -> Result<(), String> {
+    let file = dir.join("shader.wgsl");
+    std::fs::write(&file, wgsl).expect("write");
+    let out = std::process::Command::new("tint")
+        .args(["--format", "wgsl"])
+        .arg(&file)
+        .arg("-o")
+        .arg(dir.join("out.wgsl"))
+        .output()
+        .unwrap_or_else(|e| {
+            panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH")
+        });
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        ))
+    }
+}
+
 #[test]
 fn tint_accepts_every_example() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -124,24 +149,9 @@ fn tint_accepts_every_example() {
             },
         ] {
             let shader = build(&path, &options);
-            let wgsl = dir.path().join("shader.wgsl");
-            std::fs::write(&wgsl, &shader.wgsl).expect("write");
-            let out = std::process::Command::new("tint")
-                .args(["--format", "wgsl"])
-                .arg(&wgsl)
-                .arg("-o")
-                .arg(dir.path().join("out.wgsl"))
-                .output()
-                .unwrap_or_else(|e| {
-                    panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH")
-                });
-            assert!(
-                out.status.success(),
-                "tint rejects {} ({options:?}):\n{}{}",
-                path.display(),
-                String::from_utf8_lossy(&out.stdout),
-                String::from_utf8_lossy(&out.stderr)
-            );
+            if let Err(e) = tint(dir.path(), &shader.wgsl) {
+                panic!("tint rejects {} ({options:?}):\n{e}", path.display());
+            }
         }
     }
 }
@@ -169,24 +179,12 @@ fn split_stages_validate_and_tint_accepts_them() {
             if shader.wgsl.contains("fn fs_part_1(") {
                 split += 1;
             }
-            let wgsl = dir.path().join("split.wgsl");
-            std::fs::write(&wgsl, &shader.wgsl).expect("write");
-            let out = std::process::Command::new("tint")
-                .args(["--format", "wgsl"])
-                .arg(&wgsl)
-                .arg("-o")
-                .arg(dir.path().join("out.wgsl"))
-                .output()
-                .unwrap_or_else(|e| {
-                    panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH")
-                });
-            assert!(
-                out.status.success(),
-                "tint rejects split {name} ({options:?}):\n{}{}\n{}",
-                String::from_utf8_lossy(&out.stdout),
-                String::from_utf8_lossy(&out.stderr),
-                shader.wgsl
-            );
+            if let Err(e) = tint(dir.path(), &shader.wgsl) {
+                panic!(
+                    "tint rejects split {name} ({options:?}):\n{e}\n{}",
+                    shader.wgsl
+                );
+            }
         }
     }
     assert!(split >= 20, "only {split} example builds were split");

@@ -20,7 +20,11 @@ fn every_case_of_the_oracle_emits_valid_wgsl_in_every_mode() {
         let text = c.document();
         let (m, d) = matgraph_graph::compile(&text);
         let Some(m) = m else {
-            problems.push(format!("{}: does not compile: {}", c.name, d.render("case", &text)));
+            problems.push(format!(
+                "{}: does not compile: {}",
+                c.name,
+                d.render("case", &text)
+            ));
             continue;
         };
         for precision in [Precision::Declared, Precision::AllFloat, Precision::Strict] {
