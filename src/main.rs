@@ -481,8 +481,8 @@ fn name_value<'a>(flag: &str, arg: &'a str) -> Result<(&'a str, &'a str), String
 }
 
 /// The scene for the command-line options (defaults: `Scene::default()`).
-fn render_scene(args: &RenderArgs) -> Result<matgraph_graph::scene::Scene, String> {
-    use matgraph_graph::scene::{Light, Scene, normalize};
+fn render_scene(args: &RenderArgs) -> Result<matgraph_reference::scene::Scene, String> {
+    use matgraph_reference::scene::{Light, Scene, normalize};
     let mut scene = Scene::default();
     if let Some(d) = args.light_dir {
         if d == [0.0; 3] {
@@ -506,7 +506,7 @@ fn render_scene(args: &RenderArgs) -> Result<matgraph_graph::scene::Scene, Strin
             return Err("--camera must not be at the origin (the camera looks at it)".into());
         }
         // look_at with up = +y degenerates when looking straight up or down.
-        let d = matgraph_graph::scene::normalize(e);
+        let d = matgraph_reference::scene::normalize(e);
         if d[0].abs() < 1e-9 && d[2].abs() < 1e-9 {
             return Err("--camera must not be straight above or below the origin".into());
         }
@@ -579,7 +579,7 @@ fn flag_textures(
 }
 
 fn render(args: &RenderArgs) -> ExitCode {
-    use matgraph_graph::scene::MeshKind;
+    use matgraph_reference::scene::MeshKind;
     let (name, text) = match read_input(&args.input) {
         Ok(x) => x,
         Err(e) => return io_error(&e),
@@ -609,7 +609,7 @@ fn render(args: &RenderArgs) -> ExitCode {
         MeshArg::Plane => MeshKind::Plane,
     };
     let mut scene = scene;
-    scene.model = matgraph_graph::scene::Scene::model_for(mesh);
+    scene.model = matgraph_reference::scene::Scene::model_for(mesh);
     if args.reference {
         return render_reference(args, &name, &text, &scene, mesh, precision);
     }
@@ -664,11 +664,11 @@ fn render_reference(
     args: &RenderArgs,
     name: &str,
     text: &str,
-    scene: &matgraph_graph::scene::Scene,
-    mesh: matgraph_graph::scene::MeshKind,
+    scene: &matgraph_reference::scene::Scene,
+    mesh: matgraph_reference::scene::MeshKind,
     precision: Precision,
 ) -> ExitCode {
-    use matgraph_graph::reference::{self, Setup};
+    use matgraph_reference::{self as reference, Setup};
     let options = Options {
         shader_f16: false,
         precision,

@@ -6,7 +6,7 @@
 use crate::{EXIT_MATERIAL, Format, PrecisionArg, print_diagnostics, print_stdout};
 use matgraph_codegen::Options;
 use matgraph_graph::eval::Emulation;
-use matgraph_graph::unit::{self, Outcome};
+use matgraph_reference::unit::{self, Outcome};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]

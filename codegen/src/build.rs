@@ -480,16 +480,68 @@ fn index_source(dir: &Path, results: &[FileResult]) -> String {
 mod tests {
     use super::*;
 
-    /// A build-dependency must stay light: no GPU or windowing crates.
+    /// The dependencies that reach a user's build graph: the lines of the `[dependencies]` and
+    /// `[build-dependencies]` tables (also per target) of a manifest. Dev-dependencies do not
+    /// reach it, so they may name anything.
+    fn build_graph_dependencies(manifest: &str) -> Vec<&str> {
+        let mut deps = Vec::new();
+        let mut inside = false;
+        for line in manifest.lines().map(str::trim) {
+            if line.starts_with('[') {
+                // `dependencies`, `target.CFG.dependencies`, or `dependencies.NAME`: one
+                // dependency per table.
+                let table = line.trim_matches(|c| c == '[' || c == ']');
+                let mut segments = table.split('.');
+                let kind = segments.find(|s| s.ends_with("dependencies"));
+                let counted = matches!(kind, Some("dependencies" | "build-dependencies"));
+                let name = segments.next();
+                inside = counted && name.is_none();
+                if let (true, Some(name)) = (counted, name) {
+                    deps.push(name);
+                }
+            } else if inside && !line.is_empty() && !line.starts_with('#') {
+                deps.push(line);
+            }
+        }
+        deps
+    }
+
+    /// A build-dependency must stay light: no GPU or windowing crates, and not the CPU reference
+    /// renderer (`matgraph-reference`, which only tests use). matgraph-graph cannot pull it in
+    /// either: the reference depends on graph, and cargo rejects a cycle of dependencies.
     #[test]
     fn codegen_pulls_in_no_gpu_or_ui_crates() {
-        let manifest = include_str!("../Cargo.toml");
-        for name in ["wgpu", "egui", "winit", "eframe"] {
+        let deps = build_graph_dependencies(include_str!("../Cargo.toml"));
+        assert!(
+            deps.iter().any(|l| l.starts_with("matgraph-graph")),
+            "the manifest's dependencies were not found: {deps:?}"
+        );
+        for name in [
+            "wgpu",
+            "egui",
+            "winit",
+            "eframe",
+            "matgraph-reference",
+            "matgraph-preview",
+        ] {
             assert!(
-                !manifest.lines().any(|l| l.trim_start().starts_with(name)),
+                !deps.iter().any(|l| l.starts_with(name)),
                 "codegen depends on {name}"
             );
         }
+    }
+
+    #[test]
+    fn only_dependency_tables_count_as_the_build_graph() {
+        let manifest = "[package]\nname = \"x\"\n\n[dependencies]\na = \"1\"\n# b = \"1\"\n\n\
+                        [dev-dependencies]\nc.workspace = true\n\n\
+                        [target.'cfg(unix)'.dependencies]\nd = \"1\"\n\n\
+                        [build-dependencies]\ne = { path = \"e\" }\n\n[[bench]]\nname = \"f\"\n\n\
+                        [dev-dependencies.g]\nversion = \"1\"\n\n[build-dependencies.h]\npath = \"h\"\n";
+        assert_eq!(
+            build_graph_dependencies(manifest),
+            ["a = \"1\"", "d = \"1\"", "e = { path = \"e\" }", "h"]
+        );
     }
 
     #[test]

@@ -1,11 +1,11 @@
 //! Every node kind with every setting value reaches valid WGSL: the oracle's case table
-//! (`graph/tests/oracle/cases.rs`, which a completeness check keeps covering every
+//! (`reference/tests/oracle/cases.rs`, which a completeness check keeps covering every
 //! `catalog::all()` node and setting value) compiled in all six precision modes, each module
 //! validated by naga, once more with every stage split into parts of one local (`wgsl::split`),
 //! and the declared-mode module given to tint. No GPU needed: the values themselves are held
-//! to the formulas by `graph/tests/oracle.rs` (reference) and `preview/tests/oracle_gpu.rs`.
+//! to the formulas by `reference/tests/oracle.rs` (reference) and `preview/tests/oracle_gpu.rs`.
 
-#[path = "../../graph/tests/oracle/cases.rs"]
+#[path = "../../reference/tests/oracle/cases.rs"]
 mod cases;
 
 use matgraph_codegen::{Options, Precision, generate, generate_split_at};
@@ -20,7 +20,11 @@ fn every_case_of_the_oracle_emits_valid_wgsl_in_every_mode() {
         let text = c.document();
         let (m, d) = matgraph_graph::compile(&text);
         let Some(m) = m else {
-            problems.push(format!("{}: does not compile: {}", c.name, d.render("case", &text)));
+            problems.push(format!(
+                "{}: does not compile: {}",
+                c.name,
+                d.render("case", &text)
+            ));
             continue;
         };
         for precision in [Precision::Declared, Precision::AllFloat, Precision::Strict] {

@@ -18,8 +18,8 @@ mod generator;
 use generator::{U16, document, oracle_probes, perturbed, plan};
 use matgraph_codegen::{Options, Precision};
 use matgraph_graph::eval::{Emulation, Value as Ev};
-use matgraph_graph::reference::Probe;
 use matgraph_graph::{Elem, Handle, Material};
+use matgraph_reference::Probe;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, TestRunner};
@@ -366,7 +366,7 @@ fn oracle(text: &str, declared: Emulation, tally: &mut OracleTally) {
     let all_float = Emulation::of(Precision::AllFloat, false);
     for probe in oracle_probes() {
         let eval = |m: &Material, p: &Probe, e| {
-            matgraph_graph::reference::probe_values(m, p, &[], e).expect("probe")
+            matgraph_reference::probe_values(m, p, &[], e).expect("probe")
         };
         let f = eval(&material, &probe, all_float);
         let d = eval(&material, &probe, declared);

@@ -277,7 +277,7 @@ fn splat() -> RgbaImage {
 }
 
 /// The direction of face-local coordinates s, t in -1..1 for cube face `face` (+X, -X, +Y, -Y,
-/// +Z, -Z), as the sampler selects faces (`matgraph_graph::texture::cube_face`).
+/// +Z, -Z), as the sampler selects faces (`matgraph_reference::texture::cube_face`).
 fn face_dir(face: usize, s: f64, t: f64) -> [f64; 3] {
     match face {
         0 => [1.0, -t, -s],

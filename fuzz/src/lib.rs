@@ -59,7 +59,7 @@ pub fn check_text(text: &str) -> Result<(), &'static str> {
                 }
                 // The material's own tests, on the reference evaluator.
                 let emulation = Emulation::of(options.precision, options.shader_f16);
-                let _ = matgraph_graph::unit::run(&material, emulation);
+                let _ = matgraph_reference::unit::run(&material, emulation);
             }
             None => {
                 assert!(

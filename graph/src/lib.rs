@@ -1,11 +1,13 @@
 //! The matgraph material model: the JSON format, the node catalog, Cg-style types, resolution
-//! and type checking, optimisation, and the f64 reference evaluator.
+//! and type checking, optimisation, and the f64 evaluator over the IR (constant folding uses it;
+//! the reference renderer, the preview scene and texel data are `matgraph-reference`).
 //!
 //! Pipeline: text -[`format::parse`]-> [`format::Document`] -[`check::check`]-> [`Material`]
 //! (typed, folded, deduplicated IR) -> `matgraph-codegen` (WGSL). Each stage returns its value
 //! together with its diagnostics, so callers can show every problem at once.
 //!
-//! Architecture invariant: this crate depends on neither naga nor wgpu nor egui.
+//! Architecture invariant: this crate depends on neither naga nor wgpu nor egui, nor on
+//! `matgraph-reference` (which depends on it).
 
 pub mod catalog;
 pub mod check;
@@ -17,12 +19,8 @@ pub mod ir;
 pub mod json;
 pub mod limits;
 pub mod lower;
-pub mod reference;
-pub mod scene;
 pub mod source;
-pub mod texture;
 pub mod types;
-pub mod unit;
 
 pub use diag::{Diagnostic, Diagnostics, Severity};
 pub use format::{Document, PropertyDecl, PropertyType};

@@ -4,7 +4,7 @@
 //! ([`Renderer::set_material`]) rebuilds only the shader module, bind group layouts, pipeline and
 //! bind groups; changing property values ([`Renderer::set_properties`]) only rewrites the material
 //! uniform buffer; changing the scene ([`Renderer::set_scene`]) only rewrites the scene and object
-//! uniforms. [`Renderer::render`] draws the shared preview scene (`matgraph_graph::scene`) into an
+//! uniforms. [`Renderer::render`] draws the shared preview scene (`matgraph_reference::scene`) into an
 //! `Rgba8UnormSrgb` target and reads it back as an 8-bit sRGB image.
 //!
 //! Pipeline state, fixed for every material:
@@ -28,9 +28,9 @@
 use matgraph_codegen::Shader;
 use matgraph_codegen::layout::Layout;
 use matgraph_graph::diag::codes;
-use matgraph_graph::scene::{Mesh, MeshKind, Scene, Vertex};
-use matgraph_graph::texture::{CubeData, TextureData};
 use matgraph_graph::{Blend, Diagnostic, Diagnostics, Material, PropertyType};
+use matgraph_reference::scene::{Mesh, MeshKind, Scene, Vertex};
+use matgraph_reference::texture::{CubeData, TextureData};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
@@ -39,8 +39,8 @@ pub mod gpu_test;
 pub mod probe;
 
 pub use image::RgbaImage;
-pub use matgraph_graph::scene;
-pub use matgraph_graph::texture;
+pub use matgraph_reference::scene;
+pub use matgraph_reference::texture;
 
 /// The colour target format: the shader writes linear colour, the image holds sRGB.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -153,11 +153,8 @@ impl Textures {
     /// The same texel data for the CPU reference, per property of `material` (`None` where this
     /// holds nothing: the reference then takes `Texture::default_for`, which matches what
     /// [`Renderer::set_material`] uploads for a built-in default with [`Textures::sky_cubes`]).
-    pub fn for_reference(
-        &self,
-        material: &Material,
-    ) -> Vec<Option<matgraph_graph::reference::Texture>> {
-        use matgraph_graph::reference::Texture;
+    pub fn for_reference(&self, material: &Material) -> Vec<Option<matgraph_reference::Texture>> {
+        use matgraph_reference::Texture;
         material
             .properties
             .iter()

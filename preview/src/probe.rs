@@ -22,15 +22,15 @@
 //! Textures take their declared defaults, cubes the generated sky (as [`reference::probe_values`]
 //! does), so both evaluators see the same texels.
 //!
-//! [`reference::probe_values`]: matgraph_graph::reference::probe_values
+//! [`reference::probe_values`]: matgraph_reference::probe_values
 
 use crate::{Pass, PreviewError, Renderer, Textures};
 use matgraph_codegen::Options;
 use matgraph_graph::ir::{Expr, Literal, Op, Origin};
-use matgraph_graph::reference::Probe;
-use matgraph_graph::scene::{self, Scene, Vertex};
-use matgraph_graph::unit::{self, Outcome};
 use matgraph_graph::{Blend, Elem, Handle, Lighting, Material, Roots, SurfaceRoots, Type};
+use matgraph_reference::Probe;
+use matgraph_reference::scene::{self, Scene, Vertex};
+use matgraph_reference::unit::{self, Outcome};
 
 /// The probe target's format.
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -293,7 +293,7 @@ impl Renderer {
     }
 
     /// Runs the material's `"tests"` section on the GPU (the counterpart of
-    /// `matgraph_graph::unit::run`). A test whose probe cannot render fails with the reason.
+    /// `matgraph_reference::unit::run`). A test whose probe cannot render fails with the reason.
     pub fn run_tests(&mut self, material: &Material, options: &Options) -> Vec<Outcome> {
         self.run_tests_with(material, options, &Textures::with_sky())
     }

@@ -1,4 +1,4 @@
-//! The oracle's cases (`graph/tests/oracle/cases.rs`: expected values computed in the test from
+//! The oracle's cases (`reference/tests/oracle/cases.rs`: expected values computed in the test from
 //! the spec's and the seed's formulas, never by the catalog or the evaluator) as GPU probes, so
 //! the generated WGSL is held to the formulas directly and not only to the reference evaluator.
 //!
@@ -10,7 +10,7 @@
 
 mod common;
 
-#[path = "../../graph/tests/oracle/cases.rs"]
+#[path = "../../reference/tests/oracle/cases.rs"]
 mod cases;
 
 use cases::{Target, cases};

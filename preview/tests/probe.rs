@@ -9,15 +9,14 @@
 mod common;
 
 use matgraph_codegen::Options;
+use matgraph_graph::Material;
 use matgraph_graph::eval::Emulation;
 use matgraph_graph::ir::{Op, UnaryOp};
-use matgraph_graph::reference::{
-    Probe, probe_color, probe_color_with, probe_node, probe_node_with,
-};
-use matgraph_graph::scene::normalize;
-use matgraph_graph::{Material, unit};
 use matgraph_preview::Textures;
 use matgraph_preview::probe::Target;
+use matgraph_reference::scene::normalize;
+use matgraph_reference::unit;
+use matgraph_reference::{Probe, probe_color, probe_color_with, probe_node, probe_node_with};
 use std::path::{Path, PathBuf};
 
 fn examples() -> Vec<PathBuf> {

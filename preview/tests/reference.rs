@@ -11,11 +11,11 @@ mod common;
 use matgraph_codegen::{Options, Precision};
 use matgraph_graph::eval::Emulation;
 use matgraph_graph::format::{self, SourceDecl};
-use matgraph_graph::reference::{self, Image, Setup, Texture};
-use matgraph_graph::scene::{MeshKind, Scene};
-use matgraph_graph::texture::{CubeData, TextureData};
 use matgraph_graph::{Material, PropertyType};
 use matgraph_preview::Textures;
+use matgraph_reference::scene::{MeshKind, Scene};
+use matgraph_reference::texture::{CubeData, TextureData};
+use matgraph_reference::{self as reference, Image, Setup, Texture};
 use std::path::{Path, PathBuf};
 
 const SIZE: u32 = 96;

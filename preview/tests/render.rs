@@ -4,9 +4,9 @@
 mod common;
 
 use common::*;
-use matgraph_graph::scene::{self, Light, MeshKind, Scene};
-use matgraph_graph::texture::{CubeData, TextureData};
 use matgraph_preview::Textures;
+use matgraph_reference::scene::{self, Light, MeshKind, Scene};
+use matgraph_reference::texture::{CubeData, TextureData};
 
 const SIZE: u32 = 256;
 

@@ -7,7 +7,7 @@
 #![allow(dead_code)]
 
 use matgraph_graph::Material;
-use matgraph_graph::reference::Probe;
+use matgraph_reference::Probe;
 use proptest::prelude::*;
 use proptest::sample::Index;
 use serde_json::{Map, Value, json};

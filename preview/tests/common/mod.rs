@@ -4,9 +4,9 @@
 
 use matgraph_codegen::{Options, Shader};
 use matgraph_graph::Material;
-use matgraph_graph::scene::{self, Scene, Vec3};
-use matgraph_graph::texture::linear_to_srgb;
 use matgraph_preview::{Renderer, RgbaImage, Textures};
+use matgraph_reference::scene::{self, Scene, Vec3};
+use matgraph_reference::texture::linear_to_srgb;
 
 /// A renderer, or None after one line on standard error saying that the test skipped and how to
 /// get an adapter (a failure under `MATGRAPH_REQUIRE_GPU=1`: never a silent skip).

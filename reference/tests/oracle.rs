@@ -266,8 +266,8 @@ fn unit(v: [f64; 3]) -> [f64; 3] {
 #[test]
 fn object_space_under_a_non_identity_transform() {
     use matgraph_graph::eval::Emulation;
-    use matgraph_graph::reference::{Setup, render};
-    use matgraph_graph::scene::{Scene, sphere};
+    use matgraph_reference::scene::{Scene, sphere};
+    use matgraph_reference::{Setup, render};
     let (cy, sy) = (0.5f64.cos(), 0.5f64.sin());
     let (cx, sx) = (0.3f64.cos(), 0.3f64.sin());
     let ry: M3 = [[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]];

@@ -4,10 +4,10 @@
 //! surface colour and alpha (rgba) or a node's output within a tolerance. The GPU side (a one-pixel
 //! render of the same probe) lives in `matgraph-preview`.
 
-use crate::Material;
-use crate::eval::Emulation;
-use crate::format::{self, TestDecl};
-use crate::reference::{self, Probe};
+use crate::{self as reference, Probe};
+use matgraph_graph::Material;
+use matgraph_graph::eval::Emulation;
+use matgraph_graph::format::{self, TestDecl};
 
 /// A test's result on one evaluator.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,4 +1,14 @@
-//! The CPU reference renderer: the preview scene drawn by evaluating the material's IR in f64
+//! The matgraph CPU reference: the preview scene ([`scene`]), texel data with CPU sampling
+//! ([`texture`]), the reference renderer and probes (this module), and the document's graph unit
+//! tests run on them ([`unit`](mod@unit)).
+//!
+//! Kept apart from `matgraph-graph` because `matgraph-codegen`, which users' crates add as a
+//! build-dependency, never needs it: it depends on `matgraph-graph` only, and this crate is not in
+//! its dependency graph (`codegen/src/build.rs`, `codegen_pulls_in_no_gpu_or_ui_crates`).
+//! `matgraph-graph` keeps the evaluator ([`matgraph_graph::eval`]: constant folding uses it),
+//! whose texture samples and inputs come through its [`Env`] trait, implemented here.
+//!
+//! The reference renderer: the preview scene drawn by evaluating the material's IR in f64
 //! (or with any precision emulated) per pixel.
 //!
 //! It rasterises the same meshes with the same camera as the GPU preview (pixel centres,
@@ -7,11 +17,15 @@
 //! behave as on a GPU, blends over the background, and encodes sRGB. Inputs are computed by the
 //! same formulas the WGSL writer emits (`codegen/src/wgsl.rs`, `Writer::input`).
 
-use crate::eval::{self, Emulation, Env, Lod, Value};
-use crate::ir::{Input, Space};
-use crate::scene::{self, Mesh, Scene, Vec3, cross, dot, transform};
+pub mod scene;
+pub mod texture;
+pub mod unit;
+
+use crate::scene::{Mesh, Scene, Vec3, cross, dot, transform};
 use crate::texture::{CubeData, TextureData, linear_to_srgb};
-use crate::{Blend, Material, PropertyType};
+use matgraph_graph::eval::{self, Emulation, Env, Lod, Value};
+use matgraph_graph::ir::{Input, Space};
+use matgraph_graph::{Blend, Material, PropertyType};
 
 /// What a texture property samples.
 #[derive(Clone, Debug)]
@@ -23,7 +37,7 @@ pub enum Texture {
 impl Texture {
     /// The property's default texture (a cube property without a file gets the generated sky,
     /// as in the preview, unless its default is named).
-    pub fn default_for(p: &crate::PropertyDecl) -> Option<Texture> {
+    pub fn default_for(p: &matgraph_graph::PropertyDecl) -> Option<Texture> {
         match p.ty {
             PropertyType::Texture2d => {
                 let mut t =

@@ -1,15 +1,15 @@
 //! The oracle's cases: the spec's and the seed's formulas written out in f64, and a table of
 //! (document, probe, expected value) for every node kind and setting value. Shared by
-//! `graph/tests/oracle.rs` (the reference evaluator, and the completeness check) and
+//! `reference/tests/oracle.rs` (the reference evaluator, and the completeness check) and
 //! `preview/tests/oracle_gpu.rs` (the same cases as GPU probes).
 #![allow(dead_code)]
 
 use matgraph_graph::eval::{self, Emulation, Env, Lod, Precision, Value};
 use matgraph_graph::ir::Input;
-use matgraph_graph::reference::{self, Probe, Texture};
-use matgraph_graph::scene::{self, Scene};
-use matgraph_graph::texture::{CubeData, TextureData};
 use matgraph_graph::{Material, compile};
+use matgraph_reference::scene::{self, Scene};
+use matgraph_reference::texture::{CubeData, TextureData};
+use matgraph_reference::{self as reference, Probe, Texture};
 
 type V3 = [f64; 3];
 

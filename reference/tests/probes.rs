@@ -2,8 +2,8 @@
 //! evaluator (f64), and how each precision mode moves the result.
 
 use matgraph_graph::eval::{Emulation, Precision};
-use matgraph_graph::reference::{Probe, probe_color, probe_node};
 use matgraph_graph::{Material, compile};
+use matgraph_reference::{Probe, probe_color, probe_node};
 
 fn material(text: &str) -> Material {
     let (m, d) = compile(text);
@@ -182,7 +182,7 @@ fn the_tests_section_runs_on_the_reference() {
         "/../examples/simple_surface.json"
     );
     let m = material(&std::fs::read_to_string(path).unwrap());
-    let outcomes = matgraph_graph::unit::run(&m, Emulation::EXACT);
+    let outcomes = matgraph_reference::unit::run(&m, Emulation::EXACT);
     assert_eq!(outcomes.len(), 3);
     for o in &outcomes {
         assert!(
@@ -196,7 +196,7 @@ fn the_tests_section_runs_on_the_reference() {
     // A wrong expectation fails, with the size of the miss.
     let mut wrong = m.clone();
     wrong.tests[0].expect[0] += 0.01;
-    let o = &matgraph_graph::unit::run(&wrong, Emulation::EXACT)[0];
+    let o = &matgraph_reference::unit::run(&wrong, Emulation::EXACT)[0];
     assert!(
         o.failure
             .as_deref()
