@@ -9,18 +9,19 @@
 //! Architecture invariant: this crate depends on neither naga nor wgpu nor egui, nor on
 //! `matgraph-reference` (which depends on it).
 
+// Folders follow the data: the document as written, its checking (with the node catalog), the
+// IR (with its builder and evaluator). The modules keep their paths at the crate root.
+// The catalog's folder is check/catalog/ (the checking reads it), its module `crate::catalog`.
+#[path = "check/catalog/mod.rs"]
 pub mod catalog;
 pub mod check;
 pub mod diag;
-pub mod eval;
-pub mod files;
-pub mod format;
+pub mod document;
 pub mod ir;
-pub mod json;
-pub mod limits;
-pub mod lower;
-pub mod source;
 pub mod types;
+
+pub use document::{files, format, json, limits, source};
+pub use ir::{eval, lower};
 
 pub use diag::{Diagnostic, Diagnostics, Severity};
 pub use format::{Document, PropertyDecl, PropertyType};

@@ -5,6 +5,9 @@
 //! ports unified, every input converted by the section 2 rules (with their warnings), and its
 //! definition's `lower` called. A node whose inputs failed is skipped without further noise, so
 //! every independent error is reported once.
+//!
+//! The node catalog ([`catalog`]: every node kind's ports, settings and `lower`) lives in this
+//! folder (`check/catalog/`), with the checking that reads it.
 
 use crate::catalog::{self, NodeDef, OutputKind, PortDefault, PortType};
 use crate::diag::{Diagnostic, Diagnostics, codes};

@@ -7,6 +7,11 @@
 //!
 //! Types follow Cg: a `floatRxC` matrix is R rows by C columns, stored row-major; scalars are
 //! one-component vectors.
+//!
+//! Beside it: [`lower`] builds it (hash-consing, constant folding), [`eval`] evaluates it in f64.
+
+pub mod eval;
+pub mod lower;
 
 use crate::types::{Elem, Type};
 

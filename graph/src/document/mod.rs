@@ -1,0 +1,10 @@
+//! The serialized document and what reads it as written: the parser ([`format`](mod@format)),
+//! the JSON scan for duplicate keys and positions ([`json`]), source strings and swizzles
+//! ([`source`]), input limits ([`limits`]), and the image files named by texture defaults
+//! ([`files`]).
+
+pub mod files;
+pub mod format;
+pub mod json;
+pub mod limits;
+pub mod source;
