@@ -2,10 +2,11 @@
 //! every precision mode with and without shader-f16, and the output is byte-deterministic.
 //!
 //! The generator (`generator/mod.rs`, shared with `preview/tests/random_probes.rs`) keeps its own
-//! model of the spec's type rules (section 2) and of each op's ports, and draws every input from
-//! an earlier node, a property or a literal of a fitting type (swizzling where a width has to
-//! change), so that most documents type-check and the test exercises code generation rather
-//! than the checker. A document that the compiler rejects may
+//! model of the spec's type rules (section 2), takes each op's ports, outputs and settings from
+//! `catalog::all()` (`the_generator_models_every_catalog_node` fails on a node kind it cannot
+//! make), and draws every input from an earlier node, a property or a literal of a fitting type
+//! (swizzling where a width has to change), so that most documents type-check and the test
+//! exercises code generation rather than the checker. A document that the compiler rejects may
 //! only be rejected with user-facing errors: never E0900 (internal error), never a panic.
 //!
 //! `PROPTEST_CASES=2000 cargo test -p matgraph-codegen --test random_graphs` runs a longer
@@ -234,6 +235,10 @@ const EXPECTED_REJECTIONS: &[(&str, &str)] = &[
     (
         "E0205",
         "`EXTREME` literals can fold to a constant beyond f32's range (1e30 * 1e20)",
+    ),
+    (
+        "E0010",
+        "`EXTREME` draws int property defaults beyond i32 (-1e30), which are a user error",
     ),
 ];
 
@@ -505,6 +510,91 @@ fn the_oracle_catches_a_semantic_difference() {
     oracle(doc, Emulation::of(Precision::Declared, true), &mut declared);
     assert_eq!(declared.checked, 2, "{declared:?}");
     assert!(declared.failures.is_empty(), "{declared:?}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The generator's model of the catalog is the catalog (`generator::model_gaps`).
+
+/// Every node of `catalog::all()` is either made from its definition or has a rule in the
+/// generator's `SPECIAL` table, and every exception the generator lists names a catalog op: a
+/// new node kind that the generator cannot make fails here instead of going untested.
+#[test]
+fn the_generator_models_every_catalog_node() {
+    let gaps = generator::model_gaps();
+    assert!(
+        gaps.is_empty(),
+        "the generator's model misses:\n{}",
+        gaps.join("\n")
+    );
+}
+
+/// The documents `success_rate` checks use every node of the catalog and every word of every
+/// choice setting, read from the documents themselves.
+#[test]
+fn the_documents_use_every_catalog_node_and_choice() {
+    let mut runner = TestRunner::deterministic();
+    let strategy = plan();
+    let mut seen: std::collections::BTreeSet<(String, String, String)> = Default::default();
+    for _ in 0..cases().min(400) {
+        let text = document(&strategy.new_tree(&mut runner).unwrap().current());
+        let doc: Value = serde_json::from_str(&text).unwrap();
+        for node in doc["nodes"].as_object().unwrap().values() {
+            let op = node["op"].as_str().unwrap().to_owned();
+            seen.insert((op.clone(), String::new(), String::new()));
+            for (key, value) in node.as_object().unwrap() {
+                if let Some(word) = value.as_str() {
+                    seen.insert((op.clone(), key.clone(), word.to_owned()));
+                }
+            }
+        }
+    }
+    let mut missing = Vec::new();
+    for def in matgraph_graph::catalog::all() {
+        if !seen.contains(&(def.op.to_owned(), String::new(), String::new())) {
+            missing.push(def.op.to_owned());
+        }
+        for s in def.settings {
+            if let matgraph_graph::catalog::SettingKind::Choice(words) = s.kind {
+                for w in words {
+                    if !seen.contains(&(def.op.to_owned(), s.name.to_owned(), (*w).to_owned())) {
+                        missing.push(format!("{}.{} = {w}", def.op, s.name));
+                    }
+                }
+            }
+        }
+    }
+    assert!(missing.is_empty(), "never generated: {missing:?}");
+}
+
+/// The generator keeps the values of `FRAGMENT_ONLY` ops away from the vertex output; exactly
+/// those ops are the ones the compiler rejects there (each op fed straight into the vertex
+/// output, for a few sets of choices).
+#[test]
+fn fragment_only_ops_are_the_ones_the_vertex_stage_rejects() {
+    let mut mismatches = Vec::new();
+    for def in matgraph_graph::catalog::all() {
+        if def.output != matgraph_graph::catalog::OutputKind::None {
+            continue;
+        }
+        let expected = generator::FRAGMENT_ONLY.contains(&def.op);
+        let mut made = 0;
+        for salt in 0..4 {
+            let Some(doc) = generator::vertex_stage_document(def.op, salt) else {
+                continue;
+            };
+            made += 1;
+            let (_, diags) = matgraph_graph::compile(&doc);
+            if diags.has_errors() != expected {
+                mismatches.push(format!(
+                    "`{}` (fragment only: {expected}):\n{doc}\n{}",
+                    def.op,
+                    describe(&diags)
+                ));
+            }
+        }
+        assert!(made > 0, "the generator made no `{}` node", def.op);
+    }
+    assert!(mismatches.is_empty(), "{}", mismatches.join("\n----\n"));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,13 +1,19 @@
 //! The random well-typed document generator of `codegen/tests/random_graphs.rs`, shared with
 //! `preview/tests/random_probes.rs` (included there with `#[path]`).
 //!
-//! It keeps its own model of the spec's type rules (section 2) and of each op's ports, and draws
-//! every input from an earlier node, a property or a literal of a fitting type (swizzling where
-//! a width has to change), so that most documents type-check.
+//! It keeps its own model of the spec's type rules (section 2), reads each op's ports, outputs
+//! and settings from `catalog::all()` (a new node kind or setting is generated without a change
+//! here; the few ops whose definition does not say enough have a rule in `SPECIAL`, and
+//! `model_gaps` lists what the model misses), and draws every input from an earlier node, a
+//! property or a literal of a fitting type (swizzling where a width has to change), so that most
+//! documents type-check.
 #![allow(dead_code)]
 
-use matgraph_graph::Material;
+use matgraph_graph::catalog::{
+    self, NodeDef, OutputKind, OutputType, PortDefault, PortType, SettingKind,
+};
 use matgraph_graph::reference::Probe;
+use matgraph_graph::{Elem, Material, Type};
 use proptest::prelude::*;
 use proptest::sample::Index;
 use serde_json::{Map, Value, json};
@@ -506,86 +512,110 @@ impl Gen {
 
     /// One random node; `None` when its op found nothing to read (the caller retries).
     fn node(&mut self, p: &mut Picker, op: &str) -> Option<(Map<String, Value>, Vec<Val>)> {
+        let def = catalog::lookup(op)?;
         let mut n = Map::new();
         n.insert("op".into(), json!(op));
         let mut ins = Map::new();
         let mut outs: Vec<(Option<&'static str>, Ty, bool)> = Vec::new();
-        let space = |p: &mut Picker, n: &mut Map<String, Value>| {
-            if p.chance(70) {
-                let s = p.choose(&["object", "world", "view", "tangent"]);
-                n.insert("space".into(), json!(s));
-            }
-        };
-        // Optional concrete inputs: (port, width); connected with probability 60%.
-        let concrete =
-            |g: &Gen, p: &mut Picker, ins: &mut Map<String, Value>, ports: &[(&str, E, u8)]| {
-                let mut frag = false;
-                for &(port, e, w) in ports {
-                    if p.chance(60) {
-                        let s = g.source(p, Want::Num(e, w), false, true);
-                        frag |= s.frag();
-                        ins.insert(port.into(), Gen::write(p, &s, e));
+        if SPECIAL.iter().any(|(s, _)| *s == op) {
+            self.special(p, op, &mut n, &mut ins, &mut outs)?;
+        } else {
+            self.derived(p, def, &mut n, &mut ins, &mut outs)?;
+        }
+        if !ins.is_empty() || p.chance(10) {
+            n.insert("in".into(), Value::Object(ins));
+        }
+        if p.chance(5) {
+            n.insert("editor".into(), json!({"x": 10, "y": -20.5}));
+        }
+        let id_placeholder = String::new();
+        let vals = outs
+            .into_iter()
+            .map(|(port, ty, frag)| Val {
+                src: port.map_or(id_placeholder.clone(), |p| format!(".{p}")),
+                ty,
+                frag,
+                read: Default::default(),
+            })
+            .collect();
+        Some((n, vals))
+    }
+
+    /// A node made from its catalog definition alone: every concrete port gets a source of its
+    /// type (a required one always, an optional one 60% of the time), the generic ports unify
+    /// as the checker does (`unify`), and the outputs take their declared or unified types.
+    fn derived(
+        &mut self,
+        p: &mut Picker,
+        def: &NodeDef,
+        n: &mut Map<String, Value>,
+        ins: &mut Map<String, Value>,
+        outs: &mut Vec<(Option<&'static str>, Ty, bool)>,
+    ) -> Option<()> {
+        settings(p, def, n, 70);
+        let mut frag = FRAGMENT_ONLY.contains(&def.op);
+        let w3 = def.inputs.iter().any(|i| i.ty == PortType::Generic3);
+        let mut generic: Vec<(&str, Src)> = Vec::new();
+        for port in def.inputs {
+            let required = port.default == PortDefault::Required;
+            match port.ty {
+                PortType::Concrete(t) => match ty_of(t) {
+                    want @ (Ty::Tex | Ty::Cube) => {
+                        let i = self.pick_val(p, |v| v.ty == want)?;
+                        frag |= self.vals[i].frag;
+                        ins.insert(port.name.into(), json!(self.vals[i].src));
+                    }
+                    Ty::V(e, w) if e != E::Bool => {
+                        if required || p.chance(60) {
+                            let s = self.source(p, Want::Num(e, w), false, true);
+                            frag |= s.frag();
+                            ins.insert(port.name.into(), Gen::write(p, &s, e));
+                        }
+                    }
+                    _ => return None,
+                },
+                PortType::Generic | PortType::Generic3 => {
+                    if required || p.chance(65) {
+                        let want = if w3 {
+                            Want::Num(E::Float, 3)
+                        } else {
+                            Want::Generic
+                        };
+                        generic.push((port.name, self.source(p, want, false, true)));
                     }
                 }
-                frag
+                PortType::Any => return None,
+            }
+        }
+        let refs: Vec<&Src> = generic.iter().map(|(_, s)| s).collect();
+        let (e, w) = unify(&refs, def.float_only, w3);
+        frag |= refs.iter().any(|s| s.frag());
+        for (port, s) in &generic {
+            ins.insert((*port).into(), Gen::write(p, s, e));
+        }
+        for o in def.outputs {
+            let ty = match o.ty {
+                OutputType::Concrete(t) => ty_of(t),
+                OutputType::Generic => Ty::V(e, w),
+                OutputType::GenericScalar => Ty::V(e, 1),
+                OutputType::Computed => return None,
             };
+            let port = if o.name == "out" { None } else { Some(o.name) };
+            outs.push((port, ty, frag));
+        }
+        Some(())
+    }
+
+    /// The ops whose catalog definition does not say enough (`SPECIAL`).
+    fn special(
+        &mut self,
+        p: &mut Picker,
+        op: &str,
+        n: &mut Map<String, Value>,
+        ins: &mut Map<String, Value>,
+        outs: &mut Vec<(Option<&'static str>, Ty, bool)>,
+    ) -> Option<()> {
         match op {
-            "uv" => {
-                if p.chance(60) {
-                    n.insert("set".into(), json!(p.pick(2)));
-                }
-                outs.push((None, Ty::V(E::Float, 2), false));
-            }
-            "position" | "normal" | "tangent" | "view_dir" => {
-                space(p, &mut n);
-                outs.push((None, Ty::V(E::Float, 3), false));
-            }
-            "vertex_color" => outs.push((None, Ty::V(E::Float, 4), false)),
-            "time" => outs.push((None, Ty::V(E::Float, 1), false)),
-            "light_dir" | "light_color" | "camera_pos" => {
-                outs.push((None, Ty::V(E::Float, 3), false))
-            }
-            "world_refl" => {
-                let f = concrete(self, p, &mut ins, &[("normal", E::Float, 3)]);
-                outs.push((None, Ty::V(E::Float, 3), f));
-            }
-            "ambient" => {
-                let f = concrete(self, p, &mut ins, &[("k_ambient", E::Float, 3)]);
-                outs.push((None, Ty::V(E::Float, 3), f));
-            }
-            "lambert" => {
-                let f = concrete(
-                    self,
-                    p,
-                    &mut ins,
-                    &[
-                        ("normal", E::Float, 3),
-                        ("light_dir", E::Float, 3),
-                        ("light_color", E::Float, 3),
-                        ("albedo", E::Float, 3),
-                    ],
-                );
-                outs.push((None, Ty::V(E::Float, 3), f));
-            }
-            "phong" | "blinn_phong" => {
-                let f = concrete(
-                    self,
-                    p,
-                    &mut ins,
-                    &[
-                        ("normal", E::Float, 3),
-                        ("light_dir", E::Float, 3),
-                        ("view_dir", E::Float, 3),
-                        ("light_color", E::Float, 3),
-                        ("shininess", E::Float, 1),
-                        ("k_specular", E::Float, 3),
-                    ],
-                );
-                if p.chance(70) {
-                    n.insert("method".into(), json!(p.choose(&["exact", "schlick"])));
-                }
-                outs.push((None, Ty::V(E::Float, 3), f));
-            }
             "constant" => {
                 let ty = if p.chance(35) {
                     None
@@ -744,134 +774,9 @@ impl Gen {
                     }
                 }
             }
-            "texture_sample" | "texture_sample_lod" | "cube_sample" => {
-                let want = if op == "cube_sample" {
-                    Ty::Cube
-                } else {
-                    Ty::Tex
-                };
-                let i = self.pick_val(p, |v| v.ty == want)?;
-                ins.insert("texture".into(), json!(self.vals[i].src));
-                let mut frag = false;
-                if op == "cube_sample" {
-                    let s = self.source(p, Want::Num(E::Float, 3), false, true);
-                    frag |= s.frag();
-                    ins.insert("dir".into(), Gen::write(p, &s, E::Float));
-                } else {
-                    frag |= concrete(self, p, &mut ins, &[("uv", E::Float, 2)]);
-                    if op == "texture_sample_lod" {
-                        frag |= concrete(self, p, &mut ins, &[("lod", E::Float, 1)]);
-                    }
-                }
-                outs.push((Some("rgba"), Ty::V(E::Float, 4), frag));
-            }
-            "normal_unpack" => {
-                let s = self.source(p, Want::Num(E::Float, 4), false, true);
-                let mut frag = s.frag();
-                ins.insert("packed".into(), Gen::write(p, &s, E::Float));
-                frag |= concrete(self, p, &mut ins, &[("scale", E::Float, 1)]);
-                if p.chance(70) {
-                    n.insert("encoding".into(), json!(p.choose(&["rgb", "ag", "rg"])));
-                }
-                outs.push((None, Ty::V(E::Float, 3), frag));
-            }
-            "tiling_offset" => {
-                let f = concrete(
-                    self,
-                    p,
-                    &mut ins,
-                    &[
-                        ("uv", E::Float, 2),
-                        ("tiling", E::Float, 2),
-                        ("offset", E::Float, 2),
-                    ],
-                );
-                outs.push((None, Ty::V(E::Float, 2), f));
-            }
-            "fresnel" => {
-                let mut frag = false;
-                let mut ty = Ty::V(E::Float, 1);
-                if p.chance(70) {
-                    let s = self.source(p, Want::Generic, false, true);
-                    frag |= s.frag();
-                    let (e, w) = unify(&[&s], true, false);
-                    ty = Ty::V(e, w);
-                    ins.insert("f0".into(), Gen::write(p, &s, e));
-                }
-                frag |= concrete(
-                    self,
-                    p,
-                    &mut ins,
-                    &[("normal", E::Float, 3), ("view_dir", E::Float, 3)],
-                );
-                outs.push((None, ty, frag));
-            }
-            _ => {
-                // Generic math: (ports, optional ports, float_only, scalar result, width 3).
-                let (ports, optional, float_only, scalar, w3): (
-                    &[&str],
-                    &[&str],
-                    bool,
-                    bool,
-                    bool,
-                ) = match op {
-                    "add" | "subtract" | "multiply" | "divide" | "min" | "max" => {
-                        (&["a", "b"], &[], false, false, false)
-                    }
-                    "dot" | "distance" => (&["a", "b"], &[], true, true, false),
-                    "pow" => (&["a", "b"], &[], true, false, false),
-                    "step" => (&["edge", "in"], &[], true, false, false),
-                    "reflect" => (&["i", "n"], &[], true, false, false),
-                    "cross" => (&["a", "b"], &[], true, false, true),
-                    "clamp" => (&["in", "min", "max"], &["min", "max"], false, false, false),
-                    "lerp" => (&["a", "b", "t"], &[], true, false, false),
-                    "smoothstep" => (&["edge0", "edge1", "in"], &[], true, false, false),
-                    "length" => (&["in"], &[], true, true, false),
-                    "negate" | "abs" | "one_minus" => (&["in"], &[], false, false, false),
-                    _ => (&["in"], &[], true, false, false),
-                };
-                let derivative = matches!(op, "ddx" | "ddy" | "fwidth");
-                let mut srcs: Vec<(&str, Src)> = Vec::new();
-                for &port in ports {
-                    if optional.contains(&port) && p.chance(35) {
-                        continue;
-                    }
-                    let want = if w3 {
-                        Want::Num(E::Float, 3)
-                    } else {
-                        Want::Generic
-                    };
-                    srcs.push((port, self.source(p, want, false, true)));
-                }
-                let refs: Vec<&Src> = srcs.iter().map(|(_, s)| s).collect();
-                let (e, w) = unify(&refs, float_only, w3);
-                let frag = derivative || refs.iter().any(|s| s.frag());
-                for (port, s) in &srcs {
-                    ins.insert((*port).into(), Gen::write(p, s, e));
-                }
-                if op == "pow" && p.chance(60) {
-                    n.insert("method".into(), json!(p.choose(&["exact", "schlick"])));
-                }
-                outs.push((None, Ty::V(e, if scalar { 1 } else { w }), frag));
-            }
+            _ => return None,
         }
-        if !ins.is_empty() || p.chance(10) {
-            n.insert("in".into(), Value::Object(ins));
-        }
-        if p.chance(5) {
-            n.insert("editor".into(), json!({"x": 10, "y": -20.5}));
-        }
-        let id_placeholder = String::new();
-        let vals = outs
-            .into_iter()
-            .map(|(port, ty, frag)| Val {
-                src: port.map_or(id_placeholder.clone(), |p| format!(".{p}")),
-                ty,
-                frag,
-                read: Default::default(),
-            })
-            .collect();
-        Some((n, vals))
+        Some(())
     }
 
     /// Sums the values nothing reads yet with `add` nodes, so that most nodes reach the output.
@@ -909,41 +814,23 @@ impl Gen {
         }
     }
 
+    /// The output nodes, from the catalog's definitions of the `Surface` and `Vertex` outputs.
     fn output_nodes(&mut self, p: &mut Picker, n_nodes: usize) {
+        let surface = output_def(OutputKind::Surface);
         let mut ins = Map::new();
         let mut out = Map::new();
-        out.insert("op".into(), json!("surface_output"));
-        for (port, e, w) in [
-            ("albedo", E::Float, 3),
-            ("normal", E::Float, 3),
-            ("emission", E::Float, 3),
-            ("specular", E::Half, 1),
-            ("gloss", E::Fixed, 1),
-            ("specular_color", E::Float, 3),
-            ("alpha", E::Fixed, 1),
-        ] {
+        out.insert("op".into(), json!(surface.op));
+        for port in surface.inputs {
+            let Some(Ty::V(e, w)) = concrete(port.ty) else {
+                continue;
+            };
             if p.chance(65) {
                 let literals = p.chance(40);
                 let s = self.source(p, Want::Num(e, w), false, literals);
-                ins.insert(port.into(), Gen::write(p, &s, e));
+                ins.insert(port.name.into(), Gen::write(p, &s, e));
             }
         }
-        if p.chance(80) {
-            let l = p.choose(&["unlit", "lambert", "phong", "blinn_phong"]);
-            out.insert("lighting".into(), json!(l));
-        }
-        if p.chance(50) {
-            out.insert(
-                "blend".into(),
-                json!(p.choose(&["opaque", "alpha", "additive"])),
-            );
-        }
-        if p.chance(30) {
-            out.insert("alpha_clip".into(), num(p.choose(UNIT)));
-        }
-        if p.chance(30) {
-            out.insert("method".into(), json!(p.choose(&["exact", "schlick"])));
-        }
+        settings(p, surface, &mut out, 50);
         out.insert("in".into(), Value::Object(ins));
         let vertex = p.chance(40);
         // Now and then a material with only a vertex output.
@@ -953,16 +840,20 @@ impl Gen {
         }
 
         if vertex {
+            let def = output_def(OutputKind::Vertex);
             let mut ins = Map::new();
-            for port in ["position", "normal"] {
+            for port in def.inputs {
+                let Some(Ty::V(e, w)) = concrete(port.ty) else {
+                    continue;
+                };
                 if p.chance(70) {
-                    let s = self.source(p, Want::Num(E::Float, 3), true, true);
-                    ins.insert(port.into(), Gen::write(p, &s, E::Float));
+                    let s = self.source(p, Want::Num(e, w), true, true);
+                    ins.insert(port.name.into(), Gen::write(p, &s, e));
                 }
             }
             let id = self.fresh_id(p, n_nodes + 1, "vout");
             self.nodes
-                .insert(id, json!({"op": "vertex_output", "in": Value::Object(ins)}));
+                .insert(id, json!({"op": def.op, "in": Value::Object(ins)}));
         }
     }
 }
@@ -1023,54 +914,61 @@ fn swizzled(p: &mut Picker, v: &Val, len: u8) -> (String, Ty) {
     (format!("{}.{m}", v.src), Ty::V(v.ty.elem().unwrap(), len))
 }
 
-/// Weighted op table.
-const OPS: &[(&str, usize)] = &[
+// ---------------------------------------------------------------------------------------------
+// The generator's model of the catalog: read from `catalog::all()`, with a few exceptions.
+
+/// Ops whose definition does not say enough to generate them (an `Any` port or a `Computed`
+/// output), each with a hand-written rule in `Gen::special` and the reason.
+pub const SPECIAL: &[(&str, &str)] = &[
+    (
+        "constant",
+        "its type comes from the `value` and `type` settings",
+    ),
+    ("property", "its type is the named property's"),
+    (
+        "cast",
+        "the `to` setting is a type that must fit the input's shape",
+    ),
+    ("swizzle", "the `mask` setting must fit the input's width"),
+    ("split", "one output per component of the input"),
+    ("combine", "the width is the highest component connected"),
+    ("append", "the widths of `a` and `b` add up to at most 4"),
+    ("mul", "matrix and vector shapes must agree"),
+];
+
+/// Ops that need the fragment stage (screen-space derivatives): their values never feed the
+/// vertex output. `fragment_only_ops_are_the_ones_the_vertex_stage_rejects` checks the list
+/// against the compiler, op by op.
+pub const FRAGMENT_ONLY: &[&str] = &["ddx", "ddy", "fwidth"];
+
+/// Number settings that take whole numbers only (the catalog gives their bounds, not that).
+const WHOLE_NUMBER_SETTINGS: &[(&str, &str)] = &[("uv", "set")];
+
+/// How often an op is drawn, where not 1 (a new catalog op gets weight 1 automatically).
+const WEIGHTS: &[(&str, usize)] = &[
     ("uv", 3),
     ("position", 3),
     ("normal", 3),
     ("tangent", 2),
     ("view_dir", 3),
-    ("world_refl", 1),
-    ("vertex_color", 1),
     ("time", 2),
     ("light_dir", 2),
-    ("light_color", 1),
-    ("camera_pos", 1),
-    ("ambient", 1),
     ("constant", 6),
     ("property", 3),
     ("add", 5),
     ("subtract", 2),
     ("multiply", 5),
     ("divide", 2),
-    ("min", 1),
-    ("max", 1),
-    ("negate", 1),
     ("one_minus", 2),
-    ("abs", 1),
-    ("floor", 1),
-    ("fract", 1),
     ("saturate", 2),
     ("pow", 3),
     ("lerp", 3),
     ("clamp", 2),
-    ("step", 1),
     ("smoothstep", 2),
     ("dot", 3),
-    ("cross", 1),
-    ("distance", 1),
-    ("reflect", 1),
     ("normalize", 3),
     ("length", 2),
-    ("sqrt", 1),
-    ("rsqrt", 1),
-    ("log2", 1),
-    ("exp2", 1),
     ("sin", 2),
-    ("cos", 1),
-    ("ddx", 1),
-    ("ddy", 1),
-    ("fwidth", 1),
     ("swizzle", 4),
     ("split", 3),
     ("combine", 3),
@@ -1078,26 +976,234 @@ const OPS: &[(&str, usize)] = &[
     ("cast", 4),
     ("mul", 3),
     ("texture_sample", 4),
-    ("texture_sample_lod", 1),
-    ("cube_sample", 1),
     ("normal_unpack", 3),
-    ("tiling_offset", 1),
     ("fresnel", 2),
     ("lambert", 2),
     ("phong", 2),
     ("blinn_phong", 2),
 ];
 
+fn elem_of(e: Elem) -> E {
+    match e {
+        Elem::Bool => E::Bool,
+        Elem::Int => E::Int,
+        Elem::Fixed => E::Fixed,
+        Elem::Half => E::Half,
+        Elem::Float => E::Float,
+    }
+}
+
+fn ty_of(t: Type) -> Ty {
+    match t {
+        Type::Vector { elem, width } => Ty::V(elem_of(elem), width),
+        Type::Matrix { elem, rows, cols } => Ty::M(elem_of(elem), rows, cols),
+        Type::Texture2d => Ty::Tex,
+        Type::TextureCube => Ty::Cube,
+    }
+}
+
+/// The generator's type of a concrete port.
+fn concrete(t: PortType) -> Option<Ty> {
+    match t {
+        PortType::Concrete(t) => Some(ty_of(t)),
+        _ => None,
+    }
+}
+
+/// Writes the settings of `def`: a required one always, an optional one `percent`% of the time,
+/// a choice drawn from its words and a number from its bounds.
+fn settings(p: &mut Picker, def: &NodeDef, n: &mut Map<String, Value>, percent: usize) {
+    for s in def.settings {
+        if !s.required && !p.chance(percent) {
+            continue;
+        }
+        let value = match s.kind {
+            SettingKind::Choice(words) => json!(p.choose(words)),
+            SettingKind::Number { min, max } => {
+                if WHOLE_NUMBER_SETTINGS.contains(&(def.op, s.name)) {
+                    let (lo, hi) = (min.ceil(), max.floor());
+                    num(lo + p.pick((hi - lo) as usize + 1) as f64)
+                } else {
+                    num(min + (max - min) * p.choose(UNIT))
+                }
+            }
+            // Not derivable (`derivable` says so): such ops are in `SPECIAL`.
+            SettingKind::Type | SettingKind::Literal | SettingKind::Text => continue,
+        };
+        n.insert(s.name.into(), value);
+    }
+}
+
+fn output_def(kind: OutputKind) -> &'static NodeDef {
+    catalog::all()
+        .iter()
+        .find(|d| d.output == kind)
+        .expect("the catalog has a surface and a vertex output")
+}
+
+/// Why `Gen::derived` cannot generate `def` from its definition, if it cannot.
+fn not_derivable(def: &NodeDef) -> Option<String> {
+    for port in def.inputs {
+        let ok = match port.ty {
+            PortType::Concrete(t) => match ty_of(t) {
+                Ty::V(e, _) => e != E::Bool,
+                Ty::Tex | Ty::Cube => def.output == OutputKind::None,
+                Ty::M(..) => false,
+            },
+            PortType::Generic | PortType::Generic3 => def.output == OutputKind::None,
+            PortType::Any => false,
+        };
+        if !ok {
+            return Some(format!("input `{}` is {:?}", port.name, port.ty));
+        }
+    }
+    for o in def.outputs {
+        let ok = match o.ty {
+            OutputType::Concrete(t) => matches!(ty_of(t), Ty::V(e, _) if e != E::Bool),
+            OutputType::Generic | OutputType::GenericScalar => true,
+            OutputType::Computed => false,
+        };
+        if !ok {
+            return Some(format!("output `{}` is {:?}", o.name, o.ty));
+        }
+    }
+    for s in def.settings {
+        if !matches!(s.kind, SettingKind::Choice(_) | SettingKind::Number { .. }) {
+            return Some(format!("setting `{}` is {:?}", s.name, s.kind));
+        }
+    }
+    None
+}
+
+/// What the generator's model misses of the catalog: an op it neither derives nor has a rule
+/// for, and exceptions that name no op of the catalog or are no longer needed. Empty when the
+/// model is complete.
+pub fn model_gaps() -> Vec<String> {
+    let mut gaps = Vec::new();
+    for def in catalog::all() {
+        let special = SPECIAL.iter().any(|(op, _)| *op == def.op);
+        match (not_derivable(def), special) {
+            (Some(why), false) => gaps.push(format!(
+                "`{}`: {why}; derive it in `Gen::derived` or give it a rule in `SPECIAL`",
+                def.op
+            )),
+            (None, true) => gaps.push(format!(
+                "`{}` is in `SPECIAL` but derivable from its definition",
+                def.op
+            )),
+            (Some(_), true) if def.output != OutputKind::None => {
+                gaps.push(format!("`{}` is an output node in `SPECIAL`", def.op))
+            }
+            _ => {}
+        }
+    }
+    let known = |op: &str| catalog::lookup(op).is_some();
+    let names = SPECIAL
+        .iter()
+        .map(|(op, _)| *op)
+        .chain(FRAGMENT_ONLY.iter().copied())
+        .chain(WHOLE_NUMBER_SETTINGS.iter().map(|(op, _)| *op))
+        .chain(WEIGHTS.iter().map(|(op, _)| *op));
+    for op in names {
+        if !known(op) {
+            gaps.push(format!(
+                "`{op}` is listed in the generator but not in the catalog"
+            ));
+        }
+    }
+    for (op, setting) in WHOLE_NUMBER_SETTINGS {
+        if !catalog::lookup(op).is_some_and(|d| {
+            d.setting(setting)
+                .is_some_and(|s| matches!(s.kind, SettingKind::Number { .. }))
+        }) {
+            gaps.push(format!("`{op}` has no number setting `{setting}`"));
+        }
+    }
+    for kind in [OutputKind::Surface, OutputKind::Vertex] {
+        if !catalog::all().iter().any(|d| d.output == kind) {
+            gaps.push(format!("the catalog has no {kind:?} output"));
+        }
+    }
+    gaps
+}
+
+/// The ops the generator draws (every catalog op but the outputs), with their weights.
+fn ops() -> &'static [(&'static str, usize)] {
+    static OPS: std::sync::OnceLock<Vec<(&'static str, usize)>> = std::sync::OnceLock::new();
+    OPS.get_or_init(|| {
+        catalog::all()
+            .iter()
+            .filter(|d| d.output == OutputKind::None)
+            .map(|d| {
+                let w = WEIGHTS
+                    .iter()
+                    .find(|(op, _)| *op == d.op)
+                    .map_or(1, |e| e.1);
+                (d.op, w)
+            })
+            .collect()
+    })
+}
+
 fn pick_op(p: &mut Picker) -> &'static str {
-    let total: usize = OPS.iter().map(|(_, w)| w).sum();
+    let ops = ops();
+    let total: usize = ops.iter().map(|(_, w)| w).sum();
     let mut k = p.pick(total);
-    for (op, w) in OPS {
+    for (op, w) in ops {
         if k < *w {
             return op;
         }
         k -= w;
     }
     unreachable!()
+}
+
+/// A document where one node of `op` (made as the generator makes it, from fixed choices)
+/// feeds the vertex output, with a value of each type around for it to read; `None` when the
+/// generator could not make the node.
+pub fn vertex_stage_document(op: &str, salt: u64) -> Option<String> {
+    let mut g = Gen {
+        vals: Vec::new(),
+        props: Vec::new(),
+        nodes: Map::new(),
+        taken_ids: HashSet::new(),
+    };
+    let mut props = Map::new();
+    for (name, ty, decl) in [
+        ("_T", Ty::Tex, json!({"type": "texture2d"})),
+        ("_C", Ty::Cube, json!({"type": "texturecube"})),
+        ("_M", Ty::M(E::Float, 4, 4), json!({"type": "float4x4"})),
+        ("_V", Ty::V(E::Float, 4), json!({"type": "float4"})),
+    ] {
+        g.props.push((name.to_owned(), ty));
+        g.add_out(format!("@{name}"), ty, false);
+        props.insert(name.into(), decl);
+    }
+    let mut p = Picker {
+        idx: &[],
+        pos: 0,
+        salt,
+    };
+    let (node, outs) = g.node(&mut p, op)?;
+    let first = outs.first()?;
+    let src = format!("n{}", first.src);
+    let src = match first.ty {
+        Ty::V(e, 2) if e != E::Bool => format!("{src}.xyx"),
+        Ty::V(e, _) if e != E::Bool => src,
+        _ => return None,
+    };
+    let vdef = output_def(OutputKind::Vertex);
+    let mut vins = Map::new();
+    vins.insert(vdef.inputs.first()?.name.into(), json!(src));
+    let doc = json!({
+        "matgraph": 1,
+        "properties": props,
+        "nodes": {
+            "n": node,
+            "vout": {"op": vdef.op, "in": vins},
+        },
+    });
+    Some(doc.to_string())
 }
 
 /// The JSON text of the document a plan describes.
@@ -1152,7 +1258,7 @@ pub fn document(plan: &Plan) -> String {
                 } else {
                     id.clone()
                 }
-            } else if k == 0 && v.src == ".rgba" && p.chance(50) {
+            } else if k == 0 && p.chance(50) {
                 id.clone()
             } else {
                 format!("{id}{}", v.src)
