@@ -8,6 +8,7 @@
 //! approximations use), plus 4x the change that f16-sized perturbations of every leaf (inputs,
 //! property values, float literals) make in the reference. Points where those perturbations
 //! move the colour by more than 1% are ill-conditioned and skipped, as are non-finite points,
+//! points where a sin or cos argument lies beyond 1e4 (`huge_trig_argument`),
 //! graphs that take derivatives (zero at a reference point, real on the probe's triangle) and
 //! graphs without a surface output; skipped points are counted and may not outnumber the checked
 //! ones.
@@ -23,7 +24,7 @@ use matgraph_codegen::{Options, Precision};
 use matgraph_graph::Material;
 use matgraph_graph::eval::Emulation;
 use matgraph_graph::ir::{Op, UnaryOp};
-use matgraph_graph::reference::{Probe, probe_color};
+use matgraph_graph::reference::{Probe, probe_color, probe_values};
 use matgraph_preview::Renderer;
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::TestRunner;
@@ -38,6 +39,20 @@ fn uses_derivatives(m: &Material) -> bool {
             e.op,
             Op::Unary(UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth, _)
         )
+    })
+}
+
+/// Vulkan bounds the error of sin and cos only for arguments in [-pi, pi]; far beyond (a guarded
+/// rsqrt of 0 is 9.2e18) an implementation may return anything in [-1, 1] (lavapipe gives 1 for
+/// cos(9.2e18), the reference 0.0118), and f16-sized perturbations of the leaves cannot show
+/// it, as the argument absorbs them. Points with a sin or cos argument beyond 1e4 are skipped.
+fn huge_trig_argument(m: &Material, probe: &Probe, emulation: Emulation) -> bool {
+    let values = probe_values(m, probe, &[], emulation).expect("reference probe");
+    m.module.exprs.iter().any(|e| match e.op {
+        Op::Unary(UnaryOp::Sin | UnaryOp::Cos, arg) => {
+            values[arg.index()].as_slice().iter().any(|x| x.abs() > 1e4)
+        }
+        _ => false,
     })
 }
 
@@ -74,6 +89,9 @@ fn check_point(
     let scale = |x: f64| x.abs().max(1.0);
     if (0..4).any(|c| delta[c].is_nan() || delta[c] > 0.01 * scale(want[c])) {
         return Point::Skipped("ill-conditioned");
+    }
+    if huge_trig_argument(m, probe, reference) {
+        return Point::Skipped("sin or cos of a huge argument");
     }
     let got = r
         .probe_color(m, options, probe)
