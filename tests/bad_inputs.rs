@@ -9,7 +9,7 @@
 
 use matgraph_codegen::{Options, build};
 use matgraph_graph::json::line_col;
-use matgraph_graph::{Diagnostic, Severity};
+use matgraph_graph::{Code, Diagnostic, Severity};
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -17,7 +17,7 @@ use std::path::PathBuf;
 /// One diagnostic a case must produce.
 #[derive(Clone, Debug)]
 struct Expect {
-    code: &'static str,
+    code: Code,
     severity: Severity,
     pointer: &'static str,
     line: usize,
@@ -31,7 +31,7 @@ struct Expect {
 }
 
 fn expect(
-    code: &'static str,
+    code: Code,
     severity: Severity,
     pointer: &'static str,
     line: usize,
@@ -51,12 +51,12 @@ fn expect(
 }
 
 /// An error with its code, JSON pointer and line:column.
-fn err(code: &'static str, pointer: &'static str, line: usize, column: usize) -> Expect {
+fn err(code: Code, pointer: &'static str, line: usize, column: usize) -> Expect {
     expect(code, Severity::Error, pointer, line, column)
 }
 
 /// A warning with its code, JSON pointer and line:column.
-fn warn(code: &'static str, pointer: &'static str, line: usize, column: usize) -> Expect {
+fn warn(code: Code, pointer: &'static str, line: usize, column: usize) -> Expect {
     expect(code, Severity::Warning, pointer, line, column)
 }
 
@@ -932,109 +932,6 @@ fn cases() -> Vec<Case> {
     ]
 }
 
-/// The one-line meaning of every diagnostic code, for the catalogue.
-const MEANINGS: &[(&str, &str)] = &[
-    (
-        "E0001",
-        "The file is not JSON (syntax, a number beyond f64, NaN).",
-    ),
-    (
-        "E0002",
-        "A key occurs twice in one object; the last one never silently wins.",
-    ),
-    (
-        "E0003",
-        "A field the format does not define (typos must not pass silently).",
-    ),
-    (
-        "E0004",
-        "A required field is missing: `matgraph`, `nodes`, a node's `op`, a required setting, a range's `min`/`max`.",
-    ),
-    ("E0005", "A value has the wrong JSON type."),
-    (
-        "E0006",
-        "An unsupported format version (this is version 1).",
-    ),
-    (
-        "E0007",
-        "A node id or property name is not an identifier (`[A-Za-z_][A-Za-z0-9_]*`, at most 64 characters).",
-    ),
-    ("E0008", "An op the catalog does not have."),
-    (
-        "E0009",
-        "A number outside the limits: a magnitude above 1e30 anywhere, or above 65504 for a half.",
-    ),
-    (
-        "E0010",
-        "A bad property declaration: type, range bounds, default value or length, texture default, colour above 1 without `hdr`, a field that does not apply.",
-    ),
-    (
-        "E0011",
-        "An input limit exceeded: file size, node count, string length, nesting depth (docs/limits.md).",
-    ),
-    (
-        "E0101",
-        "A source that names no node or output, or is malformed.",
-    ),
-    (
-        "E0102",
-        "A source or `property` node naming an undeclared property.",
-    ),
-    (
-        "E0103",
-        "A bad swizzle: mixed sets, a missing component, too long, outside the matrix.",
-    ),
-    ("E0104", "An input port the node does not have."),
-    (
-        "E0105",
-        "A required input left unconnected (it has no default).",
-    ),
-    ("E0106", "A setting value outside its choices or range."),
-    (
-        "E0107",
-        "A bad literal: the wrong length, not a number, a fraction for an int.",
-    ),
-    (
-        "E0201",
-        "A type mismatch where a source meets a port (section 2's conversion rules).",
-    ),
-    ("E0202", "A cycle; the message names every node on it."),
-    ("E0203", "No output node, or more than one of a kind."),
-    (
-        "E0204",
-        "A node feeding `vertex_output` needs the fragment stage (derivatives).",
-    ),
-    (
-        "E0205",
-        "A constant computes to a value that is not finite.",
-    ),
-    (
-        "E0900",
-        "An internal compiler error: a matgraph bug, never the material's fault (no example here).",
-    ),
-    (
-        "W0001",
-        "A dead node: it reaches no output and generates no code.",
-    ),
-    (
-        "W0002",
-        "A constant narrowed into a half or fixed port that cannot hold it (|x| > 65504 for half, outside [-2, 2] for fixed). Other narrowing is silent, as in Cg, and listed in the layout report.",
-    ),
-    (
-        "W0003",
-        "Truncation: a wider vector into a narrower port (HLSL rule).",
-    ),
-    ("W0004", "An unused property: it is left out of the shader."),
-    (
-        "E0301",
-        "A texture default's image file cannot be read or decoded where the pixels are needed (`render`, `render --reference`, `test`); located at the property's default.",
-    ),
-    (
-        "W0301",
-        "A texture default names an image file that cannot be opened (`build`, `check`): the shader still builds, the layout report carries the path, `render` and `test` fail.",
-    ),
-];
-
 // ---------------------------------------------------------------------------------------------
 
 fn root() -> PathBuf {
@@ -1382,19 +1279,6 @@ fn every_diagnostic_has_a_location() {
 
 // --- the catalogue ---------------------------------------------------------------------------
 
-/// The codes declared in `matgraph_graph::diag::codes`, read from its source.
-fn declared_codes() -> Vec<(String, String)> {
-    let path = root().join("graph").join("src").join("diag.rs");
-    let src = std::fs::read_to_string(&path).expect("graph/src/diag.rs");
-    src.lines()
-        .filter_map(|l| {
-            let rest = l.trim().strip_prefix("pub const ")?;
-            let (name, value) = rest.split_once(": &str = \"")?;
-            Some((value.strip_suffix("\";")?.to_owned(), name.to_owned()))
-        })
-        .collect()
-}
-
 /// Lines longer than this are cut in the catalogue (the E0011 case has a 4097-byte string).
 const MAX_LINE: usize = 160;
 
@@ -1427,16 +1311,11 @@ fn catalogue() -> String {
          | --- | --- | --- | --- |\n",
     );
     let cases: Vec<Case> = cases().into_iter().filter(|c| !c.bug).collect();
-    let declared = declared_codes();
-    for (code, _) in &declared {
-        let meaning = MEANINGS
-            .iter()
-            .find(|(c, _)| c == code)
-            .map_or("", |(_, m)| *m);
-        let severity = if code.starts_with('W') {
-            "warning"
-        } else {
-            "error"
+    for &code in Code::all() {
+        let meaning = code.meaning();
+        let severity = match code.severity() {
+            Severity::Warning => "warning",
+            Severity::Error => "error",
         };
         let examples: Vec<String> = cases
             .iter()
@@ -1452,16 +1331,13 @@ fn catalogue() -> String {
     out.push_str("\n## Examples\n\nEach example is a file under `tests/bad/` and the diagnostics it produces.\n");
     let mut ordered: Vec<&Case> = cases.iter().collect();
     ordered.sort_by_key(|c| c.expect[0].code);
-    let mut last_code = "";
+    let mut last_code = None;
     for c in ordered {
         let code = c.expect[0].code;
-        if code != last_code {
-            let name = declared
-                .iter()
-                .find(|(v, _)| v == code)
-                .map_or("", |(_, n)| n.as_str());
+        if last_code != Some(code) {
+            let name = code.name();
             let _ = writeln!(out, "\n### {code} `{name}`");
-            last_code = code;
+            last_code = Some(code);
         }
         let text = read_case(c.name);
         let file = format!("{}.json", c.name);
@@ -1484,23 +1360,48 @@ fn catalogue() -> String {
 
 #[test]
 fn every_code_has_a_meaning() {
-    let declared = declared_codes();
-    assert!(
-        declared.len() >= 20,
-        "could not read the codes from diag.rs"
-    );
-    for (code, name) in &declared {
+    assert!(Code::all().len() >= 20, "{} codes", Code::all().len());
+    let strings: BTreeSet<&str> = Code::all().iter().map(|c| c.as_str()).collect();
+    assert_eq!(strings.len(), Code::all().len(), "two codes share a string");
+    for &code in Code::all() {
+        let meaning = code.meaning();
         assert!(
-            MEANINGS.iter().any(|(c, _)| c == code),
-            "{code} ({name}) has no meaning in MEANINGS (tests/bad_inputs.rs)"
+            meaning.len() > 10 && meaning.ends_with('.'),
+            "{code} ({}) has no meaning (a sentence beside it in graph/src/diag.rs): {meaning:?}",
+            code.name()
+        );
+        assert_eq!(Code::parse(code.as_str()), Some(code));
+        let letter = match code.severity() {
+            Severity::Error => 'E',
+            Severity::Warning => 'W',
+        };
+        assert!(
+            code.as_str().starts_with(letter),
+            "{code}: {:?}",
+            code.severity()
         );
     }
-    for (code, _) in MEANINGS {
-        assert!(
-            declared.iter().any(|(c, _)| c == code),
-            "MEANINGS lists {code}, which diag.rs does not declare"
-        );
-    }
+    assert_eq!(Code::parse("E9999"), None);
+}
+
+/// Every code that `build` can give has a case in the suite (and so an example in the
+/// catalogue). Two cannot: an internal error is a compiler bug, and a texture default that
+/// cannot be loaded is an error only where the pixels are needed (`render`, `test`: see
+/// tests/texture_files_cli.rs).
+#[test]
+fn every_code_has_an_example() {
+    let cases: Vec<Case> = cases().into_iter().filter(|c| !c.bug).collect();
+    let missing: Vec<String> = Code::all()
+        .iter()
+        .filter(|&&code| !matches!(code, Code::Internal | Code::TextureLoad))
+        .filter(|&&code| {
+            !cases
+                .iter()
+                .any(|c| c.expect.iter().any(|e| e.code == code))
+        })
+        .map(|c| format!("{c} ({})", c.name()))
+        .collect();
+    assert!(missing.is_empty(), "no case shows {}", missing.join(", "));
 }
 
 #[test]

@@ -58,7 +58,7 @@ fn answer(text: &str, options: &Options) -> (Option<String>, Diagnostics) {
 }
 
 /// The first error, which must have `code`.
-fn first_error<'d>(diags: &'d Diagnostics, code: &str) -> &'d Diagnostic {
+fn first_error(diags: &Diagnostics, code: matgraph_graph::Code) -> &Diagnostic {
     let d = diags
         .errors()
         .next()

@@ -137,7 +137,7 @@ fn check_mode(
             .0
             .iter()
             .filter(|d| d.is_error())
-            .map(|d| d.code)
+            .map(|d| d.code.as_str())
             .collect();
         codes.dedup();
         return Ok(Some(codes));

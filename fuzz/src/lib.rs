@@ -68,7 +68,7 @@ pub fn check_text(text: &str) -> Result<(), &'static str> {
                     diags.0
                 );
                 if i == 0 {
-                    return Err(diags.errors().next().map_or("", |d| d.code));
+                    return Err(diags.errors().next().map_or("", |d| d.code.as_str()));
                 }
             }
         }

@@ -7,7 +7,7 @@
 //! every independent error is reported once.
 
 use crate::catalog::{self, NodeDef, OutputKind, PortDefault, PortType};
-use crate::diag::{Diagnostic, Diagnostics, codes};
+use crate::diag::{Code, Diagnostic, Diagnostics, codes};
 use crate::format::{Document, NodeDecl, SourceDecl};
 use crate::ir::{Handle, Op};
 use crate::lower::{Builder, NodeCtx, Problem};
@@ -759,7 +759,7 @@ fn resolve_ref(
     node_outputs: &[Option<Vec<Option<Handle>>>],
     defs: &[&'static NodeDef],
     b: &mut Builder,
-) -> Result<Option<Handle>, (&'static str, String)> {
+) -> Result<Option<Handle>, (Code, String)> {
     let r = parse_ref(s).map_err(|e| (codes::UNKNOWN_NODE, e))?;
     let (value, swizzle) = if r.property {
         let &i = props

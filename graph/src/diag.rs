@@ -13,45 +13,181 @@ pub enum Severity {
     Error,
 }
 
-/// The stable diagnostic codes. Each has a one-line meaning in `docs/diagnostics.md`.
-pub mod codes {
-    pub const JSON_SYNTAX: &str = "E0001";
-    pub const DUPLICATE_KEY: &str = "E0002";
-    pub const UNKNOWN_FIELD: &str = "E0003";
-    pub const MISSING_FIELD: &str = "E0004";
-    pub const WRONG_JSON_TYPE: &str = "E0005";
-    pub const VERSION: &str = "E0006";
-    pub const BAD_IDENTIFIER: &str = "E0007";
-    pub const UNKNOWN_OP: &str = "E0008";
-    pub const BAD_NUMBER: &str = "E0009";
-    pub const BAD_PROPERTY: &str = "E0010";
-    pub const LIMIT: &str = "E0011";
-    pub const UNKNOWN_NODE: &str = "E0101";
-    pub const UNKNOWN_PROPERTY: &str = "E0102";
-    pub const BAD_SWIZZLE: &str = "E0103";
-    pub const UNKNOWN_INPUT: &str = "E0104";
-    pub const MISSING_INPUT: &str = "E0105";
-    pub const BAD_SETTING: &str = "E0106";
-    pub const BAD_LITERAL: &str = "E0107";
-    pub const TYPE_MISMATCH: &str = "E0201";
-    pub const CYCLE: &str = "E0202";
-    pub const OUTPUTS: &str = "E0203";
-    pub const STAGE: &str = "E0204";
-    pub const NOT_FINITE: &str = "E0205";
-    pub const INTERNAL: &str = "E0900";
-    pub const DEAD_NODE: &str = "W0001";
-    pub const NARROWING: &str = "W0002";
-    pub const TRUNCATION: &str = "W0003";
-    pub const UNUSED_PROPERTY: &str = "W0004";
+/// Declares [`Code`] and its table from one list: variant, code string, name (the constant in
+/// [`codes`]) and meaning (one sentence, for the catalogue `docs/diagnostics.md`).
+macro_rules! diagnostic_codes {
+    ($($variant:ident = $code:literal, $name:ident, $meaning:literal;)*) => {
+        /// The stable diagnostic codes. `E` codes are errors, `W` codes warnings.
+        #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+        pub enum Code {
+            $(#[doc = $meaning] $variant,)*
+        }
+
+        impl Code {
+            /// Every code, in catalogue order.
+            pub const ALL: &'static [Code] = &[$(Code::$variant,)*];
+
+            /// The code as printed: `"W0002"`.
+            pub const fn as_str(self) -> &'static str {
+                match self {
+                    $(Code::$variant => $code,)*
+                }
+            }
+
+            /// The name of its constant in [`codes`]: `"NARROWING"`.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $(Code::$variant => stringify!($name),)*
+                }
+            }
+
+            /// What it means, in one sentence.
+            pub const fn meaning(self) -> &'static str {
+                match self {
+                    $(Code::$variant => $meaning,)*
+                }
+            }
+        }
+
+        /// The codes under their constant names (`codes::NARROWING`).
+        pub mod codes {
+            use super::Code;
+            $(pub const $name: Code = Code::$variant;)*
+        }
+    };
+}
+
+diagnostic_codes! {
+    JsonSyntax = "E0001", JSON_SYNTAX,
+        "The file is not JSON (syntax, a number beyond f64, NaN).";
+    DuplicateKey = "E0002", DUPLICATE_KEY,
+        "A key occurs twice in one object; the last one never silently wins.";
+    UnknownField = "E0003", UNKNOWN_FIELD,
+        "A field the format does not define (typos must not pass silently).";
+    MissingField = "E0004", MISSING_FIELD,
+        "A required field is missing: `matgraph`, `nodes`, a node's `op`, a required setting, a range's `min`/`max`.";
+    WrongJsonType = "E0005", WRONG_JSON_TYPE,
+        "A value has the wrong JSON type.";
+    Version = "E0006", VERSION,
+        "An unsupported format version (this is version 1).";
+    BadIdentifier = "E0007", BAD_IDENTIFIER,
+        "A node id or property name is not an identifier (`[A-Za-z_][A-Za-z0-9_]*`, at most 64 characters).";
+    UnknownOp = "E0008", UNKNOWN_OP,
+        "An op the catalog does not have.";
+    BadNumber = "E0009", BAD_NUMBER,
+        "A number outside the limits: a magnitude above 1e30 anywhere, or above 65504 for a half.";
+    BadProperty = "E0010", BAD_PROPERTY,
+        "A bad property declaration: type, range bounds, default value or length, texture default, colour above 1 without `hdr`, a field that does not apply.";
+    Limit = "E0011", LIMIT,
+        "An input limit exceeded: file size, node count, string length, nesting depth (docs/limits.md).";
+    UnknownNode = "E0101", UNKNOWN_NODE,
+        "A source that names no node or output, or is malformed.";
+    UnknownProperty = "E0102", UNKNOWN_PROPERTY,
+        "A source or `property` node naming an undeclared property.";
+    BadSwizzle = "E0103", BAD_SWIZZLE,
+        "A bad swizzle: mixed sets, a missing component, too long, outside the matrix.";
+    UnknownInput = "E0104", UNKNOWN_INPUT,
+        "An input port the node does not have.";
+    MissingInput = "E0105", MISSING_INPUT,
+        "A required input left unconnected (it has no default).";
+    BadSetting = "E0106", BAD_SETTING,
+        "A setting value outside its choices or range.";
+    BadLiteral = "E0107", BAD_LITERAL,
+        "A bad literal: the wrong length, not a number, a fraction for an int.";
+    TypeMismatch = "E0201", TYPE_MISMATCH,
+        "A type mismatch where a source meets a port (section 2's conversion rules).";
+    Cycle = "E0202", CYCLE,
+        "A cycle; the message names every node on it.";
+    Outputs = "E0203", OUTPUTS,
+        "No output node, or more than one of a kind.";
+    Stage = "E0204", STAGE,
+        "A node feeding `vertex_output` needs the fragment stage (derivatives).";
+    NotFinite = "E0205", NOT_FINITE,
+        "A constant computes to a value that is not finite.";
+    Internal = "E0900", INTERNAL,
+        "An internal compiler error: a matgraph bug, never the material's fault (no example here).";
+    DeadNode = "W0001", DEAD_NODE,
+        "A dead node: it reaches no output and generates no code.";
+    Narrowing = "W0002", NARROWING,
+        "A constant narrowed into a half or fixed port that cannot hold it (|x| > 65504 for half, outside [-2, 2] for fixed). Other narrowing is silent, as in Cg, and listed in the layout report.";
+    Truncation = "W0003", TRUNCATION,
+        "Truncation: a wider vector into a narrower port (HLSL rule).";
+    UnusedProperty = "W0004", UNUSED_PROPERTY,
+        "An unused property: it is left out of the shader.";
     // Image files named by texture defaults (graph/src/files.rs): an error where the pixels are
     // needed (render, test), a warning where they are not (build, check).
-    pub const TEXTURE_LOAD: &str = "E0301";
-    pub const TEXTURE_FILE: &str = "W0301";
+    TextureLoad = "E0301", TEXTURE_LOAD,
+        "A texture default's image file cannot be read or decoded where the pixels are needed (`render`, `render --reference`, `test`); located at the property's default.";
+    TextureFile = "W0301", TEXTURE_FILE,
+        "A texture default names an image file that cannot be opened (`build`, `check`): the shader still builds, the layout report carries the path, `render` and `test` fail.";
+}
+
+impl Code {
+    /// Every code, in catalogue order.
+    pub fn all() -> &'static [Code] {
+        Code::ALL
+    }
+
+    /// Its severity: every code has one, by its letter.
+    pub const fn severity(self) -> Severity {
+        match self.as_str().as_bytes()[0] {
+            b'W' => Severity::Warning,
+            _ => Severity::Error,
+        }
+    }
+
+    /// The code whose string is `s` (`"W0002"`).
+    pub fn parse(s: &str) -> Option<Code> {
+        Code::ALL.iter().copied().find(|c| c.as_str() == s)
+    }
+}
+
+impl std::fmt::Display for Code {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Codes order as their strings do (`E0900` before `W0001`, `E0301` before `E0900`).
+impl Ord for Code {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.as_str().cmp(other.as_str())
+    }
+}
+
+impl PartialOrd for Code {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl PartialEq<str> for Code {
+    fn eq(&self, other: &str) -> bool {
+        self.as_str() == other
+    }
+}
+
+impl PartialEq<&str> for Code {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+impl PartialEq<Code> for &str {
+    fn eq(&self, other: &Code) -> bool {
+        *self == other.as_str()
+    }
+}
+
+impl serde::Serialize for Code {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostic {
-    pub code: &'static str,
+    pub code: Code,
     pub severity: Severity,
     pub message: String,
     pub node: Option<String>,
@@ -66,7 +202,7 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    pub fn error(code: &'static str, message: impl Into<String>) -> Self {
+    pub fn error(code: Code, message: impl Into<String>) -> Self {
         Diagnostic {
             code,
             severity: Severity::Error,
@@ -80,7 +216,7 @@ impl Diagnostic {
         }
     }
 
-    pub fn warning(code: &'static str, message: impl Into<String>) -> Self {
+    pub fn warning(code: Code, message: impl Into<String>) -> Self {
         Diagnostic {
             severity: Severity::Warning,
             ..Diagnostic::error(code, message)
@@ -254,7 +390,7 @@ fn to_codespan(d: &Diagnostic) -> CsDiagnostic<()> {
         label_text.push_str(&d.pointer);
     }
     let mut out = CsDiagnostic::new(severity)
-        .with_code(d.code)
+        .with_code(d.code.as_str())
         .with_message(&d.message);
     if let Some((s, e)) = d.span {
         out = out.with_labels(vec![

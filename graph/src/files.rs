@@ -102,7 +102,10 @@ mod tests {
         std::fs::create_dir_all(&dir).expect("temp dir");
         std::fs::write(dir.join("a.png"), b"not decoded").expect("temp file");
         let w = check_texture_files(&doc.properties, &dir);
-        let mut got: Vec<(&str, &str)> = w.iter().map(|d| (d.code, d.pointer.as_str())).collect();
+        let mut got: Vec<(&str, &str)> = w
+            .iter()
+            .map(|d| (d.code.as_str(), d.pointer.as_str()))
+            .collect();
         got.sort();
         assert_eq!(
             got,

@@ -5,7 +5,7 @@
 //! first.
 
 use crate::catalog::{self, SettingKind};
-use crate::diag::{Diagnostic, Diagnostics, codes};
+use crate::diag::{Code, Diagnostic, Diagnostics, codes};
 use crate::json::{self, escape_token};
 use crate::limits;
 use crate::types::Type;
@@ -424,7 +424,7 @@ struct Walker<'d> {
 }
 
 impl Walker<'_> {
-    fn error(&mut self, code: &'static str, pointer: &str, message: impl Into<String>) {
+    fn error(&mut self, code: Code, pointer: &str, message: impl Into<String>) {
         self.diags
             .push(Diagnostic::error(code, message).at(pointer));
     }

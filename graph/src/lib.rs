@@ -24,7 +24,7 @@ pub mod texture;
 pub mod types;
 pub mod unit;
 
-pub use diag::{Diagnostic, Diagnostics, Severity};
+pub use diag::{Code, Diagnostic, Diagnostics, Severity};
 pub use format::{Document, PropertyDecl, PropertyType};
 pub use ir::Handle;
 pub use types::{Elem, Type};

@@ -2,7 +2,7 @@
 //! [`NodeCtx`] a node's `lower` function sees.
 
 use crate::catalog::{Failed, NodeDef};
-use crate::diag::{Diagnostic, codes};
+use crate::diag::{Code, Diagnostic, codes};
 use crate::eval;
 use crate::format::{NodeDecl, SettingValue, SourceDecl};
 use crate::ir::{BinaryOp, Expr, Handle, Input, Literal, Module, Op, Origin, TernaryOp, UnaryOp};
@@ -356,7 +356,7 @@ impl NodeCtx<'_> {
     /// Reports an error on this node (at `pointer_suffix` below the node, e.g. `/mask`).
     pub fn error(
         &mut self,
-        code: &'static str,
+        code: Code,
         pointer_suffix: &str,
         message: impl Into<String>,
     ) -> Failed {

@@ -66,7 +66,7 @@ fn errors(node: &str) -> Vec<&'static str> {
     let (_, d) = check(node, "");
     d.errors()
         .filter(|e| e.node.as_deref() == Some("t"))
-        .map(|e| e.code)
+        .map(|e| e.code.as_str())
         .collect()
 }
 
@@ -74,7 +74,7 @@ fn warnings(node: &str) -> Vec<&'static str> {
     let (_, d) = check(node, "");
     d.warnings()
         .filter(|e| e.node.as_deref() == Some("t"))
-        .map(|e| e.code)
+        .map(|e| e.code.as_str())
         .collect()
 }
 
