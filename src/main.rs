@@ -369,7 +369,7 @@ fn build(
     };
     let (result, mut diags) = matgraph_codegen::build(&text, options);
     if let Some((material, _)) = &result {
-        texture_file_warnings(&mut diags, material, input, &text);
+        texture_file_warnings(&mut diags, material, input);
     }
     // With JSON diagnostics on stdout, the shader must go to a file.
     print_diagnostics(&name, &text, &diags, format);
@@ -431,7 +431,7 @@ fn check(files: &[String], options: &Options, format: Format) -> ExitCode {
         let (result, mut diags) = matgraph_codegen::build(&text, options);
         match &result {
             None => status = status.max(EXIT_MATERIAL),
-            Some((material, _)) => texture_file_warnings(&mut diags, material, file, &text),
+            Some((material, _)) => texture_file_warnings(&mut diags, material, file),
         }
         match format {
             Format::Human => print_diagnostics(&name, &text, &diags, format),
@@ -456,11 +456,10 @@ fn texture_file_warnings(
     diags: &mut Diagnostics,
     material: &matgraph_graph::Material,
     input: &str,
-    text: &str,
 ) {
     let base = matgraph_graph::files::base_dir(input);
     let mut w = matgraph_graph::files::check_texture_files(&material.properties, &base);
-    w.locate(text);
+    w.locate(&material.spans);
     diags.extend(w);
 }
 
@@ -529,7 +528,7 @@ fn render_textures(
     let mut textures = flag_textures(args, material).map_err(|e| io_error(&e))?;
     let mut diags = textures.load_defaults(material, &matgraph_graph::files::base_dir(&args.input));
     if !diags.is_empty() {
-        diags.locate(text);
+        diags.locate(&material.spans);
         print_diagnostics(name, text, &diags, args.format);
         return Err(ExitCode::from(EXIT_MATERIAL));
     }

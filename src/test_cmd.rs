@@ -62,7 +62,7 @@ pub fn run(args: &TestArgs) -> ExitCode {
     let mut textures = matgraph_preview::Textures::with_sky();
     let mut load = textures.load_defaults(&material, &matgraph_graph::files::base_dir(&args.input));
     if !load.is_empty() {
-        load.locate(&text);
+        load.locate(&material.spans);
         print_diagnostics(&name, &text, &load, Format::Human);
         return ExitCode::from(EXIT_MATERIAL);
     }
@@ -125,11 +125,10 @@ pub fn run(args: &TestArgs) -> ExitCode {
         runs.push(("gpu", r.run_tests_with(&gpu_material, &options, &textures)));
     }
 
-    // Each test's line in the file.
-    let mut index = matgraph_graph::json::SpanIndex::default();
-    matgraph_graph::json::scan(&text, Some(&mut index));
+    // Each test's line in the file, from the spans the parse kept.
     let line_of = |pointer: &str| {
-        index
+        material
+            .spans
             .value(pointer)
             .map(|(s, _)| matgraph_graph::json::line_col(&text, s).0)
             .unwrap_or(0)

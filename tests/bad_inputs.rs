@@ -959,7 +959,7 @@ fn build_case(text: &str) -> (Option<()>, matgraph_graph::Diagnostics) {
         &material.properties,
         std::path::Path::new("tests/bad"),
     );
-    files.locate(text);
+    files.locate(&material.spans);
     diags.extend(files);
     (Some(()), diags)
 }

@@ -365,7 +365,7 @@ pub fn compile_file(source: &Path, out_dir: &Path, options: &Options) -> FileRes
     // renderer's business; the layout report carries the paths).
     let base = source.parent().unwrap_or(Path::new(""));
     let mut missing = matgraph_graph::files::check_texture_files(&material.properties, base);
-    missing.locate(&result.text);
+    missing.locate(&material.spans);
     result.diagnostics.extend(missing);
     let outputs = Outputs {
         wgsl: out_dir.join(format!("{}.wgsl", result.stem)),

@@ -161,8 +161,9 @@ pub fn build(text: &str, options: &Options) -> (Option<(Material, Shader)>, Diag
     match generate(&material, options) {
         Ok(shader) => (Some((material, shader)), diags),
         Err(errs) => {
+            let mut errs = errs;
+            errs.locate(&material.spans);
             diags.extend(errs);
-            diags.locate(text);
             (None, diags)
         }
     }

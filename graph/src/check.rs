@@ -338,6 +338,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
         used_properties: used_props,
         module,
         roots,
+        spans: doc.spans.clone(),
     };
     (Some(material), diags)
 }

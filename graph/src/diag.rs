@@ -295,15 +295,10 @@ impl Diagnostics {
         self.0.is_empty()
     }
 
-    /// Fills in the spans of diagnostics that have a pointer but no span yet.
-    pub fn locate(&mut self, text: &str) {
-        if self.0.iter().all(|d| d.span.is_some()) {
-            return;
-        }
-        let mut index = SpanIndex::default();
-        if serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok() {
-            json::scan(text, Some(&mut index));
-        }
+    /// Fills in the spans of diagnostics that have a pointer but no span yet, from the spans of
+    /// the document they are about (`Document::spans`, `Material::spans`): the text is not read
+    /// again.
+    pub fn locate(&mut self, index: &SpanIndex) {
         for d in &mut self.0 {
             if d.span.is_none() {
                 d.span = if d.at_key {

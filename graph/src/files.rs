@@ -38,7 +38,7 @@ pub fn file_pointer(p: &PropertyDecl, index: usize) -> String {
 }
 
 /// One warning (W0301) for each file a texture default names that cannot be opened. The
-/// diagnostics have pointers but no spans: call `Diagnostics::locate` with the text.
+/// diagnostics have pointers but no spans: `Diagnostics::locate` with the material's spans.
 pub fn check_texture_files(properties: &[PropertyDecl], base: &Path) -> Diagnostics {
     let mut diags = Diagnostics::default();
     for p in properties {

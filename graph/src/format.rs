@@ -6,10 +6,11 @@
 
 use crate::catalog::{self, SettingKind};
 use crate::diag::{Code, Diagnostic, Diagnostics, codes};
-use crate::json::{self, escape_token};
+use crate::json::{self, SpanIndex, escape_token};
 use crate::limits;
 use crate::types::Type;
 use serde_json::{Map, Value};
+use std::sync::Arc;
 
 /// A parsed document: structure and identifiers are checked, sources are not yet resolved.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,6 +25,9 @@ pub struct Document {
     /// Ids of nodes and names of properties that are declared but could not be read (already
     /// reported): references to them are not reported again.
     pub unreadable: Unreadable,
+    /// Where each value and key is in the text: one scan at parse time, which every later
+    /// stage's diagnostics are located from ([`Diagnostics::locate`]).
+    pub spans: Arc<SpanIndex>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -311,7 +315,8 @@ pub fn is_identifier(s: &str) -> bool {
         && b.iter().all(|c| c.is_ascii_alphanumeric() || *c == b'_')
 }
 
-/// Parses document text: JSON syntax, duplicate keys, then structure.
+/// Parses document text: JSON syntax, duplicate keys, then structure. Its diagnostics are
+/// located; the document keeps the spans for the later stages' ([`Document::spans`]).
 ///
 /// Returns the document when its structure could be read, even if some parts had errors (those
 /// parts are left out and reported).
@@ -367,7 +372,9 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
             return (None, diags);
         }
     };
-    for dup in json::scan(text, None) {
+    // One scan: the duplicate keys, and the spans that every diagnostic is located from.
+    let mut spans = SpanIndex::default();
+    for dup in json::scan(text, Some(&mut spans)) {
         diags.push(
             Diagnostic::error(
                 codes::DUPLICATE_KEY,
@@ -380,7 +387,9 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
     }
     let doc = parse_value(&value, &mut diags);
     name_nodes_and_ports(&mut diags);
-    (doc, diags)
+    diags.locate(&spans);
+    let spans = Arc::new(spans);
+    (doc.map(|d| Document { spans, ..d }), diags)
 }
 
 /// Every problem found inside a node names it, and the port when it is under `in`
@@ -729,6 +738,7 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
             .unwrap_or_default(),
         editor: top.get("editor").cloned(),
         unreadable,
+        spans: Arc::default(),
     })
 }
 

@@ -3,7 +3,9 @@
 //! serde_json parses the document but keeps no positions and lets a duplicate key silently win.
 //! This scanner walks the same text once more, without recursion (so any nesting depth is safe),
 //! to find duplicate keys and to map JSON pointers (`/nodes/tint/in/a`) to byte spans for
-//! diagnostics. It runs only on text that serde_json already accepted.
+//! diagnostics. It runs only on text that serde_json already accepted, once per document:
+//! [`crate::format::parse`] keeps the index in the document (and the material) so that every
+//! later stage's diagnostics are located from it without reading the text again.
 
 use std::collections::{HashMap, HashSet};
 
@@ -20,7 +22,7 @@ pub struct DuplicateKey {
 }
 
 /// Pointer -> spans of every value and member key in a document.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct SpanIndex {
     values: HashMap<String, Span>,
     keys: HashMap<String, Span>,

@@ -111,6 +111,9 @@ pub struct Material {
     /// Every implicit narrowing (float into a half or fixed port) among the live nodes: silent,
     /// as in Cg, and listed in the layout report so that a user can audit them.
     pub narrowings: Vec<Narrowing>,
+    /// The document's spans, to locate later diagnostics (codegen's, texture files') with
+    /// [`Diagnostics::locate`].
+    pub spans: std::sync::Arc<json::SpanIndex>,
 }
 
 /// A material file's bytes as text: UTF-8, with a leading byte-order mark dropped (some editors
@@ -159,7 +162,8 @@ pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
     let (doc, mut diags) = format::parse(text);
     let material = match doc {
         Some(doc) if !diags.has_errors() => {
-            let (m, d) = check::check(&doc);
+            let (m, mut d) = check::check(&doc);
+            d.locate(&doc.spans);
             diags.extend(d);
             m
         }
@@ -171,11 +175,11 @@ pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
             d.0.retain(|x| {
                 x.code != diag::codes::DEAD_NODE && x.code != diag::codes::UNUSED_PROPERTY
             });
+            d.locate(&doc.spans);
             diags.extend(d);
             None
         }
         None => None,
     };
-    diags.locate(text);
     (material, diags)
 }

@@ -112,7 +112,7 @@ impl Textures {
     ///
     /// Each property whose file cannot be read or decoded gives one error (E0301) located at its
     /// default (`/properties/NAME/default`) and naming the property and the path; the diagnostics
-    /// have pointers, not spans (`Diagnostics::locate`).
+    /// have pointers, not spans (`Diagnostics::locate` with `material.spans`).
     pub fn load_defaults(&mut self, material: &Material, base: &Path) -> Diagnostics {
         use matgraph_graph::files;
         let mut diags = Diagnostics::default();
