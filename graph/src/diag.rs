@@ -1,7 +1,7 @@
 //! Diagnostics: data first (code, severity, node, port, JSON pointer, span), rendered in one place
 //! (rustc-style through codespan-reporting, or JSON for tools).
 
-use crate::json::{self, Span, SpanIndex};
+use crate::json::{self, Span, Spans};
 use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity as CsSeverity};
 use codespan_reporting::files::SimpleFile;
 use codespan_reporting::term::{self, termcolor::Buffer};
@@ -296,9 +296,13 @@ impl Diagnostics {
     }
 
     /// Fills in the spans of diagnostics that have a pointer but no span yet, from the spans of
-    /// the document they are about (`Document::spans`, `Material::spans`): the text is not read
-    /// again.
-    pub fn locate(&mut self, index: &SpanIndex) {
+    /// the document they are about (`Document::spans`, `Material::spans`): the text is not
+    /// parsed again, and its index is built once, the first time one is needed.
+    pub fn locate(&mut self, spans: &Spans) {
+        if self.0.iter().all(|d| d.span.is_some()) {
+            return;
+        }
+        let index = spans.index();
         for d in &mut self.0 {
             if d.span.is_none() {
                 d.span = if d.at_key {

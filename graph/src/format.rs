@@ -6,7 +6,7 @@
 
 use crate::catalog::{self, SettingKind};
 use crate::diag::{Code, Diagnostic, Diagnostics, codes};
-use crate::json::{self, SpanIndex, escape_token};
+use crate::json::{self, Spans, escape_token};
 use crate::limits;
 use crate::types::Type;
 use serde_json::{Map, Value};
@@ -25,9 +25,9 @@ pub struct Document {
     /// Ids of nodes and names of properties that are declared but could not be read (already
     /// reported): references to them are not reported again.
     pub unreadable: Unreadable,
-    /// Where each value and key is in the text: one scan at parse time, which every later
-    /// stage's diagnostics are located from ([`Diagnostics::locate`]).
-    pub spans: Arc<SpanIndex>,
+    /// Where each value and key is in the text, which every stage's diagnostics are located
+    /// from ([`Diagnostics::locate`]); indexed once, when first needed.
+    pub spans: Arc<Spans>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -372,9 +372,7 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
             return (None, diags);
         }
     };
-    // One scan: the duplicate keys, and the spans that every diagnostic is located from.
-    let mut spans = SpanIndex::default();
-    for dup in json::scan(text, Some(&mut spans)) {
+    for dup in json::scan(text, None) {
         diags.push(
             Diagnostic::error(
                 codes::DUPLICATE_KEY,
@@ -387,8 +385,8 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
     }
     let doc = parse_value(&value, &mut diags);
     name_nodes_and_ports(&mut diags);
+    let spans = Arc::new(Spans::new(text));
     diags.locate(&spans);
-    let spans = Arc::new(spans);
     (doc.map(|d| Document { spans, ..d }), diags)
 }
 

@@ -3,11 +3,13 @@
 //! serde_json parses the document but keeps no positions and lets a duplicate key silently win.
 //! This scanner walks the same text once more, without recursion (so any nesting depth is safe),
 //! to find duplicate keys and to map JSON pointers (`/nodes/tint/in/a`) to byte spans for
-//! diagnostics. It runs only on text that serde_json already accepted, once per document:
-//! [`crate::format::parse`] keeps the index in the document (and the material) so that every
-//! later stage's diagnostics are located from it without reading the text again.
+//! diagnostics. It runs only on text that serde_json already accepted. [`crate::format::parse`]
+//! scans once for duplicate keys and keeps a [`Spans`] in the document (and the material): the
+//! span index is built from it at most once, and only when a diagnostic needs locating (on a
+//! 6 MB document the index costs ten times the plain scan), never by parsing the text again.
 
 use std::collections::{HashMap, HashSet};
+use std::sync::OnceLock;
 
 /// Byte range `start..end` into the source text.
 pub type Span = (usize, usize);
@@ -46,6 +48,48 @@ impl SpanIndex {
             .get(pointer)
             .copied()
             .or_else(|| self.value(pointer))
+    }
+}
+
+/// The text of a document serde_json accepted, and its [`SpanIndex`], built on first use.
+#[derive(Debug, Default)]
+pub struct Spans {
+    text: String,
+    index: OnceLock<SpanIndex>,
+}
+
+impl Spans {
+    /// `text` must be JSON that serde_json accepted (the index is built lazily).
+    pub fn new(text: &str) -> Self {
+        Spans {
+            text: text.to_owned(),
+            index: OnceLock::new(),
+        }
+    }
+
+    /// The index: scanned on the first call, kept for the later ones.
+    pub fn index(&self) -> &SpanIndex {
+        self.index.get_or_init(|| {
+            let mut index = SpanIndex::default();
+            scan(&self.text, Some(&mut index));
+            index
+        })
+    }
+
+    /// [`SpanIndex::value`].
+    pub fn value(&self, pointer: &str) -> Option<Span> {
+        self.index().value(pointer)
+    }
+
+    /// [`SpanIndex::key`].
+    pub fn key(&self, pointer: &str) -> Option<Span> {
+        self.index().key(pointer)
+    }
+}
+
+impl PartialEq for Spans {
+    fn eq(&self, other: &Self) -> bool {
+        self.text == other.text
     }
 }
 
@@ -267,6 +311,17 @@ mod tests {
         assert_eq!(span(""), text);
         // A missing member falls back to its parent.
         assert_eq!(span("/a/zzz"), r#"{"b": [1, {"c": true}], "b": 2}"#);
+    }
+
+    #[test]
+    fn spans_index_once_when_first_asked() {
+        let text = r#"{"a": [1, {"b": "x"}]}"#;
+        let spans = Spans::new(text);
+        assert!(spans.index.get().is_none(), "built before it was needed");
+        assert_eq!(spans.value("/a/1/b"), Some((16, 19)));
+        let first: *const SpanIndex = spans.index();
+        assert_eq!(spans.key("/a"), Some((1, 4)));
+        assert!(std::ptr::eq(first, spans.index()), "built twice");
     }
 
     #[test]

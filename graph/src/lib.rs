@@ -113,7 +113,7 @@ pub struct Material {
     pub narrowings: Vec<Narrowing>,
     /// The document's spans, to locate later diagnostics (codegen's, texture files') with
     /// [`Diagnostics::locate`].
-    pub spans: std::sync::Arc<json::SpanIndex>,
+    pub spans: std::sync::Arc<json::Spans>,
 }
 
 /// A material file's bytes as text: UTF-8, with a leading byte-order mark dropped (some editors
