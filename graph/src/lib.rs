@@ -23,7 +23,7 @@ pub mod types;
 pub use document::{files, format, json, limits, source};
 pub use ir::{eval, lower};
 
-pub use diag::{Diagnostic, Diagnostics, Severity};
+pub use diag::{Code, Diagnostic, Diagnostics, Severity};
 pub use format::{Document, PropertyDecl, PropertyType};
 pub use ir::Handle;
 pub use types::{Elem, Type};
@@ -110,6 +110,9 @@ pub struct Material {
     /// Every implicit narrowing (float into a half or fixed port) among the live nodes: silent,
     /// as in Cg, and listed in the layout report so that a user can audit them.
     pub narrowings: Vec<Narrowing>,
+    /// The document's spans, to locate later diagnostics (codegen's, texture files') with
+    /// [`Diagnostics::locate`].
+    pub spans: std::sync::Arc<json::Spans>,
 }
 
 /// A material file's bytes as text: UTF-8, with a leading byte-order mark dropped (some editors
@@ -158,7 +161,8 @@ pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
     let (doc, mut diags) = format::parse(text);
     let material = match doc {
         Some(doc) if !diags.has_errors() => {
-            let (m, d) = check::check(&doc);
+            let (m, mut d) = check::check(&doc);
+            d.locate(&doc.spans);
             diags.extend(d);
             m
         }
@@ -170,11 +174,11 @@ pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
             d.0.retain(|x| {
                 x.code != diag::codes::DEAD_NODE && x.code != diag::codes::UNUSED_PROPERTY
             });
+            d.locate(&doc.spans);
             diags.extend(d);
             None
         }
         None => None,
     };
-    diags.locate(text);
     (material, diags)
 }

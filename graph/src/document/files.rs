@@ -38,7 +38,7 @@ pub fn file_pointer(p: &PropertyDecl, index: usize) -> String {
 }
 
 /// One warning (W0301) for each file a texture default names that cannot be opened. The
-/// diagnostics have pointers but no spans: call `Diagnostics::locate` with the text.
+/// diagnostics have pointers but no spans: `Diagnostics::locate` with the material's spans.
 pub fn check_texture_files(properties: &[PropertyDecl], base: &Path) -> Diagnostics {
     let mut diags = Diagnostics::default();
     for p in properties {
@@ -102,7 +102,10 @@ mod tests {
         std::fs::create_dir_all(&dir).expect("temp dir");
         std::fs::write(dir.join("a.png"), b"not decoded").expect("temp file");
         let w = check_texture_files(&doc.properties, &dir);
-        let mut got: Vec<(&str, &str)> = w.iter().map(|d| (d.code, d.pointer.as_str())).collect();
+        let mut got: Vec<(&str, &str)> = w
+            .iter()
+            .map(|d| (d.code.as_str(), d.pointer.as_str()))
+            .collect();
         got.sort();
         assert_eq!(
             got,

@@ -5,11 +5,12 @@
 //! first.
 
 use crate::catalog::{self, SettingKind};
-use crate::diag::{Diagnostic, Diagnostics, codes};
-use crate::json::{self, escape_token};
+use crate::diag::{Code, Diagnostic, Diagnostics, codes};
+use crate::json::{self, Spans, escape_token};
 use crate::limits;
 use crate::types::Type;
 use serde_json::{Map, Value};
+use std::sync::Arc;
 
 /// A parsed document: structure and identifiers are checked, sources are not yet resolved.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,6 +25,9 @@ pub struct Document {
     /// Ids of nodes and names of properties that are declared but could not be read (already
     /// reported): references to them are not reported again.
     pub unreadable: Unreadable,
+    /// Where each value and key is in the text, which every stage's diagnostics are located
+    /// from ([`Diagnostics::locate`]); indexed once, when first needed.
+    pub spans: Arc<Spans>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -311,7 +315,8 @@ pub fn is_identifier(s: &str) -> bool {
         && b.iter().all(|c| c.is_ascii_alphanumeric() || *c == b'_')
 }
 
-/// Parses document text: JSON syntax, duplicate keys, then structure.
+/// Parses document text: JSON syntax, duplicate keys, then structure. Its diagnostics are
+/// located; the document keeps the spans for the later stages' ([`Document::spans`]).
 ///
 /// Returns the document when its structure could be read, even if some parts had errors (those
 /// parts are left out and reported).
@@ -380,7 +385,9 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
     }
     let doc = parse_value(&value, &mut diags);
     name_nodes_and_ports(&mut diags);
-    (doc, diags)
+    let spans = Arc::new(Spans::new(text));
+    diags.locate(&spans);
+    (doc.map(|d| Document { spans, ..d }), diags)
 }
 
 /// Every problem found inside a node names it, and the port when it is under `in`
@@ -424,7 +431,7 @@ struct Walker<'d> {
 }
 
 impl Walker<'_> {
-    fn error(&mut self, code: &'static str, pointer: &str, message: impl Into<String>) {
+    fn error(&mut self, code: Code, pointer: &str, message: impl Into<String>) {
         self.diags
             .push(Diagnostic::error(code, message).at(pointer));
     }
@@ -729,6 +736,7 @@ fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
             .unwrap_or_default(),
         editor: top.get("editor").cloned(),
         unreadable,
+        spans: Arc::default(),
     })
 }
 
