@@ -114,7 +114,7 @@ diagnostic_codes! {
         "Truncation: a wider vector into a narrower port (HLSL rule).";
     UnusedProperty = "W0004", UNUSED_PROPERTY,
         "An unused property: it is left out of the shader.";
-    // Image files named by texture defaults (graph/src/files.rs): an error where the pixels are
+    // Image files named by texture defaults (graph/src/document/files.rs): an error where the pixels are
     // needed (render, test), a warning where they are not (build, check).
     TextureLoad = "E0301", TEXTURE_LOAD,
         "A texture default's image file cannot be read or decoded where the pixels are needed (`render`, `render --reference`, `test`); located at the property's default.";
