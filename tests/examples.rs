@@ -7,6 +7,10 @@ use matgraph_codegen::targets::{self, Stage, Target};
 use matgraph_codegen::{Options, Precision};
 use std::path::{Path, PathBuf};
 
+#[path = "../codegen/tests/common/tint.rs"]
+mod tint;
+use tint::tint;
+
 fn examples() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -108,32 +112,6 @@ fn every_mode_validates_and_converts() {
                 }
             }
         }
-    }
-}
-
-/// Runs tint (Dawn's WGSL compiler) on `wgsl` in `dir`: Err with what it printed when it rejects
-/// the module. tint must be on PATH (it is on the project's machines); a missing tint fails,
-/// never skips.
-fn tint(dir: &Path, wgsl: &str) -> Result<(), String> {
-    let file = dir.join("shader.wgsl");
-    std::fs::write(&file, wgsl).expect("write");
-    let out = std::process::Command::new("tint")
-        .args(["--format", "wgsl"])
-        .arg(&file)
-        .arg("-o")
-        .arg(dir.join("out.wgsl"))
-        .output()
-        .unwrap_or_else(|e| {
-            panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH")
-        });
-    if out.status.success() {
-        Ok(())
-    } else {
-        Err(format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        ))
     }
 }
 

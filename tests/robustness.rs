@@ -18,6 +18,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
 
+#[path = "../codegen/tests/common/tint.rs"]
+mod tint;
+
 const OPTION_SETS: [Options; 2] = [
     Options {
         shader_f16: false,
@@ -477,23 +480,9 @@ const HOSTILE: &[&str] = &[
 
 fn run_tint(wgsl: &str, what: &str) {
     let dir = tempfile::tempdir().expect("temp dir");
-    let input = dir.path().join("in.wgsl");
-    std::fs::write(&input, wgsl).expect("write WGSL");
-    let out = Command::new("tint")
-        .args(["--format", "wgsl"])
-        .arg(&input)
-        .arg("-o")
-        .arg(dir.path().join("out.wgsl"))
-        .output()
-        .unwrap_or_else(|e| {
-            panic!("cannot run `tint` ({e}): install Dawn's tint and put it on PATH")
-        });
-    assert!(
-        out.status.success(),
-        "tint rejects the WGSL for {what}:\n{}{}\n{wgsl}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    if let Err(e) = tint::tint(dir.path(), wgsl) {
+        panic!("tint rejects the WGSL for {what}:\n{e}\n{wgsl}");
+    }
 }
 
 /// Builds with both option sets; every shader must pass naga (in `answer`) and tint. `Err`

@@ -7,6 +7,8 @@
 
 #[path = "../../reference/tests/oracle/cases.rs"]
 mod cases;
+#[path = "common/tint.rs"]
+mod tint;
 
 use matgraph_codegen::{Options, Precision, generate, generate_split_at};
 
@@ -52,21 +54,8 @@ fn every_case_of_the_oracle_emits_valid_wgsl_in_every_mode() {
         let Ok(shader) = generate(&m, &Options::default()) else {
             continue;
         };
-        let wgsl = dir.path().join("case.wgsl");
-        std::fs::write(&wgsl, &shader.wgsl).expect("write");
-        let out = std::process::Command::new("tint")
-            .args(["--format", "wgsl"])
-            .arg(&wgsl)
-            .arg("-o")
-            .arg(dir.path().join("out.wgsl"))
-            .output()
-            .unwrap_or_else(|e| panic!("cannot run `tint` ({e}): put Dawn's tint on PATH"));
-        if !out.status.success() {
-            problems.push(format!(
-                "{}: tint rejects it: {}",
-                c.name,
-                String::from_utf8_lossy(&out.stderr)
-            ));
+        if let Err(e) = tint::tint(dir.path(), &shader.wgsl) {
+            problems.push(format!("{}: tint rejects it: {e}", c.name));
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));

@@ -33,9 +33,22 @@ pub fn renderer() -> Option<Renderer> {
 }
 
 /// Whether the machine has an adapter, for tests that run the `matgraph` binary on the GPU;
-/// false after [`skip`] said why.
+/// false after [`skip`] said why. The adapter is looked for once per test process (opening a
+/// device per test only to drop it is slow); each test that skips still says so.
 pub fn available() -> bool {
-    renderer().is_some()
+    static NO_ADAPTER: std::sync::OnceLock<Option<String>> = std::sync::OnceLock::new();
+    let why = NO_ADAPTER.get_or_init(|| match Renderer::new() {
+        Ok(_) => None,
+        Err(e @ PreviewError::NoAdapter(_)) => Some(e.to_string()),
+        Err(e) => panic!("the GPU test could not open a device: {e}"),
+    });
+    match why {
+        None => true,
+        Some(why) => {
+            skip(why);
+            false
+        }
+    }
 }
 
 /// Reports that the current test did not run on the GPU, or fails it under `MATGRAPH_REQUIRE_GPU`.

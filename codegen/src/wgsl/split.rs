@@ -50,22 +50,17 @@ pub(super) fn stage_body(
             tail: tail.to_owned(),
         };
     }
-    // Which part defines each local; a local read outside its part is shared.
-    let part_of: HashMap<&str, usize> = lines
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (l.name.as_str(), i / split_at))
-        .collect();
-    let mut shared = vec![false; lines.len()];
+    // A local read outside its part (local j is in part j / split_at) is shared.
     let index: HashMap<&str, usize> = lines
         .iter()
         .enumerate()
         .map(|(i, l)| (l.name.as_str(), i))
         .collect();
+    let mut shared = vec![false; lines.len()];
     for (i, l) in lines.iter().enumerate() {
         for word in identifiers(&l.expr) {
-            if let (Some(&p), Some(&j)) = (part_of.get(word), index.get(word))
-                && p != i / split_at
+            if let Some(&j) = index.get(word)
+                && j / split_at != i / split_at
             {
                 shared[j] = true;
             }
