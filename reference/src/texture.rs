@@ -127,23 +127,7 @@ impl TextureData {
     pub fn sample_level(&self, u: f64, v: f64, level: usize) -> [f64; 4] {
         let level = level.min(self.levels.len() - 1);
         let (w, h) = self.level_size(level);
-        let (x, y) = (u * w as f64 - 0.5, v * h as f64 - 0.5);
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let (x0, y0) = (x0 as i64, y0 as i64);
-        let mut out = [0.0; 4];
-        for (dx, dy, wgt) in [
-            (0, 0, (1.0 - fx) * (1.0 - fy)),
-            (1, 0, fx * (1.0 - fy)),
-            (0, 1, (1.0 - fx) * fy),
-            (1, 1, fx * fy),
-        ] {
-            let c = self.texel(level, x0 + dx, y0 + dy);
-            for k in 0..4 {
-                out[k] += wgt * c[k];
-            }
-        }
-        out
+        bilinear(u, v, (w, h), |x, y| self.texel(level, x, y))
     }
 
     /// Trilinear sample at a fractional level of detail.
@@ -264,23 +248,7 @@ impl CubeData {
         let t = &self.faces[face];
         let level = level.min(t.levels.len() - 1);
         let (w, h) = t.level_size(level);
-        let (x, y) = (u * w as f64 - 0.5, v * h as f64 - 0.5);
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let (x0, y0) = (x0 as i64, y0 as i64);
-        let mut out = [0.0; 4];
-        for (dx, dy, wgt) in [
-            (0, 0, (1.0 - fx) * (1.0 - fy)),
-            (1, 0, fx * (1.0 - fy)),
-            (0, 1, (1.0 - fx) * fy),
-            (1, 1, fx * fy),
-        ] {
-            let c = self.texel(face, level, x0 + dx, y0 + dy);
-            for k in 0..4 {
-                out[k] += wgt * c[k];
-            }
-        }
-        out
+        bilinear(u, v, (w, h), |x, y| self.texel(face, level, x, y))
     }
 
     /// Texel (x, y) of a face's level; coordinates past the edge continue on the adjacent face.
@@ -362,6 +330,29 @@ fn sky_color(up: f64) -> [f64; 3] {
         let k = (-up).powf(0.5);
         [0.35 - 0.25 * k, 0.3 - 0.22 * k, 0.25 - 0.2 * k]
     }
+}
+
+/// Bilinear filtering at (u, v) of a w x h level whose texel (x, y) is `texel(x, y)` (texel
+/// centres at half-integers; addressing past the edge is the caller's: repeat for 2D textures,
+/// the adjacent face for cubes).
+fn bilinear(u: f64, v: f64, (w, h): (u32, u32), texel: impl Fn(i64, i64) -> [f64; 4]) -> [f64; 4] {
+    let (x, y) = (u * w as f64 - 0.5, v * h as f64 - 0.5);
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let mut out = [0.0; 4];
+    for (dx, dy, wgt) in [
+        (0, 0, (1.0 - fx) * (1.0 - fy)),
+        (1, 0, fx * (1.0 - fy)),
+        (0, 1, (1.0 - fx) * fy),
+        (1, 1, fx * fy),
+    ] {
+        let c = texel(x0 + dx, y0 + dy);
+        for k in 0..4 {
+            out[k] += wgt * c[k];
+        }
+    }
+    out
 }
 
 #[cfg(test)]
