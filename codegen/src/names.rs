@@ -56,3 +56,13 @@ pub fn local(node: &str, port: Option<&str>, k: usize) -> String {
         None => format!("n_{node}_{k}"),
     }
 }
+
+/// A local for a geometric input's value (`in_normal_world`), or an intermediate value of its
+/// lowering (`in_normal_world_1`).
+pub fn input_local(input: &str, value: bool, k: usize) -> String {
+    if value {
+        format!("in_{input}")
+    } else {
+        format!("in_{input}_{k}")
+    }
+}

@@ -9,7 +9,7 @@
 use crate::layout::{self, Layout};
 use crate::{Interface, Options};
 use matgraph_graph::eval::{self, Emulation, Precision};
-use matgraph_graph::ir::{BinaryOp, Handle, Input, Module, Op, Space, TernaryOp, UnaryOp};
+use matgraph_graph::ir::{BinaryOp, Handle, Input, Module, Op, Raw, TernaryOp, UnaryOp};
 use matgraph_graph::{Elem, Lighting, Material, Type};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::fmt::Write;
@@ -21,37 +21,6 @@ pub use split::SPLIT_LOCALS;
 enum Stage {
     Vertex,
     Fragment,
-}
-
-/// Raw per-vertex data a stage reads: an attribute in the vertex stage, a varying in the fragment
-/// stage.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-enum Raw {
-    WorldPos,
-    WorldNormal,
-    WorldTangent,
-    ObjPos,
-    ObjNormal,
-    ObjTangent,
-    Uv0,
-    Uv1,
-    Color,
-}
-
-impl Raw {
-    fn varying(self) -> (&'static str, &'static str) {
-        match self {
-            Raw::WorldPos => ("world_pos", "vec3<f32>"),
-            Raw::WorldNormal => ("world_normal", "vec3<f32>"),
-            Raw::WorldTangent => ("world_tangent", "vec4<f32>"),
-            Raw::ObjPos => ("obj_pos", "vec3<f32>"),
-            Raw::ObjNormal => ("obj_normal", "vec3<f32>"),
-            Raw::ObjTangent => ("obj_tangent", "vec3<f32>"),
-            Raw::Uv0 => ("uv0", "vec2<f32>"),
-            Raw::Uv1 => ("uv1", "vec2<f32>"),
-            Raw::Color => ("color", "vec4<f32>"),
-        }
-    }
 }
 
 /// Vertex attributes (spec section 6).
@@ -112,9 +81,9 @@ struct Body {
     stage: Stage,
     lines: Vec<Line>,
     names: HashMap<Handle, String>,
-    inputs: HashMap<Input, String>,
     taken: HashSet<String>,
     per_node: HashMap<u32, usize>,
+    per_input: HashMap<Input, usize>,
 }
 
 impl Body {
@@ -123,9 +92,9 @@ impl Body {
             stage,
             lines: Vec::new(),
             names: HashMap::new(),
-            inputs: HashMap::new(),
             taken: HashSet::new(),
             per_node: HashMap::new(),
+            per_input: HashMap::new(),
         }
     }
 }
@@ -267,61 +236,6 @@ impl<'m> Writer<'m> {
         name
     }
 
-    /// Guarded normalize: the zero vector stays zero instead of becoming NaN.
-    fn normalize_fn(&mut self, t: Type) -> String {
-        let name = format!("mg_normalize_{}", self.suffix(t));
-        self.helper(name.clone(), |w| {
-            let ty = w.ty(t);
-            let tiny = w.k(t, eval::tiny(t.elem()));
-            let zero = w.k_vec(t, 0.0);
-            if t.is_scalar() {
-                format!("fn {name}(v: {ty}) -> {ty} {{\n    return select(v / abs(v), {zero}, abs(v) * abs(v) <= {tiny});\n}}\n")
-            } else {
-                format!(
-                    "fn {name}(v: {ty}) -> {ty} {{\n    let d = dot(v, v);\n    return select(v * inverseSqrt(d), {zero}, d <= {tiny});\n}}\n"
-                )
-            }
-        })
-    }
-
-    /// Guarded pow: a base <= 0 gives 0 for exponents > 0 and 1 otherwise (WGSL's pow is
-    /// undefined there).
-    fn pow_fn(&mut self, t: Type) -> String {
-        let name = format!("mg_pow_{}", self.suffix(t));
-        self.helper(name.clone(), |w| {
-            let ty = w.ty(t);
-            let (zero, one) = (w.k_vec(t, 0.0), w.k_vec(t, 1.0));
-            format!(
-                "fn {name}(x: {ty}, e: {ty}) -> {ty} {{\n    return select(select({zero}, {one}, e <= {zero}), pow(x, e), x > {zero});\n}}\n"
-            )
-        })
-    }
-
-    /// Schlick's x / (n - n x + x); a zero denominator (x = n = 0) gives 0.
-    fn schlick_fn(&mut self, t: Type) -> String {
-        let name = format!("mg_pow_schlick_{}", self.suffix(t));
-        self.helper(name.clone(), |w| {
-            let ty = w.ty(t);
-            let (zero, one) = (w.k_vec(t, 0.0), w.k_vec(t, 1.0));
-            format!(
-                "fn {name}(x: {ty}, n: {ty}) -> {ty} {{\n    let d = n - n * x + x;\n    return x / select(d, {one}, d == {zero});\n}}\n"
-            )
-        })
-    }
-
-    /// smoothstep with equal edges defined (a step at edge0) instead of dividing by zero.
-    fn smoothstep_fn(&mut self, t: Type) -> String {
-        let name = format!("mg_smoothstep_{}", self.suffix(t));
-        self.helper(name.clone(), |w| {
-            let ty = w.ty(t);
-            let tiny = w.k_vec(t, eval::tiny(t.elem()));
-            let (two, three) = (w.k_vec(t, 2.0), w.k_vec(t, 3.0));
-            format!(
-                "fn {name}(e0: {ty}, e1: {ty}, x: {ty}) -> {ty} {{\n    let d = select(e1 - e0, {tiny}, e1 == e0);\n    let t = saturate((x - e0) / d);\n    return t * t * ({three} - {two} * t);\n}}\n"
-            )
-        })
-    }
-
     /// The strict mode's fixed: clamp to [-2, 2] and round to 1/256.
     fn fixed_fn(&mut self, t: Type) -> String {
         let name = format!("mg_fixed_{}", self.suffix(t));
@@ -332,25 +246,27 @@ impl<'m> Writer<'m> {
         })
     }
 
-    fn light_dir_fn(&mut self) -> String {
-        let norm = self.normalize_fn(Type::FLOAT3);
-        self.helper("mg_light_dir".into(), |_| {
-            format!(
-                "// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.\n\
-                 fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {{\n    \
-                 let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);\n    \
-                 return {norm}(l);\n}}\n"
-            )
-        })
-    }
-
     // ---- inputs ----
 
+    /// A raw value in this stage: a varying or, in the vertex stage, what the vertex stage
+    /// computes it from (the pass-through of `vs_main`'s tail); a scene value from its uniform.
     fn raw(&mut self, body: &Body, r: Raw) -> String {
+        match r {
+            Raw::Time => return "scene.time.x".into(),
+            Raw::LightPos => return "scene.light_pos".into(),
+            Raw::LightColor => return "scene.light_color.xyz".into(),
+            Raw::Ambient => return "scene.ambient.xyz".into(),
+            Raw::CameraPos => return "scene.camera_pos.xyz".into(),
+            Raw::View => return "scene.view".into(),
+            Raw::NormalMatrix => {
+                return "mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz)".into();
+            }
+            _ => {}
+        }
         match body.stage {
             Stage::Fragment => {
                 self.varyings.insert(r);
-                format!("v.{}", r.varying().0)
+                format!("v.{}", r.name())
             }
             Stage::Vertex => {
                 let attr = |w: &mut Self, a: Attr| {
@@ -375,128 +291,10 @@ impl<'m> Writer<'m> {
                     Raw::ObjTangent => format!("{}.xyz", attr(self, Attr::Tangent)),
                     Raw::Uv0 => attr(self, Attr::Uv0),
                     Raw::Uv1 => attr(self, Attr::Uv1),
-                    Raw::Color => attr(self, Attr::Color),
+                    _ => attr(self, Attr::Color),
                 }
             }
         }
-    }
-
-    /// The local holding `input` in this stage, emitting it (and what it needs) on first use.
-    fn input(&mut self, body: &mut Body, input: Input) -> String {
-        if let Some(n) = body.inputs.get(&input) {
-            return n.clone();
-        }
-        let n3 = |w: &mut Self| w.normalize_fn(Type::FLOAT3);
-        let expr = match input {
-            Input::Uv(0) => self.raw(body, Raw::Uv0),
-            Input::Uv(_) => self.raw(body, Raw::Uv1),
-            Input::VertexColor => self.raw(body, Raw::Color),
-            Input::Time => "scene.time.x".into(),
-            Input::LightColor => "scene.light_color.xyz".into(),
-            Input::Ambient => "scene.ambient.xyz".into(),
-            Input::CameraPos => "scene.camera_pos.xyz".into(),
-            Input::LightDir => {
-                let p = self.input(body, Input::Position(Space::World));
-                format!("{}({p})", self.light_dir_fn())
-            }
-            Input::Position(Space::Object) => self.raw(body, Raw::ObjPos),
-            Input::Position(Space::World) => self.raw(body, Raw::WorldPos),
-            Input::Normal(Space::World) => {
-                let r = self.raw(body, Raw::WorldNormal);
-                format!("{}({r})", n3(self))
-            }
-            Input::Normal(Space::Object) => {
-                let r = self.raw(body, Raw::ObjNormal);
-                format!("{}({r})", n3(self))
-            }
-            Input::Tangent(Space::World) => {
-                let r = self.raw(body, Raw::WorldTangent);
-                format!("{}({r}.xyz)", n3(self))
-            }
-            Input::Tangent(Space::Object) => {
-                let r = self.raw(body, Raw::ObjTangent);
-                format!("{}({r})", n3(self))
-            }
-            Input::TangentSign => {
-                let r = self.raw(body, Raw::WorldTangent);
-                format!("{r}.w")
-            }
-            Input::ViewDir(Space::World) => {
-                let p = self.input(body, Input::Position(Space::World));
-                format!("{}(scene.camera_pos.xyz - {p})", n3(self))
-            }
-            Input::Normal(Space::Tangent) => "vec3<f32>(0.0, 0.0, 1.0)".into(),
-            Input::Tangent(Space::Tangent) => "vec3<f32>(1.0, 0.0, 0.0)".into(),
-            Input::ViewDir(Space::Object) => {
-                // Object space = inverse(model) = transpose(normal matrix) for directions.
-                let v = self.input(body, Input::ViewDir(Space::World));
-                format!(
-                    "{}(transpose(mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz)) * {v})",
-                    n3(self)
-                )
-            }
-            Input::Position(Space::View) => {
-                let p = self.input(body, Input::Position(Space::World));
-                format!("(scene.view * vec4<f32>({p}, 1.0)).xyz")
-            }
-            Input::Normal(Space::View)
-            | Input::Tangent(Space::View)
-            | Input::ViewDir(Space::View) => {
-                let world = match input {
-                    Input::Normal(_) => Input::Normal(Space::World),
-                    Input::Tangent(_) => Input::Tangent(Space::World),
-                    _ => Input::ViewDir(Space::World),
-                };
-                let d = self.input(body, world);
-                format!("{}((scene.view * vec4<f32>({d}, 0.0)).xyz)", n3(self))
-            }
-            Input::Position(Space::Tangent) | Input::ViewDir(Space::Tangent) => {
-                let world = if matches!(input, Input::Position(_)) {
-                    Input::Position(Space::World)
-                } else {
-                    Input::ViewDir(Space::World)
-                };
-                let d = self.input(body, world);
-                let t = self.input(body, Input::Tangent(Space::World));
-                let n = self.input(body, Input::Normal(Space::World));
-                let s = self.input(body, Input::TangentSign);
-                let v = format!(
-                    "vec3<f32>(dot({t}, {d}), dot(cross({n}, {t}) * {s}, {d}), dot({n}, {d}))"
-                );
-                if matches!(input, Input::ViewDir(_)) {
-                    format!("{}({v})", n3(self))
-                } else {
-                    v
-                }
-            }
-        };
-        let name = match input {
-            Input::Uv(s) => format!("in_uv{s}"),
-            Input::Position(s) => format!("in_position_{}", space_name(s)),
-            Input::Normal(s) => format!("in_normal_{}", space_name(s)),
-            Input::Tangent(s) => format!("in_tangent_{}", space_name(s)),
-            Input::ViewDir(s) => format!("in_view_dir_{}", space_name(s)),
-            Input::TangentSign => "in_tangent_sign".into(),
-            Input::VertexColor => "in_vertex_color".into(),
-            Input::Time => "in_time".into(),
-            Input::LightDir => "in_light_dir".into(),
-            Input::LightColor => "in_light_color".into(),
-            Input::Ambient => "in_ambient".into(),
-            Input::CameraPos => "in_camera_pos".into(),
-        };
-        let ty = match input {
-            Input::Uv(_) => "vec2<f32>",
-            Input::VertexColor => "vec4<f32>",
-            Input::Time | Input::TangentSign => "f32",
-            _ => "vec3<f32>",
-        };
-        body.lines.push(Line {
-            name: name.clone(),
-            ty: ty.to_owned(),
-            expr,
-        });
-        body.inputs.insert(input, name.clone());
-        name
     }
 
     // ---- expressions ----
@@ -545,7 +343,7 @@ impl<'m> Writer<'m> {
         let arg_ty = |a: Handle| self.module.ty(a);
         Ok(match &e.op {
             Op::Literal(l) => self.literal(t, &l.0)?,
-            Op::Input(input) => self.input(body, *input),
+            Op::Input(raw) => self.raw(body, *raw),
             Op::Property(p) => self.property(body, *p, t),
             Op::Sample {
                 texture,
@@ -604,19 +402,13 @@ impl<'m> Writer<'m> {
                     UnaryOp::Abs => format!("abs({x})"),
                     UnaryOp::Floor => format!("floor({x})"),
                     UnaryOp::Fract => format!("fract({x})"),
-                    UnaryOp::Sqrt => format!("sqrt(max({x}, {}))", self.k_vec(at, 0.0)),
-                    UnaryOp::Rsqrt => format!(
-                        "inverseSqrt(max({x}, {}))",
-                        self.k_vec(at, eval::tiny(at.elem()))
-                    ),
+                    UnaryOp::Sqrt => format!("sqrt({x})"),
+                    UnaryOp::Rsqrt => format!("inverseSqrt({x})"),
                     UnaryOp::Sin => format!("sin({x})"),
                     UnaryOp::Cos => format!("cos({x})"),
                     UnaryOp::Exp2 => format!("exp2({x})"),
-                    UnaryOp::Log2 => {
-                        format!("log2(max({x}, {}))", self.k_vec(at, eval::tiny(at.elem())))
-                    }
+                    UnaryOp::Log2 => format!("log2({x})"),
                     UnaryOp::Saturate => format!("saturate({x})"),
-                    UnaryOp::Normalize => format!("{}({x})", self.normalize_fn(at)),
                     UnaryOp::Length => format!("length({x})"),
                     // WGSL's derivatives take f32 only: a half value goes through f32.
                     UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth => {
@@ -643,26 +435,14 @@ impl<'m> Writer<'m> {
                     BinaryOp::Add => format!("({xa} + {ya})"),
                     BinaryOp::Subtract => format!("({xa} - {ya})"),
                     BinaryOp::Multiply => format!("({xa} * {ya})"),
-                    // WGSL makes an integer division by a constant zero an error, while x / 0 is
-                    // x at run time: divide by 1 where the constant divisor is 0.
-                    BinaryOp::Divide
-                        if xt.elem() == Some(Elem::Int)
-                            && self.module.literal(*y).is_some_and(|v| v.contains(&0.0)) =>
-                    {
-                        let v: Vec<f64> = self
-                            .module
-                            .literal(*y)
-                            .unwrap_or_default()
-                            .iter()
-                            .map(|c| if *c == 0.0 { 1.0 } else { *c })
-                            .collect();
-                        format!("({xa} / {})", self.literal(xt, &v)?)
-                    }
                     BinaryOp::Divide => format!("({xa} / {ya})"),
                     BinaryOp::Min => format!("min({xa}, {ya})"),
                     BinaryOp::Max => format!("max({xa}, {ya})"),
-                    BinaryOp::Pow => format!("{}({xa}, {ya})", self.pow_fn(xt)),
-                    BinaryOp::PowSchlick => format!("{}({xa}, {ya})", self.schlick_fn(xt)),
+                    BinaryOp::Pow => format!("pow({xa}, {ya})"),
+                    BinaryOp::Less => format!("({xa} < {ya})"),
+                    BinaryOp::LessEqual => format!("({xa} <= {ya})"),
+                    BinaryOp::Greater => format!("({xa} > {ya})"),
+                    BinaryOp::Equal => format!("({xa} == {ya})"),
                     BinaryOp::Step => format!("step({xa}, {ya})"),
                     BinaryOp::Dot if xt.is_scalar() => format!("({xa} * {ya})"),
                     BinaryOp::Dot => format!("dot({xa}, {ya})"),
@@ -682,22 +462,33 @@ impl<'m> Writer<'m> {
                 match op {
                     TernaryOp::Clamp => format!("clamp({aa}, {ba}, {ca})"),
                     TernaryOp::Lerp => format!("mix({aa}, {ba}, {ca})"),
-                    TernaryOp::Smoothstep => {
-                        format!("{}({aa}, {ba}, {ca})", self.smoothstep_fn(arg_ty(*a)))
-                    }
+                    TernaryOp::Select => format!("select({aa}, {ba}, {ca})"),
                 }
             }
         })
     }
 
     fn local_name(&mut self, body: &mut Body, h: Handle) -> String {
-        let origin = self.module.expr(h).origin;
-        let node = self.module.node_id(origin);
-        let k = body.per_node.entry(origin.node).or_insert(0);
-        let mut name = crate::names::local(node, origin.port, *k);
-        if origin.port.is_none() {
-            *k += 1;
-        }
+        let e = self.module.expr(h);
+        let origin = e.origin;
+        let mut name = if let Op::Input(raw) = e.op {
+            format!("in_{}", raw.name())
+        } else if let Some(input) = origin.input {
+            let k = body.per_input.entry(input).or_insert(0);
+            let name = crate::names::input_local(&input.name(), origin.port.is_some(), *k);
+            if origin.port.is_none() {
+                *k += 1;
+            }
+            name
+        } else {
+            let node = self.module.node_id(origin);
+            let k = body.per_node.entry(origin.node).or_insert(0);
+            let name = crate::names::local(node, origin.port, *k);
+            if origin.port.is_none() {
+                *k += 1;
+            }
+            name
+        };
         while !body.taken.insert(name.clone()) {
             name.push('_');
         }
@@ -714,15 +505,19 @@ impl<'m> Writer<'m> {
             }
             let h = Handle(i as u32);
             let e = self.module.expr(h);
-            // Literals, inputs (already locals) and uniform reads are used by name; so is a
-            // conversion that WGSL does not see (half stored as f32, say).
-            let trivial = matches!(e.op, Op::Literal(_) | Op::Input(_) | Op::Property(_));
             let text = match self.expr(body, h) {
                 Ok(t) => t,
                 Err(msg) => {
                     self.errors.push((e.origin.node, msg));
                     "0".into()
                 }
+            };
+            // Literals, uniform reads and raw values that are a plain access (`v.uv0`) are used
+            // by name; so is a conversion that WGSL does not see (half stored as f32, say).
+            let trivial = match e.op {
+                Op::Literal(_) | Op::Property(_) => true,
+                Op::Input(_) => is_access(&text),
+                _ => false,
             };
             // Fixed matrices are not emulated (as in the evaluator): only scalars and vectors.
             let fixed = e.ty.is_vector_or_scalar()
@@ -801,7 +596,7 @@ impl<'m> Writer<'m> {
         let _ = writeln!(vtail, "    out.clip = scene.view_proj * world;");
         let varyings: Vec<Raw> = self.varyings.iter().copied().collect();
         for r in &varyings {
-            let (name, _) = r.varying();
+            let name = r.name();
             let value = match r {
                 Raw::WorldPos => "world.xyz".to_owned(),
                 Raw::ObjPos => "obj_pos".to_owned(),
@@ -880,8 +675,12 @@ impl<'m> Writer<'m> {
         }
         out.push_str("}\n\nstruct Varyings {\n    @builtin(position) clip: vec4<f32>,\n");
         for (loc, r) in varyings.iter().enumerate() {
-            let (name, ty) = r.varying();
-            let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
+            let _ = writeln!(
+                out,
+                "    @location({loc}) {}: {},",
+                r.name(),
+                varying_type(*r)
+            );
         }
         out.push_str("}\n");
         for text in self.helpers.values() {
@@ -928,7 +727,7 @@ impl<'m> Writer<'m> {
             varyings: varyings
                 .iter()
                 .enumerate()
-                .map(|(i, r)| (i as u32, r.varying().0.to_owned(), r.varying().1.to_owned()))
+                .map(|(i, r)| (i as u32, r.name().to_owned(), varying_type(*r).to_owned()))
                 .collect(),
             helpers: self.helpers.keys().cloned().collect(),
             vertex_textures: self.vertex_textures.iter().copied().collect(),
@@ -946,17 +745,23 @@ impl<'m> Writer<'m> {
     }
 }
 
+/// `v.world_pos`, `scene.light_color.xyz`: reading it again costs nothing.
+fn is_access(s: &str) -> bool {
+    s.bytes()
+        .all(|c| c.is_ascii_alphanumeric() || c == b'_' || c == b'.')
+}
+
 fn is_plain_name(s: &str) -> bool {
     s.bytes().all(|c| c.is_ascii_alphanumeric() || c == b'_')
         && s.starts_with(|c: char| c.is_ascii_alphabetic())
 }
 
-fn space_name(s: Space) -> &'static str {
-    match s {
-        Space::Object => "object",
-        Space::World => "world",
-        Space::View => "view",
-        Space::Tangent => "tangent",
+/// Varyings are f32 whatever the precision (they are the raw per-vertex data).
+fn varying_type(r: Raw) -> &'static str {
+    match r.ty().width() {
+        Some(2) => "vec2<f32>",
+        Some(4) => "vec4<f32>",
+        _ => "vec3<f32>",
     }
 }
 

@@ -14,17 +14,18 @@
 //! It rasterises the same meshes with the same camera as the GPU preview (pixel centres,
 //! counter-clockwise front faces, back-face culling, a depth test), interpolates vertex data
 //! perspective-correctly, shades 2x2 quads in lockstep so that derivatives and texture levels
-//! behave as on a GPU, blends over the background, and encodes sRGB. Inputs are computed by the
-//! same formulas the WGSL writer emits (`codegen/src/wgsl.rs`, `Writer::input`).
+//! behave as on a GPU, blends over the background, and encodes sRGB. It supplies only the IR's
+//! raw values (`ir::Raw`: the varyings, as `vs_main` computes them, and the scene's uniforms);
+//! every derived input (spaces, view and light directions) is IR, lowered once by the builder.
 
 pub mod scene;
 pub mod texture;
 pub mod unit;
 
-use crate::scene::{Mesh, Scene, Vec3, cross, dot, transform};
+use crate::scene::{Mesh, Scene, Vec3, transform};
 use crate::texture::{CubeData, TextureData, linear_to_srgb};
 use matgraph_graph::eval::{self, Emulation, Env, Lod, Value};
-use matgraph_graph::ir::{Input, Space};
+use matgraph_graph::ir::Raw;
 use matgraph_graph::{Blend, Material, PropertyType};
 
 /// What a texture property samples.
@@ -94,52 +95,73 @@ pub struct Setup<'a> {
     pub emulation: Emulation,
 }
 
-/// Per-vertex data after the vertex stage, as the varyings carry it.
-#[derive(Copy, Clone, Debug, Default)]
-struct Raws {
-    world_pos: Vec3,
-    world_normal: Vec3,
-    world_tangent: [f64; 4],
-    obj_pos: Vec3,
-    obj_normal: Vec3,
-    obj_tangent: Vec3,
-    uv0: [f64; 2],
-    uv1: [f64; 2],
-    color: [f64; 4],
-}
+/// Per-vertex data after the vertex stage, as the varyings carry it: one value per
+/// [`Raw::VARYINGS`], interpolated alike.
+#[derive(Copy, Clone, Debug)]
+struct Raws([Value; 9]);
 
 impl Raws {
-    fn lerp3(v: [&Raws; 3], b: [f64; 3]) -> Raws {
-        let mix = |f: &dyn Fn(&Raws) -> &[f64]| -> Vec<f64> {
-            let n = f(v[0]).len();
-            (0..n)
-                .map(|k| b[0] * f(v[0])[k] + b[1] * f(v[1])[k] + b[2] * f(v[2])[k])
-                .collect()
-        };
-        let a3 = |x: Vec<f64>| [x[0], x[1], x[2]];
-        let a2 = |x: Vec<f64>| [x[0], x[1]];
-        let a4 = |x: Vec<f64>| [x[0], x[1], x[2], x[3]];
-        Raws {
-            world_pos: a3(mix(&|r| &r.world_pos)),
-            world_normal: a3(mix(&|r| &r.world_normal)),
-            world_tangent: a4(mix(&|r| &r.world_tangent)),
-            obj_pos: a3(mix(&|r| &r.obj_pos)),
-            obj_normal: a3(mix(&|r| &r.obj_normal)),
-            obj_tangent: a3(mix(&|r| &r.obj_tangent)),
-            uv0: a2(mix(&|r| &r.uv0)),
-            uv1: a2(mix(&|r| &r.uv1)),
-            color: a4(mix(&|r| &r.color)),
-        }
+    fn slot(r: Raw) -> usize {
+        Raw::VARYINGS
+            .iter()
+            .position(|v| *v == r)
+            .expect("a varying")
     }
-}
 
-/// The guarded normalize of the generated code (`mg_normalize_v3f32`).
-fn n3(v: Vec3) -> Vec3 {
-    let d = dot(v, v);
-    if d <= f32::MIN_POSITIVE as f64 {
-        [0.0; 3]
-    } else {
-        v.map(|x| x / d.sqrt())
+    fn get(&self, r: Raw) -> Value {
+        self.0[Raws::slot(r)]
+    }
+
+    fn get3(&self, r: Raw) -> Vec3 {
+        xyz4(self.get(r))
+    }
+
+    fn set(&mut self, r: Raw, v: &[f64]) {
+        self.0[Raws::slot(r)] = Value::from_slice(v);
+    }
+
+    /// What the vertex stage passes on for one vertex, from its attributes (the object-space
+    /// position and normal possibly displaced by `vertex_output`), as `vs_main`'s tail does.
+    fn of_vertex(
+        scene: &Scene,
+        obj: [Vec3; 2],
+        tangent: [f64; 4],
+        uv: [[f64; 2]; 2],
+        color: [f64; 4],
+    ) -> Raws {
+        let [p, n] = obj;
+        let nm = scene.normal_matrix();
+        let t = [tangent[0], tangent[1], tangent[2]];
+        let wt = transform(&scene.model, [t[0], t[1], t[2], 0.0]);
+        let mut r = Raws([Value::splat(0, 0.0); 9]);
+        r.set(
+            Raw::WorldPos,
+            &xyz(transform(&scene.model, [p[0], p[1], p[2], 1.0])),
+        );
+        r.set(
+            Raw::WorldNormal,
+            &xyz(transform(&nm, [n[0], n[1], n[2], 0.0])),
+        );
+        r.set(Raw::WorldTangent, &[wt[0], wt[1], wt[2], tangent[3]]);
+        r.set(Raw::ObjPos, &p);
+        r.set(Raw::ObjNormal, &n);
+        r.set(Raw::ObjTangent, &t);
+        r.set(Raw::Uv0, &uv[0]);
+        r.set(Raw::Uv1, &uv[1]);
+        r.set(Raw::Color, &color);
+        r
+    }
+
+    fn lerp3(v: [&Raws; 3], b: [f64; 3]) -> Raws {
+        let mut out = *v[0];
+        for (k, slot) in out.0.iter_mut().enumerate() {
+            let vals = v.map(|r| r.0[k]);
+            let mixed: Vec<f64> = (0..vals[0].len())
+                .map(|i| (0..3).map(|j| b[j] * vals[j].as_slice()[i]).sum())
+                .collect();
+            *slot = Value::from_slice(&mixed);
+        }
+        out
     }
 }
 
@@ -147,8 +169,10 @@ fn xyz(v: [f64; 4]) -> Vec3 {
     [v[0], v[1], v[2]]
 }
 
-fn v3(v: Vec3) -> Value {
-    Value::from_slice(&v)
+/// A column-major matrix's columns (the first `n` rows of the first `n`), concatenated: the
+/// row-major elements of the Cg matrix that WGSL reads as that matrix.
+fn columns(m: &scene::Mat4, n: usize) -> Vec<f64> {
+    m.iter().take(n).flat_map(|c| c[..n].to_vec()).collect()
 }
 
 /// One point's environment: interpolated data, scene, properties and textures.
@@ -157,34 +181,9 @@ struct Point<'a> {
     setup: &'a Setup<'a>,
     material: &'a Material,
     textures: &'a [Option<Texture>],
-    normal3: [[f64; 3]; 3],
-}
-
-impl Point<'_> {
-    fn world(&self, input: Input) -> Vec3 {
-        xyz4(self.input(input))
-    }
-
-    fn bitangent(&self) -> Vec3 {
-        let (n, t) = (
-            self.world(Input::Normal(Space::World)),
-            self.world(Input::Tangent(Space::World)),
-        );
-        cross(n, t).map(|x| x * self.raws.world_tangent[3])
-    }
-
-    fn to_tangent(&self, d: Vec3) -> Vec3 {
-        let (t, n) = (
-            self.world(Input::Tangent(Space::World)),
-            self.world(Input::Normal(Space::World)),
-        );
-        [dot(t, d), dot(self.bitangent(), d), dot(n, d)]
-    }
-
-    fn view_dir(&self, d: Vec3) -> Vec3 {
-        let view = self.setup.scene.view();
-        xyz(transform(&view, [d[0], d[1], d[2], 0.0]))
-    }
+    /// The scene values as the IR reads them ([`Raw::View`], [`Raw::NormalMatrix`], ...).
+    view: Value,
+    normal_matrix: Value,
 }
 
 fn xyz4(v: Value) -> Vec3 {
@@ -193,62 +192,17 @@ fn xyz4(v: Value) -> Vec3 {
 }
 
 impl Env for Point<'_> {
-    fn input(&self, input: Input) -> Value {
-        let r = &self.raws;
+    fn input(&self, raw: Raw) -> Value {
         let scene = self.setup.scene;
-        match input {
-            Input::Uv(0) => Value::from_slice(&r.uv0),
-            Input::Uv(_) => Value::from_slice(&r.uv1),
-            Input::VertexColor => Value::from_slice(&r.color),
-            Input::Time => Value::from_slice(&[scene.time]),
-            Input::LightColor => v3(scene.light_color),
-            Input::Ambient => v3(scene.ambient),
-            Input::CameraPos => v3(scene.eye),
-            Input::LightDir => {
-                let l = scene.light_pos();
-                let d = if l[3] == 0.0 {
-                    xyz(l)
-                } else {
-                    scene::sub(xyz(l), r.world_pos)
-                };
-                v3(n3(d))
-            }
-            Input::TangentSign => Value::from_slice(&[r.world_tangent[3]]),
-            Input::Position(Space::Object) => v3(r.obj_pos),
-            Input::Position(Space::World) => v3(r.world_pos),
-            Input::Position(Space::View) => {
-                let view = scene.view();
-                v3(xyz(transform(
-                    &view,
-                    [r.world_pos[0], r.world_pos[1], r.world_pos[2], 1.0],
-                )))
-            }
-            Input::Position(Space::Tangent) => v3(self.to_tangent(r.world_pos)),
-            Input::Normal(Space::World) => v3(n3(r.world_normal)),
-            Input::Normal(Space::Object) => v3(n3(r.obj_normal)),
-            Input::Normal(Space::View) => {
-                v3(n3(self.view_dir(self.world(Input::Normal(Space::World)))))
-            }
-            Input::Normal(Space::Tangent) => v3([0.0, 0.0, 1.0]),
-            Input::Tangent(Space::World) => v3(n3(xyz(r.world_tangent))),
-            Input::Tangent(Space::Object) => v3(n3(r.obj_tangent)),
-            Input::Tangent(Space::View) => {
-                v3(n3(self.view_dir(self.world(Input::Tangent(Space::World)))))
-            }
-            Input::Tangent(Space::Tangent) => v3([1.0, 0.0, 0.0]),
-            Input::ViewDir(Space::World) => v3(n3(scene::sub(scene.eye, r.world_pos))),
-            Input::ViewDir(Space::Object) => {
-                // transpose(normal matrix) * V: the inverse model matrix for directions.
-                let v = self.world(Input::ViewDir(Space::World));
-                let m = &self.normal3;
-                v3(n3([dot(m[0], v), dot(m[1], v), dot(m[2], v)]))
-            }
-            Input::ViewDir(Space::View) => {
-                v3(n3(self.view_dir(self.world(Input::ViewDir(Space::World)))))
-            }
-            Input::ViewDir(Space::Tangent) => {
-                v3(n3(self.to_tangent(self.world(Input::ViewDir(Space::World)))))
-            }
+        match raw {
+            Raw::Time => Value::from_slice(&[scene.time]),
+            Raw::LightPos => Value::from_slice(&scene.light_pos()),
+            Raw::LightColor => Value::from_slice(&scene.light_color),
+            Raw::Ambient => Value::from_slice(&scene.ambient),
+            Raw::CameraPos => Value::from_slice(&scene.eye),
+            Raw::View => self.view,
+            Raw::NormalMatrix => self.normal_matrix,
+            varying => self.raws.get(varying),
         }
     }
 
@@ -307,19 +261,15 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         })
         .collect();
     let scene = setup.scene;
-    let nm = scene.normal_matrix();
-    // transpose of the normal matrix's 3x3, as rows.
-    let normal3 = [
-        [nm[0][0], nm[0][1], nm[0][2]],
-        [nm[1][0], nm[1][1], nm[1][2]],
-        [nm[2][0], nm[2][1], nm[2][2]],
-    ];
+    let view = Value::from_slice(&columns(&scene.view(), 4));
+    let normal_matrix = Value::from_slice(&columns(&scene.normal_matrix(), 3));
     let point = |raws: Raws| Point {
         raws,
         setup,
         material,
         textures: &textures,
-        normal3,
+        view,
+        normal_matrix,
     };
 
     // Vertex stage.
@@ -338,20 +288,16 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         .map(|v| {
             let f = |a: &[f32]| a.iter().map(|x| *x as f64).collect::<Vec<f64>>();
             let (p, n, t) = (f(&v.position), f(&v.normal), f(&v.tangent));
-            let attr = Raws {
-                obj_pos: [p[0], p[1], p[2]],
-                obj_normal: [n[0], n[1], n[2]],
-                obj_tangent: [t[0], t[1], t[2]],
-                uv0: [v.uv0[0] as f64, v.uv0[1] as f64],
-                uv1: [v.uv1[0] as f64, v.uv1[1] as f64],
-                color: std::array::from_fn(|k| v.color[k] as f64),
-                world_tangent: {
-                    let w = transform(&scene.model, [t[0], t[1], t[2], 0.0]);
-                    [w[0], w[1], w[2], t[3]]
-                },
-                world_pos: xyz(transform(&scene.model, [p[0], p[1], p[2], 1.0])),
-                world_normal: xyz(transform(&nm, [n[0], n[1], n[2], 0.0])),
-            };
+            let uv = [v.uv0.map(f64::from), v.uv1.map(f64::from)];
+            let color = v.color.map(f64::from);
+            let tangent = [t[0], t[1], t[2], t[3]];
+            let attr = Raws::of_vertex(
+                scene,
+                [[p[0], p[1], p[2]], [n[0], n[1], n[2]]],
+                tangent,
+                uv,
+                color,
+            );
             let mut out = attr;
             if !vroots.is_empty() {
                 let env = point(attr);
@@ -362,24 +308,20 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                     Some(&vlive),
                     true,
                 );
-                if let Some(h) = material.roots.vertex_position {
-                    out.obj_pos = xyz4(values[h.index()][0]);
-                }
-                if let Some(h) = material.roots.vertex_normal {
-                    out.obj_normal = xyz4(values[h.index()][0]);
-                }
-                out.world_pos = xyz(transform(
-                    &scene.model,
-                    [out.obj_pos[0], out.obj_pos[1], out.obj_pos[2], 1.0],
-                ));
-                out.world_normal = xyz(transform(
-                    &nm,
-                    [out.obj_normal[0], out.obj_normal[1], out.obj_normal[2], 0.0],
-                ));
+                let pos = material
+                    .roots
+                    .vertex_position
+                    .map_or(attr.get3(Raw::ObjPos), |h| xyz4(values[h.index()][0]));
+                let normal = material
+                    .roots
+                    .vertex_normal
+                    .map_or(attr.get3(Raw::ObjNormal), |h| xyz4(values[h.index()][0]));
+                out = Raws::of_vertex(scene, [pos, normal], tangent, uv, color);
             }
+            let wp = out.get3(Raw::WorldPos);
             let clip = transform(
                 &scene.view_proj(setup.width as f64 / setup.height as f64),
-                [out.world_pos[0], out.world_pos[1], out.world_pos[2], 1.0],
+                [wp[0], wp[1], wp[2], 1.0],
             );
             (out, clip)
         })
@@ -667,24 +609,17 @@ pub fn probe_values(
         textures: &[],
         emulation,
     };
-    let n = probe.normal;
-    let raws = Raws {
-        world_pos: probe.position,
-        world_normal: n,
-        world_tangent: probe.tangent,
-        obj_pos: probe.position,
-        obj_normal: n,
-        obj_tangent: [probe.tangent[0], probe.tangent[1], probe.tangent[2]],
-        uv0: probe.uv0,
-        uv1: probe.uv1,
-        color: probe.color,
-    };
+    // The object transform is the identity: object space is world space.
+    let t = probe.tangent;
+    let obj = [probe.position, probe.normal];
+    let raws = Raws::of_vertex(&scene, obj, t, [probe.uv0, probe.uv1], probe.color);
     let env = Point {
         raws,
         setup: &setup,
         material,
         textures: &textures,
-        normal3: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        view: Value::from_slice(&columns(&scene.view(), 4)),
+        normal_matrix: Value::from_slice(&columns(&scene.normal_matrix(), 3)),
     };
     Ok(eval::evaluate(&material.module, &env, emulation, None))
 }

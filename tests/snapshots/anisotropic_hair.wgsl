@@ -45,27 +45,6 @@ struct Varyings {
     @location(2) world_tangent: vec4<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
-fn mg_pow_f32(x: f32, e: f32) -> f32 {
-    return select(select(0.0f, 1.0f, e <= 0.0f), pow(x, e), x > 0.0f);
-}
-
-fn mg_smoothstep_f32(e0: f32, e1: f32, x: f32) -> f32 {
-    let d = select(e1 - e0, 1.1754944e-38f, e1 == e0);
-    let t = saturate((x - e0) / d);
-    return t * t * (3.0f - 2.0f * t);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -81,45 +60,97 @@ fn vs_main(in: VertexIn) -> Varyings {
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_amb_0 = material._Color.xyz;
-    let in_ambient = scene.ambient.xyz;
-    let n_amb_out = (in_ambient * n_amb_0);
-    let in_light_color = scene.light_color.xyz;
+    let n_amb_out = (scene.ambient.xyz * n_amb_0);
     let n_spec_k_0 = material._SpecColor.xyz;
-    let n_spec_k_out = (n_spec_k_0 * in_light_color);
-    let in_position_world = v.world_pos;
-    let in_view_dir_world = mg_normalize_v3f32(scene.camera_pos.xyz - in_position_world);
-    let in_light_dir = mg_light_dir(in_position_world);
+    let n_spec_k_out = (n_spec_k_0 * scene.light_color.xyz);
+    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
+    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
+    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
+    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
+    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
+    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
+    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
+    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
     let n_minus_l_out = -(in_light_dir);
     let n_lv_out = (in_light_dir + in_view_dir_world);
     let n_lv_len2_out = dot(n_lv_out, n_lv_out);
-    let n_lv_inv_out = inverseSqrt(max(n_lv_len2_out, 1.1754944e-38f));
+    let n_lv_inv_0 = max(n_lv_len2_out, 1.1754944e-38f);
+    let n_lv_inv_out = inverseSqrt(n_lv_inv_0);
     let n_h_0 = vec3<f32>(n_lv_inv_out);
     let n_h_out = (n_lv_out * n_h_0);
-    let in_tangent_world = mg_normalize_v3f32(v.world_tangent.xyz);
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
+    let in_tangent_world_0 = v.world_tangent.xyz;
+    let in_tangent_world_1 = dot(in_tangent_world_0, in_tangent_world_0);
+    let in_tangent_world_2 = max(in_tangent_world_1, 1.1754944e-38f);
+    let in_tangent_world_3 = inverseSqrt(in_tangent_world_2);
+    let in_tangent_world_4 = vec3<f32>(in_tangent_world_3);
+    let in_tangent_world_5 = (in_tangent_world_0 * in_tangent_world_4);
+    let in_tangent_world_6 = (in_tangent_world_1 <= 1.1754944e-38f);
+    let in_tangent_world = select(in_tangent_world_5, vec3<f32>(0.0f), in_tangent_world_6);
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
     let n_diffuse_0 = dot(in_light_dir, in_normal_world);
     let n_diffuse_1 = max(n_diffuse_0, 0.0f);
-    let n_diffuse_2 = (in_light_color * n_amb_0);
+    let n_diffuse_2 = (scene.light_color.xyz * n_amb_0);
     let n_diffuse_3 = vec3<f32>(n_diffuse_1);
     let n_diffuse_out = (n_diffuse_2 * n_diffuse_3);
     let n_lit_out = (n_diffuse_out + n_amb_out);
     let n_bitangent_out = cross(in_normal_world, in_tangent_world);
     let n_stripe_n_out = (in_normal_world + n_bitangent_out);
-    let n_glint_n_out = mg_normalize_v3f32(n_stripe_n_out);
+    let n_glint_n_0 = dot(n_stripe_n_out, n_stripe_n_out);
+    let n_glint_n_1 = max(n_glint_n_0, 1.1754944e-38f);
+    let n_glint_n_2 = inverseSqrt(n_glint_n_1);
+    let n_glint_n_3 = vec3<f32>(n_glint_n_2);
+    let n_glint_n_4 = (n_stripe_n_out * n_glint_n_3);
+    let n_glint_n_5 = (n_glint_n_0 <= 1.1754944e-38f);
+    let n_glint_n_out = select(n_glint_n_4, vec3<f32>(0.0f), n_glint_n_5);
     let n_r_out = reflect(n_minus_l_out, n_glint_n_out);
     let n_r_dot_v_out = dot(n_r_out, in_view_dir_world);
     let n_r_dot_v0_out = max(n_r_dot_v_out, 0.0f);
-    let n_glint_out = mg_pow_f32(n_r_dot_v0_out, material._GlintPower);
+    let n_glint_0 = (n_r_dot_v0_out > 0.0f);
+    let n_glint_1 = pow(n_r_dot_v0_out, material._GlintPower);
+    let n_glint_2 = (material._GlintPower <= 0.0f);
+    let n_glint_3 = select(0.0f, 1.0f, n_glint_2);
+    let n_glint_out = select(n_glint_3, n_glint_1, n_glint_0);
     let n_n_shift_0 = vec3<f32>(material._Shift);
     let n_n_shift_out = (in_normal_world * n_n_shift_0);
     let n_t_shifted_out = (in_tangent_world + n_n_shift_out);
-    let n_t_dir_out = mg_normalize_v3f32(n_t_shifted_out);
+    let n_t_dir_0 = dot(n_t_shifted_out, n_t_shifted_out);
+    let n_t_dir_1 = max(n_t_dir_0, 1.1754944e-38f);
+    let n_t_dir_2 = inverseSqrt(n_t_dir_1);
+    let n_t_dir_3 = vec3<f32>(n_t_dir_2);
+    let n_t_dir_4 = (n_t_shifted_out * n_t_dir_3);
+    let n_t_dir_5 = (n_t_dir_0 <= 1.1754944e-38f);
+    let n_t_dir_out = select(n_t_dir_4, vec3<f32>(0.0f), n_t_dir_5);
     let n_t_dot_h_out = dot(n_t_dir_out, n_h_out);
-    let n_dir_atten_out = mg_smoothstep_f32(-1.0f, 0.0f, n_t_dot_h_out);
+    let n_dir_atten_0 = (n_t_dot_h_out - -1.0f);
+    let n_dir_atten_1 = saturate(n_dir_atten_0);
+    let n_dir_atten_2 = (2.0f * n_dir_atten_1);
+    let n_dir_atten_3 = (3.0f - n_dir_atten_2);
+    let n_dir_atten_4 = (n_dir_atten_1 * n_dir_atten_1);
+    let n_dir_atten_out = (n_dir_atten_4 * n_dir_atten_3);
     let n_tdh2_out = (n_t_dot_h_out * n_t_dot_h_out);
     let n_sin2_out = (1.0f - n_tdh2_out);
-    let n_sin_th_out = sqrt(max(n_sin2_out, 0.0f));
-    let n_log_sin_out = log2(max(n_sin_th_out, 1.1754944e-38f));
+    let n_sin_th_0 = max(n_sin2_out, 0.0f);
+    let n_sin_th_out = sqrt(n_sin_th_0);
+    let n_log_sin_0 = max(n_sin_th_out, 1.1754944e-38f);
+    let n_log_sin_out = log2(n_log_sin_0);
     let n_log_pow_out = (n_log_sin_out * material._Exponent);
     let n_aniso_out = exp2(n_log_pow_out);
     let n_aniso_a_out = (n_aniso_out * n_dir_atten_out);

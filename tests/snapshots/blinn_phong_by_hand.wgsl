@@ -46,22 +46,6 @@ struct Varyings {
     @location(2) uv0: vec2<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
-fn mg_pow_schlick_f32(x: f32, n: f32) -> f32 {
-    let d = n - n * x + x;
-    return x / select(d, 1.0f, d == 0.0f);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -76,34 +60,65 @@ fn vs_main(in: VertexIn) -> Varyings {
 
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
-    let in_position_world = v.world_pos;
-    let in_light_dir = mg_light_dir(in_position_world);
-    let in_view_dir_world = mg_normalize_v3f32(scene.camera_pos.xyz - in_position_world);
-    let in_light_color = scene.light_color.xyz;
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
+    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
+    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
+    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
+    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
+    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
+    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
+    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
+    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
     let n_i_specular_0 = material._SpecColor.xyz;
     let n_i_specular_1 = (in_light_dir + in_view_dir_world);
-    let n_i_specular_2 = mg_normalize_v3f32(n_i_specular_1);
-    let n_i_specular_3 = dot(in_normal_world, n_i_specular_2);
-    let n_i_specular_4 = max(n_i_specular_3, 0.0f);
-    let n_i_specular_5 = mg_pow_schlick_f32(n_i_specular_4, material._Shininess);
-    let n_i_specular_6 = (in_light_color * n_i_specular_0);
-    let n_i_specular_7 = vec3<f32>(n_i_specular_5);
-    let n_i_specular_out = (n_i_specular_6 * n_i_specular_7);
-    let in_uv0 = v.uv0;
-    let n_tex_rgba = textureSample(t__MainTex, s__MainTex, in_uv0);
+    let n_i_specular_2 = dot(n_i_specular_1, n_i_specular_1);
+    let n_i_specular_3 = max(n_i_specular_2, 1.1754944e-38f);
+    let n_i_specular_4 = inverseSqrt(n_i_specular_3);
+    let n_i_specular_5 = vec3<f32>(n_i_specular_4);
+    let n_i_specular_6 = (n_i_specular_1 * n_i_specular_5);
+    let n_i_specular_7 = (n_i_specular_2 <= 1.1754944e-38f);
+    let n_i_specular_8 = select(n_i_specular_6, vec3<f32>(0.0f), n_i_specular_7);
+    let n_i_specular_9 = dot(in_normal_world, n_i_specular_8);
+    let n_i_specular_10 = max(n_i_specular_9, 0.0f);
+    let n_i_specular_11 = (material._Shininess * n_i_specular_10);
+    let n_i_specular_12 = (material._Shininess - n_i_specular_11);
+    let n_i_specular_13 = (n_i_specular_12 + n_i_specular_10);
+    let n_i_specular_14 = (n_i_specular_13 == 0.0f);
+    let n_i_specular_15 = select(n_i_specular_13, 1.0f, n_i_specular_14);
+    let n_i_specular_16 = (n_i_specular_10 / n_i_specular_15);
+    let n_i_specular_17 = (scene.light_color.xyz * n_i_specular_0);
+    let n_i_specular_18 = vec3<f32>(n_i_specular_16);
+    let n_i_specular_out = (n_i_specular_17 * n_i_specular_18);
+    let n_tex_rgba = textureSample(t__MainTex, s__MainTex, v.uv0);
     let n_k_diffuse_0 = n_tex_rgba.xyz;
     let n_k_diffuse_1 = material._Color.xyz;
     let n_k_diffuse_out = (n_k_diffuse_0 * n_k_diffuse_1);
     let n_i_diffuse_0 = dot(in_light_dir, in_normal_world);
     let n_i_diffuse_1 = max(n_i_diffuse_0, 0.0f);
-    let n_i_diffuse_2 = (in_light_color * n_k_diffuse_out);
+    let n_i_diffuse_2 = (scene.light_color.xyz * n_k_diffuse_out);
     let n_i_diffuse_3 = vec3<f32>(n_i_diffuse_1);
     let n_i_diffuse_out = (n_i_diffuse_2 * n_i_diffuse_3);
     let n_k_ambient_0 = material._AmbientColor.xyz;
     let n_k_ambient_out = (n_k_diffuse_out * n_k_ambient_0);
-    let in_ambient = scene.ambient.xyz;
-    let n_i_ambient_out = (in_ambient * n_k_ambient_out);
+    let n_i_ambient_out = (scene.ambient.xyz * n_k_ambient_out);
     let n_sum_ad_out = (n_i_ambient_out + n_i_diffuse_out);
     let n_sum_out = (n_sum_ad_out + n_i_specular_out);
     return vec4<f32>(n_sum_out, 1.0f);

@@ -43,17 +43,6 @@ struct Varyings {
     @location(1) world_normal: vec3<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -67,9 +56,21 @@ fn vs_main(in: VertexIn) -> Varyings {
 
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
-    let in_position_world = v.world_pos;
-    let in_view_dir_world = mg_normalize_v3f32(scene.camera_pos.xyz - in_position_world);
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
+    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
+    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
+    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
+    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
+    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
+    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
+    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
+    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
     let n_f_0 = dot(in_normal_world, in_view_dir_world);
     let n_f_1 = saturate(n_f_0);
     let n_f_2 = (1.0f - n_f_1);
@@ -80,13 +81,22 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_f_7 = (n_f_6 * n_f_5);
     let n_f_out = (material._F0 + n_f_7);
     let n_ambient_0 = material._Color.xyz;
-    let in_ambient = scene.ambient.xyz;
-    let n_ambient_out = (in_ambient * n_ambient_0);
-    let in_light_dir = mg_light_dir(in_position_world);
-    let in_light_color = scene.light_color.xyz;
+    let n_ambient_out = (scene.ambient.xyz * n_ambient_0);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
     let n_diffuse_0 = dot(in_light_dir, in_normal_world);
     let n_diffuse_1 = max(n_diffuse_0, 0.0f);
-    let n_diffuse_2 = (in_light_color * n_ambient_0);
+    let n_diffuse_2 = (scene.light_color.xyz * n_ambient_0);
     let n_diffuse_3 = vec3<f32>(n_diffuse_1);
     let n_diffuse_out = (n_diffuse_2 * n_diffuse_3);
     let n_base_out = (n_diffuse_out + n_ambient_out);

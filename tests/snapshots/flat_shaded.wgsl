@@ -37,17 +37,6 @@ struct Varyings {
     @location(0) world_pos: vec3<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -61,18 +50,32 @@ fn vs_main(in: VertexIn) -> Varyings {
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_amb_0 = material._Color.xyz;
-    let in_ambient = scene.ambient.xyz;
-    let n_amb_out = (in_ambient * n_amb_0);
-    let in_position_world = v.world_pos;
-    let n_dp_dy_out = dpdy(in_position_world);
-    let n_dp_dx_out = dpdx(in_position_world);
+    let n_amb_out = (scene.ambient.xyz * n_amb_0);
+    let n_dp_dy_out = dpdy(v.world_pos);
+    let n_dp_dx_out = dpdx(v.world_pos);
     let n_face_out = cross(n_dp_dy_out, n_dp_dx_out);
-    let n_face_n_out = mg_normalize_v3f32(n_face_out);
-    let in_light_dir = mg_light_dir(in_position_world);
-    let in_light_color = scene.light_color.xyz;
+    let n_face_n_0 = dot(n_face_out, n_face_out);
+    let n_face_n_1 = max(n_face_n_0, 1.1754944e-38f);
+    let n_face_n_2 = inverseSqrt(n_face_n_1);
+    let n_face_n_3 = vec3<f32>(n_face_n_2);
+    let n_face_n_4 = (n_face_out * n_face_n_3);
+    let n_face_n_5 = (n_face_n_0 <= 1.1754944e-38f);
+    let n_face_n_out = select(n_face_n_4, vec3<f32>(0.0f), n_face_n_5);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
     let n_diffuse_0 = dot(in_light_dir, n_face_n_out);
     let n_diffuse_1 = max(n_diffuse_0, 0.0f);
-    let n_diffuse_2 = (in_light_color * n_amb_0);
+    let n_diffuse_2 = (scene.light_color.xyz * n_amb_0);
     let n_diffuse_3 = vec3<f32>(n_diffuse_1);
     let n_diffuse_out = (n_diffuse_2 * n_diffuse_3);
     let n_lit_out = (n_diffuse_out + n_amb_out);

@@ -47,21 +47,6 @@ struct Varyings {
     @location(2) uv0: vec2<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
-fn mg_pow_f32(x: f32, e: f32) -> f32 {
-    return select(select(0.0f, 1.0f, e <= 0.0f), pow(x, e), x > 0.0f);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -80,40 +65,70 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_spec_color_out = n_spec_color_0.xyz;
     let n_glow_0 = vec3<f32>(material._Glow);
     let n_glow_out = (vec3<f32>(1.0f, 0.5f, 0.125f) * n_glow_0);
-    let in_uv0 = v.uv0;
-    let n_tex_rgba = textureSample(t__MainTex, s__MainTex, in_uv0);
+    let n_tex_rgba = textureSample(t__MainTex, s__MainTex, v.uv0);
     let n_alpha_0 = n_tex_rgba.w;
     let n_alpha_out = (n_alpha_0 * material._Alpha);
     let n_albedo_0 = n_tex_rgba.xyz;
     let n_albedo_1 = material._Tint.xyz;
     let n_albedo_out = (n_albedo_0 * n_albedo_1);
     let n_emission_out = (n_glow_out * n_albedo_out);
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
-    let in_position_world = v.world_pos;
-    let in_light_dir = mg_light_dir(in_position_world);
-    let in_light_color = scene.light_color.xyz;
-    let in_ambient = scene.ambient.xyz;
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
     let n_out_0 = dot(in_normal_world, in_light_dir);
     let n_out_1 = max(n_out_0, 0.0f);
-    let n_out_2 = (n_albedo_out * in_light_color);
+    let n_out_2 = (n_albedo_out * scene.light_color.xyz);
     let n_out_3 = vec3<f32>(n_out_1);
     let n_out_4 = (n_out_2 * n_out_3);
-    let in_view_dir_world = mg_normalize_v3f32(scene.camera_pos.xyz - in_position_world);
+    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
+    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
+    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
+    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
+    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
+    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
+    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
+    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
     let n_out_5 = (in_light_dir + in_view_dir_world);
-    let n_out_6 = mg_normalize_v3f32(n_out_5);
-    let n_out_7 = dot(in_normal_world, n_out_6);
-    let n_out_8 = max(n_out_7, 0.0f);
-    let n_out_9 = material._Shininess;
-    let n_out_10 = (n_out_9 * 128.0f);
-    let n_out_11 = mg_pow_f32(n_out_8, n_out_10);
-    let n_out_12 = material._Gloss;
-    let n_out_13 = (n_out_11 * n_out_12);
-    let n_out_14 = (in_light_color * n_spec_color_out);
-    let n_out_15 = vec3<f32>(n_out_13);
-    let n_out_16 = (n_out_14 * n_out_15);
-    let n_out_17 = (n_out_4 + n_out_16);
-    let n_out_18 = (in_ambient * n_albedo_out);
-    let n_out_19 = (n_out_17 + n_out_18);
-    let n_out_20 = (n_out_19 + n_emission_out);
-    return vec4<f32>(n_out_20, n_alpha_out);
+    let n_out_6 = dot(n_out_5, n_out_5);
+    let n_out_7 = max(n_out_6, 1.1754944e-38f);
+    let n_out_8 = inverseSqrt(n_out_7);
+    let n_out_9 = vec3<f32>(n_out_8);
+    let n_out_10 = (n_out_5 * n_out_9);
+    let n_out_11 = (n_out_6 <= 1.1754944e-38f);
+    let n_out_12 = select(n_out_10, vec3<f32>(0.0f), n_out_11);
+    let n_out_13 = dot(in_normal_world, n_out_12);
+    let n_out_14 = max(n_out_13, 0.0f);
+    let n_out_15 = material._Shininess;
+    let n_out_16 = (n_out_15 * 128.0f);
+    let n_out_17 = (n_out_14 > 0.0f);
+    let n_out_18 = pow(n_out_14, n_out_16);
+    let n_out_19 = (n_out_16 <= 0.0f);
+    let n_out_20 = select(0.0f, 1.0f, n_out_19);
+    let n_out_21 = select(n_out_20, n_out_18, n_out_17);
+    let n_out_22 = material._Gloss;
+    let n_out_23 = (n_out_21 * n_out_22);
+    let n_out_24 = (scene.light_color.xyz * n_spec_color_out);
+    let n_out_25 = vec3<f32>(n_out_23);
+    let n_out_26 = (n_out_24 * n_out_25);
+    let n_out_27 = (n_out_4 + n_out_26);
+    let n_out_28 = (scene.ambient.xyz * n_albedo_out);
+    let n_out_29 = (n_out_27 + n_out_28);
+    let n_out_30 = (n_out_29 + n_emission_out);
+    return vec4<f32>(n_out_30, n_alpha_out);
 }

@@ -45,11 +45,6 @@ struct Varyings {
     @location(1) world_normal: vec3<f32>,
 }
 
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -63,9 +58,21 @@ fn vs_main(in: VertexIn) -> Varyings {
 
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
-    let in_position_world = v.world_pos;
-    let in_view_dir_world = mg_normalize_v3f32(scene.camera_pos.xyz - in_position_world);
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
+    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
+    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
+    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
+    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
+    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
+    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
+    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
+    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
     let n_rim_0 = dot(in_normal_world, in_view_dir_world);
     let n_rim_1 = saturate(n_rim_0);
     let n_rim_2 = (1.0f - n_rim_1);
@@ -76,22 +83,20 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_rim_7 = (n_rim_6 * n_rim_5);
     let n_rim_out = (material._RimF0 + n_rim_7);
     let n_half_width_out = (material._LineWidth * 0.5f);
-    let in_camera_pos = scene.camera_pos.xyz;
-    let n_dist_out = distance(in_position_world, in_camera_pos);
+    let n_dist_out = distance(v.world_pos, scene.camera_pos.xyz);
     let n_fade_exp_out = (n_dist_out * material._FadeRate);
     let n_fade_neg_out = -(n_fade_exp_out);
     let n_fade_out = exp2(n_fade_neg_out);
-    let n_line_coord_0 = in_position_world.y;
+    let n_line_coord_0 = v.world_pos.y;
     let n_line_coord_out = (n_line_coord_0 * material._LineDensity);
-    let in_time = scene.time.x;
-    let n_fast_t_out = (in_time * 23.0f);
+    let n_fast_t_out = (scene.time.x * 23.0f);
     let n_wobble_out = cos(n_fast_t_out);
     let n_wobble_lv_out = (n_wobble_out * material._Levels);
     let n_stepped_out = floor(n_wobble_lv_out);
     let n_stepped01_out = (n_stepped_out / material._Levels);
     let n_flicker_d_out = (n_stepped01_out * 0.15f);
     let n_flicker_out = (n_flicker_d_out + 0.85f);
-    let n_scroll_out = (in_time * material._ScrollSpeed);
+    let n_scroll_out = (scene.time.x * material._ScrollSpeed);
     let n_scrolled_out = (n_line_coord_out - n_scroll_out);
     let n_aa_out = fwidth(n_scrolled_out);
     let n_aa_safe_out = max(n_aa_out, 0.0001f);

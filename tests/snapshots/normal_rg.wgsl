@@ -50,21 +50,6 @@ struct Varyings {
     @location(3) uv0: vec2<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
-fn mg_pow_f32(x: f32, e: f32) -> f32 {
-    return select(select(0.0f, 1.0f, e <= 0.0f), pow(x, e), x > 0.0f);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -80,9 +65,8 @@ fn vs_main(in: VertexIn) -> Varyings {
 
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_uv0 = v.uv0;
-    let n_albedo_rgba = textureSample(t__MainTex, s__MainTex, in_uv0);
-    let n_bump_uv_0 = (in_uv0 * material._BumpTiling);
+    let n_albedo_rgba = textureSample(t__MainTex, s__MainTex, v.uv0);
+    let n_bump_uv_0 = (v.uv0 * material._BumpTiling);
     let n_bump_uv_out = (n_bump_uv_0 + material._BumpOffset);
     let n_packed_rgba = textureSample(t__BumpMap, s__BumpMap, n_bump_uv_out);
     let n_n_0 = n_packed_rgba.xy;
@@ -93,12 +77,32 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_n_5 = dot(n_n_4, n_n_4);
     let n_n_6 = (1.0f - n_n_5);
     let n_n_7 = saturate(n_n_6);
-    let n_n_8 = sqrt(max(n_n_7, 0.0f));
-    let n_n_9 = vec3<f32>(n_n_4, n_n_8);
-    let n_n_out = mg_normalize_v3f32(n_n_9);
+    let n_n_8 = max(n_n_7, 0.0f);
+    let n_n_9 = sqrt(n_n_8);
+    let n_n_10 = vec3<f32>(n_n_4, n_n_9);
+    let n_n_11 = dot(n_n_10, n_n_10);
+    let n_n_12 = max(n_n_11, 1.1754944e-38f);
+    let n_n_13 = inverseSqrt(n_n_12);
+    let n_n_14 = vec3<f32>(n_n_13);
+    let n_n_15 = (n_n_10 * n_n_14);
+    let n_n_16 = (n_n_11 <= 1.1754944e-38f);
+    let n_n_out = select(n_n_15, vec3<f32>(0.0f), n_n_16);
     let n_out_0 = n_albedo_rgba.xyz;
-    let in_tangent_world = mg_normalize_v3f32(v.world_tangent.xyz);
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
+    let in_tangent_world_0 = v.world_tangent.xyz;
+    let in_tangent_world_1 = dot(in_tangent_world_0, in_tangent_world_0);
+    let in_tangent_world_2 = max(in_tangent_world_1, 1.1754944e-38f);
+    let in_tangent_world_3 = inverseSqrt(in_tangent_world_2);
+    let in_tangent_world_4 = vec3<f32>(in_tangent_world_3);
+    let in_tangent_world_5 = (in_tangent_world_0 * in_tangent_world_4);
+    let in_tangent_world_6 = (in_tangent_world_1 <= 1.1754944e-38f);
+    let in_tangent_world = select(in_tangent_world_5, vec3<f32>(0.0f), in_tangent_world_6);
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
     let in_tangent_sign = v.world_tangent.w;
     let n_out_1 = cross(in_normal_world, in_tangent_world);
     let n_out_2 = vec3<f32>(in_tangent_sign);
@@ -114,29 +118,54 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_out_12 = (in_normal_world * n_out_11);
     let n_out_13 = (n_out_8 + n_out_10);
     let n_out_14 = (n_out_13 + n_out_12);
-    let n_out_15 = mg_normalize_v3f32(n_out_14);
-    let in_position_world = v.world_pos;
-    let in_light_dir = mg_light_dir(in_position_world);
-    let in_light_color = scene.light_color.xyz;
-    let in_ambient = scene.ambient.xyz;
-    let n_out_16 = dot(n_out_15, in_light_dir);
-    let n_out_17 = max(n_out_16, 0.0f);
-    let n_out_18 = (n_out_0 * in_light_color);
-    let n_out_19 = vec3<f32>(n_out_17);
-    let n_out_20 = (n_out_18 * n_out_19);
-    let in_view_dir_world = mg_normalize_v3f32(scene.camera_pos.xyz - in_position_world);
-    let n_out_21 = -(in_light_dir);
-    let n_out_22 = reflect(n_out_21, n_out_15);
-    let n_out_23 = dot(n_out_22, in_view_dir_world);
-    let n_out_24 = max(n_out_23, 0.0f);
-    let n_out_25 = material._Shininess;
-    let n_out_26 = (n_out_25 * 128.0f);
-    let n_out_27 = mg_pow_f32(n_out_24, n_out_26);
-    let n_out_28 = (in_light_color * vec3<f32>(0.5f));
-    let n_out_29 = vec3<f32>(n_out_27);
-    let n_out_30 = (n_out_28 * n_out_29);
-    let n_out_31 = (n_out_20 + n_out_30);
-    let n_out_32 = (in_ambient * n_out_0);
-    let n_out_33 = (n_out_31 + n_out_32);
-    return vec4<f32>(n_out_33, 1.0f);
+    let n_out_15 = dot(n_out_14, n_out_14);
+    let n_out_16 = max(n_out_15, 1.1754944e-38f);
+    let n_out_17 = inverseSqrt(n_out_16);
+    let n_out_18 = vec3<f32>(n_out_17);
+    let n_out_19 = (n_out_14 * n_out_18);
+    let n_out_20 = (n_out_15 <= 1.1754944e-38f);
+    let n_out_21 = select(n_out_19, vec3<f32>(0.0f), n_out_20);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
+    let n_out_22 = dot(n_out_21, in_light_dir);
+    let n_out_23 = max(n_out_22, 0.0f);
+    let n_out_24 = (n_out_0 * scene.light_color.xyz);
+    let n_out_25 = vec3<f32>(n_out_23);
+    let n_out_26 = (n_out_24 * n_out_25);
+    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
+    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
+    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
+    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
+    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
+    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
+    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
+    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
+    let n_out_27 = -(in_light_dir);
+    let n_out_28 = reflect(n_out_27, n_out_21);
+    let n_out_29 = dot(n_out_28, in_view_dir_world);
+    let n_out_30 = max(n_out_29, 0.0f);
+    let n_out_31 = material._Shininess;
+    let n_out_32 = (n_out_31 * 128.0f);
+    let n_out_33 = (n_out_30 > 0.0f);
+    let n_out_34 = pow(n_out_30, n_out_32);
+    let n_out_35 = (n_out_32 <= 0.0f);
+    let n_out_36 = select(0.0f, 1.0f, n_out_35);
+    let n_out_37 = select(n_out_36, n_out_34, n_out_33);
+    let n_out_38 = (scene.light_color.xyz * vec3<f32>(0.5f));
+    let n_out_39 = vec3<f32>(n_out_37);
+    let n_out_40 = (n_out_38 * n_out_39);
+    let n_out_41 = (n_out_26 + n_out_40);
+    let n_out_42 = (scene.ambient.xyz * n_out_0);
+    let n_out_43 = (n_out_41 + n_out_42);
+    return vec4<f32>(n_out_43, 1.0f);
 }

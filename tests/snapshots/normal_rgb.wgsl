@@ -49,17 +49,6 @@ struct Varyings {
     @location(3) uv0: vec2<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -75,10 +64,9 @@ fn vs_main(in: VertexIn) -> Varyings {
 
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_uv0 = v.uv0;
     let n_uv_0 = material._MainTex_ST.xy;
     let n_uv_1 = material._MainTex_ST.zw;
-    let n_uv_2 = (in_uv0 * n_uv_0);
+    let n_uv_2 = (v.uv0 * n_uv_0);
     let n_uv_out = (n_uv_2 + n_uv_1);
     let n_packed_rgba = textureSample(t__BumpMap, s__BumpMap, n_uv_out);
     let n_n_0 = n_packed_rgba.xyz;
@@ -89,13 +77,32 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_n_5 = (n_n_3 * n_n_4);
     let n_n_6 = n_n_2.z;
     let n_n_7 = vec3<f32>(n_n_5, n_n_6);
-    let n_n_out = mg_normalize_v3f32(n_n_7);
+    let n_n_8 = dot(n_n_7, n_n_7);
+    let n_n_9 = max(n_n_8, 1.1754944e-38f);
+    let n_n_10 = inverseSqrt(n_n_9);
+    let n_n_11 = vec3<f32>(n_n_10);
+    let n_n_12 = (n_n_7 * n_n_11);
+    let n_n_13 = (n_n_8 <= 1.1754944e-38f);
+    let n_n_out = select(n_n_12, vec3<f32>(0.0f), n_n_13);
     let n_albedo_rgba = textureSample(t__MainTex, s__MainTex, n_uv_out);
     let n_tint_0 = n_albedo_rgba.xyz;
     let n_tint_1 = material._Color.xyz;
     let n_tint_out = (n_tint_0 * n_tint_1);
-    let in_tangent_world = mg_normalize_v3f32(v.world_tangent.xyz);
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
+    let in_tangent_world_0 = v.world_tangent.xyz;
+    let in_tangent_world_1 = dot(in_tangent_world_0, in_tangent_world_0);
+    let in_tangent_world_2 = max(in_tangent_world_1, 1.1754944e-38f);
+    let in_tangent_world_3 = inverseSqrt(in_tangent_world_2);
+    let in_tangent_world_4 = vec3<f32>(in_tangent_world_3);
+    let in_tangent_world_5 = (in_tangent_world_0 * in_tangent_world_4);
+    let in_tangent_world_6 = (in_tangent_world_1 <= 1.1754944e-38f);
+    let in_tangent_world = select(in_tangent_world_5, vec3<f32>(0.0f), in_tangent_world_6);
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
     let in_tangent_sign = v.world_tangent.w;
     let n_out_0 = cross(in_normal_world, in_tangent_world);
     let n_out_1 = vec3<f32>(in_tangent_sign);
@@ -111,17 +118,31 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_out_11 = (in_normal_world * n_out_10);
     let n_out_12 = (n_out_7 + n_out_9);
     let n_out_13 = (n_out_12 + n_out_11);
-    let n_out_14 = mg_normalize_v3f32(n_out_13);
-    let in_position_world = v.world_pos;
-    let in_light_dir = mg_light_dir(in_position_world);
-    let in_light_color = scene.light_color.xyz;
-    let in_ambient = scene.ambient.xyz;
-    let n_out_15 = dot(n_out_14, in_light_dir);
-    let n_out_16 = max(n_out_15, 0.0f);
-    let n_out_17 = (n_tint_out * in_light_color);
-    let n_out_18 = vec3<f32>(n_out_16);
-    let n_out_19 = (n_out_17 * n_out_18);
-    let n_out_20 = (in_ambient * n_tint_out);
-    let n_out_21 = (n_out_19 + n_out_20);
-    return vec4<f32>(n_out_21, 1.0f);
+    let n_out_14 = dot(n_out_13, n_out_13);
+    let n_out_15 = max(n_out_14, 1.1754944e-38f);
+    let n_out_16 = inverseSqrt(n_out_15);
+    let n_out_17 = vec3<f32>(n_out_16);
+    let n_out_18 = (n_out_13 * n_out_17);
+    let n_out_19 = (n_out_14 <= 1.1754944e-38f);
+    let n_out_20 = select(n_out_18, vec3<f32>(0.0f), n_out_19);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
+    let n_out_21 = dot(n_out_20, in_light_dir);
+    let n_out_22 = max(n_out_21, 0.0f);
+    let n_out_23 = (n_tint_out * scene.light_color.xyz);
+    let n_out_24 = vec3<f32>(n_out_22);
+    let n_out_25 = (n_out_23 * n_out_24);
+    let n_out_26 = (scene.ambient.xyz * n_tint_out);
+    let n_out_27 = (n_out_25 + n_out_26);
+    return vec4<f32>(n_out_27, 1.0f);
 }

@@ -42,21 +42,6 @@ struct Varyings {
     @location(1) world_normal: vec3<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
-fn mg_pow_f32(x: f32, e: f32) -> f32 {
-    return select(select(0.0f, 1.0f, e <= 0.0f), pow(x, e), x > 0.0f);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -70,29 +55,54 @@ fn vs_main(in: VertexIn) -> Varyings {
 
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
-    let in_position_world = v.world_pos;
-    let in_light_dir = mg_light_dir(in_position_world);
-    let in_view_dir_world = mg_normalize_v3f32(scene.camera_pos.xyz - in_position_world);
-    let in_light_color = scene.light_color.xyz;
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
+    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
+    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
+    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
+    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
+    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
+    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
+    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
+    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
     let n_i_specular_0 = material._SpecColor.xyz;
     let n_i_specular_1 = -(in_light_dir);
     let n_i_specular_2 = reflect(n_i_specular_1, in_normal_world);
     let n_i_specular_3 = dot(n_i_specular_2, in_view_dir_world);
     let n_i_specular_4 = max(n_i_specular_3, 0.0f);
-    let n_i_specular_5 = mg_pow_f32(n_i_specular_4, material._Shininess);
-    let n_i_specular_6 = (in_light_color * n_i_specular_0);
-    let n_i_specular_7 = vec3<f32>(n_i_specular_5);
-    let n_i_specular_out = (n_i_specular_6 * n_i_specular_7);
+    let n_i_specular_5 = (n_i_specular_4 > 0.0f);
+    let n_i_specular_6 = pow(n_i_specular_4, material._Shininess);
+    let n_i_specular_7 = (material._Shininess <= 0.0f);
+    let n_i_specular_8 = select(0.0f, 1.0f, n_i_specular_7);
+    let n_i_specular_9 = select(n_i_specular_8, n_i_specular_6, n_i_specular_5);
+    let n_i_specular_10 = (scene.light_color.xyz * n_i_specular_0);
+    let n_i_specular_11 = vec3<f32>(n_i_specular_9);
+    let n_i_specular_out = (n_i_specular_10 * n_i_specular_11);
     let n_i_diffuse_0 = material._DiffuseColor.xyz;
     let n_i_diffuse_1 = dot(in_light_dir, in_normal_world);
     let n_i_diffuse_2 = max(n_i_diffuse_1, 0.0f);
-    let n_i_diffuse_3 = (in_light_color * n_i_diffuse_0);
+    let n_i_diffuse_3 = (scene.light_color.xyz * n_i_diffuse_0);
     let n_i_diffuse_4 = vec3<f32>(n_i_diffuse_2);
     let n_i_diffuse_out = (n_i_diffuse_3 * n_i_diffuse_4);
     let n_i_ambient_0 = material._AmbientColor.xyz;
-    let in_ambient = scene.ambient.xyz;
-    let n_i_ambient_out = (in_ambient * n_i_ambient_0);
+    let n_i_ambient_out = (scene.ambient.xyz * n_i_ambient_0);
     let n_ambient_plus_diffuse_out = (n_i_ambient_out + n_i_diffuse_out);
     let n_phong_sum_out = (n_ambient_plus_diffuse_out + n_i_specular_out);
     return vec4<f32>(n_phong_sum_out, 1.0f);

@@ -49,27 +49,6 @@ struct Varyings {
     @location(2) obj_normal: vec3<f32>,
 }
 
-// Towards the light: scene.light_pos.w == 0 holds a direction, 1 a point light's position.
-fn mg_light_dir(world_pos: vec3<f32>) -> vec3<f32> {
-    let l = select(scene.light_pos.xyz - world_pos, scene.light_pos.xyz, scene.light_pos.w == 0.0);
-    return mg_normalize_v3f32(l);
-}
-
-fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
-    let d = dot(v, v);
-    return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
-}
-
-fn mg_pow_f32(x: f32, e: f32) -> f32 {
-    return select(select(0.0f, 1.0f, e <= 0.0f), pow(x, e), x > 0.0f);
-}
-
-fn mg_smoothstep_f32(e0: f32, e1: f32, x: f32) -> f32 {
-    let d = select(e1 - e0, 1.1754944e-38f, e1 == e0);
-    let t = saturate((x - e0) / d);
-    return t * t * (3.0f - 2.0f * t);
-}
-
 @vertex
 fn vs_main(in: VertexIn) -> Varyings {
     let obj_pos = in.position;
@@ -84,33 +63,111 @@ fn vs_main(in: VertexIn) -> Varyings {
 
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_position_world = v.world_pos;
-    let in_position_view = (scene.view * vec4<f32>(in_position_world, 1.0)).xyz;
+    let in_position_view_0 = vec4<f32>(v.world_pos, 1.0f);
+    let in_position_view_1 = (scene.view * in_position_view_0);
+    let in_position_view = in_position_view_1.xyz;
     let n_depth_out = length(in_position_view);
-    let n_fog_out = mg_smoothstep_f32(material._FogNear, material._FogFar, n_depth_out);
-    let in_light_color = scene.light_color.xyz;
-    let in_normal_world = mg_normalize_v3f32(v.world_normal);
-    let in_light_dir = mg_light_dir(in_position_world);
+    let n_fog_0 = (material._FogFar - material._FogNear);
+    let n_fog_1 = (material._FogFar == material._FogNear);
+    let n_fog_2 = select(n_fog_0, 1.1754944e-38f, n_fog_1);
+    let n_fog_3 = (n_depth_out - material._FogNear);
+    let n_fog_4 = (n_fog_3 / n_fog_2);
+    let n_fog_5 = saturate(n_fog_4);
+    let n_fog_6 = (2.0f * n_fog_5);
+    let n_fog_7 = (3.0f - n_fog_6);
+    let n_fog_8 = (n_fog_5 * n_fog_5);
+    let n_fog_out = (n_fog_8 * n_fog_7);
+    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
+    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
+    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
+    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
+    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
+    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
+    let in_light_dir_0 = scene.light_pos.xyz;
+    let in_light_dir_1 = scene.light_pos.w;
+    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
+    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
+    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
+    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
+    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
+    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
+    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
+    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
+    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
+    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
     let n_n_dot_l_out = dot(in_normal_world, in_light_dir);
     let n_lit_band_out = step(material._Band, n_n_dot_l_out);
     let n_band_out = mix(material._Shadow, 1.0f, n_lit_band_out);
-    let in_view_dir_world = mg_normalize_v3f32(scene.camera_pos.xyz - in_position_world);
-    let in_view_dir_object = mg_normalize_v3f32(transpose(mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz)) * in_view_dir_world);
-    let in_normal_object = mg_normalize_v3f32(v.obj_normal);
+    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
+    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
+    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
+    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
+    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
+    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
+    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
+    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
+    let in_normal_matrix = mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz);
+    let in_view_dir_object_0 = (in_view_dir_world * in_normal_matrix);
+    let in_view_dir_object_1 = dot(in_view_dir_object_0, in_view_dir_object_0);
+    let in_view_dir_object_2 = max(in_view_dir_object_1, 1.1754944e-38f);
+    let in_view_dir_object_3 = inverseSqrt(in_view_dir_object_2);
+    let in_view_dir_object_4 = vec3<f32>(in_view_dir_object_3);
+    let in_view_dir_object_5 = (in_view_dir_object_0 * in_view_dir_object_4);
+    let in_view_dir_object_6 = (in_view_dir_object_1 <= 1.1754944e-38f);
+    let in_view_dir_object = select(in_view_dir_object_5, vec3<f32>(0.0f), in_view_dir_object_6);
+    let in_normal_object_0 = dot(v.obj_normal, v.obj_normal);
+    let in_normal_object_1 = max(in_normal_object_0, 1.1754944e-38f);
+    let in_normal_object_2 = inverseSqrt(in_normal_object_1);
+    let in_normal_object_3 = vec3<f32>(in_normal_object_2);
+    let in_normal_object_4 = (v.obj_normal * in_normal_object_3);
+    let in_normal_object_5 = (in_normal_object_0 <= 1.1754944e-38f);
+    let in_normal_object = select(in_normal_object_4, vec3<f32>(0.0f), in_normal_object_5);
     let n_facing_out = dot(in_normal_object, in_view_dir_object);
     let n_front_out = step(0.0f, n_facing_out);
     let n_band_front_out = (n_band_out * n_front_out);
     let n_toon_0 = material._Color.xyz;
     let n_toon_1 = vec3<f32>(n_band_front_out);
     let n_toon_out = (n_toon_0 * n_toon_1);
-    let n_toon_lit_out = (n_toon_out * in_light_color);
-    let in_view_dir_view = mg_normalize_v3f32((scene.view * vec4<f32>(in_view_dir_world, 0.0)).xyz);
-    let in_normal_view = mg_normalize_v3f32((scene.view * vec4<f32>(in_normal_world, 0.0)).xyz);
+    let n_toon_lit_out = (n_toon_out * scene.light_color.xyz);
+    let in_view_dir_view_0 = vec4<f32>(in_view_dir_world, 0.0f);
+    let in_view_dir_view_1 = (scene.view * in_view_dir_view_0);
+    let in_view_dir_view_2 = in_view_dir_view_1.xyz;
+    let in_view_dir_view_3 = dot(in_view_dir_view_2, in_view_dir_view_2);
+    let in_view_dir_view_4 = max(in_view_dir_view_3, 1.1754944e-38f);
+    let in_view_dir_view_5 = inverseSqrt(in_view_dir_view_4);
+    let in_view_dir_view_6 = vec3<f32>(in_view_dir_view_5);
+    let in_view_dir_view_7 = (in_view_dir_view_2 * in_view_dir_view_6);
+    let in_view_dir_view_8 = (in_view_dir_view_3 <= 1.1754944e-38f);
+    let in_view_dir_view = select(in_view_dir_view_7, vec3<f32>(0.0f), in_view_dir_view_8);
+    let in_normal_view_0 = vec4<f32>(in_normal_world, 0.0f);
+    let in_normal_view_1 = (scene.view * in_normal_view_0);
+    let in_normal_view_2 = in_normal_view_1.xyz;
+    let in_normal_view_3 = dot(in_normal_view_2, in_normal_view_2);
+    let in_normal_view_4 = max(in_normal_view_3, 1.1754944e-38f);
+    let in_normal_view_5 = inverseSqrt(in_normal_view_4);
+    let in_normal_view_6 = vec3<f32>(in_normal_view_5);
+    let in_normal_view_7 = (in_normal_view_2 * in_normal_view_6);
+    let in_normal_view_8 = (in_normal_view_3 <= 1.1754944e-38f);
+    let in_normal_view = select(in_normal_view_7, vec3<f32>(0.0f), in_normal_view_8);
     let n_n_dot_v_out = dot(in_normal_view, in_view_dir_view);
     let n_edge_out = (1.0f - n_n_dot_v_out);
     let n_edge01_out = saturate(n_edge_out);
-    let n_rim_shape_out = mg_smoothstep_f32(material._RimStart, material._RimEnd, n_edge01_out);
-    let n_rim_out = mg_pow_f32(n_rim_shape_out, material._RimPower);
+    let n_rim_shape_0 = (material._RimEnd - material._RimStart);
+    let n_rim_shape_1 = (material._RimEnd == material._RimStart);
+    let n_rim_shape_2 = select(n_rim_shape_0, 1.1754944e-38f, n_rim_shape_1);
+    let n_rim_shape_3 = (n_edge01_out - material._RimStart);
+    let n_rim_shape_4 = (n_rim_shape_3 / n_rim_shape_2);
+    let n_rim_shape_5 = saturate(n_rim_shape_4);
+    let n_rim_shape_6 = (2.0f * n_rim_shape_5);
+    let n_rim_shape_7 = (3.0f - n_rim_shape_6);
+    let n_rim_shape_8 = (n_rim_shape_5 * n_rim_shape_5);
+    let n_rim_shape_out = (n_rim_shape_8 * n_rim_shape_7);
+    let n_rim_0 = (n_rim_shape_out > 0.0f);
+    let n_rim_1 = pow(n_rim_shape_out, material._RimPower);
+    let n_rim_2 = (material._RimPower <= 0.0f);
+    let n_rim_3 = select(0.0f, 1.0f, n_rim_2);
+    let n_rim_out = select(n_rim_3, n_rim_1, n_rim_0);
     let n_rim_rgb_0 = material._RimColor.xyz;
     let n_rim_rgb_1 = vec3<f32>(n_rim_out);
     let n_rim_rgb_out = (n_rim_rgb_0 * n_rim_rgb_1);

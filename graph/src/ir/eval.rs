@@ -2,9 +2,11 @@
 //! GPU computes in (f32, f16 rounding after each operation, fixed quantisation to 1/256 in
 //! [-2, 2]). Constant folding uses it too, so folded constants and run-time values agree.
 //!
-//! Each op here mirrors the WGSL that `matgraph-codegen` emits for it, guards included.
+//! Each op is implemented here independently of the WGSL writer (`matgraph-codegen`), from its
+//! definition in `ir`: the two test each other. Guards are not ops: the builder lowers them into
+//! the IR (`lower::Builder::pow`, ...), so neither backend writes them.
 
-use crate::ir::{BinaryOp, Input, Module, Op, TernaryOp, UnaryOp};
+use crate::ir::{BinaryOp, Module, Op, Raw, TernaryOp, UnaryOp};
 use crate::types::{Elem, Type};
 
 /// Up to 16 components (a float4x4), row-major for matrices.
@@ -178,33 +180,15 @@ pub fn tiny(elem: Option<Elem>) -> f64 {
     }
 }
 
-/// Guarded pow, as emitted: a base <= 0 gives 0 for exponents > 0 and 1 otherwise.
-pub fn guarded_pow(x: f64, e: f64) -> f64 {
-    if x > 0.0 {
-        x.powf(e)
-    } else if e > 0.0 {
-        0.0
-    } else {
-        1.0
-    }
-}
-
-/// Schlick's x^n ~ x / (n - n x + x); a zero denominator (x = n = 0) gives 0, as emitted.
-pub fn schlick_pow(x: f64, n: f64) -> f64 {
-    let d = n - n * x + x;
-    x / if d == 0.0 { 1.0 } else { d }
-}
-
 /// Computes one pure op from its argument values. `ty` is the result type.
 pub fn apply(op: &Op, ty: Type, args: &[Value], arg_types: &[Type]) -> Value {
     let arg_ty = |i: usize| arg_types[i];
-    let elem = ty.elem();
     match op {
         Op::Literal(l) => Value::from_slice(&l.0),
         Op::Input(_) | Op::Property(_) | Op::Sample { .. } => Value::splat(ty.components(), 0.0),
         Op::Convert(_) => {
             let from = arg_ty(0).elem();
-            args[0].map(|x| match (from, elem) {
+            args[0].map(|x| match (from, ty.elem()) {
                 (_, Some(Elem::Bool)) => f64::from(u8::from(x != 0.0)),
                 (Some(f), Some(Elem::Int)) if f.is_float() => {
                     x.trunc().clamp(i32::MIN as f64, i32::MAX as f64)
@@ -240,14 +224,13 @@ pub fn apply(op: &Op, ty: Type, args: &[Value], arg_types: &[Type]) -> Value {
                     }
                     out
                 }
-                TernaryOp::Smoothstep => {
-                    let tiny = tiny(elem);
+                TernaryOp::Select => {
                     let mut out = *a;
                     for i in 0..a.len() {
-                        let (e0, e1, x) = (a.c[i], b.c[i], c.c[i]);
-                        let d = if e1 == e0 { tiny } else { e1 - e0 };
-                        let t = ((x - e0) / d).clamp(0.0, 1.0);
-                        out.c[i] = t * t * (3.0 - 2.0 * t);
+                        let k = if c.len() == 1 { 0 } else { i };
+                        if c.c[k] != 0.0 {
+                            out.c[i] = b.c[i];
+                        }
                     }
                     out
                 }
@@ -257,27 +240,18 @@ pub fn apply(op: &Op, ty: Type, args: &[Value], arg_types: &[Type]) -> Value {
 }
 
 fn unary(u: UnaryOp, a: &Value, ty: Type) -> Value {
-    let tiny = tiny(ty.elem());
     match u {
         UnaryOp::Negate => a.map(|x| -x),
         UnaryOp::Abs => a.map(f64::abs),
         UnaryOp::Floor => a.map(f64::floor),
         UnaryOp::Fract => a.map(|x| x - x.floor()),
-        UnaryOp::Sqrt => a.map(|x| x.max(0.0).sqrt()),
-        UnaryOp::Rsqrt => a.map(|x| 1.0 / x.max(tiny).sqrt()),
+        UnaryOp::Sqrt => a.map(f64::sqrt),
+        UnaryOp::Rsqrt => a.map(|x| 1.0 / x.sqrt()),
         UnaryOp::Sin => a.map(f64::sin),
         UnaryOp::Cos => a.map(f64::cos),
         UnaryOp::Exp2 => a.map(f64::exp2),
-        UnaryOp::Log2 => a.map(|x| x.max(tiny).log2()),
+        UnaryOp::Log2 => a.map(f64::log2),
         UnaryOp::Saturate => a.map(|x| x.clamp(0.0, 1.0)),
-        UnaryOp::Normalize => {
-            let d = a.dot(a);
-            if d <= tiny {
-                a.map(|_| 0.0)
-            } else {
-                a.map(|x| x / d.sqrt())
-            }
-        }
         UnaryOp::Length => Value::from_slice(&[a.dot(a).sqrt()]),
         // Pointwise there are no neighbours; `evaluate_quad` computes the real derivatives.
         UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth => a.map(|_| 0.0),
@@ -303,13 +277,12 @@ fn binary(op: BinaryOp, a: &Value, b: &Value, ta: Type, tb: Type, ty: Type) -> V
         BinaryOp::Add => a.zip(b, |x, y| x + y),
         BinaryOp::Subtract => a.zip(b, |x, y| x - y),
         BinaryOp::Multiply => a.zip(b, |x, y| x * y),
-        // WGSL's integer division truncates, and x / 0 is x.
-        BinaryOp::Divide if int => a.zip(b, |x, y| if y == 0.0 { x } else { (x / y).trunc() }),
+        // WGSL's integer division truncates.
+        BinaryOp::Divide if int => a.zip(b, |x, y| (x / y).trunc()),
         BinaryOp::Divide => a.zip(b, |x, y| x / y),
         BinaryOp::Min => a.zip(b, f64::min),
         BinaryOp::Max => a.zip(b, f64::max),
-        BinaryOp::Pow => a.zip(b, guarded_pow),
-        BinaryOp::PowSchlick => a.zip(b, schlick_pow),
+        BinaryOp::Pow => a.zip(b, f64::powf),
         BinaryOp::Step => a.zip(b, |edge, x| if x >= edge { 1.0 } else { 0.0 }),
         BinaryOp::Dot => Value::from_slice(&[a.dot(b)]),
         BinaryOp::Cross => {
@@ -324,6 +297,10 @@ fn binary(op: BinaryOp, a: &Value, b: &Value, ta: Type, tb: Type, ty: Type) -> V
             let d = a.zip(b, |x, y| x - y);
             Value::from_slice(&[d.dot(&d).sqrt()])
         }
+        BinaryOp::Less => a.zip(b, |x, y| f64::from(u8::from(x < y))),
+        BinaryOp::LessEqual => a.zip(b, |x, y| f64::from(u8::from(x <= y))),
+        BinaryOp::Greater => a.zip(b, |x, y| f64::from(u8::from(x > y))),
+        BinaryOp::Equal => a.zip(b, |x, y| f64::from(u8::from(x == y))),
         BinaryOp::Reflect => {
             let k = 2.0 * b.dot(a);
             a.zip(b, |i, n| i - k * n)
@@ -375,7 +352,8 @@ pub enum Lod {
 
 /// What the evaluator reads from the mesh, scene and material at one point.
 pub trait Env {
-    fn input(&self, input: Input) -> Value;
+    /// A varying (interpolated) or scene value.
+    fn input(&self, raw: Raw) -> Value;
     fn property(&self, index: u32) -> Value;
     /// Samples texture property `texture` at `coord` (float2 UV, or a float3 cube direction).
     fn sample(&self, texture: u32, coord: &Value, lod: Lod) -> Value;

@@ -5,7 +5,9 @@ use crate::catalog::{Failed, NodeDef};
 use crate::diag::{Code, Diagnostic, codes};
 use crate::eval;
 use crate::format::{NodeDecl, SettingValue, SourceDecl};
-use crate::ir::{BinaryOp, Expr, Handle, Input, Literal, Module, Op, Origin, TernaryOp, UnaryOp};
+use crate::ir::{
+    BinaryOp, Expr, Handle, Input, Literal, Module, Op, Origin, Raw, Space, TernaryOp, UnaryOp,
+};
 use crate::types::{Elem, Type};
 use std::collections::HashMap;
 
@@ -15,6 +17,8 @@ use std::collections::HashMap;
 pub struct Builder {
     pub module: Module,
     dedup: HashMap<(Op, Type), Handle>,
+    /// Each geometric input's lowered value, built on first use.
+    inputs: HashMap<Input, Handle>,
     origin: Option<Origin>,
     /// Internal typing failures (compiler bugs) and non-finite folds, for the current node.
     pub problems: Vec<Problem>,
@@ -31,7 +35,11 @@ pub enum Problem {
 impl Builder {
     /// Sets the node that new expressions are attributed to.
     pub fn begin_node(&mut self, node: u32) {
-        self.origin = Some(Origin { node, port: None });
+        self.origin = Some(Origin {
+            node,
+            port: None,
+            input: None,
+        });
     }
 
     pub fn add(&mut self, op: Op, hint: Option<Type>) -> Handle {
@@ -61,6 +69,7 @@ impl Builder {
         let origin = self.origin.unwrap_or(Origin {
             node: 0,
             port: None,
+            input: None,
         });
         self.module.exprs.push(Expr {
             op: key.0.clone(),
@@ -86,6 +95,18 @@ impl Builder {
             Op::Binary(BinaryOp::Multiply, a, b) if is(b, 1.0) => keep(a),
             Op::Binary(BinaryOp::Multiply, a, b) if is(a, 1.0) => keep(b),
             Op::Binary(BinaryOp::Divide, a, b) if is(b, 1.0) => keep(a),
+            // A select whose condition is known picks its branch (so a guard against a constant
+            // that cannot occur costs nothing).
+            Op::Ternary(TernaryOp::Select, reject, accept, cond) => {
+                let v = self.module.literal(cond);
+                if reject == accept || v.is_some_and(|v| v.iter().all(|c| *c != 0.0)) {
+                    keep(accept)
+                } else if v.is_some_and(|v| v.iter().all(|c| *c == 0.0)) {
+                    keep(reject)
+                } else {
+                    None
+                }
+            }
             _ => None,
         }
     }
@@ -129,7 +150,6 @@ impl Builder {
                     "a power that overflows"
                 }
                 _ if int => "an integer beyond the range of i32",
-                _ if int => "an integer beyond the range of i32",
                 _ => "a value beyond the range of f32",
             };
             self.problems.push(Problem::NotFinite(what.to_owned()));
@@ -158,20 +178,243 @@ impl Builder {
         self.add(Op::Literal(Literal(v)), Some(ty))
     }
 
-    pub fn input(&mut self, input: Input) -> Handle {
-        self.add(Op::Input(input), None)
+    /// A value the IR reads as given (a varying or a scene value).
+    pub fn raw(&mut self, raw: Raw) -> Handle {
+        self.add(Op::Input(raw), None)
     }
 
+    /// The value of a geometric input, lowered on first use over [`Raw`] values: this is the one
+    /// definition of spaces, the view and light directions and the TBN basis that both backends
+    /// read. Its expressions are attributed to the input (generated code calls them
+    /// `in_normal_world`), within the node that first asked.
+    pub fn input(&mut self, input: Input) -> Handle {
+        if let Some(h) = self.inputs.get(&input) {
+            return *h;
+        }
+        let outer = self.origin;
+        let node = outer.map_or(0, |o| o.node);
+        self.origin = Some(Origin {
+            node,
+            port: None,
+            input: Some(input),
+        });
+        let h = self.lower_input(input);
+        let e = &mut self.module.exprs[h.index()];
+        if e.origin.input == Some(input) && e.origin.port.is_none() {
+            e.origin.port = Some("value");
+        }
+        self.origin = outer;
+        self.inputs.insert(input, h);
+        h
+    }
+
+    fn lower_input(&mut self, input: Input) -> Handle {
+        match input {
+            Input::Uv(0) => self.raw(Raw::Uv0),
+            Input::Uv(_) => self.raw(Raw::Uv1),
+            Input::VertexColor => self.raw(Raw::Color),
+            Input::Time => self.raw(Raw::Time),
+            Input::LightColor => self.raw(Raw::LightColor),
+            Input::Ambient => self.raw(Raw::Ambient),
+            Input::CameraPos => self.raw(Raw::CameraPos),
+            Input::Position(Space::Object) => self.raw(Raw::ObjPos),
+            Input::Position(Space::World) => self.raw(Raw::WorldPos),
+            Input::Normal(Space::World) => {
+                let r = self.raw(Raw::WorldNormal);
+                self.normalize(r)
+            }
+            Input::Normal(Space::Object) => {
+                let r = self.raw(Raw::ObjNormal);
+                self.normalize(r)
+            }
+            Input::Tangent(Space::World) => {
+                let r = self.raw(Raw::WorldTangent);
+                let r = self.swizzle(r, &[0, 1, 2]);
+                self.normalize(r)
+            }
+            Input::Tangent(Space::Object) => {
+                let r = self.raw(Raw::ObjTangent);
+                self.normalize(r)
+            }
+            Input::TangentSign => {
+                let r = self.raw(Raw::WorldTangent);
+                self.component(r, 3)
+            }
+            Input::Normal(Space::Tangent) => self.lit(Type::FLOAT3, &[0.0, 0.0, 1.0]),
+            Input::Tangent(Space::Tangent) => self.lit(Type::FLOAT3, &[1.0, 0.0, 0.0]),
+            Input::ViewDir(Space::World) => {
+                let eye = self.raw(Raw::CameraPos);
+                let p = self.raw(Raw::WorldPos);
+                let d = self.sub(eye, p);
+                self.normalize(d)
+            }
+            Input::ViewDir(Space::Object) => {
+                // The transposed normal matrix is the inverse model matrix for directions.
+                let v = self.input(Input::ViewDir(Space::World));
+                let m = self.raw(Raw::NormalMatrix);
+                let d = self.binary(BinaryOp::Mul, m, v);
+                self.normalize(d)
+            }
+            Input::Position(Space::View) => {
+                let p = self.raw(Raw::WorldPos);
+                self.to_view(p, 1.0)
+            }
+            Input::Normal(Space::View)
+            | Input::Tangent(Space::View)
+            | Input::ViewDir(Space::View) => {
+                let world = match input {
+                    Input::Normal(_) => Input::Normal(Space::World),
+                    Input::Tangent(_) => Input::Tangent(Space::World),
+                    _ => Input::ViewDir(Space::World),
+                };
+                let d = self.input(world);
+                let d = self.to_view(d, 0.0);
+                self.normalize(d)
+            }
+            Input::Position(Space::Tangent) => {
+                let p = self.raw(Raw::WorldPos);
+                self.to_tangent(p)
+            }
+            Input::ViewDir(Space::Tangent) => {
+                let v = self.input(Input::ViewDir(Space::World));
+                let v = self.to_tangent(v);
+                self.normalize(v)
+            }
+            Input::LightDir => {
+                // w == 0: xyz is the direction towards the light; w == 1: the light's position.
+                let l = self.raw(Raw::LightPos);
+                let xyz = self.swizzle(l, &[0, 1, 2]);
+                let w = self.component(l, 3);
+                let p = self.raw(Raw::WorldPos);
+                let to_point = self.sub(xyz, p);
+                let zero = self.lit(Type::FLOAT, &[0.0]);
+                let directional = self.binary(BinaryOp::Equal, w, zero);
+                let l = self.select(to_point, xyz, directional);
+                self.normalize(l)
+            }
+        }
+    }
+
+    /// A world point (`w` 1) or direction (`w` 0) in view space.
+    fn to_view(&mut self, v: Handle, w: f64) -> Handle {
+        let w = self.lit(Type::FLOAT, &[w]);
+        let v4 = self.compose(&[v, w]);
+        let view = self.raw(Raw::View);
+        let r = self.binary(BinaryOp::Mul, v4, view);
+        self.swizzle(r, &[0, 1, 2])
+    }
+
+    /// A world vector in the tangent basis: (T.d, B.d, N.d), B = cross(N, T) * handedness.
+    fn to_tangent(&mut self, d: Handle) -> Handle {
+        let t = self.input(Input::Tangent(Space::World));
+        let n = self.input(Input::Normal(Space::World));
+        let bt = self.bitangent();
+        let parts = [self.dot(t, d), self.dot(bt, d), self.dot(n, d)];
+        self.compose(&parts)
+    }
+
+    /// The world bitangent B = cross(N, T) * handedness (not renormalised: N and T are unit and
+    /// orthogonal on the meshes).
+    pub fn bitangent(&mut self) -> Handle {
+        let t = self.input(Input::Tangent(Space::World));
+        let n = self.input(Input::Normal(Space::World));
+        let sign = self.input(Input::TangentSign);
+        let c = self.binary(BinaryOp::Cross, n, t);
+        self.mul(c, sign)
+    }
+
+    /// Element-wise ops, with the guards that make every op total (documented with each op in
+    /// `ir`): sqrt of a negative is 0, rsqrt and log2 floor their argument at the smallest
+    /// normal number of its type. Both backends then compute the plain op.
     pub fn unary(&mut self, op: UnaryOp, a: Handle) -> Handle {
+        let floor = match op {
+            UnaryOp::Sqrt => Some(0.0),
+            UnaryOp::Rsqrt | UnaryOp::Log2 => Some(eval::tiny(self.ty(a).elem())),
+            _ => None,
+        };
+        let a = match floor {
+            Some(k) => {
+                let k = self.splat_const(a, k);
+                self.binary(BinaryOp::Max, a, k)
+            }
+            None => a,
+        };
         self.add(Op::Unary(op, a), None)
     }
 
+    /// Binary ops, with the guards: [`Builder::pow`], and an integer division by zero gives the
+    /// dividend (as WGSL defines it at run time; a constant zero divisor is a WGSL error).
     pub fn binary(&mut self, op: BinaryOp, a: Handle, b: Handle) -> Handle {
-        self.add(Op::Binary(op, a, b), None)
+        match op {
+            BinaryOp::Pow => self.pow(a, b),
+            BinaryOp::Divide if self.ty(b).elem() == Some(Elem::Int) => {
+                let zero = self.splat_const(b, 0.0);
+                let one = self.splat_const(b, 1.0);
+                let is_zero = self.add(Op::Binary(BinaryOp::Equal, b, zero), None);
+                let b = self.select(b, one, is_zero);
+                self.add(Op::Binary(op, a, b), None)
+            }
+            _ => self.add(Op::Binary(op, a, b), None),
+        }
     }
 
     pub fn ternary(&mut self, op: TernaryOp, a: Handle, b: Handle, c: Handle) -> Handle {
         self.add(Op::Ternary(op, a, b, c), None)
+    }
+
+    /// `accept` where `cond` holds, else `reject`.
+    pub fn select(&mut self, reject: Handle, accept: Handle, cond: Handle) -> Handle {
+        self.ternary(TernaryOp::Select, reject, accept, cond)
+    }
+
+    /// Guarded pow: a base <= 0 gives 0 for exponents > 0 and 1 otherwise (WGSL's pow is
+    /// undefined there), never NaN.
+    pub fn pow(&mut self, x: Handle, e: Handle) -> Handle {
+        let zero = self.splat_const(x, 0.0);
+        let one = self.splat_const(x, 1.0);
+        let positive = self.binary(BinaryOp::Greater, x, zero);
+        // A constant base is made positive where the guard discards it, so that folding never
+        // computes an undefined pow.
+        let base = if self.module.literal(x).is_some() {
+            self.select(one, x, positive)
+        } else {
+            x
+        };
+        let p = self.add(Op::Binary(BinaryOp::Pow, base, e), None);
+        let no_growth = self.binary(BinaryOp::LessEqual, e, zero);
+        let at_zero = self.select(zero, one, no_growth);
+        self.select(at_zero, p, positive)
+    }
+
+    /// Schlick's approximation of x^n for x in [0, 1]: x / (n - n x + x); a zero denominator
+    /// (x = n = 0) gives 0.
+    pub fn pow_schlick(&mut self, x: Handle, n: Handle) -> Handle {
+        let nx = self.mul(n, x);
+        let d = self.sub(n, nx);
+        let d = self.add2(d, x);
+        let zero = self.splat_const(d, 0.0);
+        let one = self.splat_const(d, 1.0);
+        let is_zero = self.binary(BinaryOp::Equal, d, zero);
+        let d = self.select(d, one, is_zero);
+        self.binary(BinaryOp::Divide, x, d)
+    }
+
+    /// Hermite smoothstep(edge0, edge1, x); equal edges are a step at edge0 (the width is raised
+    /// to the smallest normal number instead of dividing by zero).
+    pub fn smoothstep(&mut self, e0: Handle, e1: Handle, x: Handle) -> Handle {
+        let width = self.sub(e1, e0);
+        let tiny = self.splat_const(e0, eval::tiny(self.ty(e0).elem()));
+        let equal = self.binary(BinaryOp::Equal, e1, e0);
+        let width = self.select(width, tiny, equal);
+        let from = self.sub(x, e0);
+        let t = self.binary(BinaryOp::Divide, from, width);
+        let t = self.unary(UnaryOp::Saturate, t);
+        let two = self.splat_const(t, 2.0);
+        let three = self.splat_const(t, 3.0);
+        let two_t = self.mul(two, t);
+        let k = self.sub(three, two_t);
+        let tt = self.mul(t, t);
+        self.mul(tt, k)
     }
 
     pub fn swizzle(&mut self, a: Handle, idx: &[u8]) -> Handle {
@@ -234,9 +477,16 @@ impl Builder {
         self.swizzle(a, &[i])
     }
 
-    /// Guarded normalize (the zero vector stays zero).
-    pub fn normalize(&mut self, a: Handle) -> Handle {
-        self.unary(UnaryOp::Normalize, a)
+    /// Guarded normalize: v * inverseSqrt(v . v), and the zero vector (v . v at most the
+    /// smallest normal number) stays zero instead of becoming NaN.
+    pub fn normalize(&mut self, v: Handle) -> Handle {
+        let d = self.dot(v, v);
+        let tiny = self.splat_const(d, eval::tiny(self.ty(d).elem()));
+        let r = self.unary(UnaryOp::Rsqrt, d);
+        let unit = self.mul(v, r);
+        let zero = self.splat_const(v, 0.0);
+        let degenerate = self.binary(BinaryOp::LessEqual, d, tiny);
+        self.select(unit, zero, degenerate)
     }
 
     pub fn dot(&mut self, a: Handle, b: Handle) -> Handle {

@@ -47,7 +47,9 @@ impl Space {
     }
 }
 
-/// Values supplied by the mesh, the interpolators or the scene.
+/// The geometric inputs that nodes ask for (spec section 5). They are not IR ops: the builder
+/// lowers each into IR over [`Raw`] values ([`lower::Builder::input`]), so spaces, the view and
+/// light directions and the TBN basis are defined once, there.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Input {
     /// UV set 0 or 1 (float2).
@@ -85,6 +87,131 @@ impl Input {
             _ => Type::FLOAT3,
         }
     }
+
+    /// A name for generated code (`normal_world`, `light_dir`).
+    pub fn name(self) -> String {
+        let space = |s: Space| Space::NAMES[s as usize];
+        match self {
+            Input::Uv(s) => format!("uv{s}"),
+            Input::Position(s) => format!("position_{}", space(s)),
+            Input::Normal(s) => format!("normal_{}", space(s)),
+            Input::Tangent(s) => format!("tangent_{}", space(s)),
+            Input::ViewDir(s) => format!("view_dir_{}", space(s)),
+            Input::TangentSign => "tangent_sign".into(),
+            Input::VertexColor => "vertex_color".into(),
+            Input::Time => "time".into(),
+            Input::LightDir => "light_dir".into(),
+            Input::LightColor => "light_color".into(),
+            Input::Ambient => "ambient".into(),
+            Input::CameraPos => "camera_pos".into(),
+        }
+    }
+}
+
+/// What the IR reads as given: the per-vertex data the varyings carry and the scene values. Both
+/// backends supply exactly these (the WGSL writer as varyings and uniform members, the reference
+/// from its rasteriser and scene); everything a node derives from them is IR.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Raw {
+    /// float3.
+    WorldPos,
+    /// float3, as interpolated (not unit).
+    WorldNormal,
+    /// float4: xyz the world tangent as interpolated, w the handedness.
+    WorldTangent,
+    /// float3.
+    ObjPos,
+    /// float3, as interpolated.
+    ObjNormal,
+    /// float3, as interpolated.
+    ObjTangent,
+    /// float2.
+    Uv0,
+    /// float2.
+    Uv1,
+    /// float4.
+    Color,
+    /// Seconds (float).
+    Time,
+    /// float4: w = 0, xyz the direction towards a directional light; w = 1, a point light's
+    /// position.
+    LightPos,
+    /// float3.
+    LightColor,
+    /// float3.
+    Ambient,
+    /// float3.
+    CameraPos,
+    /// float4x4, the world-to-view transform as a Cg matrix that row vectors multiply:
+    /// `mul(float4(p, 1), View)` is the view-space point (so its row-major elements are the
+    /// view matrix's columns).
+    View,
+    /// float3x3: `mul(NormalMatrix, d)` takes a world direction to object space (the transposed
+    /// normal matrix, which is the inverse model matrix for directions; its row-major elements are
+    /// the normal matrix's columns).
+    NormalMatrix,
+}
+
+impl Raw {
+    /// The per-vertex values, in varying order (`Varyings` locations follow this order among
+    /// those a material reads).
+    pub const VARYINGS: [Raw; 9] = [
+        Raw::WorldPos,
+        Raw::WorldNormal,
+        Raw::WorldTangent,
+        Raw::ObjPos,
+        Raw::ObjNormal,
+        Raw::ObjTangent,
+        Raw::Uv0,
+        Raw::Uv1,
+        Raw::Color,
+    ];
+
+    pub fn ty(self) -> Type {
+        match self {
+            Raw::Uv0 | Raw::Uv1 => Type::FLOAT2,
+            Raw::WorldTangent | Raw::Color | Raw::LightPos => Type::FLOAT4,
+            Raw::Time => Type::FLOAT,
+            Raw::View => Type::Matrix {
+                elem: Elem::Float,
+                rows: 4,
+                cols: 4,
+            },
+            Raw::NormalMatrix => Type::Matrix {
+                elem: Elem::Float,
+                rows: 3,
+                cols: 3,
+            },
+            _ => Type::FLOAT3,
+        }
+    }
+
+    /// Whether this is per-vertex data (a varying in the fragment stage).
+    pub fn is_varying(self) -> bool {
+        Raw::VARYINGS.contains(&self)
+    }
+
+    /// The varying's name in generated code and the renderers' interface (`world_pos`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Raw::WorldPos => "world_pos",
+            Raw::WorldNormal => "world_normal",
+            Raw::WorldTangent => "world_tangent",
+            Raw::ObjPos => "obj_pos",
+            Raw::ObjNormal => "obj_normal",
+            Raw::ObjTangent => "obj_tangent",
+            Raw::Uv0 => "uv0",
+            Raw::Uv1 => "uv1",
+            Raw::Color => "color",
+            Raw::Time => "time",
+            Raw::LightPos => "light_pos",
+            Raw::LightColor => "light_color",
+            Raw::Ambient => "ambient",
+            Raw::CameraPos => "camera_pos",
+            Raw::View => "view",
+            Raw::NormalMatrix => "normal_matrix",
+        }
+    }
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
@@ -93,18 +220,16 @@ pub enum UnaryOp {
     Abs,
     Floor,
     Fract,
-    /// Guarded: sqrt(max(x, 0)).
+    /// Defined for x >= 0 (the builder guards it: sqrt(max(x, 0))).
     Sqrt,
-    /// Guarded: inverseSqrt(max(x, smallest normal of the type)).
+    /// Defined for x > 0 (the builder floors x at the smallest normal number of its type).
     Rsqrt,
     Sin,
     Cos,
     Exp2,
-    /// Guarded: log2(max(x, smallest normal of the type)).
+    /// Defined for x > 0 (the builder floors x at the smallest normal number of its type).
     Log2,
     Saturate,
-    /// Guarded: the zero vector stays zero instead of becoming NaN.
-    Normalize,
     /// Vector -> scalar.
     Length,
     /// Derivatives: fragment stage only.
@@ -127,13 +252,13 @@ pub enum BinaryOp {
     Subtract,
     /// Component-wise.
     Multiply,
+    /// Defined for a nonzero divisor (the builder guards integer division; a float division by
+    /// zero is the document's, reported when folded).
     Divide,
     Min,
     Max,
-    /// Guarded pow: a base <= 0 gives 0 for exponents > 0 and 1 otherwise (never NaN).
+    /// x^e, defined for x > 0 (the builder guards it: see [`lower::Builder::pow`]).
     Pow,
-    /// Schlick's approximation of x^n for x in [0, 1]: x / (n - n*x + x).
-    PowSchlick,
     /// step(edge, x): 1 where x >= edge.
     Step,
     /// -> scalar.
@@ -146,6 +271,20 @@ pub enum BinaryOp {
     Reflect,
     /// Cg `mul`: matrix x vector, vector x matrix, matrix x matrix.
     Mul,
+    /// Comparisons, component-wise: -> bool of the operands' width.
+    Less,
+    LessEqual,
+    Greater,
+    Equal,
+}
+
+impl BinaryOp {
+    pub fn is_comparison(self) -> bool {
+        matches!(
+            self,
+            BinaryOp::Less | BinaryOp::LessEqual | BinaryOp::Greater | BinaryOp::Equal
+        )
+    }
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
@@ -153,8 +292,9 @@ pub enum TernaryOp {
     Clamp,
     /// lerp(a, b, t) = a + (b - a) t.
     Lerp,
-    /// smoothstep(edge0, edge1, x).
-    Smoothstep,
+    /// WGSL's select(reject, accept, cond): `accept` where the bool `cond` is true, component
+    /// by component (a scalar `cond` picks the whole value).
+    Select,
 }
 
 /// A constant: its components in row-major order, as f64.
@@ -175,7 +315,7 @@ impl std::hash::Hash for Literal {
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Op {
     Literal(Literal),
-    Input(Input),
+    Input(Raw),
     /// Index into the material's property list.
     Property(u32),
     /// Element kind change (precision, int -> float) of the same shape; the target is `Expr::ty`.
@@ -251,6 +391,10 @@ pub struct Origin {
     pub node: u32,
     /// `Some(port)` when the expression is that node's output, `None` for an intermediate value.
     pub port: Option<&'static str>,
+    /// Set when the expression is part of a geometric input's lowering (first asked for by
+    /// `node`): generated code names it after the input (`in_normal_world`). `port` is then
+    /// `Some` for the input's value itself.
+    pub input: Option<Input>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -418,7 +562,11 @@ pub fn infer(op: &Op, args: &[Type], hint: Option<Type>) -> Result<Type, String>
                     float_vec(x)?;
                     same(x, y)
                 }
-                BinaryOp::Pow | BinaryOp::PowSchlick | BinaryOp::Step | BinaryOp::Reflect => {
+                BinaryOp::Less | BinaryOp::LessEqual | BinaryOp::Greater | BinaryOp::Equal => {
+                    numeric(x)?;
+                    same(x, y).map(|t| t.with_elem(Elem::Bool))
+                }
+                BinaryOp::Pow | BinaryOp::Step | BinaryOp::Reflect => {
                     float_vec(x)?;
                     same(x, y)
                 }
@@ -450,6 +598,15 @@ pub fn infer(op: &Op, args: &[Type], hint: Option<Type>) -> Result<Type, String>
                     ) if elem == e2 && k == k2 => Ok(Type::Matrix { elem, rows, cols }),
                     _ => Err(format!("mul of {x} and {y}")),
                 },
+            }
+        }
+        Op::Ternary(TernaryOp::Select, _, _, _) => {
+            let (t, cond) = (same(args[0], args[1])?, args[2]);
+            let width_ok = cond.width() == Some(1) || cond.width() == t.width();
+            if cond.elem() == Some(Elem::Bool) && cond.is_vector_or_scalar() && width_ok {
+                Ok(t)
+            } else {
+                Err(format!("select of {t} by {cond}"))
             }
         }
         Op::Ternary(_, _, _, _) => {

@@ -5,7 +5,7 @@
 #![allow(dead_code)]
 
 use matgraph_graph::eval::{self, Emulation, Env, Lod, Precision, Value};
-use matgraph_graph::ir::Input;
+use matgraph_graph::ir::Raw;
 use matgraph_graph::{Material, compile};
 use matgraph_reference::scene::{self, Scene};
 use matgraph_reference::texture::{CubeData, TextureData};
@@ -487,9 +487,9 @@ struct QuadEnv<'a> {
 }
 
 impl Env for QuadEnv<'_> {
-    fn input(&self, input: Input) -> Value {
-        match input {
-            Input::Uv(_) => Value::from_slice(&self.uv),
+    fn input(&self, raw: Raw) -> Value {
+        match raw {
+            Raw::Uv0 | Raw::Uv1 => Value::from_slice(&self.uv),
             _ => Value::from_slice(&[0.0; 4]),
         }
     }

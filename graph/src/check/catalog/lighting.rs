@@ -12,9 +12,7 @@ pub(crate) fn tangent_to_world(b: &mut Builder, n_ts: Handle) -> Handle {
     let n_ts = b.convert(n_ts, Elem::Float);
     let t = b.input(Input::Tangent(Space::World));
     let n = b.input(Input::Normal(Space::World));
-    let sign = b.input(Input::TangentSign);
-    let bt = b.binary(BinaryOp::Cross, n, t);
-    let bt = b.mul(bt, sign);
+    let bt = b.bitangent();
     let (x, y, z) = (
         b.component(n_ts, 0),
         b.component(n_ts, 1),

@@ -51,12 +51,11 @@ pub(crate) fn pow_by_method(
     x: crate::ir::Handle,
     n: crate::ir::Handle,
 ) -> crate::ir::Handle {
-    let op = if method == Some("schlick") {
-        BinaryOp::PowSchlick
+    if method == Some("schlick") {
+        b.pow_schlick(x, n)
     } else {
-        BinaryOp::Pow
-    };
-    b.binary(op, x, n)
+        b.pow(x, n)
+    }
 }
 
 pub const DEFS: &[&NodeDef] = &[
@@ -158,12 +157,20 @@ pub const DEFS: &[&NodeDef] = &[
         true
     ),
     unary!("saturate", "clamp(in, 0, 1).", UnaryOp::Saturate, true),
-    unary!(
-        "normalize",
-        "in / length(in); guarded: the zero vector stays zero.",
-        UnaryOp::Normalize,
-        true
-    ),
+    &NodeDef {
+        op: "normalize",
+        category: Category::Math,
+        doc: "in / length(in); guarded: the zero vector stays zero.",
+        inputs: &[t("in")],
+        outputs: OUT_T,
+        settings: &[],
+        float_only: true,
+        output: OutputKind::None,
+        lower: |ctx| {
+            let h = ctx.b.normalize(ctx.input("in"));
+            ctx.out(h)
+        },
+    },
     unary!(
         "ddx",
         "Screen-space derivative along x (fragment stage only).",
@@ -293,12 +300,9 @@ pub const DEFS: &[&NodeDef] = &[
         float_only: true,
         output: OutputKind::None,
         lower: |ctx| {
-            let h = ctx.b.ternary(
-                TernaryOp::Smoothstep,
-                ctx.input("edge0"),
-                ctx.input("edge1"),
-                ctx.input("in"),
-            );
+            let h = ctx
+                .b
+                .smoothstep(ctx.input("edge0"), ctx.input("edge1"), ctx.input("in"));
             ctx.out(h)
         },
     },
