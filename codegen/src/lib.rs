@@ -8,6 +8,7 @@
 pub mod build;
 pub mod fs;
 pub mod layout;
+pub mod naga_module;
 pub mod names;
 pub mod rust;
 pub mod schema;
@@ -84,17 +85,21 @@ pub fn generate_split_at(
             );
             d
         })?;
-    let (module, info) = validate(&emitted.wgsl, options.shader_f16).map_err(|(msg, line)| {
-        let node = line.as_deref().and_then(|l| node_of_line(l, &emitted.local_nodes)).map(|n| material.module.nodes[n as usize].clone());
-        let mut d = Diagnostic::error(codes::INTERNAL, format!("internal compiler error: the generated WGSL does not validate: {msg}"))
-            .note("this is a matgraph bug, not a problem with the material; please report it with the material file");
-        if let Some(node) = node {
-            d = d.node(&node).at(format!("/nodes/{node}"));
-            d.message.push_str(&format!(" (generated for node `{node}`)"));
+    // The module comes from the IR, not from parsing the text (docs/compile_time.md).
+    let module = naga_module::build(material, options, &emitted.layout, &emitted.interface);
+    let info = validate_module(&module, options.shader_f16).map_err(|e| {
+        let node = e
+            .spans()
+            .find_map(|(span, _)| naga_module::node_of_span(*span, &material.module))
+            .map(|n| material.module.nodes[n as usize].clone());
+        // The chain of causes (the spans are IR indices, not text positions).
+        let mut msg = e.as_inner().to_string();
+        let mut cause = std::error::Error::source(e.as_inner());
+        while let Some(c) = cause {
+            msg.push_str(&format!(": {c}"));
+            cause = c.source();
         }
-        let mut ds = Diagnostics::default();
-        ds.push(d);
-        ds
+        internal_error(&msg, node)
     })?;
     Ok(Shader {
         wgsl: emitted.wgsl,
@@ -105,23 +110,39 @@ pub fn generate_split_at(
     })
 }
 
-/// The node behind a generated line: `let n_x = ...;`, or in a split stage `fs_n_x = ...;`
-/// (`wgsl::split`).
-fn node_of_line(line: &str, locals: &std::collections::HashMap<String, u32>) -> Option<u32> {
-    let line = line.trim();
-    let name = line
-        .strip_prefix("let ")
-        .unwrap_or(line)
-        .split([' ', '='])
-        .next()?;
-    let name = ["fs_", "vs_"]
-        .iter()
-        .find_map(|p| name.strip_prefix(p))
-        .unwrap_or(name);
-    locals.get(name).copied()
+/// E0900: the generated module does not validate (a matgraph bug), naming the node behind the
+/// failing expression where known.
+fn internal_error(msg: &str, node: Option<String>) -> Diagnostics {
+    let mut d = Diagnostic::error(
+        codes::INTERNAL,
+        format!("internal compiler error: the generated WGSL does not validate: {msg}"),
+    )
+    .note("this is a matgraph bug, not a problem with the material; please report it with the material file");
+    if let Some(node) = node {
+        d = d.node(&node).at(format!("/nodes/{node}"));
+        d.message
+            .push_str(&format!(" (generated for node `{node}`)"));
+    }
+    let mut ds = Diagnostics::default();
+    ds.push(d);
+    ds
 }
 
-/// Parses and validates WGSL with naga. On failure: the message and the offending source line.
+/// Validates a module built from the IR.
+pub fn validate_module(
+    module: &naga::Module,
+    shader_f16: bool,
+) -> Result<naga::valid::ModuleInfo, naga::WithSpan<naga::valid::ValidationError>> {
+    let mut caps = naga::valid::Capabilities::default();
+    if shader_f16 {
+        caps |= naga::valid::Capabilities::SHADER_FLOAT16;
+    }
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps).validate(module)
+}
+
+/// Parses and validates WGSL text with naga (what `generate` did before it built the module
+/// from the IR; the tests and the benchmark still use it on the text). On failure: the message
+/// and the offending source line.
 pub fn validate(
     wgsl: &str,
     shader_f16: bool,

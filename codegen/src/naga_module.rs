@@ -1,0 +1,1013 @@
+//! The naga `Module` of a material, built from the IR directly, so that validation (and naga's
+//! other targets) never re-parse the WGSL text we wrote: naga's WGSL front end is the slow part
+//! of a large compile (docs/compile_time.md).
+//!
+//! It declares exactly what the WGSL writer declared (the interface and layout it returns) and
+//! computes each stage's live expressions the way the writer's text does, op by op. The text
+//! itself is still checked by naga's and tint's WGSL front ends in the tests (`tests/examples.rs`,
+//! `codegen/tests/every_node.rs`, the random graphs), so the two cannot drift apart unnoticed.
+//!
+//! Every function expression's span is its IR index (`Span::new(i, i + 1)`), so a validation
+//! error names the node behind it ([`node_of_span`]).
+
+use crate::layout::{self, Layout};
+use crate::{Interface, Options};
+use matgraph_graph::eval::{self, Emulation, Precision};
+use matgraph_graph::ir::{BinaryOp, Handle, Module as Ir, Op, Raw, TernaryOp, UnaryOp};
+use matgraph_graph::{Elem, Material, Type};
+use naga::{
+    AddressSpace, Binding, BuiltIn, Expression as E, Function, FunctionArgument, FunctionResult,
+    GlobalVariable, Literal, MathFunction as M, ResourceBinding, ScalarKind, Span, Statement,
+    StructMember, TypeInner, VectorSize,
+};
+use std::collections::HashMap;
+
+type Ex = naga::Handle<E>;
+type Ty = naga::Handle<naga::Type>;
+
+/// No expression: spans of expressions that no IR expression stands behind.
+const NO_SPAN: Span = Span::UNDEFINED;
+
+/// The IR index behind a function expression's span, if any.
+pub fn node_of_span(span: Span, ir: &Ir) -> Option<u32> {
+    let r = span.to_range()?;
+    ir.exprs.get(r.start).map(|e| e.origin.node)
+}
+
+#[derive(Copy, Clone, PartialEq, Eq)]
+enum Stage {
+    Vertex,
+    Fragment,
+}
+
+struct Globals {
+    scene: naga::Handle<GlobalVariable>,
+    object: naga::Handle<GlobalVariable>,
+    material: Option<naga::Handle<GlobalVariable>>,
+    /// Per property index: (texture, sampler).
+    textures: HashMap<usize, (naga::Handle<GlobalVariable>, naga::Handle<GlobalVariable>)>,
+    /// Per property index: its member of the material struct.
+    members: HashMap<usize, u32>,
+}
+
+struct Builder<'m> {
+    m: &'m Material,
+    ir: &'m Ir,
+    module: naga::Module,
+    types: HashMap<Type, Ty>,
+    use_f16: bool,
+    strict: bool,
+    emu: Emulation,
+}
+
+/// One function under construction: its expressions, the statements so far and the
+/// expressions not yet covered by an `Emit`.
+struct Body {
+    stage: Stage,
+    f: Function,
+    emit_from: Option<usize>,
+    /// Per IR expression: its value in this function.
+    values: Vec<Option<Ex>>,
+    /// The span new expressions get (the IR expression being built).
+    span: Span,
+    /// Varying or attribute struct members by raw value / attribute name.
+    fields: HashMap<&'static str, u32>,
+}
+
+impl Body {
+    fn new(stage: Stage, n: usize) -> Body {
+        Body {
+            stage,
+            f: Function::default(),
+            emit_from: None,
+            values: vec![None; n],
+            span: NO_SPAN,
+            fields: HashMap::new(),
+        }
+    }
+
+    fn push(&mut self, e: E) -> Ex {
+        if e.needs_pre_emit() {
+            self.flush();
+            return self.f.expressions.append(e, self.span);
+        }
+        if self.emit_from.is_none() {
+            self.emit_from = Some(self.f.expressions.len());
+        }
+        self.f.expressions.append(e, self.span)
+    }
+
+    fn flush(&mut self) {
+        if let Some(start) = self.emit_from.take() {
+            let range = self.f.expressions.range_from(start);
+            self.f.body.push(Statement::Emit(range), NO_SPAN);
+        }
+    }
+
+    fn statement(&mut self, s: Statement) {
+        self.flush();
+        self.f.body.push(s, NO_SPAN);
+    }
+
+    fn index(&mut self, base: Ex, index: u32) -> Ex {
+        self.push(E::AccessIndex { base, index })
+    }
+
+    fn binary(&mut self, op: naga::BinaryOperator, left: Ex, right: Ex) -> Ex {
+        self.push(E::Binary { op, left, right })
+    }
+
+    fn math(&mut self, fun: M, arg: Ex, arg1: Option<Ex>, arg2: Option<Ex>) -> Ex {
+        self.push(E::Math {
+            fun,
+            arg,
+            arg1,
+            arg2,
+            arg3: None,
+        })
+    }
+}
+
+fn size(n: u8) -> VectorSize {
+    match n {
+        2 => VectorSize::Bi,
+        3 => VectorSize::Tri,
+        _ => VectorSize::Quad,
+    }
+}
+
+/// Builds the module for a material whose WGSL the writer produced with this `layout` and
+/// `interface`.
+pub fn build(
+    m: &Material,
+    options: &Options,
+    layout: &Layout,
+    interface: &Interface,
+) -> naga::Module {
+    let mut b = Builder {
+        m,
+        ir: &m.module,
+        module: naga::Module::default(),
+        types: HashMap::new(),
+        use_f16: options.shader_f16 && options.precision != Precision::AllFloat,
+        strict: options.precision == Precision::Strict,
+        emu: Emulation::of(options.precision, options.shader_f16),
+    };
+    let globals = b.globals(layout);
+    let varyings = b.vertex(&globals, interface);
+    b.fragment(&globals, varyings);
+    b.module
+}
+
+impl Builder<'_> {
+    // ---- types ----
+
+    fn scalar(&self, elem: Elem) -> naga::Scalar {
+        match elem {
+            Elem::Float => naga::Scalar::F32,
+            Elem::Half | Elem::Fixed if self.use_f16 => naga::Scalar::F16,
+            Elem::Half | Elem::Fixed => naga::Scalar::F32,
+            Elem::Int => naga::Scalar::I32,
+            Elem::Bool => naga::Scalar::BOOL,
+        }
+    }
+
+    fn inner(&self, t: Type) -> TypeInner {
+        match t {
+            Type::Vector { elem, width: 1 } => TypeInner::Scalar(self.scalar(elem)),
+            Type::Vector { elem, width } => TypeInner::Vector {
+                size: size(width),
+                scalar: self.scalar(elem),
+            },
+            // Cg's R x C matrix is WGSL's matRxC: R columns of C rows (its transpose).
+            Type::Matrix { elem, rows, cols } => TypeInner::Matrix {
+                columns: size(rows),
+                rows: size(cols),
+                scalar: self.scalar(elem),
+            },
+            Type::Texture2d | Type::TextureCube => TypeInner::Image {
+                dim: if t == Type::Texture2d {
+                    naga::ImageDimension::D2
+                } else {
+                    naga::ImageDimension::Cube
+                },
+                arrayed: false,
+                class: naga::ImageClass::Sampled {
+                    kind: ScalarKind::Float,
+                    multi: false,
+                },
+            },
+        }
+    }
+
+    fn ty(&mut self, t: Type) -> Ty {
+        if let Some(h) = self.types.get(&t) {
+            return *h;
+        }
+        let inner = self.inner(t);
+        let h = self.add_type(None, inner);
+        self.types.insert(t, h);
+        h
+    }
+
+    fn add_type(&mut self, name: Option<&str>, inner: TypeInner) -> Ty {
+        self.module.types.insert(
+            naga::Type {
+                name: name.map(str::to_owned),
+                inner,
+            },
+            NO_SPAN,
+        )
+    }
+
+    fn f32_ty(&mut self, width: u8) -> Ty {
+        self.ty(Type::vector(Elem::Float, width))
+    }
+
+    fn mat4(&mut self) -> Ty {
+        self.ty(Type::Matrix {
+            elem: Elem::Float,
+            rows: 4,
+            cols: 4,
+        })
+    }
+
+    fn struct_ty(&mut self, name: &str, members: Vec<(String, Ty, u32)>, span: u32) -> Ty {
+        let members = members
+            .into_iter()
+            .map(|(name, ty, offset)| StructMember {
+                name: Some(name),
+                ty,
+                binding: None,
+                offset,
+            })
+            .collect();
+        self.add_type(Some(name), TypeInner::Struct { members, span })
+    }
+
+    // ---- globals ----
+
+    fn global(
+        &mut self,
+        name: &str,
+        space: AddressSpace,
+        (group, binding): (u32, u32),
+        ty: Ty,
+    ) -> naga::Handle<GlobalVariable> {
+        self.module.global_variables.append(
+            GlobalVariable {
+                name: Some(name.to_owned()),
+                space,
+                binding: Some(ResourceBinding { group, binding }),
+                ty,
+                init: None,
+                memory_decorations: Default::default(),
+            },
+            NO_SPAN,
+        )
+    }
+
+    fn globals(&mut self, layout: &Layout) -> Globals {
+        let (m4, v4) = (self.mat4(), self.f32_ty(4));
+        let scene_members = SCENE_MEMBERS
+            .iter()
+            .enumerate()
+            .map(|(i, (name, is_matrix))| {
+                let offset = if i < 2 { 64 * i } else { 128 + 16 * (i - 2) };
+                (
+                    (*name).to_owned(),
+                    if *is_matrix { m4 } else { v4 },
+                    offset as u32,
+                )
+            })
+            .collect();
+        let scene_ty = self.struct_ty("Scene", scene_members, 208);
+        let object_ty = self.struct_ty(
+            "Object",
+            vec![("model".into(), m4, 0), ("normal_matrix".into(), m4, 64)],
+            128,
+        );
+        let scene = self.global("scene", AddressSpace::Uniform, (0, 0), scene_ty);
+        let object = self.global("object", AddressSpace::Uniform, (0, 1), object_ty);
+        let mut members = HashMap::new();
+        let material = (!layout.members.is_empty()).then(|| {
+            let fields = layout
+                .members
+                .iter()
+                .enumerate()
+                .map(|(i, mem)| {
+                    members.insert(mem.property, i as u32);
+                    let stored = layout::stored_type(&self.m.properties[mem.property]);
+                    // Stored types are f32 / i32 whatever the precision.
+                    let inner = match stored {
+                        Type::Matrix { .. } => TypeInner::Matrix {
+                            columns: VectorSize::Quad,
+                            rows: VectorSize::Quad,
+                            scalar: naga::Scalar::F32,
+                        },
+                        t => {
+                            let scalar = if t.elem() == Some(Elem::Int) {
+                                naga::Scalar::I32
+                            } else {
+                                naga::Scalar::F32
+                            };
+                            match t.width() {
+                                Some(1) | None => TypeInner::Scalar(scalar),
+                                Some(w) => TypeInner::Vector {
+                                    size: size(w),
+                                    scalar,
+                                },
+                            }
+                        }
+                    };
+                    let ty = self.add_type(None, inner);
+                    (mem.name.clone(), ty, mem.offset)
+                })
+                .collect();
+            let ty = self.struct_ty("MaterialUniforms", fields, layout.size);
+            self.global("material", AddressSpace::Uniform, (1, 0), ty)
+        });
+        let mut textures = HashMap::new();
+        for t in &layout.textures {
+            let tex_ty = self.ty(if t.cube {
+                Type::TextureCube
+            } else {
+                Type::Texture2d
+            });
+            let samp_ty = self.add_type(None, TypeInner::Sampler { comparison: false });
+            let tex = self.global(
+                &t.texture,
+                AddressSpace::Handle,
+                (1, t.texture_binding),
+                tex_ty,
+            );
+            let samp = self.global(
+                &t.sampler,
+                AddressSpace::Handle,
+                (1, t.sampler_binding),
+                samp_ty,
+            );
+            textures.insert(t.property, (tex, samp));
+        }
+        Globals {
+            scene,
+            object,
+            material,
+            textures,
+            members,
+        }
+    }
+
+    /// A uniform struct member's value: `scene.view`, `object.model`.
+    fn uniform(&self, body: &mut Body, g: naga::Handle<GlobalVariable>, member: u32) -> Ex {
+        let ptr = body.push(E::GlobalVariable(g));
+        let field = body.index(ptr, member);
+        body.push(E::Load { pointer: field })
+    }
+
+    // ---- constants ----
+
+    fn scalar_literal(&self, elem: Elem, x: f64) -> Literal {
+        match self.scalar(elem) {
+            naga::Scalar::F16 => Literal::F16(half::f16::from_f64(x)),
+            naga::Scalar::I32 => Literal::I32(x as i32),
+            naga::Scalar::BOOL => Literal::Bool(x != 0.0),
+            _ => Literal::F32(x as f32),
+        }
+    }
+
+    fn literal(&mut self, body: &mut Body, t: Type, v: &[f64]) -> Ex {
+        let elem = t.elem().unwrap_or(Elem::Float);
+        let rounded = self.emu.round(t, eval::Value::from_slice(v));
+        let v = rounded.as_slice();
+        if t.is_scalar() {
+            return body.push(E::Literal(self.scalar_literal(elem, v[0])));
+        }
+        if let Type::Vector { width, .. } = t
+            && v.iter().all(|x| *x == v[0])
+        {
+            let value = body.push(E::Literal(self.scalar_literal(elem, v[0])));
+            return body.push(E::Splat {
+                size: size(width),
+                value,
+            });
+        }
+        let components = match t {
+            Type::Matrix { rows, cols, .. } => (0..rows as usize)
+                .map(|r| {
+                    let col = Type::vector(elem, cols);
+                    self.literal(body, col, &v[r * cols as usize..(r + 1) * cols as usize])
+                })
+                .collect(),
+            _ => v
+                .iter()
+                .map(|x| body.push(E::Literal(self.scalar_literal(elem, *x))))
+                .collect(),
+        };
+        let ty = self.ty(t);
+        body.push(E::Compose { ty, components })
+    }
+
+    /// A constant of `t`'s shape and kind.
+    fn splat(&mut self, body: &mut Body, t: Type, x: f64) -> Ex {
+        let v = vec![x; t.components()];
+        self.literal(body, t, &v)
+    }
+
+    /// An f32 vector from parts (`vec4<f32>(p, 1.0)`).
+    fn compose_f32(&mut self, body: &mut Body, width: u8, components: Vec<Ex>) -> Ex {
+        let ty = self.f32_ty(width);
+        body.push(E::Compose { ty, components })
+    }
+
+    fn f32(&self, body: &mut Body, x: f32) -> Ex {
+        body.push(E::Literal(Literal::F32(x)))
+    }
+
+    fn xyz(&self, body: &mut Body, v: Ex) -> Ex {
+        use naga::SwizzleComponent::{X, Y, Z};
+        body.push(E::Swizzle {
+            size: VectorSize::Tri,
+            vector: v,
+            pattern: [X, Y, Z, X],
+        })
+    }
+
+    /// `(m * vec4<f32>(v, w)).xyz`.
+    fn transform(&mut self, body: &mut Body, m: Ex, v: Ex, w: f32) -> Ex {
+        let w = self.f32(body, w);
+        let v4 = self.compose_f32(body, 4, vec![v, w]);
+        let r = body.binary(naga::BinaryOperator::Multiply, m, v4);
+        self.xyz(body, r)
+    }
+
+    // ---- raw values ----
+
+    fn field(&self, body: &mut Body, name: &str) -> Ex {
+        let index = body.fields[name];
+        let arg = body.push(E::FunctionArgument(0));
+        body.index(arg, index)
+    }
+
+    fn raw(&mut self, body: &mut Body, g: &Globals, r: Raw) -> Ex {
+        let scene = |w: &Self, body: &mut Body, name: &str| {
+            let i = SCENE_MEMBERS
+                .iter()
+                .position(|(n, _)| *n == name)
+                .unwrap_or(0);
+            w.uniform(body, g.scene, i as u32)
+        };
+        match r {
+            Raw::Time => {
+                let t = scene(self, body, "time");
+                return body.index(t, 0);
+            }
+            Raw::LightPos => return scene(self, body, "light_pos"),
+            Raw::LightColor | Raw::Ambient | Raw::CameraPos => {
+                let v = scene(self, body, r.name());
+                return self.xyz(body, v);
+            }
+            Raw::View => return scene(self, body, "view"),
+            Raw::NormalMatrix => {
+                let nm = self.uniform(body, g.object, 1);
+                let cols = (0..3)
+                    .map(|i| {
+                        let c = body.index(nm, i);
+                        self.xyz(body, c)
+                    })
+                    .collect();
+                let ty = self.ty(Type::Matrix {
+                    elem: Elem::Float,
+                    rows: 3,
+                    cols: 3,
+                });
+                return body.push(E::Compose {
+                    ty,
+                    components: cols,
+                });
+            }
+            _ => {}
+        }
+        if body.stage == Stage::Fragment {
+            return self.field(body, r.name());
+        }
+        let model = |w: &Self, body: &mut Body| w.uniform(body, g.object, 0);
+        match r {
+            Raw::WorldPos => {
+                let p = self.field(body, "position");
+                let m = model(self, body);
+                self.transform(body, m, p, 1.0)
+            }
+            Raw::WorldNormal => {
+                let n = self.field(body, "normal");
+                let nm = self.uniform(body, g.object, 1);
+                self.transform(body, nm, n, 0.0)
+            }
+            Raw::WorldTangent => {
+                let t = self.field(body, "tangent");
+                let t3 = self.xyz(body, t);
+                let m = model(self, body);
+                let wt = self.transform(body, m, t3, 0.0);
+                let w = body.index(t, 3);
+                self.compose_f32(body, 4, vec![wt, w])
+            }
+            Raw::ObjPos => self.field(body, "position"),
+            Raw::ObjNormal => self.field(body, "normal"),
+            Raw::ObjTangent => {
+                let t = self.field(body, "tangent");
+                self.xyz(body, t)
+            }
+            Raw::Uv0 => self.field(body, "uv0"),
+            Raw::Uv1 => self.field(body, "uv1"),
+            _ => self.field(body, "color"),
+        }
+    }
+
+    // ---- expressions ----
+
+    /// The value of IR expression `h`, its arguments already built.
+    fn expr(&mut self, body: &mut Body, g: &Globals, h: Handle) -> Ex {
+        use naga::BinaryOperator as B;
+        let e = self.ir.expr(h);
+        let t = e.ty;
+        let arg = |body: &Body, a: &Handle| body.values[a.index()].expect("arguments come first");
+        let same = |w: &Self, a: Type, b: Type| w.inner(a) == w.inner(b);
+        match &e.op {
+            Op::Literal(l) => self.literal(body, t, &l.0),
+            Op::Input(r) => self.raw(body, g, *r),
+            Op::Property(p) => {
+                let index = g.members[&(*p as usize)];
+                let material = g.material.expect("a material struct");
+                let v = self.uniform(body, material, index);
+                let stored = layout::stored_type(&self.m.properties[*p as usize]);
+                if same(self, stored, t) {
+                    v
+                } else {
+                    body.push(E::As {
+                        expr: v,
+                        kind: self.scalar(t.elem().unwrap_or(Elem::Float)).kind,
+                        convert: Some(self.scalar(t.elem().unwrap_or(Elem::Float)).width),
+                    })
+                }
+            }
+            Op::Sample {
+                texture,
+                coord,
+                lod,
+            } => {
+                let (tex, samp) = g.textures[&(*texture as usize)];
+                let image = body.push(E::GlobalVariable(tex));
+                let sampler = body.push(E::GlobalVariable(samp));
+                let coordinate = arg(body, coord);
+                let level = match (lod, body.stage) {
+                    (Some(l), _) => naga::SampleLevel::Exact(arg(body, l)),
+                    (None, Stage::Vertex) => {
+                        naga::SampleLevel::Exact(body.push(E::Literal(Literal::F32(0.0))))
+                    }
+                    (None, Stage::Fragment) => naga::SampleLevel::Auto,
+                };
+                body.push(E::ImageSample {
+                    image,
+                    sampler,
+                    gather: None,
+                    coordinate,
+                    array_index: None,
+                    offset: None,
+                    level,
+                    depth_ref: None,
+                    clamp_to_edge: false,
+                })
+            }
+            Op::Convert(a) => {
+                let x = arg(body, a);
+                if same(self, self.ir.ty(*a), t) {
+                    return x;
+                }
+                let s = self.scalar(t.elem().unwrap_or(Elem::Float));
+                body.push(E::As {
+                    expr: x,
+                    kind: s.kind,
+                    convert: Some(s.width),
+                })
+            }
+            Op::Splat(a) => {
+                let x = arg(body, a);
+                match t.width() {
+                    Some(w) if w > 1 => body.push(E::Splat {
+                        size: size(w),
+                        value: x,
+                    }),
+                    _ => x,
+                }
+            }
+            Op::Swizzle(a, idx) => {
+                let at = self.ir.ty(*a);
+                let x = arg(body, a);
+                match at {
+                    Type::Matrix { cols, .. } => {
+                        let parts: Vec<Ex> = idx
+                            .iter()
+                            .map(|&k| {
+                                let c = body.index(x, (k / cols) as u32);
+                                body.index(c, (k % cols) as u32)
+                            })
+                            .collect();
+                        if parts.len() == 1 {
+                            parts[0]
+                        } else {
+                            let ty = self.ty(t);
+                            body.push(E::Compose {
+                                ty,
+                                components: parts,
+                            })
+                        }
+                    }
+                    _ if at.is_scalar() => {
+                        if idx.len() == 1 {
+                            x
+                        } else {
+                            body.push(E::Splat {
+                                size: size(idx.len() as u8),
+                                value: x,
+                            })
+                        }
+                    }
+                    _ if idx.len() == 1 => body.index(x, idx[0] as u32),
+                    _ => {
+                        use naga::SwizzleComponent as S;
+                        let c = |i: u8| [S::X, S::Y, S::Z, S::W][i as usize];
+                        let mut pattern = [S::X; 4];
+                        for (p, i) in pattern.iter_mut().zip(idx) {
+                            *p = c(*i);
+                        }
+                        body.push(E::Swizzle {
+                            size: size(idx.len() as u8),
+                            vector: x,
+                            pattern,
+                        })
+                    }
+                }
+            }
+            Op::Compose(parts) => {
+                let components = parts.iter().map(|p| arg(body, p)).collect();
+                let ty = self.ty(t);
+                body.push(E::Compose { ty, components })
+            }
+            Op::Unary(u, a) => {
+                let x = arg(body, a);
+                let at = self.ir.ty(*a);
+                let math = |body: &mut Body, f: M| body.math(f, x, None, None);
+                match u {
+                    UnaryOp::Negate => body.push(E::Unary {
+                        op: naga::UnaryOperator::Negate,
+                        expr: x,
+                    }),
+                    UnaryOp::Abs => math(body, M::Abs),
+                    UnaryOp::Floor => math(body, M::Floor),
+                    UnaryOp::Fract => math(body, M::Fract),
+                    UnaryOp::Sqrt => math(body, M::Sqrt),
+                    UnaryOp::Rsqrt => math(body, M::InverseSqrt),
+                    UnaryOp::Sin => math(body, M::Sin),
+                    UnaryOp::Cos => math(body, M::Cos),
+                    UnaryOp::Exp2 => math(body, M::Exp2),
+                    UnaryOp::Log2 => math(body, M::Log2),
+                    UnaryOp::Saturate => math(body, M::Saturate),
+                    UnaryOp::Length => math(body, M::Length),
+                    UnaryOp::Transpose => math(body, M::Transpose),
+                    UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth => {
+                        let axis = match u {
+                            UnaryOp::Dpdx => naga::DerivativeAxis::X,
+                            UnaryOp::Dpdy => naga::DerivativeAxis::Y,
+                            _ => naga::DerivativeAxis::Width,
+                        };
+                        // WGSL's derivatives take f32 only: a half value goes through f32.
+                        let wide = at.with_elem(Elem::Float);
+                        let narrow = !same(self, at, wide);
+                        let conv = |body: &mut Body, expr: Ex, s: naga::Scalar| {
+                            body.push(E::As {
+                                expr,
+                                kind: s.kind,
+                                convert: Some(s.width),
+                            })
+                        };
+                        let x = if narrow {
+                            conv(body, x, naga::Scalar::F32)
+                        } else {
+                            x
+                        };
+                        let d = body.push(E::Derivative {
+                            axis,
+                            ctrl: naga::DerivativeControl::None,
+                            expr: x,
+                        });
+                        if narrow {
+                            conv(body, d, self.scalar(at.elem().unwrap_or(Elem::Float)))
+                        } else {
+                            d
+                        }
+                    }
+                }
+            }
+            Op::Binary(op, a, b2) => {
+                let (x, y) = (arg(body, a), arg(body, b2));
+                let xt = self.ir.ty(*a);
+                let math2 = |body: &mut Body, f: M| body.math(f, x, Some(y), None);
+                match op {
+                    BinaryOp::Add => body.binary(B::Add, x, y),
+                    BinaryOp::Subtract => body.binary(B::Subtract, x, y),
+                    BinaryOp::Multiply => body.binary(B::Multiply, x, y),
+                    BinaryOp::Divide => body.binary(B::Divide, x, y),
+                    BinaryOp::Min => math2(body, M::Min),
+                    BinaryOp::Max => math2(body, M::Max),
+                    BinaryOp::Pow => math2(body, M::Pow),
+                    BinaryOp::Step => math2(body, M::Step),
+                    BinaryOp::Dot if xt.is_scalar() => body.binary(B::Multiply, x, y),
+                    BinaryOp::Dot => math2(body, M::Dot),
+                    BinaryOp::Cross => math2(body, M::Cross),
+                    BinaryOp::Distance => math2(body, M::Distance),
+                    BinaryOp::Reflect if xt.is_scalar() => {
+                        // x - 2 * y * x * y
+                        let two = self.splat(body, xt, 2.0);
+                        let k = body.binary(B::Multiply, two, y);
+                        let k = body.binary(B::Multiply, k, x);
+                        let k = body.binary(B::Multiply, k, y);
+                        body.binary(B::Subtract, x, k)
+                    }
+                    BinaryOp::Reflect => math2(body, M::Reflect),
+                    // Cg matrices are stored row-major, so WGSL sees their transposes.
+                    BinaryOp::Mul => body.binary(B::Multiply, y, x),
+                    BinaryOp::Less => body.binary(B::Less, x, y),
+                    BinaryOp::LessEqual => body.binary(B::LessEqual, x, y),
+                    BinaryOp::Greater => body.binary(B::Greater, x, y),
+                    BinaryOp::Equal => body.binary(B::Equal, x, y),
+                }
+            }
+            Op::Ternary(op, a, b2, c) => {
+                let (x, y, z) = (arg(body, a), arg(body, b2), arg(body, c));
+                match op {
+                    TernaryOp::Clamp => body.math(M::Clamp, x, Some(y), Some(z)),
+                    TernaryOp::Lerp => body.math(M::Mix, x, Some(y), Some(z)),
+                    TernaryOp::Select => body.push(E::Select {
+                        condition: z,
+                        accept: y,
+                        reject: x,
+                    }),
+                }
+            }
+        }
+    }
+
+    /// The strict mode's fixed: round(clamp(x, -2, 2) * 256) / 256.
+    fn quantize(&mut self, body: &mut Body, t: Type, x: Ex) -> Ex {
+        use naga::BinaryOperator as B;
+        let (lo, hi, q) = (
+            self.splat(body, t, -2.0),
+            self.splat(body, t, 2.0),
+            self.splat(body, t, 256.0),
+        );
+        let c = body.math(M::Clamp, x, Some(lo), Some(hi));
+        let s = body.binary(B::Multiply, c, q);
+        let r = body.math(M::Round, s, None, None);
+        body.binary(B::Divide, r, q)
+    }
+
+    /// Builds every expression that `roots` reach, in arena order.
+    fn stage(&mut self, body: &mut Body, g: &Globals, roots: &[Handle]) {
+        let live = self.ir.reachable(roots.iter().copied());
+        for (i, is_live) in live.iter().enumerate() {
+            if !is_live {
+                continue;
+            }
+            let h = Handle(i as u32);
+            body.span = Span::new(i as u32, i as u32 + 1);
+            let mut v = self.expr(body, g, h);
+            let e = self.ir.expr(h);
+            if e.ty.is_vector_or_scalar()
+                && self.strict
+                && e.ty.elem() == Some(Elem::Fixed)
+                && !matches!(e.op, Op::Literal(_))
+            {
+                v = self.quantize(body, e.ty, v);
+            }
+            body.values[i] = Some(v);
+        }
+        body.span = NO_SPAN;
+    }
+
+    fn io_struct(
+        &mut self,
+        name: &str,
+        clip: bool,
+        fields: &[(u32, String, String)],
+        body: &mut Body,
+    ) -> Ty {
+        let mut members = Vec::new();
+        let mut offset = 0;
+        if clip {
+            let ty = self.f32_ty(4);
+            members.push(StructMember {
+                name: Some("clip".into()),
+                ty,
+                binding: Some(Binding::BuiltIn(BuiltIn::Position { invariant: false })),
+                offset,
+            });
+            offset += 16;
+        }
+        for (location, name, wgsl) in fields {
+            let width = match wgsl.as_str() {
+                "vec2<f32>" => 2,
+                "vec4<f32>" => 4,
+                _ => 3,
+            };
+            let ty = self.f32_ty(width);
+            body.fields.insert(field_key(name), members.len() as u32);
+            members.push(StructMember {
+                name: Some(name.clone()),
+                ty,
+                binding: Some(Binding::Location {
+                    location: *location,
+                    interpolation: Some(naga::Interpolation::Perspective),
+                    sampling: Some(naga::Sampling::Center),
+                    blend_src: None,
+                    per_primitive: false,
+                }),
+                offset,
+            });
+            offset += 16;
+        }
+        self.add_type(
+            Some(name),
+            TypeInner::Struct {
+                members,
+                span: offset,
+            },
+        )
+    }
+
+    fn entry(&mut self, name: &str, stage: naga::ShaderStage, function: Function) {
+        self.module.entry_points.push(naga::EntryPoint {
+            name: name.into(),
+            stage,
+            early_depth_test: None,
+            workgroup_size: [0; 3],
+            workgroup_size_overrides: None,
+            function,
+            mesh_info: None,
+            task_payload: None,
+            incoming_ray_payload: None,
+        });
+    }
+
+    /// `vs_main`; returns the `Varyings` type and its fields for the fragment stage.
+    fn vertex(&mut self, g: &Globals, interface: &Interface) -> (Ty, HashMap<&'static str, u32>) {
+        let n = self.ir.exprs.len();
+        let mut body = Body::new(Stage::Vertex, n);
+        let in_ty = self.io_struct("VertexIn", false, &interface.attributes, &mut body);
+        let mut fbody = Body::new(Stage::Fragment, 0);
+        let out_ty = self.io_struct("Varyings", true, &interface.varyings, &mut fbody);
+        let roots = &self.m.roots;
+        let vroots: Vec<Handle> = roots
+            .vertex_position
+            .iter()
+            .chain(roots.vertex_normal.iter())
+            .copied()
+            .collect();
+        self.stage(&mut body, g, &vroots);
+        let value = |body: &Body, h: Option<Handle>| h.and_then(|h| body.values[h.index()]);
+        let obj_pos = match value(&body, roots.vertex_position) {
+            Some(p) => p,
+            None => self.field(&mut body, "position"),
+        };
+        let model = self.uniform(&mut body, g.object, 0);
+        let one = self.f32(&mut body, 1.0);
+        let p4 = self.compose_f32(&mut body, 4, vec![obj_pos, one]);
+        let world = body.binary(naga::BinaryOperator::Multiply, model, p4);
+        let view_proj = self.uniform(&mut body, g.scene, 0);
+        let clip = body.binary(naga::BinaryOperator::Multiply, view_proj, world);
+        let mut components = vec![clip];
+        for (_, name, _) in &interface.varyings {
+            let r = Raw::VARYINGS
+                .iter()
+                .copied()
+                .find(|r| r.name() == name)
+                .unwrap_or(Raw::Uv0);
+            let v = match r {
+                Raw::WorldPos => self.xyz(&mut body, world),
+                Raw::ObjPos => obj_pos,
+                Raw::WorldNormal | Raw::ObjNormal => {
+                    let n = match value(&body, roots.vertex_normal) {
+                        Some(n) => n,
+                        None => self.field(&mut body, "normal"),
+                    };
+                    if r == Raw::WorldNormal {
+                        let nm = self.uniform(&mut body, g.object, 1);
+                        self.transform(&mut body, nm, n, 0.0)
+                    } else {
+                        n
+                    }
+                }
+                other => self.raw(&mut body, g, other),
+            };
+            components.push(v);
+        }
+        let out = body.push(E::Compose {
+            ty: out_ty,
+            components,
+        });
+        body.statement(Statement::Return { value: Some(out) });
+        body.f.name = Some("vs_main".into());
+        body.f.arguments.push(FunctionArgument {
+            name: Some("in".into()),
+            ty: in_ty,
+            binding: None,
+        });
+        body.f.result = Some(FunctionResult {
+            ty: out_ty,
+            binding: None,
+        });
+        self.entry("vs_main", naga::ShaderStage::Vertex, body.f);
+        (out_ty, fbody.fields)
+    }
+
+    fn fragment(&mut self, g: &Globals, (in_ty, fields): (Ty, HashMap<&'static str, u32>)) {
+        let mut body = Body::new(Stage::Fragment, self.ir.exprs.len());
+        body.fields = fields;
+        let surface = self.m.roots.surface;
+        let roots: Vec<Handle> = surface.iter().flat_map(|s| [s.color, s.alpha]).collect();
+        self.stage(&mut body, g, &roots);
+        let out = match surface {
+            Some(s) => {
+                let c = body.values[s.color.index()].expect("a live root");
+                let a = body.values[s.alpha.index()].expect("a live root");
+                if let Some(clip) = s.alpha_clip {
+                    let k = self.f32(&mut body, clip as f32);
+                    let condition = body.binary(naga::BinaryOperator::Less, a, k);
+                    body.flush();
+                    let mut accept = naga::Block::new();
+                    accept.push(Statement::Kill, NO_SPAN);
+                    body.statement(Statement::If {
+                        condition,
+                        accept,
+                        reject: naga::Block::new(),
+                    });
+                }
+                self.compose_f32(&mut body, 4, vec![c, a])
+            }
+            None => {
+                let (half, one) = (self.f32(&mut body, 0.5), self.f32(&mut body, 1.0));
+                self.compose_f32(&mut body, 4, vec![half, half, half, one])
+            }
+        };
+        body.statement(Statement::Return { value: Some(out) });
+        body.f.name = Some("fs_main".into());
+        body.f.arguments.push(FunctionArgument {
+            name: Some("v".into()),
+            ty: in_ty,
+            binding: None,
+        });
+        let ty = self.f32_ty(4);
+        body.f.result = Some(FunctionResult {
+            ty,
+            binding: Some(Binding::Location {
+                location: 0,
+                interpolation: None,
+                sampling: None,
+                blend_src: None,
+                per_primitive: false,
+            }),
+        });
+        self.entry("fs_main", naga::ShaderStage::Fragment, body.f);
+    }
+}
+
+/// Attribute and varying struct fields are looked up by their (static) names.
+fn field_key(name: &str) -> &'static str {
+    const NAMES: &[&str] = &[
+        "position",
+        "normal",
+        "tangent",
+        "uv0",
+        "uv1",
+        "color",
+        "world_pos",
+        "world_normal",
+        "world_tangent",
+        "obj_pos",
+        "obj_normal",
+        "obj_tangent",
+    ];
+    NAMES.iter().find(|n| **n == name).copied().unwrap_or("")
+}
+
+/// The `Scene` uniform struct's members in order (true: a mat4x4, false: a vec4): two matrices
+/// at offsets 0 and 64, then vec4s from 128 (spec section 6; `wgsl::SCENE_DECLS` declares the
+/// same struct in the text and `Scene::scene_uniform` fills it).
+pub const SCENE_MEMBERS: &[(&str, bool)] = &[
+    ("view_proj", true),
+    ("view", true),
+    ("camera_pos", false),
+    ("light_pos", false),
+    ("light_color", false),
+    ("ambient", false),
+    ("time", false),
+];
