@@ -1,10 +1,11 @@
 //! Compile-time benchmarks: for each example material and for generated graphs of 1k, 10k and
 //! 100k nodes (serial chains and balanced binary trees), (a) parse -> check -> optimise -> WGSL
-//! emission and (b) naga validation of the result; plus a per-stage breakdown of the largest
-//! graphs.
+//! emission and (b) validation as `generate` does it (the naga module built from the IR, then
+//! validated); plus a per-stage breakdown of the 10k and 100k graphs, with the old path's stage
+//! (naga's WGSL front end parsing our text) beside it for the ratio.
 //!
-//! `cargo bench -p matgraph-codegen --bench compile` (a few minutes, most of it naga's WGSL front
-//! end on the 100k-node graphs; see docs/compile_time.md for whole-process figures).
+//! `cargo bench -p matgraph-codegen --bench compile` (a few minutes, most of it the old path's
+//! WGSL front end on the 100k-node graphs; see docs/compile_time.md for whole-process figures).
 
 #[path = "../tests/common/big_graph.rs"]
 mod big_graph;
@@ -27,9 +28,15 @@ fn codegen(text: &str, opts: &Options) -> String {
     }
 }
 
-fn validate(wgsl: &str) {
-    if let Err((msg, _)) = matgraph_codegen::validate(wgsl, false) {
-        panic!("invalid WGSL: {msg}");
+/// What `generate` validates: the module built from the IR.
+fn validate(m: &matgraph_graph::Material, opts: &Options) {
+    let e = matgraph_codegen::wgsl::Writer::new(m, opts)
+        .write()
+        .ok()
+        .expect("emission");
+    let module = matgraph_codegen::naga_module::build(m, opts, &e.layout, &e.interface);
+    if let Err(e) = matgraph_codegen::validate_module(&module, false) {
+        panic!("invalid module: {e:?}");
     }
 }
 
@@ -63,12 +70,12 @@ fn bench_examples(c: &mut Criterion) {
             eprintln!("skipping example {name}: it does not compile");
             continue;
         }
-        let wgsl = codegen(&text, &opts);
+        let material = material.expect("checked above");
         g.bench_with_input(BenchmarkId::new("codegen", &name), &text, |b, t| {
             b.iter(|| codegen(black_box(t), &opts))
         });
-        g.bench_with_input(BenchmarkId::new("validate", &name), &wgsl, |b, w| {
-            b.iter(|| validate(black_box(w)))
+        g.bench_with_input(BenchmarkId::new("validate", &name), &material, |b, m| {
+            b.iter(|| validate(black_box(m), &opts))
         });
     }
     g.finish();
@@ -88,64 +95,78 @@ fn bench_generated(c: &mut Criterion) {
             .measurement_time(Duration::from_secs(3));
         for n in SIZES {
             let text = make(n);
-            let wgsl = codegen(&text, &opts);
+            let (material, _) = matgraph_graph::compile(&text);
+            let material = material.expect("a material");
             g.throughput(Throughput::Elements(n as u64));
             g.bench_with_input(BenchmarkId::new("codegen", n), &text, |b, t| {
                 b.iter(|| codegen(black_box(t), &opts))
             });
-            g.bench_with_input(BenchmarkId::new("validate", n), &wgsl, |b, w| {
-                b.iter(|| validate(black_box(w)))
+            g.bench_with_input(BenchmarkId::new("validate", n), &material, |b, m| {
+                b.iter(|| validate(black_box(m), &opts))
             });
         }
         g.finish();
     }
 }
 
-/// Where the time of a 100k-node build goes: each stage alone. naga's WGSL front end is the
-/// rest of `validate` (it is not benchmarked alone: at 100k nodes it takes seconds per run).
+/// Where the time of a build goes: each stage alone, for the 10k and 100k chains and trees.
+/// `naga_build` + `naga_validate` is what `generate` does now; `old_wgsl_parse` +
+/// `old_validate` is what it did (naga's WGSL front end on our text, then validation of its
+/// module), measured in the same run for the ratio.
 fn bench_stages(c: &mut Criterion) {
     let opts = Options::default();
-    let mut g = c.benchmark_group("stages_100k");
+    let mut g = c.benchmark_group("stages");
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    for (shape, text) in [
-        ("chain", big_graph::chain(100_000)),
-        ("tree", big_graph::tree(100_000)),
-    ] {
-        let (doc, _) = matgraph_graph::format::parse(&text);
-        let doc = doc.expect("a document");
-        let (material, _) = matgraph_graph::check::check(&doc);
-        let material = material.expect("a material");
-        let wgsl = codegen(&text, &opts);
-        let module = naga::front::wgsl::parse_str(&wgsl).expect("WGSL parses");
-        g.bench_function(BenchmarkId::new("json_parse", shape), |b| {
-            b.iter(|| serde_json::from_str::<serde_json::Value>(black_box(&text)).unwrap())
-        });
-        g.bench_function(BenchmarkId::new("format_parse", shape), |b| {
-            b.iter(|| matgraph_graph::format::parse(black_box(&text)))
-        });
-        g.bench_function(BenchmarkId::new("check", shape), |b| {
-            b.iter(|| matgraph_graph::check::check(black_box(&doc)))
-        });
-        g.bench_function(BenchmarkId::new("write", shape), |b| {
-            b.iter(|| {
-                matgraph_codegen::wgsl::Writer::new(black_box(&material), &opts)
-                    .write()
-                    .ok()
-                    .unwrap()
-            })
-        });
-        g.bench_function(BenchmarkId::new("naga_validate", shape), |b| {
-            b.iter(|| {
-                naga::valid::Validator::new(
-                    naga::valid::ValidationFlags::all(),
-                    naga::valid::Capabilities::default(),
-                )
-                .validate(black_box(&module))
-                .unwrap()
-            })
-        });
+    for n in [10_000, 100_000] {
+        for (shape, text) in [("chain", big_graph::chain(n)), ("tree", big_graph::tree(n))] {
+            let id = |stage: &str| BenchmarkId::new(stage, format!("{shape}_{n}"));
+            let (doc, _) = matgraph_graph::format::parse(&text);
+            let doc = doc.expect("a document");
+            let (material, _) = matgraph_graph::check::check(&doc);
+            let material = material.expect("a material");
+            let e = matgraph_codegen::wgsl::Writer::new(&material, &opts)
+                .write()
+                .ok()
+                .expect("emission");
+            let module =
+                matgraph_codegen::naga_module::build(&material, &opts, &e.layout, &e.interface);
+            let parsed = naga::front::wgsl::parse_str(&e.wgsl).expect("WGSL parses");
+            g.bench_function(id("format_parse"), |b| {
+                b.iter(|| matgraph_graph::format::parse(black_box(&text)))
+            });
+            g.bench_function(id("check"), |b| {
+                b.iter(|| matgraph_graph::check::check(black_box(&doc)))
+            });
+            g.bench_function(id("write"), |b| {
+                b.iter(|| {
+                    matgraph_codegen::wgsl::Writer::new(black_box(&material), &opts)
+                        .write()
+                        .ok()
+                        .unwrap()
+                })
+            });
+            g.bench_function(id("naga_build"), |b| {
+                b.iter(|| {
+                    matgraph_codegen::naga_module::build(
+                        black_box(&material),
+                        &opts,
+                        &e.layout,
+                        &e.interface,
+                    )
+                })
+            });
+            g.bench_function(id("naga_validate"), |b| {
+                b.iter(|| matgraph_codegen::validate_module(black_box(&module), false).unwrap())
+            });
+            g.bench_function(id("old_wgsl_parse"), |b| {
+                b.iter(|| naga::front::wgsl::parse_str(black_box(&e.wgsl)).unwrap())
+            });
+            g.bench_function(id("old_validate"), |b| {
+                b.iter(|| matgraph_codegen::validate_module(black_box(&parsed), false).unwrap())
+            });
+        }
     }
     g.finish();
 }

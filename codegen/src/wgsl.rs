@@ -9,9 +9,11 @@
 use crate::layout::{self, Layout};
 use crate::{Interface, Options};
 use matgraph_graph::eval::{self, Emulation, Precision};
-use matgraph_graph::ir::{BinaryOp, Handle, Input, Module, Op, Raw, TernaryOp, UnaryOp};
+use matgraph_graph::ir::{
+    BinaryOp, FastMap, FastSet, Handle, Input, Module, Op, Raw, TernaryOp, UnaryOp,
+};
 use matgraph_graph::{Elem, Lighting, Material, Type};
-use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt::Write;
 
 mod split;
@@ -80,10 +82,10 @@ struct Line {
 struct Body {
     stage: Stage,
     lines: Vec<Line>,
-    names: HashMap<Handle, String>,
-    taken: HashSet<String>,
-    per_node: HashMap<u32, usize>,
-    per_input: HashMap<Input, usize>,
+    names: FastMap<Handle, String>,
+    taken: FastSet<String>,
+    per_node: FastMap<u32, usize>,
+    per_input: FastMap<Input, usize>,
 }
 
 impl Body {
@@ -91,10 +93,10 @@ impl Body {
         Body {
             stage,
             lines: Vec::new(),
-            names: HashMap::new(),
-            taken: HashSet::new(),
-            per_node: HashMap::new(),
-            per_input: HashMap::new(),
+            names: FastMap::default(),
+            taken: FastSet::default(),
+            per_node: FastMap::default(),
+            per_input: FastMap::default(),
         }
     }
 }

@@ -8,6 +8,7 @@
 //! span index is built from it at most once, and only when a diagnostic needs locating (on a
 //! 6 MB document the index costs ten times the plain scan), never by parsing the text again.
 
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 use std::sync::OnceLock;
 
@@ -103,40 +104,83 @@ pub fn escape_token(token: &str) -> String {
 }
 
 /// One open object or array: the reference token that leads to it from its parent, and the
-/// token of the member or element being read now. Pointers are joined from these tokens only
-/// when needed, so deep nesting stays linear.
-struct Frame {
-    token: String,
+/// token of the member or element being read now. Tokens borrow the text and pointers are
+/// joined from them only when needed (a duplicate, or the span index), so a clean scan
+/// allocates little and deep nesting stays linear.
+struct Frame<'t> {
+    token: Token<'t>,
     object: bool,
-    keys: HashSet<String>,
+    keys: KeySet<'t>,
     /// Object: the current member's key (None while waiting for a key). Array: next index.
-    key: Option<String>,
+    key: Option<Cow<'t, str>>,
     next: usize,
     start: usize,
 }
 
-fn pointer_of(stack: &[Frame], last: Option<&str>) -> String {
+#[derive(Clone)]
+enum Token<'t> {
+    Root,
+    Key(Cow<'t, str>),
+    Index(usize),
+}
+
+impl Token<'_> {
+    fn push_to(&self, p: &mut String) {
+        match self {
+            Token::Root => {}
+            Token::Key(k) => p.push_str(&escape_token(k)),
+            Token::Index(i) => p.push_str(&i.to_string()),
+        }
+    }
+}
+
+/// An object's keys so far: a short list searched in order (most objects have a few keys),
+/// a hash set once it grows (the `nodes` object of a big graph).
+#[derive(Default)]
+struct KeySet<'t> {
+    few: Vec<Cow<'t, str>>,
+    many: HashSet<Cow<'t, str>>,
+}
+
+impl<'t> KeySet<'t> {
+    /// Adds `key`; false when it was there already.
+    fn insert(&mut self, key: Cow<'t, str>) -> bool {
+        if !self.many.is_empty() {
+            return self.many.insert(key);
+        }
+        if self.few.contains(&key) {
+            return false;
+        }
+        self.few.push(key);
+        if self.few.len() > 16 {
+            self.many = self.few.drain(..).collect();
+        }
+        true
+    }
+}
+
+fn pointer_of(stack: &[Frame], last: Option<&Token>) -> String {
     let mut p = String::new();
     for f in stack.iter().skip(1) {
         p.push('/');
-        p.push_str(&f.token);
+        f.token.push_to(&mut p);
     }
     if let Some(t) = last {
         p.push('/');
-        p.push_str(t);
+        t.push_to(&mut p);
     }
     p
 }
 
 /// The token of the value about to start inside the innermost frame.
-fn child_token(stack: &mut [Frame]) -> String {
+fn child_token<'t>(stack: &mut [Frame<'t>]) -> Token<'t> {
     match stack.last_mut() {
-        Some(f) if f.object => f.key.as_deref().map(escape_token).unwrap_or_default(),
+        Some(f) if f.object => Token::Key(f.key.clone().unwrap_or_default()),
         Some(f) => {
             f.next += 1;
-            (f.next - 1).to_string()
+            Token::Index(f.next - 1)
         }
-        None => String::new(),
+        None => Token::Root,
     }
 }
 
@@ -164,7 +208,7 @@ pub fn scan(text: &str, mut index: Option<&mut SpanIndex>) -> Vec<DuplicateKey> 
                 stack.push(Frame {
                     token,
                     object: c == b'{',
-                    keys: HashSet::new(),
+                    keys: KeySet::default(),
                     key: None,
                     next: 0,
                     start: i,
@@ -188,16 +232,16 @@ pub fn scan(text: &str, mut index: Option<&mut SpanIndex>) -> Vec<DuplicateKey> 
                 let expecting_key = matches!(stack.last(), Some(f) if f.object && f.key.is_none());
                 if expecting_key {
                     let raw = &text[start..i];
-                    let key = if raw.contains('\\') {
-                        serde_json::from_str::<String>(raw).unwrap_or_default()
+                    let key: Cow<str> = if raw.contains('\\') {
+                        Cow::Owned(serde_json::from_str::<String>(raw).unwrap_or_default())
                     } else {
-                        raw[1..raw.len() - 1].to_owned()
+                        Cow::Borrowed(&raw[1..raw.len() - 1])
                     };
                     let duplicate = stack
                         .last_mut()
                         .is_some_and(|f| !f.keys.insert(key.clone()));
                     if duplicate || index.is_some() {
-                        let member = pointer_of(&stack, Some(&escape_token(&key)));
+                        let member = pointer_of(&stack, Some(&Token::Key(key.clone())));
                         if duplicate {
                             duplicates.push(DuplicateKey {
                                 pointer: member.clone(),

@@ -6,19 +6,19 @@ use crate::diag::{Code, Diagnostic, codes};
 use crate::eval;
 use crate::format::{NodeDecl, SettingValue, SourceDecl};
 use crate::ir::{
-    BinaryOp, Expr, Handle, Input, Literal, Module, Op, Origin, Raw, Space, TernaryOp, UnaryOp,
+    BinaryOp, Expr, FastMap, Handle, Input, Literal, Module, Op, Origin, Raw, Space, TernaryOp,
+    UnaryOp,
 };
 use crate::types::{Elem, Type};
-use std::collections::HashMap;
 
 /// Appends expressions to a [`Module`], sharing equal ones (common subexpressions) and folding
 /// those whose arguments are all constant.
 #[derive(Default)]
 pub struct Builder {
     pub module: Module,
-    dedup: HashMap<(Op, Type), Handle>,
+    dedup: FastMap<(Op, Type), Handle>,
     /// Each geometric input's lowered value, built on first use.
-    inputs: HashMap<Input, Handle>,
+    inputs: FastMap<Input, Handle>,
     origin: Option<Origin>,
     /// Internal typing failures (compiler bugs) and non-finite folds, for the current node.
     pub problems: Vec<Problem>,
