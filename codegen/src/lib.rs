@@ -132,12 +132,14 @@ fn internal_error(msg: &str, node: Option<String>) -> Diagnostics {
 pub fn validate_module(
     module: &naga::Module,
     shader_f16: bool,
-) -> Result<naga::valid::ModuleInfo, naga::WithSpan<naga::valid::ValidationError>> {
+) -> Result<naga::valid::ModuleInfo, Box<naga::WithSpan<naga::valid::ValidationError>>> {
     let mut caps = naga::valid::Capabilities::default();
     if shader_f16 {
         caps |= naga::valid::Capabilities::SHADER_FLOAT16;
     }
-    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps).validate(module)
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
+        .validate(module)
+        .map_err(Box::new)
 }
 
 /// Parses and validates WGSL text with naga (what `generate` did before it built the module

@@ -257,7 +257,7 @@ impl Builder {
             }
             Input::Position(Space::View) => {
                 let p = self.raw(Raw::WorldPos);
-                self.to_view(p, 1.0)
+                self.view_space(p, 1.0)
             }
             Input::Normal(Space::View)
             | Input::Tangent(Space::View)
@@ -268,16 +268,16 @@ impl Builder {
                     _ => Input::ViewDir(Space::World),
                 };
                 let d = self.input(world);
-                let d = self.to_view(d, 0.0);
+                let d = self.view_space(d, 0.0);
                 self.normalize(d)
             }
             Input::Position(Space::Tangent) => {
                 let p = self.raw(Raw::WorldPos);
-                self.to_tangent(p)
+                self.tangent_space(p)
             }
             Input::ViewDir(Space::Tangent) => {
                 let v = self.input(Input::ViewDir(Space::World));
-                let v = self.to_tangent(v);
+                let v = self.tangent_space(v);
                 self.normalize(v)
             }
             Input::LightDir => {
@@ -296,7 +296,7 @@ impl Builder {
     }
 
     /// A world point (`w` 1) or direction (`w` 0) in view space.
-    fn to_view(&mut self, v: Handle, w: f64) -> Handle {
+    fn view_space(&mut self, v: Handle, w: f64) -> Handle {
         let w = self.lit(Type::FLOAT, &[w]);
         let v4 = self.compose(&[v, w]);
         let view = self.raw(Raw::View);
@@ -305,7 +305,7 @@ impl Builder {
     }
 
     /// A world vector in the tangent basis: (T.d, B.d, N.d), B = cross(N, T) * handedness.
-    fn to_tangent(&mut self, d: Handle) -> Handle {
+    fn tangent_space(&mut self, d: Handle) -> Handle {
         let t = self.input(Input::Tangent(Space::World));
         let n = self.input(Input::Normal(Space::World));
         let bt = self.bitangent();
