@@ -13,7 +13,10 @@
 use crate::layout::{self, Layout};
 use crate::{Interface, Options};
 use matgraph_graph::eval::{self, Emulation, Precision};
-use matgraph_graph::ir::{BinaryOp, Handle, Module as Ir, Op, Raw, TernaryOp, UnaryOp};
+use matgraph_graph::ir::{
+    BinaryOp, Handle, Module as Ir, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM, TernaryOp, UnaryOp,
+    UniformMember, uniform_offsets,
+};
 use matgraph_graph::{Elem, Material, Type};
 use naga::{
     AddressSpace, Binding, BuiltIn, Expression as E, Function, FunctionArgument, FunctionResult,
@@ -269,24 +272,17 @@ impl Builder<'_> {
 
     fn globals(&mut self, layout: &Layout) -> Globals {
         let (m4, v4) = (self.mat4(), self.f32_ty(4));
-        let scene_members = SCENE_MEMBERS
-            .iter()
-            .enumerate()
-            .map(|(i, (name, is_matrix))| {
-                let offset = if i < 2 { 64 * i } else { 128 + 16 * (i - 2) };
-                (
-                    (*name).to_owned(),
-                    if *is_matrix { m4 } else { v4 },
-                    offset as u32,
-                )
-            })
-            .collect();
-        let scene_ty = self.struct_ty("Scene", scene_members, 208);
-        let object_ty = self.struct_ty(
-            "Object",
-            vec![("model".into(), m4, 0), ("normal_matrix".into(), m4, 64)],
-            128,
-        );
+        let mut shared = |name: &str, members: &[UniformMember]| {
+            let (offsets, span) = uniform_offsets(members);
+            let fields = members
+                .iter()
+                .zip(offsets)
+                .map(|(m, at)| (m.name.to_owned(), if m.matrix { m4 } else { v4 }, at))
+                .collect();
+            self.struct_ty(name, fields, span)
+        };
+        let scene_ty = shared("Scene", SCENE_UNIFORM);
+        let object_ty = shared("Object", OBJECT_UNIFORM);
         let scene = self.global("scene", AddressSpace::Uniform, (0, 0), scene_ty);
         let object = self.global("object", AddressSpace::Uniform, (0, 1), object_ty);
         let mut members = HashMap::new();
@@ -451,9 +447,9 @@ impl Builder<'_> {
 
     fn raw(&mut self, body: &mut Body, g: &Globals, r: Raw) -> Ex {
         let scene = |w: &Self, body: &mut Body, name: &str| {
-            let i = SCENE_MEMBERS
+            let i = SCENE_UNIFORM
                 .iter()
-                .position(|(n, _)| *n == name)
+                .position(|m| m.name == name)
                 .unwrap_or(0);
             w.uniform(body, g.scene, i as u32)
         };
@@ -998,16 +994,3 @@ fn field_key(name: &str) -> &'static str {
     ];
     NAMES.iter().find(|n| **n == name).copied().unwrap_or("")
 }
-
-/// The `Scene` uniform struct's members in order (true: a mat4x4, false: a vec4): two matrices
-/// at offsets 0 and 64, then vec4s from 128 (spec section 6; `wgsl::SCENE_DECLS` declares the
-/// same struct in the text and `Scene::scene_uniform` fills it).
-pub const SCENE_MEMBERS: &[(&str, bool)] = &[
-    ("view_proj", true),
-    ("view", true),
-    ("camera_pos", false),
-    ("light_pos", false),
-    ("light_color", false),
-    ("ambient", false),
-    ("time", false),
-];

@@ -4,6 +4,8 @@
 //! reference evaluator ray-casts. Scene matrices here are ordinary column-major GPU matrices
 //! (unlike Cg material matrices, which the document writes row-major).
 
+use matgraph_graph::ir::{OBJECT_UNIFORM, SCENE_UNIFORM, UniformMember, uniform_offsets};
+
 /// Column-major 4x4 matrix: `m[col][row]`.
 pub type Mat4 = [[f64; 4]; 4];
 
@@ -415,44 +417,47 @@ impl Scene {
         }
     }
 
-    /// The `Scene` uniform struct's bytes (208: two mat4x4 and five vec4).
+    /// The `Scene` uniform struct's bytes, member by member as `ir::SCENE_UNIFORM` lists them.
     pub fn scene_uniform(&self, aspect: f64) -> Vec<u8> {
-        let mut out = Vec::with_capacity(208);
-        let mut push = |xs: &[f64]| {
-            for x in xs {
-                out.extend_from_slice(&(*x as f32).to_le_bytes());
+        let member = |name: &str| -> Vec<f64> {
+            let v4 = |v: Vec3, w: f64| vec![v[0], v[1], v[2], w];
+            match name {
+                "view_proj" => self.view_proj(aspect).concat(),
+                "view" => self.view().concat(),
+                "camera_pos" => v4(self.eye, 1.0),
+                "light_pos" => self.light_pos().to_vec(),
+                "light_color" => v4(self.light_color, 1.0),
+                "ambient" => v4(self.ambient, 1.0),
+                "time" => vec![self.time, 0.0, 0.0, 0.0],
+                other => unreachable!("scene uniform member `{other}` has no value"),
             }
         };
-        for m in [self.view_proj(aspect), self.view()] {
-            for col in m {
-                push(&col);
-            }
-        }
-        push(&[self.eye[0], self.eye[1], self.eye[2], 1.0]);
-        push(&self.light_pos());
-        push(&[
-            self.light_color[0],
-            self.light_color[1],
-            self.light_color[2],
-            1.0,
-        ]);
-        push(&[self.ambient[0], self.ambient[1], self.ambient[2], 1.0]);
-        push(&[self.time, 0.0, 0.0, 0.0]);
-        out
+        uniform_bytes(SCENE_UNIFORM, member)
     }
 
-    /// The `Object` uniform struct's bytes (128: model and normal matrix).
+    /// The `Object` uniform struct's bytes (`ir::OBJECT_UNIFORM`: model and normal matrix).
     pub fn object_uniform(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(128);
-        for m in [self.model, self.normal_matrix()] {
-            for col in m {
-                for x in col {
-                    out.extend_from_slice(&(x as f32).to_le_bytes());
-                }
-            }
-        }
-        out
+        uniform_bytes(OBJECT_UNIFORM, |name| match name {
+            "model" => self.model.concat(),
+            "normal_matrix" => self.normal_matrix().concat(),
+            other => unreachable!("object uniform member `{other}` has no value"),
+        })
     }
+}
+
+/// A uniform struct's bytes: each member's values as f32, in the members' order (column-major
+/// matrices, as WGSL reads them).
+fn uniform_bytes(members: &[UniformMember], value: impl Fn(&str) -> Vec<f64>) -> Vec<u8> {
+    let (_, size) = uniform_offsets(members);
+    let mut out = Vec::with_capacity(size as usize);
+    for m in members {
+        let v = value(m.name);
+        debug_assert_eq!(v.len(), if m.matrix { 16 } else { 4 });
+        for x in v {
+            out.extend_from_slice(&(x as f32).to_le_bytes());
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -504,5 +509,6 @@ mod tests {
         let s = Scene::default();
         assert_eq!(s.scene_uniform(1.0).len(), 208);
         assert_eq!(s.object_uniform().len(), 128);
+        assert_eq!(uniform_offsets(SCENE_UNIFORM).1, 208);
     }
 }

@@ -659,3 +659,54 @@ impl std::hash::Hasher for FastHasher {
 pub type FastMap<K, V> = std::collections::HashMap<K, V, std::hash::BuildHasherDefault<FastHasher>>;
 /// A `HashSet` with [`FastHasher`].
 pub type FastSet<K> = std::collections::HashSet<K, std::hash::BuildHasherDefault<FastHasher>>;
+
+/// One member of a uniform struct every material shares (spec section 6).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct UniformMember {
+    pub name: &'static str,
+    /// A `mat4x4<f32>` (64 bytes) when true, else a `vec4<f32>` (16 bytes).
+    pub matrix: bool,
+    /// What it holds, for the generated declaration (empty: the name says it).
+    pub doc: &'static str,
+}
+
+const fn member(name: &'static str, matrix: bool, doc: &'static str) -> UniformMember {
+    UniformMember { name, matrix, doc }
+}
+
+/// The `Scene` uniform struct (group 0, binding 0), in order and without padding: the one
+/// definition that the WGSL declaration, the naga module and the renderers' bytes follow.
+pub const SCENE_UNIFORM: &[UniformMember] = &[
+    member("view_proj", true, ""),
+    member("view", true, ""),
+    member("camera_pos", false, ""),
+    member(
+        "light_pos",
+        false,
+        "w == 0: xyz is the direction towards a directional light; w == 1: a point light's position.",
+    ),
+    member("light_color", false, "rgb: I_in."),
+    member("ambient", false, "rgb: I_a."),
+    member("time", false, "x: seconds."),
+];
+
+/// The `Object` uniform struct (group 0, binding 1).
+pub const OBJECT_UNIFORM: &[UniformMember] = &[
+    member("model", true, ""),
+    member(
+        "normal_matrix",
+        true,
+        "inverse transpose of model's upper 3x3, in a mat4x4 for alignment.",
+    ),
+];
+
+/// Byte offsets of a uniform struct's members, and its size (matrices and vec4s need no padding).
+pub fn uniform_offsets(members: &[UniformMember]) -> (Vec<u32>, u32) {
+    let mut offsets = Vec::with_capacity(members.len());
+    let mut at = 0;
+    for m in members {
+        offsets.push(at);
+        at += if m.matrix { 64 } else { 16 };
+    }
+    (offsets, at)
+}
