@@ -185,7 +185,7 @@ fn watch_rebuilds_on_change_and_reports_errors_as_they_come() {
     // A change rebuilds the file.
     std::fs::write(src.join("a.json"), BLUE).unwrap();
     w.wait_for("the rebuild", |_| wgsl() != first);
-    assert!(!wgsl().contains("mg_light_dir"), "unlit now");
+    assert!(!wgsl().contains("scene.light_pos"), "unlit now");
     let rebuilt = wgsl();
 
     // A broken save prints the diagnostics and keeps the last good output.
@@ -235,7 +235,7 @@ fn watch_of_one_file_rebuilds_it_on_each_save() {
 
     std::fs::write(src.join("a.json"), BLUE).unwrap();
     w.wait_for("the rebuild", |e| e.contains("rebuilt") && wgsl() != first);
-    assert!(!wgsl().contains("mg_light_dir"), "unlit now");
+    assert!(!wgsl().contains("scene.light_pos"), "unlit now");
     let rebuilt = wgsl();
 
     std::fs::write(src.join("a.json"), BROKEN).unwrap();
