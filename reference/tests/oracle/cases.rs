@@ -78,12 +78,31 @@ fn pow_schlick(x: f64, n: f64) -> f64 {
     x / (n - n * x + x)
 }
 
+/// The spherical-Gaussian form of x^n: e^(n (x - 1)), never above 1.
+fn pow_exp2(x: f64, n: f64) -> f64 {
+    (n * (x - 1.0)).min(0.0).exp()
+}
+
 /// x^n by a specular `method`.
 fn pow_by(method: &str, x: f64, n: f64) -> f64 {
     match method {
         "schlick" => pow_schlick(x, n),
+        "exp2" => pow_exp2(x, n),
         _ => x.powf(n),
     }
+}
+
+/// The dielectric Fresnel equations (unpolarised: the mean of s and p reflectance) at cos(theta)
+/// `c`, for the index of refraction whose normal-incidence reflectance is `f0`:
+/// eta = (1 + sqrt F0) / (1 - sqrt F0), Snell's law for the transmitted angle.
+fn fresnel_exact(f0: f64, n: V3, v: V3) -> f64 {
+    let eta = (1.0 + f0.sqrt()) / (1.0 - f0.sqrt());
+    let ci = dot(n, v).clamp(0.0, 1.0);
+    let st = (1.0 - ci * ci).sqrt() / eta;
+    let ct = (1.0 - st * st).sqrt();
+    let rs = (ci - eta * ct) / (ci + eta * ct);
+    let rp = (eta * ci - ct) / (eta * ci + ct);
+    0.5 * (rs * rs + rp * rp)
 }
 
 /// Schlick's Fresnel: F0 + (1 - F0)(1 - N.V)^5, N.V clamped to 0..1.
@@ -589,6 +608,21 @@ fn math_cases() -> Vec<Case> {
             &v4(|i| C[i] / (E[i] - E[i] * C[i] + C[i])),
         ),
         case(
+            "pow exp2",
+            r#""t": { "op": "pow", "method": "exp2", "in": { "a": "@_C", "b": "@_E" } }"#,
+            &v4(|i| (E[i] * (C[i] - 1.0)).exp()),
+        ),
+        case(
+            "normalize rsqrt",
+            r#""t": { "op": "normalize", "method": "rsqrt", "in": { "in": "@_A" } }"#,
+            &v4(|i| A[i] / (A.iter().map(|x| x * x).sum::<f64>()).sqrt()),
+        ),
+        case(
+            "normalize exact",
+            r#""t": { "op": "normalize", "method": "exact", "in": { "in": "@_B" } }"#,
+            &v4(|i| B[i] / (B.iter().map(|x| x * x).sum::<f64>()).sqrt()),
+        ),
+        case(
             "step",
             r#""t": { "op": "step", "in": { "edge": "@_A", "in": "@_C" } }"#,
             &v4(|i| if C[i] >= A[i] { 1.0 } else { 0.0 }),
@@ -647,6 +681,34 @@ fn math_cases() -> Vec<Case> {
                 r#""n": { "op": "normalize", "in": { "in": "@_B.xyz" } },
                 "t": { "op": "fresnel", "in": { "f0": "@_C.xyz", "normal": "n", "view_dir": [0.5, 0.1, -0.4] } }"#,
                 &[0, 1, 2].map(|i| fresnel(C[i], n, v)),
+            )
+        },
+        {
+            let p = base();
+            case(
+                "fresnel exact, default F0 0.04",
+                r#""t": { "op": "fresnel", "method": "exact" }"#,
+                &[fresnel_exact(0.04, p.normal, p.view_dir)],
+            )
+            .tolerance(1e-9)
+        },
+        {
+            let n = normalize(b3);
+            let v = [0.5, 0.1, -0.4];
+            case(
+                "fresnel exact, float3 F0 and given vectors",
+                r#""n": { "op": "normalize", "in": { "in": "@_B.xyz" } },
+                "t": { "op": "fresnel", "method": "exact", "in": { "f0": "@_C.xyz", "normal": "n", "view_dir": [0.5, 0.1, -0.4] } }"#,
+                &[0, 1, 2].map(|i| fresnel_exact(C[i], n, v)),
+            )
+            .tolerance(1e-9)
+        },
+        {
+            let p = base();
+            case(
+                "fresnel schlick named",
+                r#""t": { "op": "fresnel", "method": "schlick", "in": { "f0": 0.2 } }"#,
+                &[fresnel(0.2, p.normal, p.view_dir)],
             )
         },
         case(
@@ -983,6 +1045,33 @@ fn texture_cases() -> Vec<Case> {
         unpack_case(Some("ag"), Some(1.3)),
         unpack_case(Some("rg"), None),
         unpack_case(Some("rg"), Some(0.6)),
+        {
+            // Without the final normalize: rgb * 2 - 1 as it is (|n| = 0.83 here).
+            let e = PACKED.map(|c| c * 2.0 - 1.0);
+            case(
+                "normal_unpack rgb unnormalized",
+                r#""t": { "op": "normal_unpack", "method": "unnormalized", "in": { "packed": "@_Packed", "scale": 0.8 } }"#,
+                &[e[0] * 0.8, e[1] * 0.8, e[2]],
+            )
+        },
+        {
+            // ag with x^2 + y^2 > 1 after the scale: z = 0 and the vector is longer than 1.
+            let (x, y) = ((PACKED[3] * 2.0 - 1.0) * 2.5, (PACKED[1] * 2.0 - 1.0) * 2.5);
+            assert!(x * x + y * y > 1.0);
+            case(
+                "normal_unpack ag unnormalized, x^2 + y^2 > 1",
+                r#""t": { "op": "normal_unpack", "encoding": "ag", "method": "unnormalized", "in": { "packed": "@_Packed", "scale": 2.5 } }"#,
+                &[x, y, 0.0],
+            )
+        },
+        {
+            let (x, y) = ((PACKED[0] * 2.0 - 1.0) * 0.6, (PACKED[1] * 2.0 - 1.0) * 0.6);
+            case(
+                "normal_unpack rg exact named",
+                r#""t": { "op": "normal_unpack", "encoding": "rg", "method": "exact", "in": { "packed": "@_Packed", "scale": 0.6 } }"#,
+                &[x, y, (1.0 - x * x - y * y).sqrt()],
+            )
+        },
         case(
             "tiling_offset",
             r#""t": { "op": "tiling_offset", "in": { "tiling": [1.5, -0.5], "offset": [0.1, 0.9] } }"#,
@@ -1057,6 +1146,27 @@ fn lighting_cases() -> Vec<Case> {
         spec("blinn_phong", None, blinn_phong(n, l, v), 17.5),
         spec("blinn_phong", Some("exact"), blinn_phong(n, l, v), 90.0),
         spec("blinn_phong", Some("schlick"), blinn_phong(n, l, v), 17.5),
+        spec("phong", Some("exp2"), phong(n, l, v), 17.5),
+        spec("blinn_phong", Some("exp2"), blinn_phong(n, l, v), 17.5),
+        {
+            // Phong's `blinn` stand-in: N.H with four times the exponent.
+            let x = blinn_phong(n, l, v);
+            case(
+                "phong blinn: N.H^(4n)",
+                r#""t": { "op": "phong", "method": "blinn", "normalize": "rsqrt", "in": { "shininess": 6, "k_specular": [0.8, 0.5, 0.3] } }"#,
+                &scale(cmul(p.light_color, ks), x.powf(24.0)),
+            )
+        },
+        case(
+            "phong blinn, normalize exact",
+            r#""t": { "op": "phong", "method": "blinn", "normalize": "exact", "in": { "shininess": 3 } }"#,
+            &scale(p.light_color, blinn_phong(n, l, v).powf(12.0)),
+        ),
+        case(
+            "blinn_phong normalize rsqrt",
+            r#""t": { "op": "blinn_phong", "normalize": "rsqrt", "in": { "shininess": 17.5 } }"#,
+            &scale(p.light_color, blinn_phong(n, l, v).powf(17.5)),
+        ),
         case(
             "blinn_phong of a given normal, defaults (n = 32, k_specular = 1)",
             r#""t": { "op": "blinn_phong", "in": { "normal": "nm" } },
@@ -1154,6 +1264,19 @@ fn output_cases() -> Vec<Case> {
         lit("blinn_phong", Some("exact"), true),
         lit("blinn_phong", Some("schlick"), false),
         lit("blinn_phong", Some("schlick"), true),
+        lit("phong", Some("exp2"), true),
+        lit("blinn_phong", Some("exp2"), true),
+        {
+            // `normalize: rsqrt` for the mapped normal and H: the same values.
+            let mut c = lit("blinn_phong", None, true);
+            c.nodes = c.nodes.replace(
+                r#""lighting": "blinn_phong""#,
+                r#""lighting": "blinn_phong", "normalize": "rsqrt""#,
+            );
+            assert!(c.nodes.contains("rsqrt"));
+            c.name = "surface_output normalize rsqrt".to_owned();
+            c
+        },
         {
             // Defaults: albedo 0.5, specular 0.078125 (n = 10), gloss 1, specular colour 0.5.
             let s = Surface {

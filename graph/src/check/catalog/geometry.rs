@@ -103,7 +103,7 @@ pub const DEFS: &[&NodeDef] = &[
         output: OutputKind::None,
         lower: |ctx| {
             let n = if ctx.is_connected("normal") {
-                super::lighting::tangent_to_world(ctx.b, ctx.input("normal"))
+                super::lighting::tangent_to_world(ctx.b, None, ctx.input("normal"))
             } else {
                 ctx.b.input(Input::Normal(Space::World))
             };

@@ -2,13 +2,15 @@
 //! helpers that `surface_output` and `world_refl` use too.
 
 use super::dsl::*;
+use super::methods;
 use super::*;
 use crate::ir::{BinaryOp, Handle, Input, Space, UnaryOp};
 use crate::lower::Builder;
 use crate::types::{Elem, Type};
 
-/// A tangent-space vector to world space through the TBN basis (B = cross(N, T) * tangent.w).
-pub(crate) fn tangent_to_world(b: &mut Builder, n_ts: Handle) -> Handle {
+/// A tangent-space vector to world space through the TBN basis (B = cross(N, T) * tangent.w),
+/// normalised by `normalize` (a [`methods::NORMALIZE`] choice).
+pub(crate) fn tangent_to_world(b: &mut Builder, normalize: Option<&str>, n_ts: Handle) -> Handle {
     let n_ts = b.convert(n_ts, Elem::Float);
     let t = b.input(Input::Tangent(Space::World));
     let n = b.input(Input::Normal(Space::World));
@@ -25,7 +27,7 @@ pub(crate) fn tangent_to_world(b: &mut Builder, n_ts: Handle) -> Handle {
     let nz = b.mul(n, z);
     let sum = b.add2(tx, by);
     let sum = b.add2(sum, nz);
-    b.normalize(sum)
+    methods::normalize(b, normalize, sum)
 }
 
 /// max(0, a . b): every dot is clamped at 0 before pow (spec section 5).
@@ -34,11 +36,17 @@ pub(crate) fn clamped_dot(b: &mut Builder, x: Handle, y: Handle) -> Handle {
     b.max0(d)
 }
 
-/// Blinn-Phong's max(0, N.H), H = normalize(L + V); the guarded normalize makes H = 0 (and so
-/// the highlight 0) when L = -V.
-pub(crate) fn blinn_term(b: &mut Builder, n: Handle, l: Handle, v: Handle) -> Handle {
+/// Blinn-Phong's max(0, N.H), H = normalize(L + V) by `normalize`; both normalize methods make
+/// H = 0 (and so the term 0) when L = -V.
+pub(crate) fn blinn_term(
+    b: &mut Builder,
+    normalize: Option<&str>,
+    n: Handle,
+    l: Handle,
+    v: Handle,
+) -> Handle {
     let h = b.add2(l, v);
-    let h = b.normalize(h);
+    let h = methods::normalize(b, normalize, h);
     clamped_dot(b, n, h)
 }
 
@@ -81,24 +89,45 @@ const K_SPECULAR: InputDef = input(
 );
 const FLOAT3_OUT: &[OutputDef] = &[out(OutputType::Concrete(Type::FLOAT3))];
 
-fn specular(
-    ctx: &mut NodeCtx,
-    term: fn(&mut Builder, Handle, Handle, Handle) -> Handle,
-) -> Result<(), Failed> {
+/// Which specular term a lighting node computes.
+#[derive(Copy, Clone, PartialEq)]
+enum Lobe {
+    Phong,
+    Blinn,
+}
+
+/// The specular highlight I_in * k_specular * term^n. Phong's `blinn` method computes
+/// Blinn-Phong's N.H with exponent 4n instead (the half-angle lobe is about four times wider).
+fn specular(ctx: &mut NodeCtx, lobe: Lobe) -> Result<(), Failed> {
     let (n, l, v) = (
         ctx.input("normal"),
         ctx.input("light_dir"),
         ctx.input("view_dir"),
     );
     let method = ctx.setting_str("method").map(str::to_owned);
+    let normalize = ctx.setting_str("normalize").map(str::to_owned);
     let (i_in, k, shininess) = (
         ctx.input("light_color"),
         ctx.input("k_specular"),
         ctx.input("shininess"),
     );
     let b = &mut *ctx.b;
-    let x = term(b, n, l, v);
-    let s = super::math::pow_by_method(b, method.as_deref(), x, shininess);
+    let s = match (lobe, method.as_deref()) {
+        (Lobe::Phong, Some("blinn")) => {
+            let x = blinn_term(b, normalize.as_deref(), n, l, v);
+            let four = b.lit(Type::FLOAT, &[4.0]);
+            let exponent = b.mul(shininess, four);
+            methods::pow(b, None, x, exponent)
+        }
+        (Lobe::Phong, method) => {
+            let x = phong_term(b, n, l, v);
+            methods::pow(b, method, x, shininess)
+        }
+        (Lobe::Blinn, method) => {
+            let x = blinn_term(b, normalize.as_deref(), n, l, v);
+            methods::pow(b, method, x, shininess)
+        }
+    };
     let ik = b.mul(i_in, k);
     let h = b.mul(ik, s);
     ctx.out(h)
@@ -155,7 +184,10 @@ pub const DEFS: &[&NodeDef] = &[
     &NodeDef {
         op: "phong",
         category: Category::Lighting,
-        doc: "Phong specular I_in * k_specular * max(0, R.V)^n, R = reflect(-L, N); n is `shininess` (default 32).",
+        doc: "Phong specular I_in * k_specular * max(0, R.V)^n, R = reflect(-L, N); n is `shininess` \
+              (default 32). `method`: how x^n is computed (`exact`, `schlick`, `exp2`, as `pow`), or \
+              `blinn`: Blinn-Phong's max(0, N.H)^(4n) as a stand-in (`normalize` chooses how H is \
+              normalised).",
         inputs: &[
             NORMAL,
             LIGHT_DIR,
@@ -165,15 +197,20 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[
+            choice("method", methods::PHONG, "exact"),
+            choice("normalize", methods::NORMALIZE, "exact"),
+        ],
         float_only: false,
         output: OutputKind::None,
-        lower: |ctx| specular(ctx, phong_term),
+        lower: |ctx| specular(ctx, Lobe::Phong),
     },
     &NodeDef {
         op: "blinn_phong",
         category: Category::Lighting,
-        doc: "Blinn-Phong specular I_in * k_specular * max(0, N.H)^n, H = normalize(L + V) (0 when L = -V).",
+        doc: "Blinn-Phong specular I_in * k_specular * max(0, N.H)^n, H = normalize(L + V) (0 when \
+              L = -V). `method`: how x^n is computed (`exact`, `schlick`, `exp2`, as `pow`); \
+              `normalize`: how H is normalised (`exact` or `rsqrt`, as the `normalize` node).",
         inputs: &[
             NORMAL,
             LIGHT_DIR,
@@ -183,9 +220,12 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[
+            choice("method", METHODS, "exact"),
+            choice("normalize", methods::NORMALIZE, "exact"),
+        ],
         float_only: false,
         output: OutputKind::None,
-        lower: |ctx| specular(ctx, blinn_term),
+        lower: |ctx| specular(ctx, Lobe::Blinn),
     },
 ];

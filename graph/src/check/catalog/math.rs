@@ -44,21 +44,6 @@ macro_rules! binary {
     };
 }
 
-/// x^n by `method`: `exact` (guarded WGSL pow) or `schlick` (x / (n - n x + x), for x in 0..1).
-pub(crate) fn pow_by_method(
-    b: &mut crate::lower::Builder,
-    method: Option<&str>,
-    x: crate::ir::Handle,
-    n: crate::ir::Handle,
-) -> crate::ir::Handle {
-    let op = if method == Some("schlick") {
-        BinaryOp::PowSchlick
-    } else {
-        BinaryOp::Pow
-    };
-    b.binary(op, x, n)
-}
-
 pub const DEFS: &[&NodeDef] = &[
     binary!(
         "add",
@@ -158,12 +143,24 @@ pub const DEFS: &[&NodeDef] = &[
         true
     ),
     unary!("saturate", "clamp(in, 0, 1).", UnaryOp::Saturate, true),
-    unary!(
-        "normalize",
-        "in / length(in); guarded: the zero vector stays zero.",
-        UnaryOp::Normalize,
-        true
-    ),
+    &NodeDef {
+        op: "normalize",
+        category: Category::Math,
+        doc: "in / length(in); guarded: the zero vector stays zero. `method`: `exact` (a helper: \
+              v * inverseSqrt(dot(v, v)), 0 where dot(v, v) is below the smallest normal number) \
+              or `rsqrt` (v * inverseSqrt(max(dot(v, v), smallest normal)) inline: no select; a \
+              vector shorter than the square root of the smallest normal comes out shorter than 1).",
+        inputs: &[t("in")],
+        outputs: OUT_T,
+        settings: &[choice("method", super::methods::NORMALIZE, "exact")],
+        float_only: true,
+        output: OutputKind::None,
+        lower: |ctx| {
+            let method = ctx.setting_str("method").map(str::to_owned);
+            let h = super::methods::normalize(ctx.b, method.as_deref(), ctx.input("in"));
+            ctx.out(h)
+        },
+    },
     unary!(
         "ddx",
         "Screen-space derivative along x (fragment stage only).",
@@ -215,8 +212,9 @@ pub const DEFS: &[&NodeDef] = &[
     &NodeDef {
         op: "pow",
         category: Category::Math,
-        doc: "a^b. `method`: `exact` (WGSL pow, guarded: a base <= 0 gives 0, or 1 when b <= 0) or \
-              `schlick` (a / (b - b a + a), for a in 0..1).",
+        doc: "a^b. `method`: `exact` (WGSL pow, guarded: a base <= 0 gives 0, or 1 when b <= 0), \
+              `schlick` (a / (b - b a + a), for a in 0..1) or `exp2` (the spherical-Gaussian form \
+              exp2(min(b (a - 1) log2(e), 0)), for a in 0..1 and b >= 0; error about 0.27 / b).",
         inputs: &[t("a"), t("b")],
         outputs: OUT_T,
         settings: &[choice("method", METHODS, "exact")],
@@ -225,7 +223,7 @@ pub const DEFS: &[&NodeDef] = &[
         lower: |ctx| {
             let (a, b) = (ctx.input("a"), ctx.input("b"));
             let method = ctx.setting_str("method").map(str::to_owned);
-            let h = pow_by_method(ctx.b, method.as_deref(), a, b);
+            let h = super::methods::pow(ctx.b, method.as_deref(), a, b);
             ctx.out(h)
         },
     },
@@ -340,8 +338,11 @@ pub const DEFS: &[&NodeDef] = &[
     &NodeDef {
         op: "fresnel",
         category: Category::Math,
-        doc: "Schlick's Fresnel term F0 + (1 - F0)(1 - N.V)^5, with N.V clamped to 0..1. `normal` and \
-              `view_dir` are world-space unit vectors (defaults: the surface normal and view direction).",
+        doc: "Fresnel reflectance at N.V (clamped to 0..1) from the normal-incidence reflectance F0. \
+              `method`: `schlick` (F0 + (1 - F0)(1 - N.V)^5) or `exact` (the dielectric Fresnel \
+              equations, unpolarised, at the index of refraction (1 + sqrt F0) / (1 - sqrt F0)). \
+              `normal` and `view_dir` are world-space unit vectors (defaults: the surface normal \
+              and view direction).",
         inputs: &[
             input("f0", PortType::Generic, PortDefault::Value(&[0.04])),
             input(
@@ -356,13 +357,17 @@ pub const DEFS: &[&NodeDef] = &[
             ),
         ],
         outputs: OUT_T,
-        settings: &[],
+        settings: &[choice("method", super::methods::FRESNEL, "schlick")],
         float_only: true,
         output: OutputKind::None,
         lower: |ctx| {
             let f0 = ctx.input("f0");
             let ndv = ctx.b.dot(ctx.input("normal"), ctx.input("view_dir"));
             let ndv = ctx.b.unary(UnaryOp::Saturate, ndv);
+            if ctx.setting_str("method") == Some("exact") {
+                let h = super::methods::fresnel_exact(ctx.b, f0, ndv);
+                return ctx.out(h);
+            }
             let one = ctx.b.splat_const(ndv, 1.0);
             let x = ctx.b.sub(one, ndv);
             let x2 = ctx.b.mul(x, x);

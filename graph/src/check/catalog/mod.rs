@@ -11,6 +11,7 @@
 mod geometry;
 mod lighting;
 mod math;
+pub mod methods;
 mod output;
 mod texture;
 mod vector;
@@ -194,7 +195,7 @@ pub(crate) mod dsl {
             default: Some(default),
         }
     }
-    pub const METHODS: &[&str] = &["exact", "schlick"];
+    pub const METHODS: &[&str] = super::methods::POW;
 }
 
 /// Every node kind, in catalog order.
@@ -213,6 +214,23 @@ pub fn all() -> &'static [&'static NodeDef] {
         .flat_map(|defs| defs.iter().copied())
         .collect()
     })
+}
+
+/// The names of the settings that choose a method (spec section 9): `method` (how the node's
+/// own term is computed) and `normalize` (how a lighting node normalises internally).
+pub const METHOD_SETTINGS: &[&str] = &["method", "normalize"];
+
+/// A node's method settings with their choices, in declaration order: what a sweep over methods
+/// (the bench, `"method": "auto"`) iterates. Empty for a node without methods.
+pub fn method_settings(def: &NodeDef) -> Vec<(&'static str, &'static [&'static str])> {
+    def.settings
+        .iter()
+        .filter(|s| METHOD_SETTINGS.contains(&s.name))
+        .filter_map(|s| match s.kind {
+            SettingKind::Choice(words) => Some((s.name, words)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The definition of `op`.

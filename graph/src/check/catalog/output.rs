@@ -17,6 +17,8 @@ pub const DEFS: &[&NodeDef] = &[
         doc: "Unity's SurfaceOutput. `lighting`: unlit (albedo + emission), lambert, phong or blinn_phong \
               (c = albedo * I_in * max(0, N.L) + I_in * specular_color * spec + I_a * albedo + emission, \
               spec = max(0, N.H or R.V)^(specular * 128) * gloss). `normal` is tangent space. \
+              `method`: how the specular power is computed (`exact`, `schlick`, `exp2`, as `pow`); \
+              `normalize`: how the mapped normal and H are normalised (`exact` or `rsqrt`). \
               `blend`: opaque, alpha or additive; `alpha_clip` discards pixels whose alpha is below it.",
         inputs: &[
             input(
@@ -58,6 +60,7 @@ pub const DEFS: &[&NodeDef] = &[
                 default: None,
             },
             choice("method", METHODS, "exact"),
+            choice("normalize", super::methods::NORMALIZE, "exact"),
         ],
         float_only: false,
         output: OutputKind::Surface,
@@ -74,6 +77,7 @@ pub const DEFS: &[&NodeDef] = &[
                 _ => Blend::Opaque,
             };
             let method = ctx.setting_str("method").map(str::to_owned);
+            let normalize = ctx.setting_str("normalize").map(str::to_owned);
             let alpha_clip = ctx.setting_number("alpha_clip");
             let normal_mapped = ctx.is_connected("normal");
             let [
@@ -99,7 +103,7 @@ pub const DEFS: &[&NodeDef] = &[
                 b.add2(albedo, emission)
             } else {
                 let n = if normal_mapped {
-                    tangent_to_world(b, normal_ts)
+                    tangent_to_world(b, normalize.as_deref(), normal_ts)
                 } else {
                     b.input(Input::Normal(Space::World))
                 };
@@ -114,12 +118,12 @@ pub const DEFS: &[&NodeDef] = &[
                     let x = if lighting == Lighting::Phong {
                         phong_term(b, n, l, v)
                     } else {
-                        blinn_term(b, n, l, v)
+                        blinn_term(b, normalize.as_deref(), n, l, v)
                     };
                     let specular = b.convert(specular, Elem::Float);
                     let k128 = b.lit(Type::FLOAT, &[128.0]);
                     let exponent = b.mul(specular, k128);
-                    let spec = super::math::pow_by_method(b, method.as_deref(), x, exponent);
+                    let spec = super::methods::pow(b, method.as_deref(), x, exponent);
                     let gloss = b.convert(gloss, Elem::Float);
                     let spec = b.mul(spec, gloss);
                     let highlight = b.mul(i_in, spec_color);

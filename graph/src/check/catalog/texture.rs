@@ -86,19 +86,27 @@ pub const DEFS: &[&NodeDef] = &[
         category: Category::Texture,
         doc: "A unit tangent-space normal from a normal-map texel. `encoding`: `rgb` (xyz = rgb * 2 - 1), \
               `ag` (Unity's DXT5nm: xy = ag * 2 - 1) or `rg` (BC5: xy = rg * 2 - 1); for ag and rg, \
-              z = sqrt(saturate(1 - x^2 - y^2)). `scale` multiplies x and y before normalizing.",
+              z = sqrt(saturate(1 - x^2 - y^2)). `scale` multiplies x and y before normalizing. \
+              `method`: `exact` (normalised: unit length whatever the texel) or `unnormalized` (no \
+              final normalize: off by the texel's quantisation, and longer than 1 where x^2 + y^2 > 1 \
+              or `scale` != 1; free where the normal feeds `surface_output`, which normalises after \
+              the tangent-to-world transform).",
         inputs: &[
             input("packed", concrete(Type::FLOAT4), PortDefault::Required),
             input("scale", concrete(Type::FLOAT), PortDefault::Value(&[1.0])),
         ],
         outputs: &[out(OutputType::Concrete(Type::FLOAT3))],
-        settings: &[choice("encoding", &["rgb", "ag", "rg"], "rgb")],
+        settings: &[
+            choice("encoding", &["rgb", "ag", "rg"], "rgb"),
+            choice("method", super::methods::NORMAL_UNPACK, "exact"),
+        ],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| {
             let packed = ctx.input("packed");
             let scale = ctx.input("scale");
             let encoding = ctx.setting_str("encoding").unwrap_or("rgb").to_owned();
+            let renormalize = ctx.setting_str("method") != Some("unnormalized");
             let b = &mut *ctx.b;
             let two = b.lit(Type::FLOAT2, &[2.0]);
             let one = b.lit(Type::FLOAT2, &[1.0]);
@@ -127,7 +135,7 @@ pub const DEFS: &[&NodeDef] = &[
                 }
             };
             let n = b.compose(&[xy, z]);
-            let n = b.normalize(n);
+            let n = if renormalize { b.normalize(n) } else { n };
             ctx.out(n)
         },
     },

@@ -1,0 +1,115 @@
+//! Methods: the cheaper ways to compute the same term that a node offers as a choice (spec
+//! section 9). Each one lowers to ordinary IR ops, so the WGSL writer and the CPU reference
+//! evaluate the same arithmetic, and the reference shows each method's own error. Cost and
+//! error of every method are in `docs/methods.md`.
+//!
+//! The choices are plain `Choice` settings; [`super::method_settings`] lists them for a node, so
+//! a tool that sweeps methods (the bench, `"method": "auto"`) reads them from the catalog.
+
+use crate::ir::{BinaryOp, Handle, UnaryOp};
+use crate::lower::Builder;
+
+/// `method` of `pow`, `blinn_phong` and `surface_output`: x^n as WGSL `pow` (guarded), Schlick's
+/// rational x / (n - n x + x), or the spherical-Gaussian form exp2(n (x - 1) log2(e)).
+pub const POW: &[&str] = &["exact", "schlick", "exp2"];
+
+/// `method` of `phong`: the pow methods, and `blinn`: Blinn-Phong's N.H with exponent 4n as a
+/// stand-in for Phong's R.V with exponent n.
+pub const PHONG: &[&str] = &["exact", "schlick", "exp2", "blinn"];
+
+/// `method` of `normalize`, `normalize` of the lighting nodes: the guarded `normalize` helper,
+/// or `v * inverseSqrt(max(dot(v, v), tiny))` written inline.
+pub const NORMALIZE: &[&str] = &["exact", "rsqrt"];
+
+/// `method` of `fresnel`: Schlick's approximation (the default) or the dielectric Fresnel
+/// equations, unpolarised, with the index of refraction that gives F0 at normal incidence.
+pub const FRESNEL: &[&str] = &["schlick", "exact"];
+
+/// `method` of `normal_unpack`: the unit normal (z rebuilt from x and y for two-channel
+/// encodings, then normalised), or the unpacked vector without the final normalisation.
+pub const NORMAL_UNPACK: &[&str] = &["exact", "unnormalized"];
+
+/// log2(e): x^n ~ e^(n (x - 1)) = 2^(n (x - 1) log2(e)).
+const LOG2_E: f64 = std::f64::consts::LOG2_E;
+
+/// x^n by `method` (one of [`POW`]; anything else is `exact`).
+pub(crate) fn pow(b: &mut Builder, method: Option<&str>, x: Handle, n: Handle) -> Handle {
+    match method {
+        Some("schlick") => b.binary(BinaryOp::PowSchlick, x, n),
+        Some("exp2") => pow_exp2(b, x, n),
+        _ => b.binary(BinaryOp::Pow, x, n),
+    }
+}
+
+/// The spherical-Gaussian form exp2(min(n (x - 1) log2(e), 0)). ln x ~ x - 1 near the peak, so
+/// it tends to x^n as n grows (max error about 0.27 / n on [0, 1]). The `min` keeps it in
+/// [0, 1], as x^n is on its domain (x in [0, 1], n >= 0): outside, a negative exponent or a base
+/// above 1 would otherwise overflow (half overflows at 2^16).
+fn pow_exp2(b: &mut Builder, x: Handle, n: Handle) -> Handle {
+    let one = b.splat_const(x, 1.0);
+    let t = b.sub(x, one);
+    let t = b.binary(BinaryOp::Multiply, n, t);
+    let k = b.splat_const(x, LOG2_E);
+    let t = b.binary(BinaryOp::Multiply, t, k);
+    let zero = b.splat_const(x, 0.0);
+    let t = b.binary(BinaryOp::Min, t, zero);
+    b.unary(UnaryOp::Exp2, t)
+}
+
+/// v / |v| by `method` (one of [`NORMALIZE`]). `rsqrt` is v * rsqrt(v . v), whose IR guard
+/// (rsqrt of at least the smallest normal number) keeps the zero vector zero without a select;
+/// below that floor the result is shorter than 1 instead of 0.
+pub(crate) fn normalize(b: &mut Builder, method: Option<&str>, v: Handle) -> Handle {
+    match method {
+        Some("rsqrt") => {
+            let d = b.dot(v, v);
+            let r = b.unary(UnaryOp::Rsqrt, d);
+            b.mul(v, r)
+        }
+        _ => b.normalize(v),
+    }
+}
+
+/// The dielectric Fresnel reflectance for cos(theta) = `c` (in [0, 1], a scalar) and normal
+/// incidence reflectance `f0` (any float scalar or vector; per component):
+/// F = 1/2 ((g - c) / (g + c))^2 (1 + ((c (g + c) - 1) / (c (g - c) + 1))^2),
+/// g = sqrt(eta^2 + c^2 - 1), eta = (1 + sqrt(F0)) / (1 - sqrt(F0)).
+///
+/// Written with k = 1 / eta = (1 - sqrt(F0)) / (1 + sqrt(F0)) in [0, 1] and g' = g k =
+/// sqrt(1 - k^2 + (c k)^2): every intermediate stays in [0, 2], so it neither overflows in half
+/// (eta^2 would from F0 = 0.985) nor divides by zero at F0 = 1. The two denominators are kept
+/// at or above the smallest normal number: g' + c k is 0 only at F0 = 0 with c = 0 (no
+/// interface: F = 0), c (g' - c k) + k only at F0 = 1 with c = 0 (F = 1/2 there instead of 1).
+pub(crate) fn fresnel_exact(b: &mut Builder, f0: Handle, c: Handle) -> Handle {
+    let ty = b.ty(f0);
+    let c = b.coerce(c, ty);
+    let one = b.splat_const(f0, 1.0);
+    let half = b.splat_const(f0, 0.5);
+    let tiny = b.splat_const(f0, crate::eval::tiny(ty.elem()));
+    let s = b.unary(UnaryOp::Sqrt, f0);
+    let s = b.binary(BinaryOp::Min, s, one);
+    let num = b.sub(one, s);
+    let den = b.add2(one, s);
+    let k = b.binary(BinaryOp::Divide, num, den);
+    let ck = b.binary(BinaryOp::Multiply, c, k);
+    let k2 = b.binary(BinaryOp::Multiply, k, k);
+    let ck2 = b.binary(BinaryOp::Multiply, ck, ck);
+    let g2 = b.sub(one, k2);
+    let g2 = b.add2(g2, ck2);
+    let g = b.unary(UnaryOp::Sqrt, g2);
+    let gm = b.sub(g, ck);
+    let gp = b.add2(g, ck);
+    let gp_safe = b.binary(BinaryOp::Max, gp, tiny);
+    let a = b.binary(BinaryOp::Divide, gm, gp_safe);
+    let bn = b.binary(BinaryOp::Multiply, c, gp);
+    let bn = b.sub(bn, k);
+    let bd = b.binary(BinaryOp::Multiply, c, gm);
+    let bd = b.add2(bd, k);
+    let bd = b.binary(BinaryOp::Max, bd, tiny);
+    let bq = b.binary(BinaryOp::Divide, bn, bd);
+    let a2 = b.binary(BinaryOp::Multiply, a, a);
+    let bq2 = b.binary(BinaryOp::Multiply, bq, bq);
+    let rest = b.add2(one, bq2);
+    let f = b.binary(BinaryOp::Multiply, a2, rest);
+    b.binary(BinaryOp::Multiply, f, half)
+}
