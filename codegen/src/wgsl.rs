@@ -297,14 +297,15 @@ impl<'m> Writer<'m> {
         })
     }
 
-    /// Schlick's x / (n - n x + x); a zero denominator (x = n = 0) gives 0.
+    /// Schlick's x / (n (1 - x) + x) (1 - x is exact near 1, where n x would round away the
+    /// difference in half); a zero denominator (x = n = 0) gives 1, the n = 0 limit.
     fn schlick_fn(&mut self, t: Type) -> String {
         let name = format!("mg_pow_schlick_{}", self.suffix(t));
         self.helper(name.clone(), |w| {
             let ty = w.ty(t);
             let (zero, one) = (w.k_vec(t, 0.0), w.k_vec(t, 1.0));
             format!(
-                "fn {name}(x: {ty}, n: {ty}) -> {ty} {{\n    let d = n - n * x + x;\n    return x / select(d, {one}, d == {zero});\n}}\n"
+                "fn {name}(x: {ty}, n: {ty}) -> {ty} {{\n    let d = n * ({one} - x) + x;\n    return select(x / d, {one}, d == {zero});\n}}\n"
             )
         })
     }

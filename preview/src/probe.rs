@@ -269,6 +269,64 @@ impl Renderer {
         Ok(out)
     }
 
+    /// The target's value at each of many probe points of one material: the probe shaders are
+    /// built once and drawn once per point (uniforms, scene and triangle rewritten), which is
+    /// what a sweep over hundreds of points needs. Textures take their declared defaults.
+    pub fn probe_points(
+        &mut self,
+        material: &Material,
+        options: &Options,
+        probes: &[Probe],
+        target: Target,
+    ) -> Result<Vec<Vec<f64>>, PreviewError> {
+        if options.shader_f16 && !self.shader_f16 {
+            return Err(PreviewError::Usage(format!(
+                "shader_f16 is set but the adapter `{}` has no shader-f16",
+                self.adapter_info.name
+            )));
+        }
+        let textures = Textures::with_sky();
+        let (variants, n) = variants(material, target).map_err(PreviewError::Usage)?;
+        let mut out = vec![Vec::with_capacity(n.div_ceil(4) * 4); probes.len()];
+        for v in &variants {
+            let shader = matgraph_codegen::generate(v, options).map_err(|d| {
+                let text: Vec<String> = d.iter().map(|x| x.message.clone()).collect();
+                PreviewError::Gpu(format!(
+                    "the probe shader for `{}` did not compile: {}",
+                    material.name,
+                    text.join("; ")
+                ))
+            })?;
+            let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let state = self.build_material(v, &shader, &textures, Pass::Probe);
+            let error = pollster::block_on(scope.pop());
+            let state = state?;
+            if let Some(e) = error {
+                return Err(PreviewError::Gpu(format!(
+                    "wgpu rejected the probe shader for `{}`: {e}",
+                    material.name
+                )));
+            }
+            for (probe, values_out) in probes.iter().zip(&mut out) {
+                let values = probe.values(material).map_err(PreviewError::Usage)?;
+                let scene = Scene {
+                    fov_y_degrees: FOV_Y_DEGREES,
+                    ..probe.scene()
+                };
+                let tri = triangle(probe, &scene).map_err(PreviewError::Usage)?;
+                if let Some(buf) = &state.uniform {
+                    self.queue
+                        .write_buffer(buf, 0, &state.layout.pack(v, &values));
+                }
+                values_out.extend(self.draw_probe(&state, &scene, &tri)?);
+            }
+        }
+        for v in &mut out {
+            v.truncate(n);
+        }
+        Ok(out)
+    }
+
     /// The surface colour (rgb) and alpha at the probe point on the GPU.
     pub fn probe_color(
         &mut self,

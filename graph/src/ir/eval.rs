@@ -189,10 +189,12 @@ pub fn guarded_pow(x: f64, e: f64) -> f64 {
     }
 }
 
-/// Schlick's x^n ~ x / (n - n x + x); a zero denominator (x = n = 0) gives 0, as emitted.
+/// Schlick's x^n ~ x / (n (1 - x) + x), as emitted. The denominator is written n (1 - x) + x,
+/// not n - n x + x: in half at n = 10^4, n x near n loses the 1 - x it is there for. A zero
+/// denominator (x = n = 0 on the domain) gives 1, the limit at n = 0 and pow's 0^0.
 pub fn schlick_pow(x: f64, n: f64) -> f64 {
-    let d = n - n * x + x;
-    x / if d == 0.0 { 1.0 } else { d }
+    let d = n * (1.0 - x) + x;
+    if d == 0.0 { 1.0 } else { x / d }
 }
 
 /// Computes one pure op from its argument values. `ty` is the result type.

@@ -77,9 +77,11 @@ pub(crate) fn normalize(b: &mut Builder, method: Option<&str>, v: Handle) -> Han
 ///
 /// Written with k = 1 / eta = (1 - sqrt(F0)) / (1 + sqrt(F0)) in [0, 1] and g' = g k =
 /// sqrt(1 - k^2 + (c k)^2): every intermediate stays in [0, 2], so it neither overflows in half
-/// (eta^2 would from F0 = 0.985) nor divides by zero at F0 = 1. The two denominators are kept
-/// at or above the smallest normal number: g' + c k is 0 only at F0 = 0 with c = 0 (no
-/// interface: F = 0), c (g' - c k) + k only at F0 = 1 with c = 0 (F = 1/2 there instead of 1).
+/// (eta^2 would from F0 = 0.985) nor divides by zero at F0 = 1. Guards: k is kept at or above
+/// the smallest normal number, so c (g' - c k) + k > 0 (at F0 = 1, F = 1 at every angle), and
+/// g' + c k, 0 only at F0 = 0 with c = 0 (no interface: F = 0), is raised to it; g' is kept
+/// at or above c k. In half, the floor of k (6.1e-5) is not small against N.V below 0.01: there
+/// F0 = 1 gives down to 1/2 instead of 1 (a dielectric has F0 below 0.2).
 pub(crate) fn fresnel_exact(b: &mut Builder, f0: Handle, c: Handle) -> Handle {
     let ty = b.ty(f0);
     let c = b.coerce(c, ty);
@@ -91,12 +93,16 @@ pub(crate) fn fresnel_exact(b: &mut Builder, f0: Handle, c: Handle) -> Handle {
     let num = b.sub(one, s);
     let den = b.add2(one, s);
     let k = b.binary(BinaryOp::Divide, num, den);
+    let k = b.binary(BinaryOp::Max, k, tiny);
     let ck = b.binary(BinaryOp::Multiply, c, k);
     let k2 = b.binary(BinaryOp::Multiply, k, k);
     let ck2 = b.binary(BinaryOp::Multiply, ck, ck);
     let g2 = b.sub(one, k2);
     let g2 = b.add2(g2, ck2);
     let g = b.unary(UnaryOp::Sqrt, g2);
+    // g' >= c k exactly; in half (c k)^2 underflows where k^2 does not, and g' - c k < 0 would
+    // turn F0 = 0 at grazing into 1.
+    let g = b.binary(BinaryOp::Max, g, ck);
     let gm = b.sub(g, ck);
     let gp = b.add2(g, ck);
     let gp_safe = b.binary(BinaryOp::Max, gp, tiny);
@@ -105,7 +111,6 @@ pub(crate) fn fresnel_exact(b: &mut Builder, f0: Handle, c: Handle) -> Handle {
     let bn = b.sub(bn, k);
     let bd = b.binary(BinaryOp::Multiply, c, gm);
     let bd = b.add2(bd, k);
-    let bd = b.binary(BinaryOp::Max, bd, tiny);
     let bq = b.binary(BinaryOp::Divide, bn, bd);
     let a2 = b.binary(BinaryOp::Multiply, a, a);
     let bq2 = b.binary(BinaryOp::Multiply, bq, bq);
