@@ -276,6 +276,14 @@ impl<'m> Writer<'m> {
             let zero = w.k_vec(t, 0.0);
             if t.is_scalar() {
                 format!("fn {name}(v: {ty}) -> {ty} {{\n    return select(v / abs(v), {zero}, abs(v) * abs(v) <= {tiny});\n}}\n")
+            } else if ty.contains("f16") {
+                // dot(v, v) overflows f16 from |v| = 256 and inverseSqrt(inf) is 0: the length
+                // is taken in f32 (the guard's floor stays f16's smallest normal).
+                let wide = w.ty(t.with_elem(Elem::Float));
+                let tiny = w.k(t.with_elem(Elem::Float), eval::tiny(t.elem()));
+                format!(
+                    "fn {name}(v: {ty}) -> {ty} {{\n    let w = {wide}(v);\n    let d = dot(w, w);\n    return select({ty}(w * inverseSqrt(d)), {zero}, d <= {tiny});\n}}\n"
+                )
             } else {
                 format!(
                     "fn {name}(v: {ty}) -> {ty} {{\n    let d = dot(v, v);\n    return select(v * inverseSqrt(d), {zero}, d <= {tiny});\n}}\n"
@@ -297,15 +305,16 @@ impl<'m> Writer<'m> {
         })
     }
 
-    /// Schlick's x / (n (1 - x) + x) (1 - x is exact near 1, where n x would round away the
-    /// difference in half); a zero denominator (x = n = 0) gives 1, the n = 0 limit.
+    /// Schlick's x / (n (1 - x) + x) on its domain (x clamped to [0, 1], n to n >= 0: outside,
+    /// the denominator has a pole); 1 - x is exact near 1, where n x would round away the
+    /// difference in half; a zero denominator (x = n = 0) gives 1, the n = 0 limit.
     fn schlick_fn(&mut self, t: Type) -> String {
         let name = format!("mg_pow_schlick_{}", self.suffix(t));
         self.helper(name.clone(), |w| {
             let ty = w.ty(t);
             let (zero, one) = (w.k_vec(t, 0.0), w.k_vec(t, 1.0));
             format!(
-                "fn {name}(x: {ty}, n: {ty}) -> {ty} {{\n    let d = n * ({one} - x) + x;\n    return select(x / d, {one}, d == {zero});\n}}\n"
+                "fn {name}(x0: {ty}, n0: {ty}) -> {ty} {{\n    let x = saturate(x0);\n    let n = max(n0, {zero});\n    let d = n * ({one} - x) + x;\n    return select(x / d, {one}, d == {zero});\n}}\n"
             )
         })
     }

@@ -62,9 +62,11 @@ fn mg_normalize_v3f32(v: vec3<f32>) -> vec3<f32> {
     return select(v * inverseSqrt(d), vec3<f32>(0.0f), d <= 1.1754944e-38f);
 }
 
-fn mg_pow_schlick_f32(x: f32, n: f32) -> f32 {
-    let d = n - n * x + x;
-    return x / select(d, 1.0f, d == 0.0f);
+fn mg_pow_schlick_f32(x0: f32, n0: f32) -> f32 {
+    let x = saturate(x0);
+    let n = max(n0, 0.0f);
+    let d = n * (1.0f - x) + x;
+    return select(x / d, 1.0f, d == 0.0f);
 }
 
 @vertex

@@ -189,10 +189,13 @@ pub fn guarded_pow(x: f64, e: f64) -> f64 {
     }
 }
 
-/// Schlick's x^n ~ x / (n (1 - x) + x), as emitted. The denominator is written n (1 - x) + x,
-/// not n - n x + x: in half at n = 10^4, n x near n loses the 1 - x it is there for. A zero
-/// denominator (x = n = 0 on the domain) gives 1, the limit at n = 0 and pow's 0^0.
+/// Schlick's x^n ~ x / (n (1 - x) + x), as emitted. x is clamped to [0, 1] and n to n >= 0,
+/// its domain: outside, the denominator has a pole (x = n / (n - 1)) where the value runs to
+/// infinity. The denominator is written n (1 - x) + x, not n - n x + x: in half at n = 10^4,
+/// n x near n loses the 1 - x it is there for. A zero denominator (x = n = 0) gives 1, the limit
+/// at n = 0 and pow's 0^0.
 pub fn schlick_pow(x: f64, n: f64) -> f64 {
+    let (x, n) = (x.clamp(0.0, 1.0), n.max(0.0));
     let d = n * (1.0 - x) + x;
     if d == 0.0 { 1.0 } else { x / d }
 }

@@ -132,8 +132,8 @@ pub enum BinaryOp {
     Max,
     /// Guarded pow: a base <= 0 gives 0 for exponents > 0 and 1 otherwise (never NaN).
     Pow,
-    /// Schlick's approximation of x^n for x in [0, 1]: x / (n (1 - x) + x); 1 where the
-    /// denominator is 0.
+    /// Schlick's approximation of x^n for x in [0, 1]: x / (n (1 - x) + x), with x clamped to
+    /// [0, 1] and n to n >= 0; 1 where the denominator is 0.
     PowSchlick,
     /// step(edge, x): 1 where x >= edge.
     Step,

@@ -56,7 +56,9 @@ pub fn pow_exact(x: f64, n: f64) -> f64 {
 /// Each pow method by its documented definition.
 pub fn pow_method(method: &str, x: f64, n: f64) -> f64 {
     match method {
+        // On its domain only: x clamped to [0, 1], n to n >= 0.
         "schlick" => {
+            let (x, n) = (x.clamp(0.0, 1.0), n.max(0.0));
             let d = n * (1.0 - x) + x;
             if d == 0.0 { 1.0 } else { x / d }
         }
@@ -417,7 +419,7 @@ fn normalize_sweeps() -> Vec<Sweep> {
         for (ty, f16_on) in [("float3", false), ("half3", true)] {
             let tiny = if f16_on { TINY_F16 } else { TINY_F32 };
             let lengths: &[f64] = if f16_on {
-                &[0.0, 1e-3, 7e-3, 8e-3, 1e-2, 0.5, 1.0, 100.0, 250.0]
+                &[0.0, 1e-3, 7e-3, 8e-3, 1e-2, 0.5, 1.0, 100.0, 250.0, 300.0, 1000.0]
             } else {
                 &[0.0, 1e-30, 1e-19, 1e-18, 1e-3, 1.0, 1e3, 1e18]
             };
@@ -430,8 +432,19 @@ fn normalize_sweeps() -> Vec<Sweep> {
                 let value = normalize_method(method, v, tiny);
                 let exact = if d == 0.0 { [0.0; 3] } else { unit(v) };
                 // Below the floor both methods leave the unit circle: exact gives 0, rsqrt a
-                // shorter vector. Documented, not bounded.
-                let bound = if d > tiny { Some(0.0) } else { None };
+                // shorter vector. In half, rsqrt's dot(v, v) overflows from |v| = 256 and
+                // gives 0 (exact takes the length in f32). Documented, not bounded.
+                let overflows = f16_on && d >= 65520.0;
+                let value = if method == "rsqrt" && overflows {
+                    [0.0; 3]
+                } else {
+                    value
+                };
+                let bound = if d > tiny && !(method == "rsqrt" && overflows) {
+                    Some(0.0)
+                } else {
+                    None
+                };
                 points.push(point(
                     format!("|v| = {len}"),
                     probe_with(&[("_V", v.to_vec())]),

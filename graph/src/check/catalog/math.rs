@@ -213,7 +213,7 @@ pub const DEFS: &[&NodeDef] = &[
         op: "pow",
         category: Category::Math,
         doc: "a^b. `method`: `exact` (WGSL pow, guarded: a base <= 0 gives 0, or 1 when b <= 0), \
-              `schlick` (a / (b - b a + a), for a in 0..1) or `exp2` (the spherical-Gaussian form \
+              `schlick` (a / (b (1 - a) + a), with a clamped to 0..1 and b to b >= 0) or `exp2` (the spherical-Gaussian form \
               exp2(min(b (a - 1) log2(e), 0)), for a in 0..1 and b >= 0; error about 0.27 / b).",
         inputs: &[t("a"), t("b")],
         outputs: OUT_T,
