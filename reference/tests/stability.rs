@@ -37,7 +37,10 @@ fn worst(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
-        .fold(0.0, |m, d| if d.is_nan() { f64::INFINITY } else { m.max(d) })
+        .fold(
+            0.0,
+            |m, d| if d.is_nan() { f64::INFINITY } else { m.max(d) },
+        )
 }
 
 #[test]
@@ -67,7 +70,9 @@ fn every_sweep_point_is_finite_and_within_its_methods_error() {
                 let err = worst(&v, &p.exact);
                 match p.bound {
                     Some(b) => {
-                        measured = measured.max(err);
+                        // Relative above 1 (exact pow reaches 10^12 off [0, 1]).
+                        let scale = p.exact.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                        measured = measured.max(err / scale);
                         if err > b + p.tolerance {
                             failures.push(format!(
                                 "{at}: {v:?} is {err:e} from the exact {:?}, the documented bound is {b}",
@@ -86,7 +91,7 @@ fn every_sweep_point_is_finite_and_within_its_methods_error() {
             }
         }
         table.push(format!(
-            "{:<80} {:>5} points, worst error on the domain {measured:.3e}, off it {outside:.3e}",
+            "{:<80} {:>5} points, worst error where bounded {measured:.3e} (relative above 1), elsewhere {outside:.3e}",
             sweep.name,
             sweep.points.len()
         ));
@@ -109,5 +114,8 @@ fn a_method_outside_its_bound_is_caught() {
         let v = evaluate(&m, &sweep, &p.probe);
         p.bound.is_some() && worst(&v, &p.exact) > sweeps::pow_bound("exp2", 32.0)
     });
-    assert!(beyond, "Schlick's pow should exceed exp2's bound at n = 32 somewhere");
+    assert!(
+        beyond,
+        "Schlick's pow should exceed exp2's bound at n = 32 somewhere"
+    );
 }

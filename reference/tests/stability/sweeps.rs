@@ -217,9 +217,22 @@ fn point(
 /// pow over negative bases, 0^0, bases at and above 1, exponents from 0 to 10^4 (in half too).
 fn pow_sweeps() -> Vec<Sweep> {
     let bases = [
-        -1.0, -0.5, -1e-3, 0.0, 1e-3, 0.1, 0.5, 0.75, 0.9, 0.99951171875, 1.0, 1.5,
+        -1.0,
+        -0.5,
+        -1e-3,
+        0.0,
+        1e-3,
+        0.1,
+        0.5,
+        0.75,
+        0.9,
+        0.99951171875,
+        1.0,
+        1.5,
     ];
-    let exponents = [0.0, 1e-3, 0.5, 1.0, 4.0, 32.0, 128.0, 1000.0, 10000.0, -1.0, -4.0];
+    let exponents = [
+        0.0, 1e-3, 0.5, 1.0, 4.0, 32.0, 128.0, 1000.0, 10000.0, -1.0, -4.0,
+    ];
     let mut out = Vec::new();
     for method in ["exact", "schlick", "exp2"] {
         for (ty, f16_on) in [("float", false), ("half", true)] {
@@ -319,12 +332,7 @@ fn specular_sweeps() -> Vec<Sweep> {
         [1.0, 0.0, 0.0],
         unit([-0.3, 0.2, 0.9]),
     ));
-    geometry.push((
-        "back face (N.V < 0)".into(),
-        n,
-        l0,
-        unit([-0.6, 0.1, -0.5]),
-    ));
+    geometry.push(("back face (N.V < 0)".into(), n, l0, unit([-0.6, 0.1, -0.5])));
     geometry.push(("zero normal".into(), [0.0; 3], l0, unit([-0.5, 0.0, 0.8])));
     let shininess = [0.0, 1.0, 32.0, 1000.0, 10000.0];
     let mut out = Vec::new();
@@ -366,7 +374,11 @@ fn specular_sweeps() -> Vec<Sweep> {
                                 let x_exact = blinn_x("exact");
                                 let x = blinn_x(normalize);
                                 // rsqrt shortens H only below the f32 floor (|H| < 1.1e-19).
-                                let b = if x == x_exact { Some(pow_bound(m, s)) } else { None };
+                                let b = if x == x_exact {
+                                    Some(pow_bound(m, s))
+                                } else {
+                                    None
+                                };
                                 (pow_exact(x_exact, s), pow_method(m, x, s), b)
                             }
                         };
@@ -419,7 +431,9 @@ fn normalize_sweeps() -> Vec<Sweep> {
         for (ty, f16_on) in [("float3", false), ("half3", true)] {
             let tiny = if f16_on { TINY_F16 } else { TINY_F32 };
             let lengths: &[f64] = if f16_on {
-                &[0.0, 1e-3, 7e-3, 8e-3, 1e-2, 0.5, 1.0, 100.0, 250.0, 300.0, 1000.0]
+                &[
+                    0.0, 1e-3, 7e-3, 8e-3, 1e-2, 0.5, 1.0, 100.0, 250.0, 300.0, 1000.0,
+                ]
             } else {
                 &[0.0, 1e-30, 1e-19, 1e-18, 1e-3, 1.0, 1e3, 1e18]
             };
@@ -661,10 +675,8 @@ pub fn surface_sweeps() -> Vec<Sweep> {
             for t in texels {
                 for spec in [0.0, 0.25] {
                     let mut probe = g.clone();
-                    probe.properties = vec![
-                        ("_Packed".into(), t.to_vec()),
-                        ("_Spec".into(), vec![spec]),
-                    ];
+                    probe.properties =
+                        vec![("_Packed".into(), t.to_vec()), ("_Spec".into(), vec![spec])];
                     points.push(point(
                         format!("{label}, texel {t:?}, specular {spec}"),
                         probe,

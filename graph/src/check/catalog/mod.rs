@@ -310,6 +310,45 @@ mod tests {
         "vertex_output",
     ];
 
+    /// The method choices a sweep reads: every node named in docs/methods.md has them (other
+    /// choices, such as `auto`, may join), each default is its first choice (the pre-methods
+    /// behaviour), and nothing else is a method setting.
+    #[test]
+    fn method_settings_are_listed_with_their_default_first() {
+        let has = |op: &str, setting: &str, want: &[&str]| {
+            let list = method_settings(lookup(op).expect(op));
+            let Some((_, choices)) = list.iter().find(|(s, _)| *s == setting) else {
+                panic!("`{op}` has no method setting `{setting}`");
+            };
+            for w in want {
+                assert!(choices.contains(w), "`{op}` `{setting}` lacks `{w}`");
+            }
+        };
+        for op in ["pow", "blinn_phong", "surface_output"] {
+            has(op, "method", &["exact", "schlick", "exp2"]);
+        }
+        has("phong", "method", &["exact", "schlick", "exp2", "blinn"]);
+        for op in ["phong", "blinn_phong", "surface_output"] {
+            has(op, "normalize", &["exact", "rsqrt"]);
+        }
+        has("normalize", "method", &["exact", "rsqrt"]);
+        has("fresnel", "method", &["schlick", "exact"]);
+        has("normal_unpack", "method", &["exact", "unnormalized"]);
+        assert!(method_settings(lookup("lambert").expect("lambert")).is_empty());
+        for def in all() {
+            for s in def
+                .settings
+                .iter()
+                .filter(|s| METHOD_SETTINGS.contains(&s.name))
+            {
+                let SettingKind::Choice(words) = s.kind else {
+                    panic!("`{}`'s `{}` is not a choice", def.op, s.name);
+                };
+                assert_eq!(s.default, words.first().copied(), "`{}`", def.op);
+            }
+        }
+    }
+
     #[test]
     fn registry_is_complete() {
         for op in SPEC_OPS {
