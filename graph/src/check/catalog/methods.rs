@@ -76,7 +76,7 @@ pub(crate) fn normalize(b: &mut Builder, method: Option<&str>, v: Handle) -> Han
 /// g = sqrt(eta^2 + c^2 - 1), eta = (1 + sqrt(F0)) / (1 - sqrt(F0)).
 ///
 /// Written with k = 1 / eta = (1 - sqrt(F0)) / (1 + sqrt(F0)) in [0, 1] and g' = g k =
-/// sqrt(1 - k^2 + (c k)^2): every intermediate stays in [0, 2], so it neither overflows in half
+/// sqrt(1 - k^2 + (c k)^2): every intermediate stays within [-1, 2], so it neither overflows in half
 /// (eta^2 would from F0 = 0.985) nor divides by zero at F0 = 1. Guards: k is kept at or above
 /// the smallest normal number, so c (g' - c k) + k > 0 (at F0 = 1, F = 1 at every angle), and
 /// g' + c k, 0 only at F0 = 0 with c = 0 (no interface: F = 0), is raised to it; g' is kept
