@@ -62,11 +62,11 @@ pub fn run(args: &TestArgs) -> ExitCode {
     let mut textures = matgraph_preview::Textures::with_sky();
     let mut load = textures.load_defaults(&material, &matgraph_graph::files::base_dir(&args.input));
     if !load.is_empty() {
-        load.locate(&material.spans);
+        load.locate(&material.spans());
         print_diagnostics(&name, &text, &load, Format::Human);
         return ExitCode::from(EXIT_MATERIAL);
     }
-    if material.tests.is_empty() {
+    if material.tests().is_empty() {
         eprintln!(
             "matgraph: `{name}` has no tests (a \"tests\" section: inputs -> expected output, see the README)"
         );
@@ -128,7 +128,7 @@ pub fn run(args: &TestArgs) -> ExitCode {
     // Each test's line in the file, from the spans the parse kept.
     let line_of = |pointer: &str| {
         material
-            .spans
+            .spans()
             .value(pointer)
             .map(|(s, _)| matgraph_graph::json::line_col(&text, s).0)
             .unwrap_or(0)
@@ -142,7 +142,7 @@ pub fn run(args: &TestArgs) -> ExitCode {
     match args.format {
         Format::Human => {
             let mut out = String::new();
-            for i in 0..material.tests.len() {
+            for i in 0..material.tests().len() {
                 for (side, outcomes) in &runs {
                     let o = &outcomes[i];
                     let at = format!("{name}:{}", line_of(&o.pointer));
@@ -161,8 +161,8 @@ pub fn run(args: &TestArgs) -> ExitCode {
             let sides: Vec<&str> = runs.iter().map(|(s, _)| *s).collect();
             out.push_str(&format!(
                 "matgraph test: {passed} of {total} passed ({} test{} on the {})",
-                material.tests.len(),
-                if material.tests.len() == 1 { "" } else { "s" },
+                material.tests().len(),
+                if material.tests().len() == 1 { "" } else { "s" },
                 sides.join(" and the ")
             ));
             print_stdout(&out);

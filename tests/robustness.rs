@@ -707,33 +707,10 @@ fn breakout_strings_in_sources_ids_and_settings_are_diagnostics() {
     }
 }
 
-/// A material whose names are changed after checking (as a library user could) is refused by
-/// code generation: no unchecked name reaches WGSL even then.
-#[test]
-fn codegen_refuses_names_that_are_not_identifiers() {
-    let text = r#"{"matgraph": 1,
-      "properties": {"_C": {"type": "color"}, "_T": {"type": "texture2d"}},
-      "nodes": {
-        "s": {"op": "texture_sample", "in": {"texture": "@_T"}},
-        "m": {"op": "multiply", "in": {"a": "s.rgb", "b": "@_C.rgb"}},
-        "out": {"op": "surface_output", "in": {"albedo": "m"}}}}"#;
-    let (material, diags) = matgraph_graph::compile(text);
-    assert!(!diags.has_errors());
-    let material = material.expect("checks");
-    for bad in ["x; }", "a b", "", "fn\n", "é", "1a"] {
-        let mut node = material.clone();
-        let i = node.module.nodes.iter().position(|n| n == "m").unwrap();
-        node.module.nodes[i] = bad.to_owned();
-        let mut prop = material.clone();
-        prop.properties[1].name = bad.to_owned();
-        for m in [&node, &prop] {
-            match matgraph_codegen::generate(m, &Options::default()) {
-                Ok(shader) => panic!("{bad:?} reached WGSL:\n{}", shader.wgsl),
-                Err(d) => assert_eq!(first_error(&d, codes::INTERNAL).code, codes::INTERNAL),
-            }
-        }
-    }
-}
+// A material's names can no longer be changed after checking: `Material`'s fields are private
+// (it is the proof that `check` ran), so every name codegen sees is one the document's parser
+// accepted as an identifier (`bad_node_id`, `bad_property_name` in the bad-input suite).
+// Codegen still refuses a name that is not one (E0900), as defence in depth.
 
 // ---------------------------------------------------------------------------------------------
 // Files: atomic replacement.

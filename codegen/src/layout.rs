@@ -69,7 +69,7 @@ pub fn compute(m: &Material, used: &[bool]) -> Layout {
     let mut layout = Layout::default();
     let mut offset = 0u32;
     let mut binding = 1u32;
-    for (i, p) in m.properties.iter().enumerate() {
+    for (i, p) in m.properties().iter().enumerate() {
         if !used[i] {
             continue;
         }
@@ -124,14 +124,14 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
         .chain(layout.textures.iter().map(|t| t.property))
         .collect();
     let dropped: Vec<&str> = m
-        .properties
+        .properties()
         .iter()
         .enumerate()
         .filter(|(i, _)| !kept.contains(i))
         .map(|(_, p)| p.name.as_str())
         .collect();
     json!({
-        "name": m.name,
+        "name": m.name(),
         "uniform": {
             "group": 1,
             "binding": 0,
@@ -139,7 +139,7 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
             "size": layout.size,
             "present": !layout.members.is_empty(),
             "members": layout.members.iter().map(|x| {
-                let p = &m.properties[x.property];
+                let p = &m.properties()[x.property];
                 json!({
                     "property": p.name,
                     "name": x.name,
@@ -152,7 +152,7 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
             }).collect::<Vec<_>>(),
         },
         "textures": layout.textures.iter().map(|t| {
-            let p = &m.properties[t.property];
+            let p = &m.properties()[t.property];
             json!({
                 "property": p.name,
                 "kind": if t.cube { "texturecube" } else { "texture2d" },
@@ -177,7 +177,7 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
         "helpers": interface.helpers,
         // Implicit float -> half / fixed conversions: silent in the diagnostics, as in Cg, and
         // listed here so that they can be audited.
-        "narrowing": m.narrowings.iter().map(|n| json!({"node": n.node, "port": n.port, "from": n.from.to_string(), "to": n.to.to_string()})).collect::<Vec<_>>(),
+        "narrowing": m.narrowings().iter().map(|n| json!({"node": n.node, "port": n.port, "from": n.from.to_string(), "to": n.to.to_string()})).collect::<Vec<_>>(),
         "entry_points": { "vertex": "vs_main", "fragment": "fs_main" },
         "blend": interface.blend.name(),
         "alpha_clip": interface.alpha_clip,
@@ -194,7 +194,7 @@ impl Layout {
     pub fn pack(&self, m: &Material, values: &[Option<Vec<f64>>]) -> Vec<u8> {
         let mut bytes = vec![0u8; self.size.max(16) as usize];
         for mem in &self.members {
-            let p = &m.properties[mem.property];
+            let p = &m.properties()[mem.property];
             let v = values
                 .get(mem.property)
                 .cloned()

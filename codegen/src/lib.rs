@@ -75,7 +75,7 @@ pub fn generate_split_at(
         .split_at(locals)
         .write()
         .map_err(|e| {
-            let node = &material.module.nodes[e.node as usize];
+            let node = &material.module().nodes[e.node as usize];
             let mut d = Diagnostics::default();
             d.push(
                 Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
@@ -85,7 +85,7 @@ pub fn generate_split_at(
             d
         })?;
     let (module, info) = validate(&emitted.wgsl, options.shader_f16).map_err(|(msg, line)| {
-        let node = line.as_deref().and_then(|l| node_of_line(l, &emitted.local_nodes)).map(|n| material.module.nodes[n as usize].clone());
+        let node = line.as_deref().and_then(|l| node_of_line(l, &emitted.local_nodes)).map(|n| material.module().nodes[n as usize].clone());
         let mut d = Diagnostic::error(codes::INTERNAL, format!("internal compiler error: the generated WGSL does not validate: {msg}"))
             .note("this is a matgraph bug, not a problem with the material; please report it with the material file");
         if let Some(node) = node {
@@ -162,7 +162,7 @@ pub fn build(text: &str, options: &Options) -> (Option<(Material, Shader)>, Diag
         Ok(shader) => (Some((material, shader)), diags),
         Err(errs) => {
             let mut errs = errs;
-            errs.locate(&material.spans);
+            errs.locate(&material.spans());
             diags.extend(errs);
             (None, diags)
         }

@@ -10,8 +10,8 @@ use matgraph_graph::{Material, PropertyDecl};
 /// never makes one, but `Material`'s fields are public: this keeps the guarantee above for
 /// materials built or changed by other code too.
 pub fn check(m: &Material) -> Result<(), Diagnostics> {
-    let nodes = m.module.nodes.iter().map(|n| ("node id", n));
-    let props = m.properties.iter().map(|p| ("property name", &p.name));
+    let nodes = m.module().nodes.iter().map(|n| ("node id", n));
+    let props = m.properties().iter().map(|p| ("property name", &p.name));
     match nodes.chain(props).find(|(_, name)| !is_identifier(name)) {
         None => Ok(()),
         Some((what, name)) => {

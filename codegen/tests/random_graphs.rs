@@ -353,12 +353,12 @@ fn oracle(text: &str, declared: Emulation, tally: &mut OracleTally) {
     let (Some(material), _) = matgraph_graph::compile(text) else {
         return;
     };
-    let roots = material.roots.handles();
+    let roots = material.roots().handles();
     if roots.is_empty() {
         return;
     }
-    let live = material.module.reachable(roots.iter().copied());
-    let module = &material.module;
+    let live = material.module().reachable(roots.iter().copied());
+    let module = &material.module();
     let is_half = |i: usize| {
         module.exprs[i]
             .ty

@@ -20,9 +20,10 @@ pub mod document;
 pub mod ir;
 pub mod types;
 
-pub use document::{files, format, json, limits, source};
+pub use document::{files, format, ident, json, limits, source};
 pub use ir::{eval, lower};
 
+pub use check::Material;
 pub use diag::{Code, Diagnostic, Diagnostics, Severity};
 pub use format::{Document, PropertyDecl, PropertyType};
 pub use ir::Handle;
@@ -93,28 +94,6 @@ impl Roots {
     }
 }
 
-/// A checked material: its properties and its typed, optimised IR.
-#[derive(Clone, Debug)]
-pub struct Material {
-    pub name: String,
-    pub properties: Vec<PropertyDecl>,
-    /// Per property: whether any live node reads it (only those reach the shader).
-    pub used_properties: Vec<bool>,
-    pub module: ir::Module,
-    pub roots: Roots,
-    /// Per node (indexed like `module.nodes`): its output ports and their values; empty for
-    /// dead nodes, which are not lowered.
-    pub outputs: Vec<Vec<(&'static str, Handle)>>,
-    /// The document's graph unit tests.
-    pub tests: Vec<format::TestDecl>,
-    /// Every implicit narrowing (float into a half or fixed port) among the live nodes: silent,
-    /// as in Cg, and listed in the layout report so that a user can audit them.
-    pub narrowings: Vec<Narrowing>,
-    /// The document's spans, to locate later diagnostics (codegen's, texture files') with
-    /// [`Diagnostics::locate`].
-    pub spans: std::sync::Arc<json::Spans>,
-}
-
 /// A material file's bytes as text: UTF-8, with a leading byte-order mark dropped (some editors
 /// write one; JSON has no place for it). Positions in diagnostics then count from the first
 /// character after the mark, as an editor shows them.
@@ -137,23 +116,6 @@ pub struct Narrowing {
     pub port: String,
     pub from: Type,
     pub to: Type,
-}
-
-impl Material {
-    /// The value of `node`'s output `port` (`None`: the default output).
-    pub fn output(&self, node: &str, port: Option<&str>) -> Option<Handle> {
-        let i = self.module.nodes.iter().position(|n| n == node)?;
-        let outs = &self.outputs[i];
-        match port {
-            None => outs.first().map(|(_, h)| *h),
-            Some(p) => outs.iter().find(|(name, _)| *name == p).map(|(_, h)| *h),
-        }
-    }
-
-    /// The type of `node`'s output `port`.
-    pub fn output_type(&self, node: &str, port: Option<&str>) -> Option<Type> {
-        self.output(node, port).map(|h| self.module.ty(h))
-    }
 }
 
 /// Parses and checks material text. Diagnostics carry spans into `text`.

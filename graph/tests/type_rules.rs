@@ -432,7 +432,8 @@ fn port_conversions_follow_section_2() {
     // vector into a wider port is an error.
     let (m, d) = compile_surface(r#""albedo": "@v3", "specular": "@f""#);
     assert!(!d.warnings().any(|w| w.code == "W0002"), "{d:?}");
-    let n = &m.expect("compiles").narrowings;
+    let m = m.expect("compiles");
+    let n = m.narrowings();
     assert!(
         n.iter()
             .any(|n| n.node == "out" && n.port == "specular" && n.to.to_string() == "half"),

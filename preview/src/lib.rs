@@ -116,7 +116,7 @@ impl Textures {
     pub fn load_defaults(&mut self, material: &Material, base: &Path) -> Diagnostics {
         use matgraph_graph::files;
         let mut diags = Diagnostics::default();
-        for p in &material.properties {
+        for p in material.properties() {
             if p.texture_files.is_empty()
                 || self.images.contains_key(&p.name)
                 || self.cubes.contains_key(&p.name)
@@ -156,7 +156,7 @@ impl Textures {
     pub fn for_reference(&self, material: &Material) -> Vec<Option<matgraph_reference::Texture>> {
         use matgraph_reference::Texture;
         material
-            .properties
+            .properties()
             .iter()
             .map(|p| {
                 self.images
@@ -169,7 +169,7 @@ impl Textures {
 
     /// Checks that every name given is a texture property of `material` of the right kind.
     pub fn check(&self, material: &Material) -> Result<(), PreviewError> {
-        let find = |name: &str| material.properties.iter().find(|p| p.name == name);
+        let find = |name: &str| material.properties().iter().find(|p| p.name == name);
         for name in self.images.keys() {
             match find(name).map(|p| &p.ty) {
                 Some(PropertyType::Texture2d) => {}
@@ -208,7 +208,7 @@ impl Textures {
 
 fn unknown_property(material: &Material, name: &str) -> PreviewError {
     let textures: Vec<&str> = material
-        .properties
+        .properties()
         .iter()
         .filter(|p| matches!(p.ty, PropertyType::Texture2d | PropertyType::TextureCube))
         .map(|p| p.name.as_str())
@@ -544,7 +544,7 @@ impl Renderer {
         if let Some(e) = error {
             return Err(PreviewError::Gpu(format!(
                 "wgpu rejected the material `{}`: {e}",
-                material.name
+                material.name()
             )));
         }
         self.pipelines_built += 1;
@@ -563,7 +563,7 @@ impl Renderer {
         let layout = &shader.layout;
         let interface = &shader.interface;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(&material.name),
+            label: Some(&material.name()),
             source: wgpu::ShaderSource::Wgsl(shader.wgsl.as_str().into()),
         });
 
@@ -652,7 +652,7 @@ impl Renderer {
             }),
         };
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&material.name),
+            label: Some(&material.name()),
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
                 module: &module,
@@ -708,7 +708,7 @@ impl Renderer {
         });
 
         // Resources.
-        let values = vec![None; material.properties.len()];
+        let values = vec![None; material.properties().len()];
         let uniform = if layout.members.is_empty() {
             None
         } else {
@@ -724,7 +724,7 @@ impl Renderer {
         };
         let mut views = Vec::new();
         for t in &layout.textures {
-            let p = &material.properties[t.property];
+            let p = &material.properties()[t.property];
             let view = if t.cube {
                 let cube = match textures.cubes.get(&p.name) {
                     Some(c) => c.clone(),
@@ -831,7 +831,7 @@ impl Renderer {
                 "set_properties before set_material".into(),
             ));
         };
-        let props = &m.material.properties;
+        let props = &m.material.properties();
         if values.len() > props.len() {
             return Err(PreviewError::Usage(format!(
                 "{} property values for a material with {} properties",
@@ -863,7 +863,7 @@ impl Renderer {
             }
         }
         m.values = values.to_vec();
-        m.values.resize(m.material.properties.len(), None);
+        m.values.resize(m.material.properties().len(), None);
         if let Some(buf) = &m.uniform {
             let bytes = m.layout.pack(&m.material, &m.values);
             self.queue.write_buffer(buf, 0, &bytes);
@@ -878,7 +878,7 @@ impl Renderer {
                 "set_property before set_material".into(),
             ));
         };
-        let Some(i) = m.material.properties.iter().position(|p| p.name == name) else {
+        let Some(i) = m.material.properties().iter().position(|p| p.name == name) else {
             return Err(PreviewError::Usage(format!(
                 "the material has no property `{name}`"
             )));

@@ -26,8 +26,8 @@
 
 use crate::{Pass, PreviewError, Renderer, Textures};
 use matgraph_codegen::Options;
-use matgraph_graph::ir::{Expr, Literal, Op, Origin};
-use matgraph_graph::{Blend, Elem, Handle, Lighting, Material, Roots, SurfaceRoots, Type};
+use matgraph_graph::Material;
+use matgraph_graph::check::ProbeVariant;
 use matgraph_reference::Probe;
 use matgraph_reference::scene::{self, Scene, Vertex};
 use matgraph_reference::unit::{self, Outcome};
@@ -52,102 +52,28 @@ pub enum Target<'a> {
     },
 }
 
-fn push(m: &mut Material, op: Op, ty: Type, origin: Origin) -> Handle {
-    m.module.exprs.push(Expr { op, ty, origin });
-    Handle(m.module.exprs.len() as u32 - 1)
-}
-
-fn to_float(m: &mut Material, h: Handle, origin: Origin) -> Handle {
-    let ty = m.module.ty(h);
-    if ty.elem() == Some(Elem::Float) {
-        h
-    } else {
-        push(m, Op::Convert(h), ty.with_elem(Elem::Float), origin)
-    }
-}
-
 /// The variant materials whose pixels hold the target's value, four components each, and the
-/// number of components.
+/// number of components ([`Material::probe_variant`] makes each).
 pub fn variants(material: &Material, target: Target) -> Result<(Vec<Material>, usize), String> {
-    let mut base = material.clone();
-    base.roots.vertex_position = None;
-    base.roots.vertex_normal = None;
-    let value = match target {
-        Target::Color => {
-            let Some(s) = material.roots.surface else {
-                // No surface output: the shader writes the fixed grey, as the reference says.
-                base.roots.surface = None;
-                return Ok((vec![base], 4));
-            };
-            let origin = material.module.expr(s.color).origin;
-            let c = to_float(&mut base, s.color, origin);
-            let a = to_float(&mut base, s.alpha, origin);
-            push(&mut base, Op::Compose(vec![c, a]), Type::FLOAT4, origin)
+    let what = match target {
+        Target::Color => ProbeVariant::Surface,
+        Target::Node { node, port } => {
+            let value = material.output(node, port).ok_or_else(|| match port {
+                Some(p) => format!(
+                    "node `{node}` has no live output `{p}` (is it dead, or an output node?)"
+                ),
+                None => {
+                    format!("node `{node}` has no live output (is it dead, or an output node?)")
+                }
+            })?;
+            ProbeVariant::Value(value)
         }
-        Target::Node { node, port } => material.output(node, port).ok_or_else(|| match port {
-            Some(p) => {
-                format!("node `{node}` has no live output `{p}` (is it dead, or an output node?)")
-            }
-            None => format!("node `{node}` has no live output (is it dead, or an output node?)"),
-        })?,
     };
-    let ty = base.module.ty(value);
-    if !(ty.is_vector_or_scalar() || matches!(ty, Type::Matrix { .. })) {
-        return Err(format!("a {ty} value cannot be probed"));
-    }
-    let n = ty.components();
-    let origin = Origin {
-        port: None,
-        ..base.module.expr(value).origin
-    };
-    let mut out = Vec::new();
-    for first in (0..n).step_by(4) {
-        let mut m = base.clone();
-        let k = (n - first).min(4);
-        let part = if ty.is_vector_or_scalar() && first == 0 && k == n {
-            value
-        } else {
-            let idx: Vec<u8> = (first..first + k).map(|i| i as u8).collect();
-            let elem = ty.elem().unwrap_or(Elem::Float);
-            push(
-                &mut m,
-                Op::Swizzle(value, idx),
-                Type::vector(elem, k as u8),
-                origin,
-            )
-        };
-        let part = to_float(&mut m, part, origin);
-        let rgba = if k == 4 {
-            part
-        } else {
-            let zeros = push(
-                &mut m,
-                Op::Literal(Literal(vec![0.0; 4 - k])),
-                Type::vector(Elem::Float, (4 - k) as u8),
-                origin,
-            );
-            push(&mut m, Op::Compose(vec![part, zeros]), Type::FLOAT4, origin)
-        };
-        let color = push(
-            &mut m,
-            Op::Swizzle(rgba, vec![0, 1, 2]),
-            Type::FLOAT3,
-            origin,
-        );
-        let alpha = push(&mut m, Op::Swizzle(rgba, vec![3]), Type::FLOAT, origin);
-        m.roots = Roots {
-            surface: Some(SurfaceRoots {
-                color,
-                alpha,
-                lighting: Lighting::Unlit,
-                blend: Blend::Opaque,
-                alpha_clip: None,
-            }),
-            vertex_position: None,
-            vertex_normal: None,
-        };
-        out.push(m);
-    }
+    let n = material.probe_width(what)?;
+    let out = (0..n)
+        .step_by(4)
+        .map(|first| material.probe_variant(what, first))
+        .collect::<Result<_, _>>()?;
     Ok((out, n))
 }
 
@@ -245,7 +171,7 @@ impl Renderer {
                 let text: Vec<String> = d.iter().map(|x| x.message.clone()).collect();
                 PreviewError::Gpu(format!(
                     "the probe shader for `{}` did not compile: {}",
-                    material.name,
+                    material.name(),
                     text.join("; ")
                 ))
             })?;
@@ -256,7 +182,7 @@ impl Renderer {
             if let Some(e) = error {
                 return Err(PreviewError::Gpu(format!(
                     "wgpu rejected the probe shader for `{}`: {e}",
-                    material.name
+                    material.name()
                 )));
             }
             if let Some(buf) = &state.uniform {
@@ -306,7 +232,7 @@ impl Renderer {
         textures: &Textures,
     ) -> Vec<Outcome> {
         material
-            .tests
+            .tests()
             .iter()
             .map(|t| {
                 let p = unit::probe(t);
@@ -503,7 +429,7 @@ mod tests {
                  "tests": [ { "expect": [0.5, 0.5, 0.5, 1] } ] }"#,
         );
         let options = Options::default();
-        let t = &m.tests[0];
+        let t = &m.tests()[0];
         let p = unit::probe(t);
         let scene = Scene {
             fov_y_degrees: FOV_Y_DEGREES,

@@ -70,7 +70,7 @@ fn probes() -> Vec<Probe> {
 }
 
 fn uses_derivatives(m: &Material) -> bool {
-    m.module.exprs.iter().any(|e| {
+    m.module().exprs.iter().any(|e| {
         matches!(
             e.op,
             Op::Unary(UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth, _)
@@ -107,7 +107,7 @@ fn every_node_of_every_example_agrees_with_the_reference() {
             continue;
         }
         let samples = m
-            .module
+            .module()
             .exprs
             .iter()
             .any(|e| matches!(e.op, Op::Sample { .. }));
@@ -126,9 +126,9 @@ fn every_node_of_every_example_agrees_with_the_reference() {
         };
         let per_property = textures.for_reference(&m);
         let mut targets: Vec<(String, Option<&str>)> = vec![];
-        for (i, outs) in m.outputs.iter().enumerate() {
+        for (i, outs) in m.outputs().iter().enumerate() {
             for (port, _) in outs {
-                targets.push((m.module.nodes[i].clone(), Some(*port)));
+                targets.push((m.module().nodes[i].clone(), Some(*port)));
             }
         }
         for probe in probes() {

@@ -34,7 +34,7 @@ use std::collections::BTreeMap;
 const GRAPHS: usize = 64;
 
 fn uses_derivatives(m: &Material) -> bool {
-    m.module.exprs.iter().any(|e| {
+    m.module().exprs.iter().any(|e| {
         matches!(
             e.op,
             Op::Unary(UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth, _)
@@ -48,7 +48,7 @@ fn uses_derivatives(m: &Material) -> bool {
 /// it, as the argument absorbs them. Points with a sin or cos argument beyond 1e4 are skipped.
 fn huge_trig_argument(m: &Material, probe: &Probe, emulation: Emulation) -> bool {
     let values = probe_values(m, probe, &[], emulation).expect("reference probe");
-    m.module.exprs.iter().any(|e| match e.op {
+    m.module().exprs.iter().any(|e| match e.op {
         Op::Unary(UnaryOp::Sin | UnaryOp::Cos, arg) => {
             values[arg.index()].as_slice().iter().any(|x| x.abs() > 1e4)
         }
@@ -138,7 +138,7 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
             *skipped.entry("rejected").or_default() += points;
             continue;
         };
-        let Some(surface) = m.roots.surface else {
+        let Some(surface) = m.roots().surface else {
             *skipped.entry("no surface output").or_default() += points;
             continue;
         };
@@ -152,7 +152,7 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
                 Point::Checked(ratio, failure) => {
                     checked += 1;
                     // Not a folded constant: the colour depends on the point.
-                    if m.module.literal(surface.color).is_none() {
+                    if m.module().literal(surface.color).is_none() {
                         varying += 1;
                     }
                     worst = worst.max(ratio);

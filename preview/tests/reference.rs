@@ -185,7 +185,7 @@ fn textures_for(material: &Material, text: &str) -> (Vec<Option<Texture>>, Textu
     let normals = normal_map_properties(text);
     let mut gpu = Textures::default();
     let cpu = material
-        .properties
+        .properties()
         .iter()
         .map(|p| match p.ty {
             PropertyType::Texture2d => {
@@ -360,10 +360,10 @@ fn cases(options: &Options) -> Vec<(matgraph_codegen::Shader, Vec<Case>)> {
         let (built, diags) = matgraph_codegen::build(&text, options);
         let (material, shader) =
             built.unwrap_or_else(|| panic!("{}", diags.render(&path.display().to_string(), &text)));
-        let mut values = vec![None; material.properties.len()];
+        let mut values = vec![None; material.properties().len()];
         for (name, v) in overrides(&stem) {
             let i = material
-                .properties
+                .properties()
                 .iter()
                 .position(|p| p.name == name)
                 .unwrap_or_else(|| panic!("{stem} has no property {name}"));
@@ -631,12 +631,12 @@ fn the_comparison_catches_a_perturbed_formula() {
     let good = render_reference(&case, emulation, SIZE);
     let i = case
         .material
-        .properties
+        .properties()
         .iter()
         .position(|p| p.name == "_Shininess")
         .expect("_Shininess");
     let mut bad = case;
-    let s = bad.material.properties[i].default[0];
+    let s = bad.material.properties()[i].default[0];
     bad.values[i] = Some(vec![s * 1.2]);
     let wrong = render_reference(&bad, emulation, SIZE);
     let mask = compared(&good);

@@ -254,7 +254,7 @@ impl Env for Point<'_> {
 
     fn property(&self, index: u32) -> Value {
         let i = index as usize;
-        let p = &self.material.properties[i];
+        let p = &self.material.properties()[i];
         let v = self
             .setup
             .values
@@ -294,7 +294,7 @@ impl Env for Point<'_> {
 /// Renders the preview scene with the CPU reference evaluator.
 pub fn render(material: &Material, setup: &Setup) -> Image {
     let textures: Vec<Option<Texture>> = material
-        .properties
+        .properties()
         .iter()
         .enumerate()
         .map(|(i, p)| {
@@ -324,13 +324,13 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
 
     // Vertex stage.
     let vroots: Vec<_> = material
-        .roots
+        .roots()
         .vertex_position
         .iter()
-        .chain(material.roots.vertex_normal.iter())
+        .chain(material.roots().vertex_normal.iter())
         .copied()
         .collect();
-    let vlive = material.module.reachable(vroots.iter().copied());
+    let vlive = material.module().reachable(vroots.iter().copied());
     let verts: Vec<(Raws, [f64; 4])> = setup
         .mesh
         .vertices
@@ -356,16 +356,16 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
             if !vroots.is_empty() {
                 let env = point(attr);
                 let values = eval::evaluate_quad(
-                    &material.module,
+                    &material.module(),
                     [&env; 4],
                     setup.emulation,
                     Some(&vlive),
                     true,
                 );
-                if let Some(h) = material.roots.vertex_position {
+                if let Some(h) = material.roots().vertex_position {
                     out.obj_pos = xyz4(values[h.index()][0]);
                 }
-                if let Some(h) = material.roots.vertex_normal {
+                if let Some(h) = material.roots().vertex_normal {
                     out.obj_normal = xyz4(values[h.index()][0]);
                 }
                 out.world_pos = xyz(transform(
@@ -452,9 +452,9 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
     let bg = scene.background;
     let mut pixels = vec![bg; w * h];
     let mut drawn = vec![false; w * h];
-    let surface = material.roots.surface;
+    let surface = material.roots().surface;
     let flive = material
-        .module
+        .module()
         .reachable(surface.iter().flat_map(|s| [s.color, s.alpha]));
     for qy in (0..h).step_by(2) {
         for qx in (0..w).step_by(2) {
@@ -500,7 +500,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                     continue;
                 };
                 let values = eval::evaluate_quad(
-                    &material.module,
+                    &material.module(),
                     [&envs[0], &envs[1], &envs[2], &envs[3]],
                     setup.emulation,
                     Some(&flive),
@@ -610,14 +610,14 @@ impl Probe {
 
     /// Property values in the material's order (`None`: default), or the unknown name.
     pub fn values(&self, material: &Material) -> Result<Vec<Option<Vec<f64>>>, String> {
-        let mut values = vec![None; material.properties.len()];
+        let mut values = vec![None; material.properties().len()];
         for (name, v) in &self.properties {
             let i = material
-                .properties
+                .properties()
                 .iter()
                 .position(|p| &p.name == name)
                 .ok_or_else(|| format!("the material has no property `{name}`"))?;
-            let want = material.properties[i].value_type().components();
+            let want = material.properties()[i].value_type().components();
             let v = if v.len() == 1 && want > 1 {
                 vec![v[0]; want]
             } else {
@@ -646,7 +646,7 @@ pub fn probe_values(
     let scene = probe.scene();
     let values = probe.values(material)?;
     let textures: Vec<Option<Texture>> = material
-        .properties
+        .properties()
         .iter()
         .enumerate()
         .map(|(i, p)| {
@@ -686,7 +686,7 @@ pub fn probe_values(
         textures: &textures,
         normal3: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
     };
-    Ok(eval::evaluate(&material.module, &env, emulation, None))
+    Ok(eval::evaluate(&material.module(), &env, emulation, None))
 }
 
 /// The surface colour (rgb) and alpha at a probe point, before blending.
@@ -706,7 +706,7 @@ pub fn probe_color_with(
     emulation: Emulation,
 ) -> Result<[f64; 4], String> {
     let values = probe_values(material, probe, textures, emulation)?;
-    let Some(s) = material.roots.surface else {
+    let Some(s) = material.roots().surface else {
         return Ok([0.5, 0.5, 0.5, 1.0]);
     };
     let c = values[s.color.index()];

@@ -114,7 +114,7 @@ pub fn run_with(
     textures: &[Option<reference::Texture>],
 ) -> Vec<Outcome> {
     material
-        .tests
+        .tests()
         .iter()
         .map(|t| {
             let p = probe(t);

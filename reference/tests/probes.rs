@@ -181,7 +181,8 @@ fn the_tests_section_runs_on_the_reference() {
         env!("CARGO_MANIFEST_DIR"),
         "/../examples/simple_surface.json"
     );
-    let m = material(&std::fs::read_to_string(path).unwrap());
+    let text = std::fs::read_to_string(path).unwrap();
+    let m = material(&text);
     let outcomes = matgraph_reference::unit::run(&m, Emulation::EXACT);
     assert_eq!(outcomes.len(), 3);
     for o in &outcomes {
@@ -193,9 +194,10 @@ fn the_tests_section_runs_on_the_reference() {
             o.actual
         );
     }
-    // A wrong expectation fails, with the size of the miss.
-    let mut wrong = m.clone();
-    wrong.tests[0].expect[0] += 0.01;
+    // A wrong expectation (edited in the document) fails, with the size of the miss.
+    let mut doc = matgraph_graph::format::parse(&text).0.expect("parses");
+    doc.tests[0].expect[0] += 0.01;
+    let wrong = matgraph_graph::check::check(&doc).0.expect("checks");
     let o = &matgraph_reference::unit::run(&wrong, Emulation::EXACT)[0];
     assert!(
         o.failure

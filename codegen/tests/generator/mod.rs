@@ -1349,14 +1349,11 @@ pub fn perturbed(
         *x *= 1.0 + sign(k) * U16;
         k += 1;
     };
-    let mut m = material.clone();
-    for e in &mut m.module.exprs {
-        if let matgraph_graph::ir::Op::Literal(matgraph_graph::ir::Literal(v)) = &mut e.op
-            && e.ty.elem().is_some_and(matgraph_graph::Elem::is_float)
-        {
+    let m = material.with_constants(|ty, v| {
+        if ty.elem().is_some_and(matgraph_graph::Elem::is_float) {
             v.iter_mut().for_each(&mut f);
         }
-    }
+    });
     let mut p = probe.clone();
     for v in [
         &mut p.position[..],
@@ -1373,7 +1370,7 @@ pub fn perturbed(
     ] {
         v.iter_mut().for_each(&mut f);
     }
-    for prop in &material.properties {
+    for prop in material.properties() {
         if prop
             .value_type()
             .elem()

@@ -45,8 +45,8 @@ fn packing_with_values_matches_too() {
     let (built, _) = matgraph_codegen::build(&text, &Default::default());
     let (material, shader) = built.unwrap();
     let mut u = all::bumped_specular::MaterialUniforms::default();
-    let mut values = vec![None; material.properties.len()];
-    for (i, p) in material.properties.iter().enumerate() {
+    let mut values = vec![None; material.properties().len()];
+    for (i, p) in material.properties().iter().enumerate() {
         match p.name.as_str() {
             "_Color" => {
                 u._Color = [0.25, 0.5, 0.75, 1.0];

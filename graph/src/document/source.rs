@@ -21,7 +21,7 @@ pub fn parse_ref(s: &str) -> Result<SourceRef<'_>, String> {
     };
     let mut parts = body.split('.');
     let name = parts.next().unwrap_or_default();
-    if !crate::format::is_identifier(name) {
+    if !crate::ident::is_identifier(name) {
         return Err(if name.is_empty() {
             format!(
                 "`{s}` names no {}",

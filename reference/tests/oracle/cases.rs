@@ -418,10 +418,10 @@ impl Case {
         let text = self.document();
         let (m, d) = compile(&text);
         let m = m.ok_or_else(|| d.render("case.json", &text))?;
-        let mut textures: Vec<Option<Texture>> = vec![None; m.properties.len()];
+        let mut textures: Vec<Option<Texture>> = vec![None; m.properties().len()];
         for (name, t) in &self.textures {
             let i = m
-                .properties
+                .properties()
                 .iter()
                 .position(|p| p.name == *name)
                 .ok_or_else(|| format!("no texture property {name}"))?;
@@ -438,19 +438,19 @@ impl Case {
             }
             Target::Matrix => value_of(m.output("t", None).ok_or("t has no live output")?),
             Target::Surface => {
-                let s = m.roots.surface.ok_or("no surface")?;
+                let s = m.roots().surface.ok_or("no surface")?;
                 let v = values()?;
                 let mut c = v[s.color.index()].as_slice().to_vec();
                 c.push(v[s.alpha.index()].as_slice()[0]);
                 Ok(c)
             }
-            Target::VertexPosition => value_of(m.roots.vertex_position.ok_or("no position")?),
-            Target::VertexNormal => value_of(m.roots.vertex_normal.ok_or("no normal")?),
+            Target::VertexPosition => value_of(m.roots().vertex_position.ok_or("no position")?),
+            Target::VertexNormal => value_of(m.roots().vertex_normal.ok_or("no normal")?),
             Target::Quad { uvs, lane } => {
                 let envs = uvs.map(|uv| QuadEnv { uv, material: &m });
                 let h = m.output("t", None).ok_or("t has no live output")?;
                 let q = eval::evaluate_quad(
-                    &m.module,
+                    &m.module(),
                     [&envs[0], &envs[1], &envs[2], &envs[3]],
                     self.emulation,
                     None,
@@ -494,7 +494,7 @@ impl Env for QuadEnv<'_> {
         }
     }
     fn property(&self, index: u32) -> Value {
-        Value::from_slice(&self.material.properties[index as usize].default)
+        Value::from_slice(&self.material.properties()[index as usize].default)
     }
     /// Reports the UV derivatives an implicit sample picks its level from (du/dx, dv/dx, du/dy,
     /// dv/dy); an explicit level as (level, 0, 0, 0).

@@ -8,6 +8,7 @@
 //! Adding a node kind: write its `NodeDef` in the module of its category and add it to that
 //! module's `DEFS`; `tests::registry_is_complete` keeps the registry honest.
 
+mod ctx;
 mod geometry;
 mod lighting;
 mod math;
@@ -16,8 +17,8 @@ mod texture;
 mod vector;
 
 use crate::ir::Input;
-pub use crate::lower::NodeCtx;
 use crate::types::Type;
+pub use ctx::NodeCtx;
 use std::collections::HashMap;
 use std::sync::OnceLock;
 

@@ -1,0 +1,224 @@
+//! [`Material`]: a checked material, the proof that `check` ran. Its fields are private: what
+//! codegen and the renderers take is what `check` made, or a probe variant of it
+//! ([`Material::probe_variant`]), whose added expressions are typed by the IR's own rules.
+
+use super::Context;
+use crate::format::{PropertyDecl, TestDecl};
+use crate::ir::{self, Expr, Handle, Literal, Op, Origin};
+use crate::json::Spans;
+use crate::types::{Elem, Type};
+use crate::{Blend, Lighting, Narrowing, Roots, SurfaceRoots};
+use std::sync::Arc;
+
+/// A checked material: its properties and its typed, optimised IR.
+#[derive(Clone, Debug)]
+pub struct Material {
+    name: String,
+    properties: Vec<PropertyDecl>,
+    used_properties: Vec<bool>,
+    module: ir::Module,
+    roots: Roots,
+    outputs: Vec<Vec<(&'static str, Handle)>>,
+    tests: Vec<TestDecl>,
+    narrowings: Vec<Narrowing>,
+    spans: Arc<Spans>,
+}
+
+/// What a probe variant shows as its pixel.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum ProbeVariant {
+    /// The surface colour (rgb) and alpha.
+    Surface,
+    /// A value of the material (a node's output).
+    Value(Handle),
+}
+
+/// The material `check` made of what its passes found.
+pub(super) fn from(cx: &mut Context) -> Material {
+    let outputs = cx
+        .values
+        .iter()
+        .zip(&cx.nodes)
+        .map(|(outs, n)| {
+            outs.iter()
+                .flatten()
+                .zip(n.def.outputs)
+                .filter_map(|(h, def)| h.map(|h| (def.name, h)))
+                .collect()
+        })
+        .collect();
+    let doc = cx.doc;
+    Material {
+        name: doc.name.clone().unwrap_or_default(),
+        narrowings: std::mem::take(&mut cx.b.narrowings),
+        outputs,
+        tests: doc.tests.clone(),
+        properties: doc.properties.clone(),
+        used_properties: std::mem::take(&mut cx.used_properties),
+        module: std::mem::take(&mut cx.b.module),
+        roots: std::mem::take(&mut cx.roots),
+        spans: doc.spans.clone(),
+    }
+}
+
+impl Material {
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn properties(&self) -> &[PropertyDecl] {
+        &self.properties
+    }
+
+    /// Per property: whether any live node reads it (only those reach the shader).
+    pub fn used_properties(&self) -> &[bool] {
+        &self.used_properties
+    }
+
+    /// The typed, optimised IR.
+    pub fn module(&self) -> &ir::Module {
+        &self.module
+    }
+
+    /// What the output nodes computed: the roots of the IR.
+    pub fn roots(&self) -> &Roots {
+        &self.roots
+    }
+
+    /// Per node (indexed like `module().nodes`): its output ports and their values; empty for
+    /// dead nodes, which are not lowered.
+    pub fn outputs(&self) -> &[Vec<(&'static str, Handle)>] {
+        &self.outputs
+    }
+
+    /// The document's graph unit tests.
+    pub fn tests(&self) -> &[TestDecl] {
+        &self.tests
+    }
+
+    /// Every implicit narrowing (float into a half or fixed port) among the live nodes: silent,
+    /// as in Cg, and listed in the layout report so that a user can audit them.
+    pub fn narrowings(&self) -> &[Narrowing] {
+        &self.narrowings
+    }
+
+    /// The document's spans, to locate later diagnostics (codegen's, texture files') with
+    /// [`Diagnostics::locate`](crate::Diagnostics::locate).
+    pub fn spans(&self) -> &Arc<Spans> {
+        &self.spans
+    }
+
+    /// The value of `node`'s output `port` (`None`: the default output).
+    pub fn output(&self, node: &str, port: Option<&str>) -> Option<Handle> {
+        let i = self.module.nodes.iter().position(|n| n == node)?;
+        let outs = &self.outputs[i];
+        match port {
+            None => outs.first().map(|(_, h)| *h),
+            Some(p) => outs.iter().find(|(name, _)| *name == p).map(|(_, h)| *h),
+        }
+    }
+
+    /// The type of `node`'s output `port`.
+    pub fn output_type(&self, node: &str, port: Option<&str>) -> Option<Type> {
+        self.output(node, port).map(|h| self.module.ty(h))
+    }
+
+    /// The same material with each constant's components changed by `f` (given the constant's
+    /// type); its structure and types stay, so it is still what `check` guarantees. For error
+    /// analysis, which perturbs every constant.
+    pub fn with_constants(&self, mut f: impl FnMut(Type, &mut [f64])) -> Material {
+        let mut m = self.clone();
+        for e in &mut m.module.exprs {
+            if let Op::Literal(Literal(v)) = &mut e.op {
+                f(e.ty, v);
+            }
+        }
+        m
+    }
+
+    /// How many components a probe of `what` reads (one variant per four), or why it cannot
+    /// be probed.
+    pub fn probe_width(&self, what: ProbeVariant) -> Result<usize, String> {
+        let ProbeVariant::Value(value) = what else {
+            return Ok(4);
+        };
+        let ty = self.module.ty(value);
+        if !(ty.is_vector_or_scalar() || matches!(ty, Type::Matrix { .. })) {
+            return Err(format!("a {ty} value cannot be probed"));
+        }
+        Ok(ty.components())
+    }
+
+    /// The GPU probe's variant: components `first..first + 4` of `what` (as float, zero padded)
+    /// become the unlit, opaque colour (0-2) and alpha (3); the vertex outputs are dropped (the
+    /// probe gives position and normal directly). Without a surface output, a probe of the
+    /// surface keeps none (the shader writes its fixed grey). The variant passes
+    /// [`validate`](super::validate); an error is a bug of this construction.
+    pub fn probe_variant(&self, what: ProbeVariant, first: usize) -> Result<Material, String> {
+        let mut m = self.clone();
+        m.roots.vertex_position = None;
+        m.roots.vertex_normal = None;
+        let value = match what {
+            ProbeVariant::Value(h) => h,
+            ProbeVariant::Surface => {
+                let Some(s) = self.roots.surface else {
+                    return Ok(m);
+                };
+                let origin = self.module.expr(s.color).origin;
+                let c = m.as_float(s.color, origin)?;
+                let a = m.as_float(s.alpha, origin)?;
+                m.push(Op::Compose(vec![c, a]), None, origin)?
+            }
+        };
+        let ty = m.module.ty(value);
+        let origin = Origin {
+            port: None,
+            ..m.module.expr(value).origin
+        };
+        let n = ty.components();
+        let k = n.saturating_sub(first).clamp(1, 4);
+        let part = if ty.is_vector_or_scalar() && first == 0 && k == n {
+            value
+        } else {
+            let idx: Vec<u8> = (first..first + k).map(|i| i as u8).collect();
+            m.push(Op::Swizzle(value, idx), None, origin)?
+        };
+        let part = m.as_float(part, origin)?;
+        let rgba = if k == 4 {
+            part
+        } else {
+            let ty = Type::vector(Elem::Float, (4 - k) as u8);
+            let zeros = m.push(Op::Literal(Literal(vec![0.0; 4 - k])), Some(ty), origin)?;
+            m.push(Op::Compose(vec![part, zeros]), None, origin)?
+        };
+        let color = m.push(Op::Swizzle(rgba, vec![0, 1, 2]), None, origin)?;
+        let alpha = m.push(Op::Swizzle(rgba, vec![3]), None, origin)?;
+        m.roots.surface = Some(SurfaceRoots {
+            color,
+            alpha,
+            lighting: Lighting::Unlit,
+            blend: Blend::Opaque,
+            alpha_clip: None,
+        });
+        super::validate(&m)?;
+        Ok(m)
+    }
+
+    /// Appends an expression typed by [`ir::infer`] (`hint`: a literal's or conversion's type).
+    fn push(&mut self, op: Op, hint: Option<Type>, origin: Origin) -> Result<Handle, String> {
+        let mut args = Vec::with_capacity(3);
+        op.for_each_arg(|a| args.push(self.module.ty(a)));
+        let ty = ir::infer(&op, &args, hint)?;
+        self.module.exprs.push(Expr { op, ty, origin });
+        Ok(Handle(self.module.exprs.len() as u32 - 1))
+    }
+
+    fn as_float(&mut self, h: Handle, origin: Origin) -> Result<Handle, String> {
+        let ty = self.module.ty(h);
+        if ty.elem() == Some(Elem::Float) {
+            Ok(h)
+        } else {
+            self.push(Op::Convert(h), Some(ty.with_elem(Elem::Float)), origin)
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! The IR validator: what every [`Material`] holds, whatever made it. `check` asserts it in
+//! debug builds, the probe variants and the fuzzers check it always.
+
+use super::Material;
+use crate::ir::{self, Handle};
+
+/// Checks that every expression's arguments come before it (the arena is in topological
+/// order), that its stored type is the one [`ir::infer`] gives, that it names a node and a
+/// declared property, and that every root and node output is an expression of the arena.
+pub fn validate(m: &Material) -> Result<(), String> {
+    let module = m.module();
+    let n = module.exprs.len();
+    let mut args = Vec::with_capacity(3);
+    for (i, e) in module.exprs.iter().enumerate() {
+        let mut late = None;
+        args.clear();
+        e.op.for_each_arg(|a| {
+            if a.index() >= i {
+                late = Some(a);
+            } else {
+                args.push(module.ty(a));
+            }
+        });
+        if let Some(a) = late {
+            return Err(format!(
+                "expression {i} reads {}, which is not before it",
+                a.0
+            ));
+        }
+        match ir::infer(&e.op, &args, Some(e.ty)) {
+            Ok(t) if t == e.ty => {}
+            Ok(t) => {
+                return Err(format!(
+                    "expression {i} is stored as {}, but its op gives {t}",
+                    e.ty
+                ));
+            }
+            Err(why) => return Err(format!("expression {i} does not type: {why}")),
+        }
+        if e.origin.node as usize >= module.nodes.len().max(1) {
+            return Err(format!(
+                "expression {i} comes from node {}, which does not exist",
+                e.origin.node
+            ));
+        }
+        if let ir::Op::Property(p) = e.op {
+            let Some(decl) = m.properties().get(p as usize) else {
+                return Err(format!(
+                    "expression {i} reads property {p}, which is not declared"
+                ));
+            };
+            if decl.value_type() != e.ty {
+                return Err(format!(
+                    "expression {i} reads property `{}` as {}",
+                    decl.name, e.ty
+                ));
+            }
+        }
+    }
+    let in_arena = |h: &Handle| h.index() < n;
+    let outputs = m.outputs().iter().flatten().map(|(_, h)| h);
+    match m
+        .roots()
+        .handles()
+        .iter()
+        .chain(outputs)
+        .find(|h| !in_arena(h))
+    {
+        Some(h) => Err(format!(
+            "a root or output is expression {}, beyond the arena",
+            h.0
+        )),
+        None => Ok(()),
+    }
+}

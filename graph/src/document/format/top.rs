@@ -1,0 +1,109 @@
+//! The document object: its version, name, properties, nodes and tests.
+
+use super::node::parse_node;
+use super::property::parse_property;
+use super::tests_section::parse_tests;
+use super::walker::Walker;
+use super::{Document, Unreadable};
+use crate::diag::{Diagnostics, codes};
+use crate::limits;
+use serde_json::Value;
+use std::sync::Arc;
+
+// `$schema`: lets an editor find the JSON Schema (`matgraph schema`); the compiler ignores it.
+const TOP_FIELDS: &[&str] = &[
+    "matgraph",
+    "name",
+    "properties",
+    "nodes",
+    "tests",
+    "editor",
+    "$schema",
+];
+
+pub(super) fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
+    let mut w = Walker { diags };
+    let top = w.object(value, "", "a material document")?;
+    w.unknown_fields(top, "", TOP_FIELDS, "the document");
+    match top.get("matgraph") {
+        None => w.error(
+            codes::MISSING_FIELD,
+            "",
+            "missing field `matgraph`: the format version, 1",
+        ),
+        Some(v) if v.as_u64() == Some(1) || v.as_f64() == Some(1.0) => {}
+        Some(Value::String(s)) => w.error(
+            codes::VERSION,
+            "/matgraph",
+            format!(
+                "the format version is the integer 1, not the string {s:?}: write `\"matgraph\": 1`"
+            ),
+        ),
+        Some(v) => w.error(
+            codes::VERSION,
+            "/matgraph",
+            format!("unsupported format version {v}: this matgraph reads version 1"),
+        ),
+    }
+    let name = top
+        .get("name")
+        .and_then(|v| w.string(v, "/name", "`name`"))
+        .map(str::to_owned);
+
+    let mut unreadable = Unreadable::default();
+    let mut properties = Vec::new();
+    if let Some(v) = top.get("properties")
+        && let Some(m) = w.object(v, "/properties", "`properties`")
+    {
+        for (pname, decl) in m {
+            match parse_property(&mut w, pname, decl) {
+                Some(p) => properties.push(p),
+                None => {
+                    unreadable.properties.insert(pname.clone());
+                }
+            }
+        }
+    }
+
+    let mut nodes = Vec::new();
+    match top.get("nodes") {
+        None => {
+            w.error(codes::MISSING_FIELD, "", "missing field `nodes`");
+            unreadable.all_nodes = true;
+        }
+        Some(v) => {
+            let object = w.object(v, "/nodes", "`nodes`");
+            unreadable.all_nodes = object.is_none();
+            if let Some(m) = object {
+                if m.len() > limits::NODES {
+                    w.error(
+                        codes::LIMIT,
+                        "/nodes",
+                        format!("{} nodes; the limit is {}", m.len(), limits::NODES),
+                    );
+                    return None;
+                }
+                for (id, decl) in m {
+                    match parse_node(&mut w, id, decl, &mut unreadable.settings) {
+                        Some(n) => nodes.push(n),
+                        None => {
+                            unreadable.nodes.insert(id.clone());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Some(Document {
+        name,
+        properties,
+        nodes,
+        tests: top
+            .get("tests")
+            .map(|v| parse_tests(&mut w, v))
+            .unwrap_or_default(),
+        editor: top.get("editor").cloned(),
+        unreadable,
+        spans: Arc::default(),
+    })
+}
