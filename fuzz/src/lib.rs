@@ -1,8 +1,10 @@
 //! What the fuzz targets check, shared by both of them (and usable from a debugger or a test):
 //!
 //! - the compiler never panics, on any text (libFuzzer reports a panic as a crash);
-//! - whatever compiles validates: a returned shader has no errors beside it and its WGSL passes
-//!   naga again (`matgraph_codegen::validate`), and its `tests` run on the reference evaluator;
+//! - whatever compiles validates: its IR passes the IR validator (`check::validate`: arguments
+//!   before users, stored types equal `infer`'s), so do its probe variants, a returned shader
+//!   has no errors beside it and its WGSL passes naga again (`matgraph_codegen::validate`), and
+//!   its `tests` run on the reference evaluator;
 //! - no internal compiler error (E0900: a material that type-checked but whose WGSL naga
 //!   rejected) is ever reported;
 //! - a material that does not compile says why (at least one error);
@@ -14,9 +16,10 @@
 pub mod structured;
 
 use matgraph_codegen::{Options, Precision, build, validate};
-use matgraph_graph::Diagnostics;
+use matgraph_graph::check::{self, ProbeVariant};
 use matgraph_graph::diag::codes;
 use matgraph_graph::eval::Emulation;
+use matgraph_graph::{Diagnostics, Material};
 
 /// The option sets each compiling material is built with. Parsing and checking do not depend
 /// on them, so an input that fails with the first is not built again.
@@ -48,6 +51,9 @@ pub fn check_text(text: &str) -> Result<(), &'static str> {
                     "a shader came back beside errors: {:?}",
                     diags.errors().next()
                 );
+                if i == 0 {
+                    check_ir(&material);
+                }
                 // `build` validated it; once more from the text, as a consumer would.
                 if i == 0
                     && let Err((message, line)) = validate(&shader.wgsl, options.shader_f16)
@@ -74,6 +80,29 @@ pub fn check_text(text: &str) -> Result<(), &'static str> {
         }
     }
     Ok(())
+}
+
+/// The IR validator on the material and on its probe variants (the surface, and every node
+/// output), which must all be what `check` guarantees.
+pub fn check_ir(material: &Material) {
+    if let Err(e) = check::validate(material) {
+        panic!("check made an invalid IR: {e}");
+    }
+    let values = material
+        .outputs()
+        .iter()
+        .flatten()
+        .map(|(_, h)| ProbeVariant::Value(*h));
+    for what in std::iter::once(ProbeVariant::Surface).chain(values) {
+        let Ok(n) = material.probe_width(what) else {
+            continue; // a texture: not probed
+        };
+        for first in (0..n).step_by(4) {
+            if let Err(e) = material.probe_variant(what, first) {
+                panic!("an invalid probe variant of {what:?} at {first}: {e}");
+            }
+        }
+    }
 }
 
 /// The diagnostics' own properties; `render` also renders them both ways.

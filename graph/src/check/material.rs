@@ -222,3 +222,76 @@ impl Material {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::{BinaryOp, Input};
+
+    fn material() -> Material {
+        let text = r#"{"matgraph": 1, "properties": {"_M": {"type": "float4x4"}},
+          "nodes": {
+            "n": {"op": "normal"},
+            "m": {"op": "mul", "in": {"a": "@_M", "b": [1, 2, 3, 4]}},
+            "out": {"op": "surface_output", "in": {"albedo": "n", "emission": "m.xyz"}}}}"#;
+        let (m, d) = crate::compile(text);
+        m.unwrap_or_else(|| panic!("{d:?}"))
+    }
+
+    #[test]
+    fn what_check_makes_validates() {
+        let m = material();
+        assert_eq!(super::super::validate(&m), Ok(()));
+    }
+
+    #[test]
+    fn probe_variants_validate_and_show_the_value() {
+        let m = material();
+        let mut what = vec![ProbeVariant::Surface];
+        what.extend(
+            m.outputs()
+                .iter()
+                .flatten()
+                .map(|(_, h)| ProbeVariant::Value(*h)),
+        );
+        for w in what {
+            let n = m.probe_width(w).expect("probe-able");
+            for first in (0..n).step_by(4) {
+                let v = m.probe_variant(w, first).expect("a valid variant");
+                let s = v.roots().surface.expect("a surface");
+                assert_eq!(s.lighting, Lighting::Unlit);
+                assert_eq!(v.module().ty(s.color), Type::FLOAT3);
+                assert_eq!(v.module().ty(s.alpha), Type::FLOAT);
+                assert!(v.roots().vertex_position.is_none());
+            }
+        }
+    }
+
+    #[test]
+    fn the_validator_refuses_what_check_never_makes() {
+        let good = material();
+        // An argument after its user.
+        let mut late = good.clone();
+        let last = Handle(late.module.exprs.len() as u32);
+        let origin = late.module.exprs[0].origin;
+        late.module.exprs.push(Expr {
+            op: Op::Binary(BinaryOp::Add, last, last),
+            ty: Type::FLOAT3,
+            origin,
+        });
+        assert!(super::super::validate(&late).is_err());
+        // A stored type that is not the op's.
+        let mut typed = good.clone();
+        typed.module.exprs.push(Expr {
+            op: Op::Input(Input::Time),
+            ty: Type::FLOAT3,
+            origin,
+        });
+        let e = super::super::validate(&typed).unwrap_err();
+        assert!(e.contains("stored as float3"), "{e}");
+        // A root beyond the arena.
+        let mut rooted = good;
+        rooted.roots.vertex_position = Some(Handle(u32::MAX));
+        assert!(super::super::validate(&rooted).is_err());
+    }
+}

@@ -4,7 +4,7 @@ use super::TestDecl;
 use super::walker::Walker;
 use crate::diag::{Diagnostic, codes};
 use crate::json::escape_token;
-use serde_json::Value;
+use serde_json::{Map, Value};
 
 /// Probe inputs a test may set, with their component counts.
 pub const TEST_INPUTS: &[(&str, usize)] = &[
@@ -46,107 +46,108 @@ pub(super) fn parse_tests(w: &mut Walker, v: &Value) -> Vec<TestDecl> {
         let Some(m) = w.object(t, &pointer, "a test") else {
             continue;
         };
-        w.unknown_fields(m, &pointer, TEST_FIELDS, "a test");
-        let name = m
-            .get("name")
-            .and_then(|v| w.string(v, &format!("{pointer}/name"), "`name`"))
-            .map_or_else(|| format!("test {i}"), str::to_owned);
-        let mut named = |field: &str,
-                         allowed: Option<&[(&str, usize)]>|
-         -> Vec<(String, Vec<f64>)> {
-            let mut vals = Vec::new();
-            let Some(v) = m.get(field) else { return vals };
-            let fptr = format!("{pointer}/{field}");
-            let Some(obj) = w.object(v, &fptr, &format!("`{field}`")) else {
-                return vals;
-            };
-            for (k, x) in obj {
-                let kptr = format!("{fptr}/{}", escape_token(k));
-                if let Some(allowed) = allowed {
-                    match allowed.iter().find(|(n, _)| n == k) {
-                        None => {
-                            let names: Vec<&str> = allowed.iter().map(|(n, _)| *n).collect();
-                            w.diags.push(
-                                Diagnostic::error(
-                                    codes::UNKNOWN_FIELD,
-                                    format!("unknown test input `{k}`"),
-                                )
-                                .at(&kptr)
-                                .at_key()
-                                .note(format!("test inputs are: {}", names.join(", "))),
-                            );
-                            continue;
-                        }
-                        Some((_, n)) => {
-                            if let Some(values) = w.numbers(x, &kptr, "a test input") {
-                                if values.len() != *n {
-                                    w.error(
-                                        codes::WRONG_JSON_TYPE,
-                                        &kptr,
-                                        format!("`{k}` takes {n} numbers, found {}", values.len()),
-                                    );
-                                } else {
-                                    vals.push((k.clone(), values));
-                                }
-                            }
-                            continue;
-                        }
-                    }
-                }
-                if let Some(values) = w.numbers(x, &kptr, "a property value") {
-                    vals.push((k.clone(), values));
-                }
-            }
-            vals
-        };
-        let inputs = named("inputs", Some(TEST_INPUTS));
-        let properties = named("properties", None);
-        let node = m
-            .get("node")
-            .and_then(|v| w.string(v, &format!("{pointer}/node"), "`node`"))
-            .map(str::to_owned);
-        let port = m
-            .get("port")
-            .and_then(|v| w.string(v, &format!("{pointer}/port"), "`port`"))
-            .map(str::to_owned);
-        let Some(expect) = (match m.get("expect") {
-            Some(v) => w.numbers(v, &format!("{pointer}/expect"), "`expect`"),
-            None => {
-                w.error(
-                    codes::MISSING_FIELD,
-                    &pointer,
-                    "a test needs `expect`: the expected value",
-                );
-                None
-            }
-        }) else {
-            continue;
-        };
-        let tolerance = match m.get("tolerance") {
-            None => 1e-4,
-            Some(v) => match w.number(v, &format!("{pointer}/tolerance"), "`tolerance`") {
-                Some(t) if t >= 0.0 => t,
-                Some(_) => {
-                    w.error(
-                        codes::BAD_NUMBER,
-                        &format!("{pointer}/tolerance"),
-                        "a tolerance is not negative",
-                    );
-                    continue;
-                }
-                None => continue,
-            },
-        };
-        out.push(TestDecl {
-            name,
-            pointer,
-            inputs,
-            properties,
-            node,
-            port,
-            expect,
-            tolerance,
-        });
+        if let Some(test) = parse_test(w, m, i, pointer) {
+            out.push(test);
+        }
     }
     out
+}
+
+/// Test `i` (at `pointer`); None when its expectation or tolerance cannot be read.
+fn parse_test(
+    w: &mut Walker,
+    m: &Map<String, Value>,
+    i: usize,
+    pointer: String,
+) -> Option<TestDecl> {
+    w.unknown_fields(m, &pointer, TEST_FIELDS, "a test");
+    let mut string = |field: &str| {
+        m.get(field)
+            .and_then(|v| w.string(v, &format!("{pointer}/{field}"), &format!("`{field}`")))
+            .map(str::to_owned)
+    };
+    let name = string("name").unwrap_or_else(|| format!("test {i}"));
+    let node = string("node");
+    let port = string("port");
+    let inputs = named(w, m, &pointer, "inputs", Some(TEST_INPUTS));
+    let properties = named(w, m, &pointer, "properties", None);
+    let expect = match m.get("expect") {
+        Some(v) => w.numbers(v, &format!("{pointer}/expect"), "`expect`"),
+        None => {
+            w.error(
+                codes::MISSING_FIELD,
+                &pointer,
+                "a test needs `expect`: the expected value",
+            );
+            None
+        }
+    }?;
+    let tolerance = match m.get("tolerance") {
+        None => 1e-4,
+        Some(v) => {
+            let tptr = format!("{pointer}/tolerance");
+            let t = w.number(v, &tptr, "`tolerance`")?;
+            if t < 0.0 {
+                w.error(codes::BAD_NUMBER, &tptr, "a tolerance is not negative");
+                return None;
+            }
+            t
+        }
+    };
+    Some(TestDecl {
+        name,
+        pointer,
+        inputs,
+        properties,
+        node,
+        port,
+        expect,
+        tolerance,
+    })
+}
+
+/// The numbers under `field` by name: probe inputs (`allowed`, with their component counts)
+/// or property values (any name: the test runner checks them against the properties).
+fn named(
+    w: &mut Walker,
+    m: &Map<String, Value>,
+    pointer: &str,
+    field: &str,
+    allowed: Option<&[(&str, usize)]>,
+) -> Vec<(String, Vec<f64>)> {
+    let mut vals = Vec::new();
+    let Some(v) = m.get(field) else { return vals };
+    let fptr = format!("{pointer}/{field}");
+    let Some(obj) = w.object(v, &fptr, &format!("`{field}`")) else {
+        return vals;
+    };
+    for (k, x) in obj {
+        let kptr = format!("{fptr}/{}", escape_token(k));
+        let Some(allowed) = allowed else {
+            if let Some(values) = w.numbers(x, &kptr, "a property value") {
+                vals.push((k.clone(), values));
+            }
+            continue;
+        };
+        let Some((_, n)) = allowed.iter().find(|(n, _)| n == k) else {
+            let names: Vec<&str> = allowed.iter().map(|(n, _)| *n).collect();
+            w.diags.push(
+                Diagnostic::error(codes::UNKNOWN_FIELD, format!("unknown test input `{k}`"))
+                    .at(&kptr)
+                    .at_key()
+                    .note(format!("test inputs are: {}", names.join(", "))),
+            );
+            continue;
+        };
+        match w.numbers(x, &kptr, "a test input") {
+            Some(values) if values.len() != *n => w.error(
+                codes::WRONG_JSON_TYPE,
+                &kptr,
+                format!("`{k}` takes {n} numbers, found {}", values.len()),
+            ),
+            Some(values) => vals.push((k.clone(), values)),
+            None => {}
+        }
+    }
+    vals
 }

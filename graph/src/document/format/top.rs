@@ -4,7 +4,7 @@ use super::node::parse_node;
 use super::property::parse_property;
 use super::tests_section::parse_tests;
 use super::walker::Walker;
-use super::{Document, Unreadable};
+use super::{Document, NodeDecl, PropertyDecl, Unreadable};
 use crate::diag::{Diagnostics, codes};
 use crate::limits;
 use serde_json::Value;
@@ -25,7 +25,30 @@ pub(super) fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Docu
     let mut w = Walker { diags };
     let top = w.object(value, "", "a material document")?;
     w.unknown_fields(top, "", TOP_FIELDS, "the document");
-    match top.get("matgraph") {
+    version(&mut w, top.get("matgraph"));
+    let name = top
+        .get("name")
+        .and_then(|v| w.string(v, "/name", "`name`"))
+        .map(str::to_owned);
+    let mut unreadable = Unreadable::default();
+    let properties = properties(&mut w, top.get("properties"), &mut unreadable);
+    let nodes = nodes(&mut w, top.get("nodes"), &mut unreadable)?;
+    Some(Document {
+        name,
+        properties,
+        nodes,
+        tests: top
+            .get("tests")
+            .map(|v| parse_tests(&mut w, v))
+            .unwrap_or_default(),
+        editor: top.get("editor").cloned(),
+        unreadable,
+        spans: Arc::default(),
+    })
+}
+
+fn version(w: &mut Walker, v: Option<&Value>) {
+    match v {
         None => w.error(
             codes::MISSING_FIELD,
             "",
@@ -45,18 +68,15 @@ pub(super) fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Docu
             format!("unsupported format version {v}: this matgraph reads version 1"),
         ),
     }
-    let name = top
-        .get("name")
-        .and_then(|v| w.string(v, "/name", "`name`"))
-        .map(str::to_owned);
+}
 
-    let mut unreadable = Unreadable::default();
+fn properties(w: &mut Walker, v: Option<&Value>, unreadable: &mut Unreadable) -> Vec<PropertyDecl> {
     let mut properties = Vec::new();
-    if let Some(v) = top.get("properties")
+    if let Some(v) = v
         && let Some(m) = w.object(v, "/properties", "`properties`")
     {
         for (pname, decl) in m {
-            match parse_property(&mut w, pname, decl) {
+            match parse_property(w, pname, decl) {
                 Some(p) => properties.push(p),
                 None => {
                     unreadable.properties.insert(pname.clone());
@@ -64,46 +84,37 @@ pub(super) fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Docu
             }
         }
     }
+    properties
+}
 
+/// The nodes; None (no document) beyond the node limit.
+fn nodes(w: &mut Walker, v: Option<&Value>, unreadable: &mut Unreadable) -> Option<Vec<NodeDecl>> {
     let mut nodes = Vec::new();
-    match top.get("nodes") {
-        None => {
-            w.error(codes::MISSING_FIELD, "", "missing field `nodes`");
-            unreadable.all_nodes = true;
-        }
-        Some(v) => {
-            let object = w.object(v, "/nodes", "`nodes`");
-            unreadable.all_nodes = object.is_none();
-            if let Some(m) = object {
-                if m.len() > limits::NODES {
-                    w.error(
-                        codes::LIMIT,
-                        "/nodes",
-                        format!("{} nodes; the limit is {}", m.len(), limits::NODES),
-                    );
-                    return None;
-                }
-                for (id, decl) in m {
-                    match parse_node(&mut w, id, decl, &mut unreadable.settings) {
-                        Some(n) => nodes.push(n),
-                        None => {
-                            unreadable.nodes.insert(id.clone());
-                        }
-                    }
-                }
+    let Some(v) = v else {
+        w.error(codes::MISSING_FIELD, "", "missing field `nodes`");
+        unreadable.all_nodes = true;
+        return Some(nodes);
+    };
+    let object = w.object(v, "/nodes", "`nodes`");
+    unreadable.all_nodes = object.is_none();
+    let Some(m) = object else {
+        return Some(nodes);
+    };
+    if m.len() > limits::NODES {
+        w.error(
+            codes::LIMIT,
+            "/nodes",
+            format!("{} nodes; the limit is {}", m.len(), limits::NODES),
+        );
+        return None;
+    }
+    for (id, decl) in m {
+        match parse_node(w, id, decl, &mut unreadable.settings) {
+            Some(n) => nodes.push(n),
+            None => {
+                unreadable.nodes.insert(id.clone());
             }
         }
     }
-    Some(Document {
-        name,
-        properties,
-        nodes,
-        tests: top
-            .get("tests")
-            .map(|v| parse_tests(&mut w, v))
-            .unwrap_or_default(),
-        editor: top.get("editor").cloned(),
-        unreadable,
-        spans: Arc::default(),
-    })
+    Some(nodes)
 }
