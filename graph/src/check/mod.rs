@@ -1,13 +1,13 @@
-//! Resolution and type checking: document -> typed IR, as passes over one [`Context`].
+//! Resolution and type checking: document -> typed IR, as passes over one `Context`.
 //!
-//! 1. [`nodes`]: each node read against the catalog (its op, fields, ports and settings).
-//! 2. [`sources`]: each source string resolved once, into an edge of the graph (or a literal,
+//! 1. `nodes`: each node read against the catalog (its op, fields, ports and settings).
+//! 2. `sources`: each source string resolved once, into an edge of the graph (or a literal,
 //!    or a property read); lowering reads these, never the string.
-//! 3. [`cycles`], 4. [`liveness`] (the output nodes, and what reaches them).
-//! 5. [`lower`]: each live node lowered in topological order: its sources looked up, its generic
-//!    ports unified, every input converted by the section 2 rules ([`convert`]), and its
+//! 3. `cycles`, 4. `liveness` (the output nodes, and what reaches them).
+//! 5. `lower`: each live node lowered in topological order: its sources looked up, its generic
+//!    ports unified, every input converted by the section 2 rules (`convert`), and its
 //!    definition's `lower` called.
-//! 6. [`stage`]: the stage rule and which properties are used.
+//! 6. `stage`: the stage rule and which properties are used.
 //!
 //! A node whose inputs failed is skipped without further noise, so every independent error is
 //! reported once. The node catalog ([`catalog`](crate::catalog): every node kind's ports,

@@ -5,7 +5,7 @@
 //! first. It checks syntax and shape only: the document is pure data, and what its ops, ports,
 //! settings and sources mean is resolved by the checker against the catalog.
 //!
-//! One job per file: the document's types ([`model`]), typed reads of JSON values with their
+//! One job per file: the document's types (`model`), typed reads of JSON values with their
 //! pointers (`walker`), the document object (`top`), a property (`property`), a node (`node`),
 //! the tests section (`tests_section`); this file is the entry point (text to value to document).
 

@@ -21,7 +21,7 @@ pub struct Document {
     /// reported): references to them are not reported again.
     pub unreadable: Unreadable,
     /// Where each value and key is in the text, which every stage's diagnostics are located
-    /// from ([`Diagnostics::locate`]); indexed once, when first needed.
+    /// from ([`Diagnostics::locate`](crate::Diagnostics::locate)); indexed once, when first needed.
     pub spans: Arc<Spans>,
 }
 
