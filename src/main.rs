@@ -458,8 +458,8 @@ fn texture_file_warnings(
     input: &str,
 ) {
     let base = matgraph_graph::files::base_dir(input);
-    let mut w = matgraph_graph::files::check_texture_files(&material.properties(), &base);
-    w.locate(&material.spans());
+    let mut w = matgraph_graph::files::check_texture_files(material.properties(), &base);
+    w.locate(material.spans());
     diags.extend(w);
 }
 
@@ -528,7 +528,7 @@ fn render_textures(
     let mut textures = flag_textures(args, material).map_err(|e| io_error(&e))?;
     let mut diags = textures.load_defaults(material, &matgraph_graph::files::base_dir(&args.input));
     if !diags.is_empty() {
-        diags.locate(&material.spans());
+        diags.locate(material.spans());
         print_diagnostics(name, text, &diags, args.format);
         return Err(ExitCode::from(EXIT_MATERIAL));
     }

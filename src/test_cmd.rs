@@ -62,7 +62,7 @@ pub fn run(args: &TestArgs) -> ExitCode {
     let mut textures = matgraph_preview::Textures::with_sky();
     let mut load = textures.load_defaults(&material, &matgraph_graph::files::base_dir(&args.input));
     if !load.is_empty() {
-        load.locate(&material.spans());
+        load.locate(material.spans());
         print_diagnostics(&name, &text, &load, Format::Human);
         return ExitCode::from(EXIT_MATERIAL);
     }

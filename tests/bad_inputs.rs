@@ -956,10 +956,10 @@ fn build_case(text: &str) -> (Option<()>, matgraph_graph::Diagnostics) {
         return (None, diags);
     };
     let mut files = matgraph_graph::files::check_texture_files(
-        &material.properties(),
+        material.properties(),
         std::path::Path::new("tests/bad"),
     );
-    files.locate(&material.spans());
+    files.locate(material.spans());
     diags.extend(files);
     (Some(()), diags)
 }

@@ -364,8 +364,8 @@ pub fn compile_file(source: &Path, out_dir: &Path, options: &Options) -> FileRes
     // Texture defaults that name files: warn when one cannot be opened (the pixels are the
     // renderer's business; the layout report carries the paths).
     let base = source.parent().unwrap_or(Path::new(""));
-    let mut missing = matgraph_graph::files::check_texture_files(&material.properties(), base);
-    missing.locate(&material.spans());
+    let mut missing = matgraph_graph::files::check_texture_files(material.properties(), base);
+    missing.locate(material.spans());
     result.diagnostics.extend(missing);
     let outputs = Outputs {
         wgsl: out_dir.join(format!("{}.wgsl", result.stem)),

@@ -162,7 +162,7 @@ pub fn build(text: &str, options: &Options) -> (Option<(Material, Shader)>, Diag
         Ok(shader) => (Some((material, shader)), diags),
         Err(errs) => {
             let mut errs = errs;
-            errs.locate(&material.spans());
+            errs.locate(material.spans());
             diags.extend(errs);
             (None, diags)
         }

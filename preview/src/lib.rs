@@ -563,7 +563,7 @@ impl Renderer {
         let layout = &shader.layout;
         let interface = &shader.interface;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(&material.name()),
+            label: Some(material.name()),
             source: wgpu::ShaderSource::Wgsl(shader.wgsl.as_str().into()),
         });
 
@@ -652,7 +652,7 @@ impl Renderer {
             }),
         };
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&material.name()),
+            label: Some(material.name()),
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
                 module: &module,

@@ -356,7 +356,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
             if !vroots.is_empty() {
                 let env = point(attr);
                 let values = eval::evaluate_quad(
-                    &material.module(),
+                    material.module(),
                     [&env; 4],
                     setup.emulation,
                     Some(&vlive),
@@ -500,7 +500,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                     continue;
                 };
                 let values = eval::evaluate_quad(
-                    &material.module(),
+                    material.module(),
                     [&envs[0], &envs[1], &envs[2], &envs[3]],
                     setup.emulation,
                     Some(&flive),
@@ -686,7 +686,7 @@ pub fn probe_values(
         textures: &textures,
         normal3: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
     };
-    Ok(eval::evaluate(&material.module(), &env, emulation, None))
+    Ok(eval::evaluate(material.module(), &env, emulation, None))
 }
 
 /// The surface colour (rgb) and alpha at a probe point, before blending.

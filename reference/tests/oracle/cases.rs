@@ -450,7 +450,7 @@ impl Case {
                 let envs = uvs.map(|uv| QuadEnv { uv, material: &m });
                 let h = m.output("t", None).ok_or("t has no live output")?;
                 let q = eval::evaluate_quad(
-                    &m.module(),
+                    m.module(),
                     [&envs[0], &envs[1], &envs[2], &envs[3]],
                     self.emulation,
                     None,
