@@ -166,3 +166,99 @@ fn shape(v: &SettingValue) -> &'static str {
         SettingValue::Type(_) => "a type",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::diag::codes;
+
+    /// The errors of a material whose `out` node gets `field` (as JSON) beside its albedo.
+    fn errors(nodes: &str) -> Vec<(crate::Code, String, String, Option<String>)> {
+        let text = format!(r#"{{"matgraph": 1, "nodes": {{{nodes}}}}}"#);
+        let (m, d) = crate::compile(&text);
+        assert!(m.is_none(), "{text} compiled");
+        d.errors()
+            .map(|e| (e.code, e.pointer.clone(), e.message.clone(), e.node.clone()))
+            .collect()
+    }
+
+    #[test]
+    fn settings_of_the_wrong_json_type_are_explained_by_their_kind() {
+        let out = |setting: &str| {
+            format!(
+                r#""out": {{"op": "surface_output", "in": {{"albedo": [1, 0, 0]}}, {setting}}}"#
+            )
+        };
+        for (setting, says) in [
+            (
+                r#""lighting": null"#,
+                "`lighting` must be a string, found null",
+            ),
+            (
+                r#""lighting": {}"#,
+                "`lighting` must be a string, found an object",
+            ),
+            (
+                r#""lighting": 3"#,
+                "`lighting` must be a string, found a number",
+            ),
+            (
+                r#""lighting": [1, 2]"#,
+                "`lighting` must be a string, found an array",
+            ),
+            (
+                r#""alpha_clip": "half""#,
+                "`alpha_clip` must be a number, found a string",
+            ),
+        ] {
+            let e = errors(&out(setting));
+            assert_eq!(e.len(), 1, "{setting}: {e:?}");
+            assert_eq!(e[0].0, codes::WRONG_JSON_TYPE, "{setting}");
+            assert!(e[0].1.starts_with("/nodes/out/"), "{e:?}");
+            assert!(e[0].2.contains(says), "{setting}: {e:?}");
+            assert_eq!(e[0].3.as_deref(), Some("out"));
+        }
+    }
+
+    #[test]
+    fn literal_and_type_settings_are_read_by_the_checker() {
+        let out = r#""out": {"op": "surface_output", "in": {"albedo": "c"}}"#;
+        let five = errors(&format!(
+            r#""c": {{"op": "constant", "value": [1, 2, 3, 4, 5]}}, {out}"#
+        ));
+        assert_eq!(five[0].0, codes::BAD_LITERAL, "{five:?}");
+        assert!(five[0].2.contains("2 to 4 numbers"), "{five:?}");
+        let text = errors(&format!(
+            r#""c": {{"op": "constant", "value": "red"}}, {out}"#
+        ));
+        assert_eq!(text[0].0, codes::BAD_LITERAL, "{text:?}");
+        let odd = errors(&format!(
+            r#""c": {{"op": "constant", "value": {{}}}}, {out}"#
+        ));
+        assert_eq!(odd[0].0, codes::WRONG_JSON_TYPE, "{odd:?}");
+        let cast = errors(&format!(
+            r#""n": {{"op": "normal"}}, "c": {{"op": "cast", "to": "float9", "in": {{"in": "n"}}}}, {out}"#
+        ));
+        assert_eq!(cast[0].0, codes::BAD_SETTING, "{cast:?}");
+        assert!(cast[0].2.contains("`float9` is not a type"), "{cast:?}");
+        // A valid type setting reaches lowering as a type.
+        let text = r#"{"matgraph": 1, "nodes": {"n": {"op": "normal"},
+            "c": {"op": "cast", "to": "half3", "in": {"in": "n"}},
+            "out": {"op": "surface_output", "in": {"albedo": "c"}}}}"#;
+        let (m, d) = crate::compile(text);
+        let m = m.unwrap_or_else(|| panic!("{d:?}"));
+        assert_eq!(
+            m.output_type("c", None).map(|t| t.to_string()).as_deref(),
+            Some("half3")
+        );
+    }
+
+    #[test]
+    fn an_unknown_field_with_an_odd_value_is_still_an_unknown_field() {
+        let e = errors(
+            r#""out": {"op": "surface_output", "in": {"albedo": [1, 0, 0]}, "lightning": {}}"#,
+        );
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].0, codes::UNKNOWN_FIELD, "{e:?}");
+        assert_eq!(e[0].1, "/nodes/out/lightning");
+    }
+}
