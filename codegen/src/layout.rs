@@ -175,6 +175,9 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
         "vertex_attributes": interface.attributes.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
         "varyings": interface.varyings.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
         "helpers": interface.helpers,
+        // Terms evaluated per vertex and interpolated (`"evaluate": "vertex"`); every other
+        // term is per fragment.
+        "vertex_terms": interface.vertex_terms.iter().map(|t| json!({"node": t.node, "term": t.term, "varying": t.varying, "location": t.location, "type": t.wgsl})).collect::<Vec<_>>(),
         // Implicit float -> half / fixed conversions: silent in the diagnostics, as in Cg, and
         // listed here so that they can be audited.
         "narrowing": m.narrowings.iter().map(|n| json!({"node": n.node, "port": n.port, "from": n.from.to_string(), "to": n.to.to_string()})).collect::<Vec<_>>(),

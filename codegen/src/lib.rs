@@ -40,6 +40,24 @@ pub struct Interface {
     pub alpha_clip: Option<f64>,
     pub lighting: Lighting,
     pub uses_f16: bool,
+    /// The terms evaluated per vertex (`"evaluate": "vertex"`), each a varying written in
+    /// `vs_main` (also listed in `varyings`, after the mesh data).
+    pub vertex_terms: Vec<VertexTerm>,
+}
+
+/// One vertex-evaluated term: computed in `vs_main`, interpolated, read by `fs_main`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VertexTerm {
+    pub location: u32,
+    /// `vt_{node}_{term}`.
+    pub varying: String,
+    /// The node that asked for it.
+    pub node: String,
+    /// Which of the node's terms: `out` (a lighting node's output), `diffuse` or `specular`
+    /// (`surface_output`'s lighting factors).
+    pub term: &'static str,
+    /// The varying's WGSL type.
+    pub wgsl: String,
 }
 
 /// A validated shader module.

@@ -56,3 +56,9 @@ pub fn local(node: &str, port: Option<&str>, k: usize) -> String {
         None => format!("n_{node}_{k}"),
     }
 }
+
+/// The varying of a vertex-evaluated term: `vt_{node}_{term}` (`vt_spec_out`,
+/// `vt_surface_specular`). Terms are fixed words with distinct endings, so two never meet.
+pub fn vertex_term(node: &str, term: &str) -> String {
+    format!("vt_{node}_{term}")
+}

@@ -90,6 +90,10 @@ pub struct Writer<'m> {
     pub used_props: BTreeSet<usize>,
     vertex_textures: BTreeSet<usize>,
     varyings: BTreeSet<Raw>,
+    /// The vertex-evaluated terms the fragment stage reads, with their varyings.
+    terms: BTreeMap<Handle, String>,
+    /// The object-space normal after `vertex_output`, for the terms' vertex stage.
+    displaced_normal: String,
     attrs: BTreeSet<Attr>,
     /// Generated local name -> node index, to name the node behind a validation error.
     pub local_nodes: HashMap<String, u32>,
@@ -110,6 +114,9 @@ struct Line {
 /// Per-stage emission state.
 struct Body {
     stage: Stage,
+    /// A vertex stage reading the mesh data after `vertex_output` (`obj_pos`, `world`), as the
+    /// fragment stage sees it: where vertex-evaluated terms are computed.
+    displaced: bool,
     lines: Vec<Line>,
     names: HashMap<Handle, String>,
     inputs: HashMap<Input, String>,
@@ -121,6 +128,7 @@ impl Body {
     fn new(stage: Stage) -> Body {
         Body {
             stage,
+            displaced: false,
             lines: Vec::new(),
             names: HashMap::new(),
             inputs: HashMap::new(),
@@ -156,6 +164,8 @@ impl<'m> Writer<'m> {
             used_props: BTreeSet::new(),
             vertex_textures: BTreeSet::new(),
             varyings: BTreeSet::new(),
+            terms: BTreeMap::new(),
+            displaced_normal: String::new(),
             attrs: BTreeSet::new(),
             local_nodes: HashMap::new(),
             errors: Vec::new(),
@@ -352,6 +362,21 @@ impl<'m> Writer<'m> {
                 self.varyings.insert(r);
                 format!("v.{}", r.varying().0)
             }
+            Stage::Vertex if body.displaced && matches!(r, Raw::WorldPos | Raw::ObjPos) => {
+                if r == Raw::WorldPos {
+                    "world.xyz".into()
+                } else {
+                    "obj_pos".into()
+                }
+            }
+            Stage::Vertex if body.displaced && matches!(r, Raw::WorldNormal | Raw::ObjNormal) => {
+                let n = self.displaced_normal.clone();
+                if r == Raw::WorldNormal {
+                    format!("(object.normal_matrix * vec4<f32>({n}, 0.0)).xyz")
+                } else {
+                    n
+                }
+            }
             Stage::Vertex => {
                 let attr = |w: &mut Self, a: Attr| {
                     w.attrs.insert(a);
@@ -470,7 +495,7 @@ impl<'m> Writer<'m> {
                 }
             }
         };
-        let name = match input {
+        let mut name = match input {
             Input::Uv(s) => format!("in_uv{s}"),
             Input::Position(s) => format!("in_position_{}", space_name(s)),
             Input::Normal(s) => format!("in_normal_{}", space_name(s)),
@@ -490,6 +515,11 @@ impl<'m> Writer<'m> {
             Input::Time | Input::TangentSign => "f32",
             _ => "vec3<f32>",
         };
+        // The terms' vertex stage follows vertex_output's in one function: its inputs (after
+        // displacement) take a fresh name where vertex_output's already took one.
+        while !body.taken.insert(name.clone()) {
+            name.push('_');
+        }
         body.lines.push(Line {
             name: name.clone(),
             ty: ty.to_owned(),
@@ -552,6 +582,31 @@ impl<'m> Writer<'m> {
                 coord,
                 lod,
             } => self.sample(body, *texture, *coord, *lod),
+            // In the vertex stage the term is its value; the fragment stage reads its varying.
+            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => {
+                self.arg(body, *value)
+            }
+            Op::Interpolated { term, .. } => {
+                let node = self.module.node_id(e.origin);
+                let name = match self.terms.get(&h) {
+                    Some(n) => n.clone(),
+                    None => {
+                        let mut n = crate::names::vertex_term(node, term);
+                        while self.terms.values().any(|t| *t == n) {
+                            n.push('_');
+                        }
+                        self.terms.insert(h, n.clone());
+                        n
+                    }
+                };
+                let wide = self.ty(t.with_elem(Elem::Float));
+                let ty = self.ty(t);
+                if ty == wide {
+                    format!("v.{name}")
+                } else {
+                    format!("{ty}(v.{name})")
+                }
+            }
             Op::Convert(a) | Op::Splat(a) => {
                 let ty = self.ty(t);
                 let a_text = self.arg(body, *a);
@@ -707,7 +762,11 @@ impl<'m> Writer<'m> {
 
     /// Emits the live expressions for `roots` into `body`.
     fn emit_stage(&mut self, body: &mut Body, roots: &[Handle]) {
-        let live = self.module.reachable(roots.iter().copied());
+        // The fragment stage stops at vertex-evaluated terms: their varyings carry them.
+        let live = match body.stage {
+            Stage::Fragment => self.module.reachable_per_fragment(roots.iter().copied()),
+            Stage::Vertex => self.module.reachable(roots.iter().copied()),
+        };
         for (i, is_live) in live.iter().enumerate() {
             if !is_live {
                 continue;
@@ -792,11 +851,58 @@ impl<'m> Writer<'m> {
         };
         let obj_normal = m.roots.vertex_normal.map(|h| self.arg(&vert, h));
         let mut vtail = String::new();
-        let _ = writeln!(vtail, "    let obj_pos = {obj_pos};");
-        let _ = writeln!(
-            vtail,
-            "    let world = object.model * vec4<f32>(obj_pos, 1.0);"
-        );
+        let world = "object.model * vec4<f32>(obj_pos, 1.0)";
+        // Vertex-evaluated terms: computed after vertex_output from the displaced data (what
+        // the fragment stage would see at the vertex), written to their varyings below.
+        let terms: Vec<(Handle, String)> = self
+            .terms
+            .iter()
+            .map(|(h, n)| (*h, n.clone()))
+            .collect();
+        let mut term_values = Vec::new();
+        if terms.is_empty() {
+            let _ = writeln!(vtail, "    let obj_pos = {obj_pos};");
+            let _ = writeln!(vtail, "    let world = {world};");
+        } else {
+            for (name, ty, expr) in [
+                ("obj_pos", "vec3<f32>", obj_pos.clone()),
+                ("world", "vec4<f32>", world.to_owned()),
+            ] {
+                vert.taken.insert(name.to_owned());
+                vert.lines.push(Line {
+                    name: name.to_owned(),
+                    ty: ty.to_owned(),
+                    expr,
+                });
+            }
+            self.displaced_normal = match &obj_normal {
+                Some(n) => n.clone(),
+                None => {
+                    self.attrs.insert(Attr::Normal);
+                    "in.normal".into()
+                }
+            };
+            let mut tv = Body::new(Stage::Vertex);
+            tv.displaced = true;
+            tv.taken = std::mem::take(&mut vert.taken);
+            tv.per_node = std::mem::take(&mut vert.per_node);
+            let values: Vec<Handle> = terms
+                .iter()
+                .filter_map(|(h, _)| match self.module.expr(*h).op {
+                    Op::Interpolated { value, .. } => Some(value),
+                    _ => None,
+                })
+                .collect();
+            self.emit_stage(&mut tv, &values);
+            for (value, (h, name)) in values.iter().zip(&terms) {
+                let t = self.module.ty(*h);
+                let (ty, wide) = (self.ty(t), self.ty(t.with_elem(Elem::Float)));
+                let v = self.arg(&tv, *value);
+                let v = if ty == wide { v } else { format!("{wide}({v})") };
+                term_values.push((name.clone(), wide, v));
+            }
+            vert.lines.append(&mut tv.lines);
+        }
         let _ = writeln!(vtail, "    var out: Varyings;");
         let _ = writeln!(vtail, "    out.clip = scene.view_proj * world;");
         let varyings: Vec<Raw> = self.varyings.iter().copied().collect();
@@ -821,6 +927,9 @@ impl<'m> Writer<'m> {
                 }
                 other => self.raw(&vert, *other),
             };
+            let _ = writeln!(vtail, "    out.{name} = {value};");
+        }
+        for (name, _, value) in &term_values {
             let _ = writeln!(vtail, "    out.{name} = {value};");
         }
         let _ = writeln!(vtail, "    return out;");
@@ -883,6 +992,10 @@ impl<'m> Writer<'m> {
             let (name, ty) = r.varying();
             let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
         }
+        for (k, (name, ty, _)) in term_values.iter().enumerate() {
+            let loc = varyings.len() + k;
+            let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
+        }
         out.push_str("}\n");
         for text in self.helpers.values() {
             out.push('\n');
@@ -927,8 +1040,29 @@ impl<'m> Writer<'m> {
                 .collect(),
             varyings: varyings
                 .iter()
+                .map(|r| (r.varying().0.to_owned(), r.varying().1.to_owned()))
+                .chain(term_values.iter().map(|(n, ty, _)| (n.clone(), ty.clone())))
                 .enumerate()
-                .map(|(i, r)| (i as u32, r.varying().0.to_owned(), r.varying().1.to_owned()))
+                .map(|(i, (name, ty))| (i as u32, name, ty))
+                .collect(),
+            vertex_terms: terms
+                .iter()
+                .zip(&term_values)
+                .enumerate()
+                .map(|(k, ((h, name), (_, ty, _)))| {
+                    let e = self.module.expr(*h);
+                    let term = match e.op {
+                        Op::Interpolated { term, .. } => term,
+                        _ => "out",
+                    };
+                    crate::VertexTerm {
+                        location: (varyings.len() + k) as u32,
+                        varying: name.clone(),
+                        node: self.module.node_id(e.origin).to_owned(),
+                        term,
+                        wgsl: ty.clone(),
+                    }
+                })
                 .collect(),
             helpers: self.helpers.keys().cloned().collect(),
             vertex_textures: self.vertex_textures.iter().copied().collect(),

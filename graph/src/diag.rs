@@ -104,6 +104,8 @@ diagnostic_codes! {
         "A node feeding `vertex_output` needs the fragment stage (derivatives).";
     NotFinite = "E0205", NOT_FINITE,
         "A constant computes to a value that is not finite.";
+    VertexTerm = "E0206", VERTEX_TERM,
+        "A term with `\"evaluate\": \"vertex\"` cannot move to the vertex stage: it reads a texture sample (a normal map included) or a derivative (named in the message), or the interface has no varying location left for it.";
     Internal = "E0900", INTERNAL,
         "An internal compiler error: a matgraph bug, never the material's fault (no example here).";
     DeadNode = "W0001", DEAD_NODE,

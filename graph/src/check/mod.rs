@@ -289,6 +289,8 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
         }
     }
 
+    vertex_terms(&module, &roots, &nodes, &mut diags);
+
     // A property is used when a live expression reads it (a `@name` source, a `property` node,
     // or a texture sample); reads that lowering dropped (specular under unlit, say) do not count.
     let live = module.reachable(roots.handles());
@@ -829,5 +831,91 @@ fn resolve_ref(
                 .map_err(|e| (codes::BAD_SWIZZLE, format!("bad swizzle in `{s}`: {e}")))?;
             Ok(Some(b.swizzle(value, &idx)))
         }
+    }
+}
+
+/// The stage rule for `"evaluate": "vertex"` (spec section 9): a vertex-evaluated term is
+/// computed at the triangle's vertices, so it may not read a texture sample (a normal map is one:
+/// interpolating it per vertex would erase its detail, and a derivative-picked level has no
+/// meaning there) or a derivative (the vertex stage has none). Each offending term is reported at
+/// its node's `evaluate` setting, naming the upstream node that reads the texture or derivative.
+/// Each term also takes a varying location: at most [`crate::ir::MAX_VERTEX_TERMS`].
+fn vertex_terms(module: &crate::ir::Module, roots: &Roots, nodes: &[NodeInfo], diags: &mut Diagnostics) {
+    let live = module.reachable(roots.handles());
+    let terms = module.vertex_terms(&live);
+    if terms.is_empty() {
+        return;
+    }
+    // One forward pass: the first (earliest) texture sample or derivative each expression reads.
+    let mut fragment_only: Vec<Option<Handle>> = vec![None; module.exprs.len()];
+    for (i, e) in module.exprs.iter().enumerate() {
+        fragment_only[i] = match e.op {
+            Op::Sample { .. } => Some(Handle(i as u32)),
+            Op::Unary(u, _) if u.needs_derivatives() => Some(Handle(i as u32)),
+            ref op => {
+                let mut first: Option<Handle> = None;
+                op.for_each_arg(|a| {
+                    if let Some(f) = fragment_only[a.index()] {
+                        first = Some(first.map_or(f, |g| g.min(f)));
+                    }
+                });
+                first
+            }
+        };
+    }
+    let mut reported = std::collections::HashSet::new();
+    let evaluate_at = |n: &NodeDecl| format!("{}/evaluate", n.pointer());
+    for &t in &terms {
+        let e = module.expr(t);
+        let Op::Interpolated { value, .. } = e.op else {
+            continue;
+        };
+        let Some(f) = fragment_only[value.index()] else {
+            continue;
+        };
+        if !reported.insert(e.origin.node) {
+            continue;
+        }
+        let n = nodes[e.origin.node as usize].decl;
+        let upstream = nodes[module.expr(f).origin.node as usize].decl;
+        let what = match module.expr(f).op {
+            Op::Sample { .. } => "reads a texture sample",
+            _ => "needs screen-space derivatives",
+        };
+        let via = if upstream.id == n.id {
+            "in the node itself".to_owned()
+        } else {
+            format!("from node `{}` (`{}`)", upstream.id, upstream.op)
+        };
+        diags.push(
+            Diagnostic::error(
+                codes::VERTEX_TERM,
+                format!(
+                    "node `{}` is evaluated per vertex (`\"evaluate\": \"vertex\"`), but its term {what} {via}, which only the fragment stage can compute",
+                    n.id
+                ),
+            )
+            .at(evaluate_at(n))
+            .node(&n.id)
+            .note("a texture, a normal map or a derivative varies inside a triangle: evaluate this node per fragment, or keep the textured input out of the per-vertex term"),
+        );
+    }
+    if terms.len() > crate::ir::MAX_VERTEX_TERMS {
+        let extra = module.expr(terms[crate::ir::MAX_VERTEX_TERMS]);
+        let n = nodes[extra.origin.node as usize].decl;
+        diags.push(
+            Diagnostic::error(
+                codes::VERTEX_TERM,
+                format!(
+                    "{} terms are evaluated per vertex, one varying location each, but the interface has room for {}: node `{}` is one too many",
+                    terms.len(),
+                    crate::ir::MAX_VERTEX_TERMS,
+                    n.id
+                ),
+            )
+            .at(evaluate_at(n))
+            .node(&n.id)
+            .note("15 varying locations are guaranteed and the mesh data can take 9; evaluate some of these nodes per fragment"),
+        );
     }
 }

@@ -213,6 +213,8 @@ pub fn apply(op: &Op, ty: Type, args: &[Value], arg_types: &[Type]) -> Value {
             })
         }
         Op::Splat(_) => Value::splat(ty.components(), args[0].c[0]),
+        // At one point a per-vertex term equals its per-fragment value.
+        Op::Interpolated { .. } => args[0],
         Op::Swizzle(_, idx) => {
             let v: Vec<f64> = idx.iter().map(|&i| args[0].c[i as usize]).collect();
             Value::from_slice(&v)
@@ -379,6 +381,13 @@ pub trait Env {
     fn property(&self, index: u32) -> Value;
     /// Samples texture property `texture` at `coord` (float2 UV, or a float3 cube direction).
     fn sample(&self, texture: u32, coord: &Value, lod: Lod) -> Value;
+    /// The interpolated value of the vertex-evaluated term `term` (an [`Op::Interpolated`]) at
+    /// this point, where a renderer computed it at the vertices; `None` (the default, and in the
+    /// vertex stage) evaluates the term here, which is what it means at one point.
+    fn interpolated(&self, term: crate::ir::Handle) -> Option<Value> {
+        let _ = term;
+        None
+    }
 }
 
 /// Evaluates every expression marked in `live` (all when None) at one point, in arena order.
@@ -440,6 +449,12 @@ pub fn evaluate_quad(
                     emu.round(Type::FLOAT4, envs[l].sample(*texture, &c[l], lod))
                 })
             }
+            Op::Interpolated { value, .. } => std::array::from_fn(|l| {
+                let v = envs[l]
+                    .interpolated(crate::ir::Handle(i as u32))
+                    .unwrap_or(values[value.index()][l]);
+                emu.round(e.ty, v)
+            }),
             Op::Unary(u, a) if u.needs_derivatives() => {
                 let v = &values[a.index()];
                 std::array::from_fn(|l| {

@@ -265,6 +265,12 @@ impl Builder {
         self.binary(BinaryOp::Multiply, a, b)
     }
 
+    /// `a` evaluated per vertex and interpolated ([`Op::Interpolated`]); `term` names it in the
+    /// interface. A constant stays a constant (it interpolates to itself).
+    pub fn interpolated(&mut self, a: Handle, term: &'static str) -> Handle {
+        self.add(Op::Interpolated { value: a, term }, None)
+    }
+
     pub fn max0(&mut self, a: Handle) -> Handle {
         let zero = self.splat_const(a, 0.0);
         self.binary(BinaryOp::Max, a, zero)

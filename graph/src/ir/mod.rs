@@ -18,6 +18,12 @@ use crate::types::{Elem, Type};
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Handle(pub u32);
 
+/// The most vertex-evaluated terms ([`Op::Interpolated`]) a material may have: each takes one
+/// varying location, the interface guarantees 15 (wgpu's downlevel
+/// `max_inter_stage_shader_variables`; 16 by default), and the raw per-vertex data can take 9
+/// (positions, normals and tangents in two spaces, two UV sets, the colour).
+pub const MAX_VERTEX_TERMS: usize = 6;
+
 impl Handle {
     pub fn index(self) -> usize {
         self.0 as usize
@@ -196,6 +202,12 @@ pub enum Op {
         coord: Handle,
         lod: Option<Handle>,
     },
+    /// A term evaluated per vertex and interpolated (`"evaluate": "vertex"`): `value` is computed
+    /// in the vertex stage, at the triangle's vertices, and the fragment stage reads it
+    /// interpolated perspective-correctly (a varying named `vt_{node}_{term}`). At one point it
+    /// equals `value`: the evaluator's identity, which is what a probe means by it. Only float
+    /// scalars and vectors interpolate.
+    Interpolated { value: Handle, term: &'static str },
 }
 
 impl Op {
@@ -204,6 +216,7 @@ impl Op {
         match self {
             Op::Literal(_) | Op::Input(_) | Op::Property(_) => vec![],
             Op::Convert(a) | Op::Splat(a) | Op::Swizzle(a, _) | Op::Unary(_, a) => vec![*a],
+            Op::Interpolated { value, .. } => vec![*value],
             Op::Compose(args) => args.clone(),
             Op::Binary(_, a, b) => vec![*a, *b],
             Op::Ternary(_, a, b, c) => vec![*a, *b, *c],
@@ -216,6 +229,7 @@ impl Op {
         match self {
             Op::Literal(_) | Op::Input(_) | Op::Property(_) => {}
             Op::Convert(a) | Op::Splat(a) | Op::Swizzle(a, _) | Op::Unary(_, a) => f(*a),
+            Op::Interpolated { value, .. } => f(*value),
             Op::Compose(args) => args.iter().copied().for_each(f),
             Op::Binary(_, a, b) => {
                 f(*a);
@@ -300,6 +314,40 @@ impl Module {
             }
         }
         live
+    }
+
+    /// [`Module::reachable`] for the fragment stage: the sweep stops at each
+    /// [`Op::Interpolated`], whose value the vertex stage computes (the term itself is marked,
+    /// its arguments only when something else in the fragment stage reads them).
+    pub fn reachable_per_fragment(&self, roots: impl IntoIterator<Item = Handle>) -> Vec<bool> {
+        let mut live = vec![false; self.exprs.len()];
+        for r in roots {
+            live[r.index()] = true;
+        }
+        for i in (0..self.exprs.len()).rev() {
+            if live[i] && !matches!(self.exprs[i].op, Op::Interpolated { .. }) {
+                self.exprs[i].op.for_each_arg(|a| live[a.index()] = true);
+            }
+        }
+        live
+    }
+
+    /// The vertex-evaluated terms among `live` expressions, in arena order.
+    pub fn vertex_terms(&self, live: &[bool]) -> Vec<Handle> {
+        (0..self.exprs.len())
+            .filter(|&i| live[i] && matches!(self.exprs[i].op, Op::Interpolated { .. }))
+            .map(|i| Handle(i as u32))
+            .collect()
+    }
+
+    /// Every vertex-evaluated term becomes its per-fragment value (an identity conversion), for
+    /// code that evaluates one point, where the two agree (the GPU probes).
+    pub fn evaluate_terms_per_fragment(&mut self) {
+        for e in &mut self.exprs {
+            if let Op::Interpolated { value, .. } = e.op {
+                e.op = Op::Convert(value);
+            }
+        }
     }
 }
 
@@ -458,5 +506,9 @@ pub fn infer(op: &Op, args: &[Type], hint: Option<Type>) -> Result<Type, String>
             same(args[0], args[2])
         }
         Op::Sample { .. } => Ok(Type::FLOAT4),
+        Op::Interpolated { .. } => match args[0] {
+            t @ Type::Vector { elem, .. } if elem.is_float() => Ok(t),
+            t => Err(format!("only float scalars and vectors interpolate, not {t}")),
+        },
     }
 }

@@ -49,6 +49,22 @@ pub(crate) fn phong_term(b: &mut Builder, n: Handle, l: Handle, v: Handle) -> Ha
     clamped_dot(b, r, v)
 }
 
+/// Whether the node asks for `"evaluate": "vertex"`: its term is computed per vertex and
+/// interpolated (the check's stage rule keeps textures and derivatives out of it).
+pub(crate) fn per_vertex(ctx: &NodeCtx) -> bool {
+    ctx.setting_str("evaluate") == Some("vertex")
+}
+
+/// The node's output, per vertex where it asks for that.
+fn lighting_out(ctx: &mut NodeCtx, h: Handle) -> Result<(), Failed> {
+    let h = if per_vertex(ctx) {
+        ctx.b.interpolated(h, "out")
+    } else {
+        h
+    };
+    ctx.out(h)
+}
+
 const NORMAL: InputDef = input(
     "normal",
     concrete(Type::FLOAT3),
@@ -101,7 +117,7 @@ fn specular(
     let s = super::math::pow_by_method(b, method.as_deref(), x, shininess);
     let ik = b.mul(i_in, k);
     let h = b.mul(ik, s);
-    ctx.out(h)
+    lighting_out(ctx, h)
 }
 
 pub const DEFS: &[&NodeDef] = &[
@@ -139,7 +155,7 @@ pub const DEFS: &[&NodeDef] = &[
             ),
         ],
         outputs: FLOAT3_OUT,
-        settings: &[],
+        settings: &[EVALUATE],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| {
@@ -149,7 +165,7 @@ pub const DEFS: &[&NodeDef] = &[
             let diff = clamped_dot(b, l, n);
             let ik = b.mul(i_in, k);
             let h = b.mul(ik, diff);
-            ctx.out(h)
+            lighting_out(ctx, h)
         },
     },
     &NodeDef {
@@ -165,7 +181,10 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[
+            choice("method", METHODS, "exact"),
+            EVALUATE,
+        ],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| specular(ctx, phong_term),
@@ -183,7 +202,10 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[
+            choice("method", METHODS, "exact"),
+            EVALUATE,
+        ],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| specular(ctx, blinn_term),

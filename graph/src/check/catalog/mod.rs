@@ -195,6 +195,9 @@ pub(crate) mod dsl {
         }
     }
     pub const METHODS: &[&str] = &["exact", "schlick"];
+    /// Where a lighting term is evaluated (spec section 9): per pixel, or per vertex and
+    /// interpolated (Gouraud; `ir::Op::Interpolated`).
+    pub const EVALUATE: SettingDef = choice("evaluate", &["fragment", "vertex"], "fragment");
 }
 
 /// Every node kind, in catalog order.

@@ -58,6 +58,7 @@ pub const DEFS: &[&NodeDef] = &[
                 default: None,
             },
             choice("method", METHODS, "exact"),
+            EVALUATE,
         ],
         float_only: false,
         output: OutputKind::Surface,
@@ -76,6 +77,9 @@ pub const DEFS: &[&NodeDef] = &[
             let method = ctx.setting_str("method").map(str::to_owned);
             let alpha_clip = ctx.setting_number("alpha_clip");
             let normal_mapped = ctx.is_connected("normal");
+            // Per vertex: the diffuse and specular factors (Gouraud); albedo, gloss, colours,
+            // emission and alpha stay per pixel, so they may be textured.
+            let per_vertex = super::lighting::per_vertex(ctx);
             let [
                 albedo,
                 normal_ts,
@@ -106,7 +110,10 @@ pub const DEFS: &[&NodeDef] = &[
                 let l = b.input(Input::LightDir);
                 let i_in = b.input(Input::LightColor);
                 let i_a = b.input(Input::Ambient);
-                let diff = clamped_dot(b, n, l);
+                let mut diff = clamped_dot(b, n, l);
+                if per_vertex {
+                    diff = b.interpolated(diff, "diffuse");
+                }
                 let lit = b.mul(albedo, i_in);
                 let mut c = b.mul(lit, diff);
                 if lighting != Lighting::Lambert {
@@ -119,7 +126,10 @@ pub const DEFS: &[&NodeDef] = &[
                     let specular = b.convert(specular, Elem::Float);
                     let k128 = b.lit(Type::FLOAT, &[128.0]);
                     let exponent = b.mul(specular, k128);
-                    let spec = super::math::pow_by_method(b, method.as_deref(), x, exponent);
+                    let mut spec = super::math::pow_by_method(b, method.as_deref(), x, exponent);
+                    if per_vertex {
+                        spec = b.interpolated(spec, "specular");
+                    }
                     let gloss = b.convert(gloss, Elem::Float);
                     let spec = b.mul(spec, gloss);
                     let highlight = b.mul(i_in, spec_color);
