@@ -874,6 +874,37 @@ fn cases() -> Vec<Case> {
             vec![err(STAGE, "/nodes/fw", 5, 14).node("fw")],
         ),
         case(
+            "vertex_term_texture",
+            "A textured term evaluated per vertex",
+            vec![
+                err(VERTEX_TERM, "/nodes/diffuse/evaluate", 9, 47)
+                    .node("diffuse")
+                    .says("`diffuse`")
+                    .says("`tex`")
+                    .says("texture sample"),
+            ],
+        ),
+        case(
+            "vertex_term_normal_map",
+            "A normal-mapped surface_output evaluated per vertex",
+            vec![
+                err(VERTEX_TERM, "/nodes/out/evaluate", 10, 80)
+                    .node("out")
+                    .says("`out`")
+                    .says("`bump`"),
+            ],
+        ),
+        case(
+            "vertex_term_too_many",
+            "More vertex-evaluated terms than varying locations",
+            vec![
+                err(VERTEX_TERM, "/nodes/l1/evaluate", 4, 43)
+                    .node("l1")
+                    .says("7 terms")
+                    .says("room for 6"),
+            ],
+        ),
+        case(
             "divide_by_zero",
             "Constants divided by zero",
             vec![
@@ -1222,6 +1253,9 @@ case_tests! {
     stage_ddx,
     stage_ddx_constant,
     stage_fwidth_shared,
+    vertex_term_texture,
+    vertex_term_normal_map,
+    vertex_term_too_many,
     divide_by_zero,
     divide_by_zero_literals,
     fold_overflow,

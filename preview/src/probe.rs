@@ -72,6 +72,10 @@ pub fn variants(material: &Material, target: Target) -> Result<(Vec<Material>, u
     let mut base = material.clone();
     base.roots.vertex_position = None;
     base.roots.vertex_normal = None;
+    // A probe is one point: there a vertex-evaluated term equals its per-fragment value (the
+    // reference probe evaluates it in place), while this probe's triangle has its corners far
+    // away, so the term is computed per fragment here.
+    base.module.evaluate_terms_per_fragment();
     let value = match target {
         Target::Color => {
             let Some(s) = material.roots.surface else {

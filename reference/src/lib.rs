@@ -24,7 +24,7 @@ pub mod unit;
 use crate::scene::{Mesh, Scene, Vec3, cross, dot, transform};
 use crate::texture::{CubeData, TextureData, linear_to_srgb};
 use matgraph_graph::eval::{self, Emulation, Env, Lod, Value};
-use matgraph_graph::ir::{Input, Space};
+use matgraph_graph::ir::{Handle, Input, Space};
 use matgraph_graph::{Blend, Material, PropertyType};
 
 /// What a texture property samples.
@@ -158,6 +158,11 @@ struct Point<'a> {
     material: &'a Material,
     textures: &'a [Option<Texture>],
     normal3: [[f64; 3]; 3],
+    /// The vertex-evaluated terms (`Op::Interpolated`) and their values here, interpolated from
+    /// the triangle's vertices; empty in the vertex stage and at a probe point, where a term is
+    /// evaluated in place.
+    terms: &'a [Handle],
+    term_values: Vec<Value>,
 }
 
 impl Point<'_> {
@@ -265,6 +270,11 @@ impl Env for Point<'_> {
         Value::from_slice(&v)
     }
 
+    fn interpolated(&self, term: Handle) -> Option<Value> {
+        let k = self.terms.iter().position(|t| *t == term)?;
+        self.term_values.get(k).copied()
+    }
+
     fn sample(&self, texture: u32, coord: &Value, lod: Lod) -> Value {
         let c = coord.as_slice();
         match &self.textures[texture as usize] {
@@ -314,12 +324,26 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         [nm[1][0], nm[1][1], nm[1][2]],
         [nm[2][0], nm[2][1], nm[2][2]],
     ];
+    // The fragment stage reads vertex-evaluated terms interpolated; the vertex stage computes
+    // them at each vertex from the displaced data, as `vs_main` does.
+    let surface = material.roots.surface;
+    let flive = material
+        .module
+        .reachable_per_fragment(surface.iter().flat_map(|s| [s.color, s.alpha]));
+    let terms = material.module.vertex_terms(&flive);
+    let term_args: Vec<Handle> = terms
+        .iter()
+        .flat_map(|t| material.module.expr(*t).op.args())
+        .collect();
+    let tlive = material.module.reachable(term_args.iter().copied());
     let point = |raws: Raws| Point {
         raws,
         setup,
         material,
         textures: &textures,
         normal3,
+        terms: &[],
+        term_values: Vec::new(),
     };
 
     // Vertex stage.
@@ -331,7 +355,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         .copied()
         .collect();
     let vlive = material.module.reachable(vroots.iter().copied());
-    let verts: Vec<(Raws, [f64; 4])> = setup
+    let verts: Vec<(Raws, [f64; 4], Vec<Value>)> = setup
         .mesh
         .vertices
         .iter()
@@ -381,7 +405,28 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                 &scene.view_proj(setup.width as f64 / setup.height as f64),
                 [out.world_pos[0], out.world_pos[1], out.world_pos[2], 1.0],
             );
-            (out, clip)
+            let term_values = if terms.is_empty() {
+                Vec::new()
+            } else {
+                let env = point(out);
+                let values = eval::evaluate_quad(
+                    &material.module,
+                    [&env; 4],
+                    setup.emulation,
+                    Some(&tlive),
+                    true,
+                );
+                // The varyings are f32, whatever the term's precision.
+                let f32s = Emulation {
+                    float: eval::Round::F32,
+                    ..Emulation::EXACT
+                };
+                term_args
+                    .iter()
+                    .map(|a| f32s.round(material.module.ty(*a), values[a.index()][0]))
+                    .collect()
+            };
+            (out, clip, term_values)
         })
         .collect();
 
@@ -452,10 +497,6 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
     let bg = scene.background;
     let mut pixels = vec![bg; w * h];
     let mut drawn = vec![false; w * h];
-    let surface = material.roots.surface;
-    let flive = material
-        .module
-        .reachable(surface.iter().flat_map(|s| [s.color, s.alpha]));
     for qy in (0..h).step_by(2) {
         for qx in (0..w).step_by(2) {
             let lanes = [(qx, qy), (qx + 1, qy), (qx, qy + 1), (qx + 1, qy + 1)];
@@ -486,7 +527,18 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                         let bw = [b[0] / c[0][3], b[1] / c[1][3], b[2] / c[2][3]];
                         let s = bw[0] + bw[1] + bw[2];
                         let bp = bw.map(|v| v / s);
-                        point(Raws::lerp3(t.map(|i| &verts[i as usize].0), bp))
+                        let mut env = point(Raws::lerp3(t.map(|i| &verts[i as usize].0), bp));
+                        env.terms = &terms;
+                        env.term_values = (0..terms.len())
+                            .map(|k| {
+                                let at = t.map(|i| verts[i as usize].2[k].as_slice());
+                                let v: Vec<f64> = (0..at[0].len())
+                                    .map(|c| bp[0] * at[0][c] + bp[1] * at[1][c] + bp[2] * at[2][c])
+                                    .collect();
+                                Value::from_slice(&v)
+                            })
+                            .collect();
+                        env
                     })
                     .collect();
                 let Some(s) = surface else {
@@ -685,6 +737,8 @@ pub fn probe_values(
         material,
         textures: &textures,
         normal3: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        terms: &[],
+        term_values: Vec::new(),
     };
     Ok(eval::evaluate(&material.module, &env, emulation, None))
 }

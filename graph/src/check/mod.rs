@@ -903,12 +903,21 @@ fn vertex_terms(module: &crate::ir::Module, roots: &Roots, nodes: &[NodeInfo], d
     if terms.len() > crate::ir::MAX_VERTEX_TERMS {
         let extra = module.expr(terms[crate::ir::MAX_VERTEX_TERMS]);
         let n = nodes[extra.origin.node as usize].decl;
+        let mut ids: Vec<&str> = Vec::new();
+        for t in &terms {
+            let id = nodes[module.expr(*t).origin.node as usize].decl.id.as_str();
+            if !ids.contains(&id) {
+                ids.push(id);
+            }
+        }
+        let ids: Vec<String> = ids.iter().map(|id| format!("`{id}`")).collect();
         diags.push(
             Diagnostic::error(
                 codes::VERTEX_TERM,
                 format!(
-                    "{} terms are evaluated per vertex, one varying location each, but the interface has room for {}: node `{}` is one too many",
+                    "{} terms are evaluated per vertex (by {}), one varying location each, but the interface has room for {}: node `{}` is one too many",
                     terms.len(),
+                    ids.join(", "),
                     crate::ir::MAX_VERTEX_TERMS,
                     n.id
                 ),

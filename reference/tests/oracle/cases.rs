@@ -1057,6 +1057,32 @@ fn lighting_cases() -> Vec<Case> {
         spec("blinn_phong", None, blinn_phong(n, l, v), 17.5),
         spec("blinn_phong", Some("exact"), blinn_phong(n, l, v), 90.0),
         spec("blinn_phong", Some("schlick"), blinn_phong(n, l, v), 17.5),
+        // Per vertex (Gouraud): at one point the term equals its per-fragment value.
+        {
+            let mut c = spec("phong", None, phong(n, l, v), 17.5);
+            c.nodes = c.nodes.replace(r#""op": "phong""#, r#""op": "phong", "evaluate": "vertex""#);
+            c.name = "phong evaluated per vertex, at one point".to_owned();
+            c
+        },
+        {
+            let mut c = spec("blinn_phong", Some("schlick"), blinn_phong(n, l, v), 17.5);
+            c.nodes = c.nodes.replace(
+                r#""op": "blinn_phong""#,
+                r#""op": "blinn_phong", "evaluate": "vertex""#,
+            );
+            c.name = "blinn_phong schlick evaluated per vertex, at one point".to_owned();
+            c
+        },
+        case(
+            "lambert evaluated per vertex, at one point",
+            r#""t": { "op": "lambert", "evaluate": "vertex", "in": { "albedo": "@_C.xyz" } }"#,
+            &scale(cmul(p.light_color, xyz(C)), lambert(n, l)),
+        ),
+        case(
+            "lambert evaluated per fragment (the default), said",
+            r#""t": { "op": "lambert", "evaluate": "fragment", "in": { "albedo": "@_C.xyz" } }"#,
+            &scale(cmul(p.light_color, xyz(C)), lambert(n, l)),
+        ),
         case(
             "blinn_phong of a given normal, defaults (n = 32, k_specular = 1)",
             r#""t": { "op": "blinn_phong", "in": { "normal": "nm" } },
@@ -1154,6 +1180,26 @@ fn output_cases() -> Vec<Case> {
         lit("blinn_phong", Some("exact"), true),
         lit("blinn_phong", Some("schlick"), false),
         lit("blinn_phong", Some("schlick"), true),
+        // Per vertex (Gouraud): at one point the term equals its per-fragment value, so the
+        // formula is the same; the images (`codegen/tests/vertex_terms.rs`) show the difference.
+        {
+            let mut c = lit("phong", None, false);
+            c.nodes = c.nodes.replace(
+                r#""lighting": "phong""#,
+                r#""lighting": "phong", "evaluate": "vertex""#,
+            );
+            c.name = "surface_output phong evaluated per vertex, at one point".to_owned();
+            c
+        },
+        {
+            let mut c = lit("blinn_phong", Some("schlick"), false);
+            c.nodes = c.nodes.replace(
+                r#""lighting": "blinn_phong""#,
+                r#""lighting": "blinn_phong", "evaluate": "fragment""#,
+            );
+            c.name = "surface_output evaluated per fragment (the default), said".to_owned();
+            c
+        },
         {
             // Defaults: albedo 0.5, specular 0.078125 (n = 10), gloss 1, specular colour 0.5.
             let s = Surface {
