@@ -895,13 +895,24 @@ fn cases() -> Vec<Case> {
             ],
         ),
         case(
+            "vertex_term_derivative",
+            "A flat-shaded (derivative) normal in a term evaluated per vertex",
+            vec![
+                err(VERTEX_TERM, "/nodes/diffuse/evaluate", 9, 47)
+                    .node("diffuse")
+                    .says("derivatives")
+                    .says("(`dd"),
+            ],
+        ),
+        case(
             "vertex_term_too_many",
             "More vertex-evaluated terms than varying locations",
             vec![
                 err(VERTEX_TERM, "/nodes/l1/evaluate", 4, 43)
                     .node("l1")
                     .says("7 terms")
-                    .says("room for 6"),
+                    .says("locations for 6")
+                    .says("`l7`"),
             ],
         ),
         case(
@@ -1255,6 +1266,7 @@ case_tests! {
     stage_fwidth_shared,
     vertex_term_texture,
     vertex_term_normal_map,
+    vertex_term_derivative,
     vertex_term_too_many,
     divide_by_zero,
     divide_by_zero_literals,

@@ -891,7 +891,7 @@ fn vertex_terms(module: &crate::ir::Module, roots: &Roots, nodes: &[NodeInfo], d
             Diagnostic::error(
                 codes::VERTEX_TERM,
                 format!(
-                    "node `{}` is evaluated per vertex (`\"evaluate\": \"vertex\"`), but its term {what} {via}, which only the fragment stage can compute",
+                    "node `{}` is evaluated per vertex, but its term {what} {via}, a per-pixel value",
                     n.id
                 ),
             )
@@ -915,16 +915,16 @@ fn vertex_terms(module: &crate::ir::Module, roots: &Roots, nodes: &[NodeInfo], d
             Diagnostic::error(
                 codes::VERTEX_TERM,
                 format!(
-                    "{} terms are evaluated per vertex (by {}), one varying location each, but the interface has room for {}: node `{}` is one too many",
+                    "{} terms are evaluated per vertex, but there are varying locations for {}: node `{}` is one too many",
                     terms.len(),
-                    ids.join(", "),
                     crate::ir::MAX_VERTEX_TERMS,
                     n.id
                 ),
             )
             .at(evaluate_at(n))
             .node(&n.id)
-            .note("15 varying locations are guaranteed and the mesh data can take 9; evaluate some of these nodes per fragment"),
+            .note(format!("the nodes evaluated per vertex: {}", ids.join(", ")))
+            .note("each term takes a varying location: 15 are guaranteed and the mesh data can take 9; evaluate some of these nodes per fragment"),
         );
     }
 }
