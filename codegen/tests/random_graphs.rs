@@ -240,6 +240,11 @@ const EXPECTED_REJECTIONS: &[(&str, &str)] = &[
         "E0010",
         "`EXTREME` draws int property defaults beyond i32 (-1e30), which are a user error",
     ),
+    (
+        "E0206",
+        "`settings` draws `\"evaluate\": \"vertex\"` on lighting nodes whatever they read, and a \
+         term that reads a texture or a derivative cannot move to the vertex stage (a user error)",
+    ),
 ];
 
 /// Most generated documents must build, or the property tests the checker, not code generation;
