@@ -583,9 +583,7 @@ impl<'m> Writer<'m> {
                 lod,
             } => self.sample(body, *texture, *coord, *lod),
             // In the vertex stage the term is its value; the fragment stage reads its varying.
-            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => {
-                self.arg(body, *value)
-            }
+            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => self.arg(body, *value),
             Op::Interpolated { term, .. } => {
                 let node = self.module.node_id(e.origin);
                 let name = match self.terms.get(&h) {
@@ -854,11 +852,8 @@ impl<'m> Writer<'m> {
         let world = "object.model * vec4<f32>(obj_pos, 1.0)";
         // Vertex-evaluated terms: computed after vertex_output from the displaced data (what
         // the fragment stage would see at the vertex), written to their varyings below.
-        let terms: Vec<(Handle, String)> = self
-            .terms
-            .iter()
-            .map(|(h, n)| (*h, n.clone()))
-            .collect();
+        let terms: Vec<(Handle, String)> =
+            self.terms.iter().map(|(h, n)| (*h, n.clone())).collect();
         let mut term_values = Vec::new();
         if terms.is_empty() {
             let _ = writeln!(vtail, "    let obj_pos = {obj_pos};");
@@ -898,7 +893,11 @@ impl<'m> Writer<'m> {
                 let t = self.module.ty(*h);
                 let (ty, wide) = (self.ty(t), self.ty(t.with_elem(Elem::Float)));
                 let v = self.arg(&tv, *value);
-                let v = if ty == wide { v } else { format!("{wide}({v})") };
+                let v = if ty == wide {
+                    v
+                } else {
+                    format!("{wide}({v})")
+                };
                 term_values.push((name.clone(), wide, v));
             }
             vert.lines.append(&mut tv.lines);

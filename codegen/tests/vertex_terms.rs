@@ -38,20 +38,35 @@ fn entry<'a>(wgsl: &'a str, name: &str) -> &'a str {
 fn the_terms_are_computed_in_vs_main_and_read_in_fs_main() {
     let dir = tempfile::tempdir().expect("temp dir");
     for (stem, varyings) in [
-        ("gouraud_phong", &["vt_i_diffuse_out", "vt_i_specular_out"][..]),
-        ("gouraud_surface", &["vt_out_diffuse", "vt_out_specular"][..]),
+        (
+            "gouraud_phong",
+            &["vt_i_diffuse_out", "vt_i_specular_out"][..],
+        ),
+        (
+            "gouraud_surface",
+            &["vt_out_diffuse", "vt_out_specular"][..],
+        ),
     ] {
         let text = example(stem);
         let (m, shader) = compile(&text, &Options::default());
-        let (vs, fs) = (entry(&shader.wgsl, "vs_main"), entry(&shader.wgsl, "fs_main"));
+        let (vs, fs) = (
+            entry(&shader.wgsl, "vs_main"),
+            entry(&shader.wgsl, "fs_main"),
+        );
         for v in varyings {
-            assert!(vs.contains(&format!("out.{v} = ")), "{stem}: vs_main writes {v}");
+            assert!(
+                vs.contains(&format!("out.{v} = ")),
+                "{stem}: vs_main writes {v}"
+            );
             assert!(fs.contains(&format!("v.{v}")), "{stem}: fs_main reads {v}");
         }
         // The specular power and the lighting vectors are per vertex only.
         assert!(vs.contains("mg_pow_f32("), "{stem}: the pow is in vs_main");
         for per_vertex in ["mg_pow_f32(", "mg_light_dir(", "dot("] {
-            assert!(!fs.contains(per_vertex), "{stem}: fs_main computes {per_vertex}");
+            assert!(
+                !fs.contains(per_vertex),
+                "{stem}: fs_main computes {per_vertex}"
+            );
         }
         // The layout report says which terms are per vertex, by node.
         let report = shader.layout_report(&m);
@@ -90,8 +105,7 @@ fn the_terms_are_computed_in_vs_main_and_read_in_fs_main() {
             }
         }
         let split = generate_split_at(&m, &Options::default(), 1).expect("split");
-        tint::tint(dir.path(), &split.wgsl)
-            .unwrap_or_else(|e| panic!("{stem} split: tint: {e}"));
+        tint::tint(dir.path(), &split.wgsl).unwrap_or_else(|e| panic!("{stem} split: tint: {e}"));
     }
 }
 
@@ -99,8 +113,14 @@ fn the_terms_are_computed_in_vs_main_and_read_in_fs_main() {
 fn fragment_is_the_default_and_changes_nothing() {
     let text = example("phong_by_hand");
     let said = text
-        .replace(r#""op": "lambert","#, r#""op": "lambert", "evaluate": "fragment","#)
-        .replace(r#""op": "phong","#, r#""op": "phong", "evaluate": "fragment","#);
+        .replace(
+            r#""op": "lambert","#,
+            r#""op": "lambert", "evaluate": "fragment","#,
+        )
+        .replace(
+            r#""op": "phong","#,
+            r#""op": "phong", "evaluate": "fragment","#,
+        );
     assert_ne!(said, text);
     let (_, a) = compile(&text, &Options::default());
     let (m, b) = compile(&said, &Options::default());
@@ -159,7 +179,12 @@ fn terms_after_vertex_output_read_the_displaced_normal() {
     assert!(seen > 100);
 }
 
-fn reference_image(m: &Material, scene: &Scene, mesh: &Mesh, size: u32) -> matgraph_reference::Image {
+fn reference_image(
+    m: &Material,
+    scene: &Scene,
+    mesh: &Mesh,
+    size: u32,
+) -> matgraph_reference::Image {
     let values = vec![None; m.properties.len()];
     render(
         m,
@@ -194,7 +219,8 @@ fn fragment_expressions(shader: &Shader) -> usize {
 fn per_vertex_is_cheaper_and_wrong_inside_a_highlight() {
     let fragment = example("phong_by_hand");
     let vertex = example("gouraud_phong");
-    let specular_only = |t: &str| t.replace(r#""albedo": "phong_sum""#, r#""albedo": "i_specular""#);
+    let specular_only =
+        |t: &str| t.replace(r#""albedo": "phong_sum""#, r#""albedo": "i_specular""#);
     let options = Options::default();
     let (mf, sf) = compile(&fragment, &options);
     let (mv, sv) = compile(&vertex, &options);

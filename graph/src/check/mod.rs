@@ -840,7 +840,12 @@ fn resolve_ref(
 /// meaning there) or a derivative (the vertex stage has none). Each offending term is reported at
 /// its node's `evaluate` setting, naming the upstream node that reads the texture or derivative.
 /// Each term also takes a varying location: at most [`crate::ir::MAX_VERTEX_TERMS`].
-fn vertex_terms(module: &crate::ir::Module, roots: &Roots, nodes: &[NodeInfo], diags: &mut Diagnostics) {
+fn vertex_terms(
+    module: &crate::ir::Module,
+    roots: &Roots,
+    nodes: &[NodeInfo],
+    diags: &mut Diagnostics,
+) {
     let live = module.reachable(roots.handles());
     let terms = module.vertex_terms(&live);
     if terms.is_empty() {

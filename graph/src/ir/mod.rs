@@ -207,7 +207,10 @@ pub enum Op {
     /// interpolated perspective-correctly (a varying named `vt_{node}_{term}`). At one point it
     /// equals `value`: the evaluator's identity, which is what a probe means by it. Only float
     /// scalars and vectors interpolate.
-    Interpolated { value: Handle, term: &'static str },
+    Interpolated {
+        value: Handle,
+        term: &'static str,
+    },
 }
 
 impl Op {
@@ -508,7 +511,9 @@ pub fn infer(op: &Op, args: &[Type], hint: Option<Type>) -> Result<Type, String>
         Op::Sample { .. } => Ok(Type::FLOAT4),
         Op::Interpolated { .. } => match args[0] {
             t @ Type::Vector { elem, .. } if elem.is_float() => Ok(t),
-            t => Err(format!("only float scalars and vectors interpolate, not {t}")),
+            t => Err(format!(
+                "only float scalars and vectors interpolate, not {t}"
+            )),
         },
     }
 }

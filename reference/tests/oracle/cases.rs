@@ -1060,7 +1060,9 @@ fn lighting_cases() -> Vec<Case> {
         // Per vertex (Gouraud): at one point the term equals its per-fragment value.
         {
             let mut c = spec("phong", None, phong(n, l, v), 17.5);
-            c.nodes = c.nodes.replace(r#""op": "phong""#, r#""op": "phong", "evaluate": "vertex""#);
+            c.nodes = c
+                .nodes
+                .replace(r#""op": "phong""#, r#""op": "phong", "evaluate": "vertex""#);
             c.name = "phong evaluated per vertex, at one point".to_owned();
             c
         },

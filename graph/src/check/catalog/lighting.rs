@@ -181,10 +181,7 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[
-            choice("method", METHODS, "exact"),
-            EVALUATE,
-        ],
+        settings: &[choice("method", METHODS, "exact"), EVALUATE],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| specular(ctx, phong_term),
@@ -202,10 +199,7 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[
-            choice("method", METHODS, "exact"),
-            EVALUATE,
-        ],
+        settings: &[choice("method", METHODS, "exact"), EVALUATE],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| specular(ctx, blinn_term),
