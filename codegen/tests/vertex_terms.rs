@@ -293,3 +293,48 @@ fn a_probe_of_a_vertex_term_is_its_value_at_the_point() {
         assert_eq!(f, v, "{node}");
     }
 }
+
+#[test]
+fn six_terms_fit_and_a_nested_term_takes_no_varying() {
+    // Six per-vertex Lambert terms read by the fragment stage: the most the interface holds.
+    let lamberts: Vec<String> = (1..=6)
+        .map(|k| {
+            format!(
+                r#""l{k}": {{ "op": "lambert", "evaluate": "vertex", "in": {{ "albedo": [0.{k}, 0.{k}, 0.{k}] }} }}"#
+            )
+        })
+        .collect();
+    let text = format!(
+        r#"{{ "matgraph": 1, "nodes": {{ {},
+        "s12": {{ "op": "add", "in": {{ "a": "l1", "b": "l2" }} }},
+        "s34": {{ "op": "add", "in": {{ "a": "l3", "b": "l4" }} }},
+        "s56": {{ "op": "add", "in": {{ "a": "l5", "b": "l6" }} }},
+        "s14": {{ "op": "add", "in": {{ "a": "s12", "b": "s34" }} }},
+        "s16": {{ "op": "add", "in": {{ "a": "s14", "b": "s56" }} }},
+        "nested": {{ "op": "lambert", "evaluate": "vertex", "in": {{ "albedo": [0.9, 0.9, 0.9] }} }},
+        "outer": {{ "op": "lambert", "evaluate": "vertex", "in": {{ "light_color": "nested" }} }},
+        "sum": {{ "op": "add", "in": {{ "a": "s16", "b": "outer" }} }},
+        "out": {{ "op": "surface_output", "lighting": "unlit", "in": {{ "albedo": "s16" }} }} }} }}"#,
+        lamberts.join(",\n")
+    );
+    let (_, shader) = compile(&text, &Options::default());
+    assert_eq!(shader.interface.vertex_terms.len(), 6);
+    let with_outer = text.replace(r#""albedo": "s16" } }"#, r#""albedo": "sum" } }"#);
+    let (m, diags) = matgraph_graph::compile(&with_outer);
+    assert!(m.is_none(), "seven terms read by the fragment stage");
+    assert!(diags.0.iter().any(|d| d.code == "E0206"), "{diags:?}");
+    // The nested term lives inside `outer`'s vertex stage: with five others it fits.
+    let five = with_outer.replace(r#""a": "s14", "b": "s56""#, r#""a": "s14", "b": "s14""#);
+    let (_, shader) = compile(&five, &Options::default());
+    let nodes: Vec<&str> = shader
+        .interface
+        .vertex_terms
+        .iter()
+        .map(|t| t.node.as_str())
+        .collect();
+    assert_eq!(nodes.len(), 5, "{nodes:?}");
+    assert!(
+        nodes.contains(&"outer") && !nodes.contains(&"nested"),
+        "{nodes:?}"
+    );
+}

@@ -905,6 +905,10 @@ fn vertex_terms(
             .note("a texture, a normal map or a derivative varies inside a triangle: evaluate this node per fragment, or keep the textured input out of the per-vertex term"),
         );
     }
+    // Only the terms the fragment stage reads take varyings (one nested in another term, or read
+    // by `vertex_output` alone, is part of the vertex stage's work).
+    let fragment_roots = roots.surface.iter().flat_map(|s| [s.color, s.alpha]);
+    let terms = module.vertex_terms(&module.reachable_per_fragment(fragment_roots));
     if terms.len() > crate::ir::MAX_VERTEX_TERMS {
         let extra = module.expr(terms[crate::ir::MAX_VERTEX_TERMS]);
         let n = nodes[extra.origin.node as usize].decl;
