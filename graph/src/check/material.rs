@@ -158,6 +158,10 @@ impl Material {
         let mut m = self.clone();
         m.roots.vertex_position = None;
         m.roots.vertex_normal = None;
+        // A probe is one point: there a vertex-evaluated term equals its per-fragment value (the
+        // reference probe evaluates it in place), while the probe's triangle has its corners far
+        // away, so the variant computes the term per fragment.
+        m.module.evaluate_terms_per_fragment();
         let value = match what {
             ProbeVariant::Value(h) => h,
             ProbeVariant::Surface => {

@@ -47,6 +47,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     liveness::mark(&mut cx);
     lower::all(&mut cx);
     stage::vertex_rule(&mut cx);
+    stage::vertex_terms(&mut cx);
     stage::used_properties(&mut cx);
     let material = (!cx.diags.has_errors()).then(|| material::from(&mut cx));
     if let Some(m) = &material {

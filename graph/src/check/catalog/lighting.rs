@@ -57,6 +57,22 @@ pub(crate) fn phong_term(b: &mut Builder, n: Handle, l: Handle, v: Handle) -> Ha
     clamped_dot(b, r, v)
 }
 
+/// Whether the node asks for `"evaluate": "vertex"`: its term is computed per vertex and
+/// interpolated (the check's stage rule keeps textures and derivatives out of it).
+pub(crate) fn per_vertex(ctx: &NodeCtx) -> bool {
+    ctx.setting_str("evaluate") == Some("vertex")
+}
+
+/// The node's output, per vertex where it asks for that.
+fn lighting_out(ctx: &mut NodeCtx, h: Handle) -> Result<(), Failed> {
+    let h = if per_vertex(ctx) {
+        ctx.b.interpolated(h, "out")
+    } else {
+        h
+    };
+    ctx.out(h)
+}
+
 const NORMAL: InputDef = input(
     "normal",
     concrete(Type::FLOAT3),
@@ -130,7 +146,7 @@ fn specular(ctx: &mut NodeCtx, lobe: Lobe) -> Result<(), Failed> {
     };
     let ik = b.mul(i_in, k);
     let h = b.mul(ik, s);
-    ctx.out(h)
+    lighting_out(ctx, h)
 }
 
 pub const DEFS: &[&NodeDef] = &[
@@ -168,7 +184,7 @@ pub const DEFS: &[&NodeDef] = &[
             ),
         ],
         outputs: FLOAT3_OUT,
-        settings: &[],
+        settings: &[EVALUATE],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| {
@@ -178,7 +194,7 @@ pub const DEFS: &[&NodeDef] = &[
             let diff = clamped_dot(b, l, n);
             let ik = b.mul(i_in, k);
             let h = b.mul(ik, diff);
-            ctx.out(h)
+            lighting_out(ctx, h)
         },
     },
     &NodeDef {
@@ -200,6 +216,7 @@ pub const DEFS: &[&NodeDef] = &[
         settings: &[
             choice("method", methods::PHONG, "exact"),
             choice("normalize", methods::NORMALIZE, "exact"),
+            EVALUATE,
         ],
         float_only: false,
         output: OutputKind::None,
@@ -223,6 +240,7 @@ pub const DEFS: &[&NodeDef] = &[
         settings: &[
             choice("method", METHODS, "exact"),
             choice("normalize", methods::NORMALIZE, "exact"),
+            EVALUATE,
         ],
         float_only: false,
         output: OutputKind::None,
