@@ -17,6 +17,7 @@ pub mod catalog;
 pub mod check;
 pub mod diag;
 pub mod document;
+pub mod edit;
 pub mod ir;
 pub mod types;
 
