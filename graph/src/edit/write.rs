@@ -2,8 +2,8 @@
 //!
 //! Layout: the top-level fields one per line in a fixed order (`$schema`, `matgraph`, `name`,
 //! `properties`, `nodes`, `tests`, `editor`, then any other field in document order); inside
-//! `properties`, `nodes` and `tests`, one entry per line, written compactly
-//! (`{ "op": "add", "in": { "a": "x", "b": 1 } }`). A node's keys go `op`, its settings (in
+//! `properties` and `nodes`, one entry per line, written compactly
+//! (`{ "op": "add", "in": { "a": "x", "b": 1 } }`); in `tests`, one field of a test per line. A node's keys go `op`, its settings (in
 //! document order), `in`, then `editor` on a continuation line of its own, so that moving a
 //! node changes exactly that line. No column alignment: aligned columns make adding one long id
 //! rewrite every line around it. Lines end in `\n`, the file too.
@@ -42,7 +42,7 @@ pub(crate) fn write_doc(doc: &Doc) -> String {
     for key in TOP_AFTER {
         match doc.top.get(*key) {
             Some(Value::Array(items)) if *key == "tests" => {
-                let entries = items.iter().map(write_value).collect();
+                let entries = items.iter().map(write_test).collect();
                 fields.push(section(key, entries, '[', ']'));
             }
             Some(v) => fields.push(format!("{INDENT}{}: {}", key_text(key), write_value(v))),
@@ -84,6 +84,31 @@ fn section(key: &str, entries: Vec<String>, open: char, close: char) -> String {
     s.push_str(INDENT);
     s.push(close);
     s
+}
+
+/// A test: one field per line. Tests are written by hand with long names and several input
+/// vectors, which one line would make unreadable; a change to one expectation is one line.
+fn write_test(v: &Value) -> String {
+    let Value::Object(m) = v else {
+        return write_value(v);
+    };
+    if m.is_empty() {
+        return "{}".to_owned();
+    }
+    let pad = INDENT.repeat(3);
+    let fields: Vec<String> = m
+        .iter()
+        .map(|(k, x)| format!("{pad}{}: {}", key_text(k), write_value(x)))
+        .collect();
+    format!(
+        "{{
+{}
+{INDENT}{INDENT}}}",
+        fields.join(
+            ",
+"
+        )
+    )
 }
 
 /// A node: `op` first, settings, `in`, and `editor` on its own continuation line.
