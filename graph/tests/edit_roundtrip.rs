@@ -3,10 +3,12 @@
 use matgraph_graph::edit::{Command, Doc, Session};
 use std::path::PathBuf;
 
+/// Every material under examples/: the gallery and the build-step crate's materials.
 fn examples() -> Vec<(PathBuf, String)> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    let mut out: Vec<(PathBuf, String)> = std::fs::read_dir(&dir)
-        .expect("examples/")
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let mut out: Vec<(PathBuf, String)> = [root.clone(), root.join("build_step/materials")]
+        .iter()
+        .flat_map(|dir| std::fs::read_dir(dir).expect("examples/"))
         .filter_map(Result::ok)
         .map(|e| e.path())
         .filter(|p| p.extension().is_some_and(|e| e == "json"))

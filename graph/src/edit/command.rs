@@ -70,7 +70,7 @@ pub enum Command {
     },
     /// Sets the material's name (`None`: remove it).
     SetName { name: Option<String> },
-    /// Adds the nodes of a fragment ([`fragment`](super::fragment)) under fresh ids, moved by
+    /// Adds the nodes of a fragment ([`parse_fragment`](super::parse_fragment)) under fresh ids, moved by
     /// `offset`.
     Paste { text: String, offset: [f64; 2] },
     /// Copies nodes next to themselves (copy and paste as one step).
@@ -83,7 +83,9 @@ pub struct Applied {
     pub created: Vec<String>,
 }
 
-/// Commands with the same key merge into one undo step while the step is open (a drag).
+/// Commands with the same key merge into one undo step while the step is open (a drag): moves
+/// of the same nodes, values of the same literal, number setting, property default or field.
+/// The editor calls [`Session::seal`](super::Session::seal) when the drag ends.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum CoalesceKey {
     Move(Vec<String>),
@@ -100,9 +102,12 @@ impl Command {
                 CoalesceKey::Move(moves.iter().map(|(id, _)| id.clone()).collect())
             }
             Command::SetLiteral { to, .. } => CoalesceKey::Literal(to.clone()),
-            Command::SetSetting { node, name, .. } => {
-                CoalesceKey::Setting(node.clone(), name.clone())
-            }
+            // A number is dragged; a choice is a click, a step of its own.
+            Command::SetSetting {
+                node,
+                name,
+                value: Some(Value::Number(_)),
+            } => CoalesceKey::Setting(node.clone(), name.clone()),
             Command::SetPropertyDefault { name, .. } => CoalesceKey::PropertyDefault(name.clone()),
             Command::SetPropertyField { name, field, .. } => {
                 CoalesceKey::PropertyField(name.clone(), field.clone())
@@ -402,6 +407,11 @@ fn position_value(old: Option<&Value>, at: [f64; 2]) -> Value {
 }
 
 fn move_node(rec: &mut Recorder, id: &str, at: [f64; 2]) -> Result<(), EditError> {
+    // A node that is not even an object has no place for a position: a selection that holds
+    // one still moves the rest.
+    if rec.doc.nodes.get(id).is_some_and(|n| !n.is_object()) {
+        return Ok(());
+    }
     let mut node = node_object(rec.doc, id)?.clone();
     let e = position_value(node.get("editor"), at);
     node.insert("editor".to_owned(), e); // keeps its place, or goes last (where it belongs)
@@ -677,19 +687,23 @@ fn rename_property(rec: &mut Recorder, from: &str, to: &str) -> Result<(), EditE
         }
         Some(Some(out))
     });
-    // `property` nodes name it in a setting.
+    // Nodes that name it in a setting (`property`). The catalog marks such a setting only by
+    // convention, a text setting called `name`, so that is what is read here, through each
+    // node's definition rather than its op name.
     let named: Vec<(String, Value)> = rec
         .doc
-        .nodes
-        .iter()
-        .filter(|(_, n)| {
-            n.get("op").and_then(Value::as_str) == Some("property")
-                && n.get("name").and_then(Value::as_str) == Some(from)
+        .nodes()
+        .filter(|n| {
+            n.def().is_some_and(|d| {
+                d.settings
+                    .iter()
+                    .any(|s| s.name == "name" && matches!(s.kind, SettingKind::Text))
+            }) && n.setting("name").and_then(Value::as_str) == Some(from)
         })
-        .map(|(id, n)| {
-            let mut n = n.clone();
-            n["name"] = Value::String(to.to_owned());
-            (id.clone(), n)
+        .map(|n| {
+            let mut json = n.json.clone();
+            json["name"] = Value::String(to.to_owned());
+            (n.id.to_owned(), json)
         })
         .collect();
     for (id, n) in named {

@@ -11,13 +11,20 @@ use serde_json::{Map, Value};
 /// `properties` and `nodes` are keyed maps (their order is the file's order and is kept); every
 /// other top-level field (`matgraph`, `name`, `tests`, `editor`, `$schema`, and any field the
 /// compiler would reject) is kept in `top`, also verbatim.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Doc {
     pub(crate) top: IndexMap<String, Value>,
     pub(crate) properties: IndexMap<String, Value>,
     pub(crate) nodes: IndexMap<String, Value>,
     /// What opening noticed that saving will change (not part of the document's value).
     pub(crate) warnings: Vec<String>,
+}
+
+/// Two documents are equal when they hold the same JSON; how they were opened does not count.
+impl PartialEq for Doc {
+    fn eq(&self, other: &Doc) -> bool {
+        self.top == other.top && self.properties == other.properties && self.nodes == other.nodes
+    }
 }
 
 /// A file that could not be opened at all: not JSON, or not an object with object sections.
@@ -356,7 +363,7 @@ impl Doc {
         &self.warnings
     }
 
-    /// The canonical text ([`write`](super::write)): what Save writes and what compiles.
+    /// The canonical text (see `write.rs`): what Save writes and what compiles.
     pub fn to_text(&self) -> String {
         super::write::write_doc(self)
     }
