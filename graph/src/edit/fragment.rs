@@ -103,11 +103,8 @@ pub(crate) fn paste(rec: &mut Recorder, frag: &Fragment, offset: [f64; 2]) -> Ve
         if let Some(Value::Object(ins)) = node.get_mut("in") {
             let mut kept = serde_json::Map::new();
             for (port, v) in std::mem::take(ins) {
-                match remap(rec.doc, &new_ids, &v) {
-                    Some(v) => {
-                        kept.insert(port, v);
-                    }
-                    None => {}
+                if let Some(v) = remap(rec.doc, &new_ids, &v) {
+                    kept.insert(port, v);
                 }
             }
             *ins = kept;
