@@ -7,6 +7,11 @@
 //! - a paste of 100 nodes.
 //!
 //! `cargo bench -p matgraph-graph --bench edit_undo`
+//!
+//! Medians on the shared 2-core development machine (heavily loaded, 2026-12-16): drag 1.4 µs,
+//! delete 100 nodes 0.70 ms, rename 0.79 ms, paste 100 nodes 26 µs; all far under 5 ms. The
+//! costly cases are the ones that reinsert nodes in the middle of the ordered map or rewrite
+//! every node; a drag stores only one node's first and last JSON.
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use matgraph_graph::edit::{Command, Doc, Session};

@@ -1,7 +1,9 @@
 //! The editing model's commands, without any UI: what each does to the document, that a
 //! refused one changes nothing, and that undo returns the very same text.
 
-use matgraph_graph::edit::{Command, Doc, InPort, Input, OutPort, Session, property_template};
+use matgraph_graph::edit::{
+    Command, Doc, InPort, Input, OutPort, Session, ports_accepting, property_template,
+};
 use serde_json::json;
 
 const EXAMPLE: &str = include_str!("../../examples/phong_by_hand.json");
@@ -619,4 +621,28 @@ fn dirty_tracking_follows_the_saved_state() {
     let r = s.revision();
     assert!(s.redo());
     assert!(s.revision() > r);
+}
+
+#[test]
+fn a_dropped_wire_offers_the_ports_that_take_it() {
+    use matgraph_graph::Type;
+    let names = |ty| -> Vec<String> {
+        ports_accepting(ty)
+            .iter()
+            .map(|(d, p)| format!("{}.{}", d.op, p.name))
+            .collect()
+    };
+    let float2 = names(Type::FLOAT2);
+    assert!(float2.contains(&"sin.in".to_owned()), "{float2:?}");
+    assert!(
+        float2.contains(&"texture_sample.uv".to_owned()),
+        "{float2:?}"
+    );
+    assert!(!float2.contains(&"lambert.albedo".to_owned()), "{float2:?}");
+    let tex = names(Type::Texture2d);
+    assert!(
+        tex.contains(&"texture_sample.texture".to_owned()),
+        "{tex:?}"
+    );
+    assert!(!tex.contains(&"sin.in".to_owned()), "{tex:?}");
 }

@@ -96,7 +96,8 @@ pub enum CoalesceKey {
 }
 
 impl Command {
-    pub(crate) fn coalesce_key(&self) -> Option<CoalesceKey> {
+    /// The key under which this command joins an open step of the same key (a drag).
+    pub fn coalesce_key(&self) -> Option<CoalesceKey> {
         Some(match self {
             Command::MoveNodes { moves } => {
                 CoalesceKey::Move(moves.iter().map(|(id, _)| id.clone()).collect())

@@ -19,7 +19,7 @@
 use super::Doc;
 use super::command::unknown_input;
 use super::doc::{InPort, Input, OutPort};
-use crate::catalog::{OutputType, PortType};
+use crate::catalog::{self, InputDef, NodeDef, OutputType, PortType};
 use crate::diag::Severity;
 use crate::source::parse_swizzle;
 use crate::types::{Conversion, Type, conversion};
@@ -206,4 +206,21 @@ fn mismatch(source: &str, from: Type, to: Type, port: &str, node: &str) -> Strin
         _ => "",
     };
     format!("`{source}` is {from}, but input `{port}` of `{node}` takes {to}{hint}")
+}
+
+/// The catalog's input ports that a value of type `ty` may be wired into, in catalog order: the
+/// add-node menu of a wire dropped on empty space. Concrete ports by the section 2 conversion,
+/// generic ports for numeric scalars and vectors, `Any` ports for any value but a resource.
+/// Static, like the first pass of [`Doc::can_connect`]: a generic node's other inputs may
+/// still make the wire a truncation.
+pub fn ports_accepting(ty: Type) -> Vec<(&'static NodeDef, &'static InputDef)> {
+    catalog::all()
+        .iter()
+        .flat_map(|def| def.inputs.iter().map(move |p| (*def, p)))
+        .filter(|(_, p)| match p.ty {
+            PortType::Concrete(t) => conversion(ty, t) != Conversion::Error,
+            PortType::Generic | PortType::Generic3 => ty.is_numeric_vector(),
+            PortType::Any => !ty.is_resource(),
+        })
+        .collect()
 }

@@ -83,7 +83,9 @@ impl OutPort {
         self
     }
 
-    /// The source string written in the document (`node.port.swizzle`).
+    /// The source string written in the document (`node.port.swizzle`). With no port, a
+    /// swizzle is written as `node.rgb`, which the compiler reads as a port when the node has an
+    /// output of that name (as `split`'s `r`); give the port to be explicit.
     pub fn source(&self) -> String {
         let mut s = self.node.clone();
         for part in [&self.port, &self.swizzle].into_iter().flatten() {

@@ -34,7 +34,7 @@ pub mod history;
 mod write;
 
 pub use command::{Applied, CoalesceKey, Command, property_template};
-pub use connect::WireCheck;
+pub use connect::{WireCheck, ports_accepting};
 pub use doc::{Doc, InPort, Input, NodeView, OpenError, OutPort};
 pub use fragment::{Fragment, parse_fragment};
 pub use history::Session;
