@@ -421,8 +421,8 @@ fn renaming_a_property_rewrites_every_reference() {
     let (m1, d1) = s.doc().compile();
     assert!(!d1.has_errors(), "{d1:?}");
     assert_eq!(
-        format!("{:?}", m0.unwrap().module),
-        format!("{:?}", m1.unwrap().module)
+        format!("{:?}", m0.unwrap().module()),
+        format!("{:?}", m1.unwrap().module())
     );
     // Refusals.
     for (to, why) in [("_B", "already exists"), ("9x", "not an identifier")] {
