@@ -28,6 +28,8 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("lower", &["ir/lower.rs"]),
     ("catalog", &["check/catalog/"]),
     ("check", &["check/"]),
+    // The editing model reads the document, the catalog and the checker; nothing reads it.
+    ("edit", &["edit/"]),
 ];
 
 /// What a `crate::NAME` path names, for the names at the crate root.
