@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod batch;
+mod bench;
 mod test_cmd;
 
 #[derive(Parser)]
@@ -133,6 +134,21 @@ enum Command {
     Test(test_cmd::TestArgs),
     /// Print the JSON Schema of the material format (for editors: validation and completion).
     Schema,
+    /// Chart speed against accuracy (spec section 9): every lighting model, method and
+    /// precision mode on the preview scenes; writes DIR/speed_accuracy.csv and
+    /// DIR/speed_accuracy.png. Without a GPU adapter: instruction counts and the reference's
+    /// error only.
+    Bench {
+        /// The output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Smaller images and fewer frames (about a minute on a software adapter).
+        #[arg(long)]
+        quick: bool,
+        /// The side of the timed frames (tests use a tiny one).
+        #[arg(long, hide = true)]
+        size: Option<u32>,
+    },
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -278,6 +294,17 @@ fn main() -> ExitCode {
         } => check(&files, &codegen.options(), format),
         Command::Render(args) => render(&args),
         Command::Test(args) => test_cmd::run(&args),
+        Command::Bench { out, quick, size } => {
+            quiet_device_select();
+            match bench::run(&bench::BenchArgs {
+                out: &out,
+                quick,
+                size,
+            }) {
+                Ok(_) => ExitCode::SUCCESS,
+                Err(e) => io_error(&e),
+            }
+        }
         Command::Schema => {
             let schema = matgraph_codegen::schema::schema();
             print_stdout(&serde_json::to_string_pretty(&schema).unwrap_or_default());

@@ -1,0 +1,253 @@
+//! Instruction counts of a shader stage, from the SPIR-V that naga writes for that entry point
+//! alone, raw and weighted by a cost model of current GPUs (docs/performance.md).
+//!
+//! A single SPIR-V `Pow` hides its price: GPUs have no pow unit, they compute log2, a multiply
+//! and exp2, and the transcendental unit runs at a quarter of the FMA rate on current NVIDIA,
+//! AMD and Apple designs. The weights count scalar operations per component (GPUs are scalar
+//! SIMT machines, so a vec3 add is three adds) in units of one FMA-rate operation.
+
+use matgraph_codegen::Shader;
+use std::collections::HashMap;
+
+/// Counts for one stage.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct Counts {
+    /// SPIR-V instructions run per invocation: the entry point's and, at each call, the
+    /// callee's, less `OpFunction`, `OpFunctionParameter`, `OpFunctionEnd` and `OpLabel`
+    /// (declarations, not work).
+    pub instructions: u32,
+    /// The weighted cost (`weight` per instruction).
+    pub weighted: f64,
+}
+
+/// Counts for the vertex and fragment stage of `shader`.
+pub fn stage_counts(shader: &Shader) -> Result<(Counts, Counts), String> {
+    let count = |stage, entry: &str| -> Result<Counts, String> {
+        let pipeline = naga::back::spv::PipelineOptions {
+            shader_stage: stage,
+            entry_point: entry.into(),
+        };
+        let words = naga::back::spv::write_vec(
+            &shader.module,
+            &shader.info,
+            &naga::back::spv::Options::default(),
+            Some(&pipeline),
+        )
+        .map_err(|e| format!("naga could not write SPIR-V for `{entry}`: {e}"))?;
+        Ok(count_words(&words))
+    };
+    Ok((
+        count(naga::ShaderStage::Vertex, "vs_main")?,
+        count(naga::ShaderStage::Fragment, "fs_main")?,
+    ))
+}
+
+// The opcodes read (SPIR-V 1.x core and GLSL.std.450).
+const OP_EXT_INST: u16 = 12;
+const OP_ENTRY_POINT: u16 = 15;
+const OP_FUNCTION_CALL: u16 = 57;
+const OP_LOAD: u16 = 61;
+const OP_TYPE_BOOL: u16 = 20;
+const OP_TYPE_INT: u16 = 21;
+const OP_TYPE_FLOAT: u16 = 22;
+const OP_TYPE_VECTOR: u16 = 23;
+const OP_TYPE_MATRIX: u16 = 24;
+const OP_FUNCTION: u16 = 54;
+const OP_FUNCTION_PARAMETER: u16 = 55;
+const OP_FUNCTION_END: u16 = 56;
+const OP_LABEL: u16 = 248;
+const OP_DOT: u16 = 148;
+const OP_FDIV: u16 = 136;
+const OP_FMOD: u16 = 141;
+const OP_FREM: u16 = 140;
+
+/// Operations that move data or steer control and cost no ALU work once compiled (loads of
+/// uniforms and varyings, composites, swizzles, calls the driver inlines, branches).
+const FREE: &[u16] = &[
+    59,  // OpVariable
+    61,  // OpLoad
+    62,  // OpStore
+    65,  // OpAccessChain
+    57,  // OpFunctionCall (the callee's body is counted at each call)
+    79,  // OpVectorShuffle
+    80,  // OpCompositeConstruct
+    81,  // OpCompositeExtract
+    83,  // OpCopyObject
+    245, // OpPhi
+    246, // OpLoopMerge
+    247, // OpSelectionMerge
+    249, // OpBranch
+    253, // OpReturn
+    254, // OpReturnValue
+    1,   // OpUndef
+];
+
+/// The cost of a transcendental (exp2, log2, rsqrt, rcp, sin, cos) in FMA-rate operations.
+pub const TRANSCENDENTAL: f64 = 4.0;
+
+/// GLSL.std.450 instruction `op` on `n` components (`arg_n`: components of its first argument).
+fn ext_weight(op: u32, n: f64, arg_n: f64) -> f64 {
+    let t = TRANSCENDENTAL;
+    match op {
+        26 => n * (2.0 * t + 1.0),    // Pow = log2, mul, exp2
+        29 | 30 | 32 => n * t,        // Exp2, Log2, InverseSqrt
+        27 | 28 => n * (t + 1.0),     // Exp, Log: a scale and the base-2 op
+        31 => n * (t + 1.0),          // Sqrt = x * rsqrt(x)
+        13 | 14 => n * (t + 1.0),     // Sin, Cos: range reduction and the op
+        15 => n * (2.0 * t + 1.0),    // Tan = sin / cos
+        69 => 2.0 * arg_n + t,        // Normalize: dot, rsqrt, scale
+        66 => arg_n + t + 1.0,        // Length: dot, sqrt
+        67 => 2.0 * arg_n + t + 1.0,  // Distance: subtract, dot, sqrt
+        71 => 3.0 * arg_n,            // Reflect: dot, scale, subtract
+        68 => 6.0,                    // Cross
+        43 | 44 | 45 | 46 => 2.0 * n, // Clamp (min, max), Mix (sub, fma)
+        49 => 6.0 * n,                // SmoothStep
+        _ => n,
+    }
+}
+
+/// Work per invocation of the entry point: each function's own instructions, plus its callees'
+/// at every call (WGSL has no recursion and naga emits no loops for this code), so a helper
+/// such as the guarded normalize counts as often as it runs.
+fn count_words(words: &[u32]) -> Counts {
+    let mut components: HashMap<u32, f64> = HashMap::new();
+    let mut type_of: HashMap<u32, u32> = HashMap::new();
+    // Per function id: its own counts and the functions it calls (once per call).
+    let mut functions: HashMap<u32, (Counts, Vec<u32>)> = HashMap::new();
+    let mut entry = None;
+    let mut current: Option<u32> = None;
+    let mut at = 5; // the header
+    while at < words.len() {
+        let len = (words[at] >> 16) as usize;
+        let op = (words[at] & 0xffff) as u16;
+        if len == 0 || at + len > words.len() {
+            break;
+        }
+        let w = &words[at..at + len];
+        at += len;
+        match op {
+            OP_ENTRY_POINT if len >= 3 => entry = Some(w[2]),
+            OP_TYPE_BOOL | OP_TYPE_INT | OP_TYPE_FLOAT => {
+                components.insert(w[1], 1.0);
+            }
+            OP_TYPE_VECTOR | OP_TYPE_MATRIX => {
+                let inner = components.get(&w[2]).copied().unwrap_or(1.0);
+                components.insert(w[1], inner * w[3] as f64);
+            }
+            OP_FUNCTION if len >= 3 => {
+                current = Some(w[2]);
+                functions.entry(w[2]).or_default();
+            }
+            OP_FUNCTION_END => current = None,
+            _ => {}
+        }
+        let Some(f) = current else { continue };
+        if matches!(op, OP_FUNCTION | OP_FUNCTION_PARAMETER | OP_LABEL) {
+            if op == OP_FUNCTION_PARAMETER && len >= 3 {
+                type_of.insert(w[2], w[1]);
+            }
+            continue;
+        }
+        let (counts, calls) = functions.entry(f).or_default();
+        counts.instructions += 1;
+        if op == OP_FUNCTION_CALL && len >= 4 {
+            calls.push(w[3]);
+        }
+        if FREE.contains(&op) || len < 3 {
+            if matches!(op, OP_LOAD | OP_FUNCTION_CALL) && len >= 3 {
+                type_of.insert(w[2], w[1]);
+            }
+            continue;
+        }
+        // Every instruction left has a result type (w[1]) and a result id (w[2]).
+        type_of.insert(w[2], w[1]);
+        let n = components.get(&w[1]).copied().unwrap_or(1.0);
+        let arg_n = |k: usize| {
+            w.get(k)
+                .and_then(|id| type_of.get(id))
+                .and_then(|t| components.get(t))
+                .copied()
+                .unwrap_or(n)
+        };
+        counts.weighted += match op {
+            OP_EXT_INST if len >= 5 => ext_weight(w[4], n, arg_n(5)),
+            OP_DOT => arg_n(3),
+            OP_FDIV => n * (TRANSCENDENTAL + 1.0), // rcp and mul
+            OP_FMOD | OP_FREM => n * (TRANSCENDENTAL + 3.0),
+            _ => n,
+        };
+    }
+    // Totals by an explicit stack (call depth is small, but no recursion on input shape).
+    let mut total = Counts::default();
+    let mut stack: Vec<u32> = entry.into_iter().collect();
+    let mut steps = 0usize;
+    while let Some(f) = stack.pop() {
+        steps += 1;
+        if steps > 1_000_000 {
+            break; // a call cycle, which valid SPIR-V for WGSL cannot have
+        }
+        if let Some((c, calls)) = functions.get(&f) {
+            total.instructions += c.instructions;
+            total.weighted += c.weighted;
+            stack.extend(calls.iter().copied());
+        }
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn counts(text: &str) -> (Counts, Counts) {
+        let (module, info) = matgraph_codegen::validate(text, false).expect("valid WGSL");
+        let shader = Shader {
+            wgsl: text.into(),
+            module,
+            info,
+            layout: Default::default(),
+            interface: matgraph_codegen::Interface {
+                attributes: vec![],
+                varyings: vec![],
+                helpers: vec![],
+                vertex_textures: vec![],
+                blend: matgraph_graph::Blend::Opaque,
+                alpha_clip: None,
+                lighting: matgraph_graph::Lighting::Unlit,
+                uses_f16: false,
+            },
+        };
+        stage_counts(&shader).expect("SPIR-V")
+    }
+
+    const STAGE: &str = "@vertex fn vs_main(@location(0) p: vec4<f32>) -> @builtin(position) vec4<f32> { return p; }\n";
+
+    /// A pow costs log2 + mul + exp2, the Schlick rational a division and three ALU ops: the
+    /// weights see what the raw count cannot.
+    #[test]
+    fn pow_weighs_more_than_one_instruction() {
+        let pow = counts(&format!(
+            "{STAGE}@fragment fn fs_main(@location(0) x: f32) -> @location(0) vec4<f32> {{ return vec4<f32>(pow(x, 32.0)); }}"
+        ))
+        .1;
+        let add = counts(&format!(
+            "{STAGE}@fragment fn fs_main(@location(0) x: f32) -> @location(0) vec4<f32> {{ return vec4<f32>(x + 32.0); }}"
+        ))
+        .1;
+        assert_eq!(pow.instructions, add.instructions);
+        assert_eq!(pow.weighted - add.weighted, 2.0 * TRANSCENDENTAL);
+    }
+
+    #[test]
+    fn vector_operations_count_per_component() {
+        let v3 = counts(&format!(
+            "{STAGE}@fragment fn fs_main(@location(0) x: vec3<f32>) -> @location(0) vec4<f32> {{ return vec4<f32>(x * x, 1.0); }}"
+        ))
+        .1;
+        let v1 = counts(&format!(
+            "{STAGE}@fragment fn fs_main(@location(0) x: f32) -> @location(0) vec4<f32> {{ return vec4<f32>(x * x); }}"
+        ))
+        .1;
+        assert_eq!(v3.weighted - v1.weighted, 2.0);
+    }
+}
