@@ -20,6 +20,7 @@ pub mod document;
 pub mod ir;
 pub mod types;
 
+pub use check::auto;
 pub use document::{files, format, json, limits, source};
 pub use ir::{eval, lower};
 
@@ -110,6 +111,9 @@ pub struct Material {
     /// Every implicit narrowing (float into a half or fixed port) among the live nodes: silent,
     /// as in Cg, and listed in the layout report so that a user can audit them.
     pub narrowings: Vec<Narrowing>,
+    /// The method each `"method": "auto"` node compiled to, with every candidate's cost and
+    /// error (`auto`), in lowering order.
+    pub auto_methods: Vec<auto::AutoChoice>,
     /// The document's spans, to locate later diagnostics (codegen's, texture files') with
     /// [`Diagnostics::locate`].
     pub spans: std::sync::Arc<json::Spans>,

@@ -95,6 +95,21 @@ struct Plan {
     warmup: usize,
     /// Side of the images compared with the reference.
     error_size: u32,
+    /// Alternations of generated and hand-written shader for the frame-time ratio.
+    rounds: usize,
+}
+
+/// A copy of a shader (naga's module is not `Clone` behind `Shader`, so it is validated again).
+fn shader_clone(s: &Shader) -> Result<Shader, String> {
+    let (module, info) = matgraph_codegen::validate(&s.wgsl, s.interface.uses_f16)
+        .map_err(|(e, _)| format!("internal error: a shader stopped validating: {e}"))?;
+    Ok(Shader {
+        wgsl: s.wgsl.clone(),
+        module,
+        info,
+        layout: s.layout.clone(),
+        interface: s.interface.clone(),
+    })
 }
 
 /// The preview scenes: the sphere filling the frame under the default light, and the plane
@@ -377,19 +392,22 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
             timing_size: s,
             frames: 5,
             warmup: 1,
-            error_size: s.min(48),
+            error_size: 48,
+            rounds: 1,
         },
         (true, None) => Plan {
             timing_size: 256,
             frames: 15,
             warmup: 2,
             error_size: 64,
+            rounds: 3,
         },
         (false, None) => Plan {
             timing_size: 1024,
             frames: 60,
             warmup: 5,
             error_size: 256,
+            rounds: 8,
         },
     };
     std::fs::create_dir_all(args.out)
@@ -479,6 +497,8 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     let mut seen_code = Vec::new();
+    // (model index, generated, hand-written) for the interleaved frame-time ratio.
+    let mut pairs: Vec<(usize, (Material, Shader), Option<(Material, Shader)>)> = Vec::new();
     for case in &cases {
         let model_index = MODELS
             .iter()
@@ -525,6 +545,23 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         seen_code.push(code);
         let (vs, fs) = spirv::stage_counts(&shader)?;
         let tex = textures(&material)?;
+        if case.model.baseline.is_some() {
+            let exact_float = case.precision == Precision::AllFloat
+                && !case.f16
+                && method == "exact"
+                && evaluate == "fragment";
+            if exact_float {
+                pairs.push((
+                    model_index,
+                    (material.clone(), shader_clone(&shader)?),
+                    None,
+                ));
+            } else if case.variant.is_none()
+                && let Some(p) = pairs.iter_mut().find(|p| p.0 == model_index)
+            {
+                p.2 = Some((material.clone(), shader_clone(&shader)?));
+            }
+        }
         let mut gpu_ready = false;
         if let Some(r) = renderer.as_mut() {
             r.set_material(&material, &shader, &tex)
@@ -608,6 +645,35 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
     }
     progress.finish_and_clear();
 
+    // Generated against hand-written frame time, measured in alternation so that the load of a
+    // shared machine falls on both alike.
+    let mut ratios = Vec::new();
+    if let Some(r) = renderer.as_mut() {
+        for (model_index, generated, hand) in &pairs {
+            let Some(hand) = hand else { continue };
+            let model = &MODELS[*model_index];
+            let tex = textures(&generated.0)?;
+            for (scene_name, mesh, scene) in &scenes {
+                let (mut g, mut h) = (Vec::new(), Vec::new());
+                for _ in 0..plan.rounds {
+                    for (which, (material, shader)) in [(&mut g, generated), (&mut h, hand)] {
+                        r.set_material(material, shader, &tex)
+                            .map_err(|e| e.to_string())?;
+                        r.set_mesh(*mesh);
+                        r.set_scene(scene);
+                        let (times, _) = r
+                            .frame_times(plan.timing_size, plan.timing_size, 1 + plan.frames / 3)
+                            .map_err(|e| e.to_string())?;
+                        which.extend_from_slice(&times[1..]);
+                    }
+                }
+                if let (Some(g), Some(h)) = (median(g), median(h)) {
+                    ratios.push((model.material, *scene_name, g, h));
+                }
+            }
+        }
+    }
+
     let csv = to_csv(&rows);
     let csv_path = args.out.join("speed_accuracy.csv");
     matgraph_codegen::fs::write_atomic(&csv_path, csv.as_bytes())
@@ -616,7 +682,7 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
     let png_path = args.out.join("speed_accuracy.png");
     matgraph_codegen::fs::write_atomic(&png_path, &png)
         .map_err(|e| format!("cannot write `{}`: {e}", png_path.display()))?;
-    println!("{}", summary(&rows));
+    println!("{}", summary(&rows, &ratios));
     for n in &notes {
         println!("note: {n}");
     }
@@ -713,9 +779,9 @@ fn to_csv(rows: &[Row]) -> String {
 
 /// The generated / hand-written ratios (exact, all-float, no f16: what the baselines are), per
 /// model and scene, and the cheapest accurate method per model.
-fn summary(rows: &[Row]) -> String {
+fn summary(rows: &[Row], ratios: &[(&str, &str, f64, f64)]) -> String {
     let mut out = String::from(
-        "generated / hand-written (exact methods, all-float):\n  material               scene          instr_fs  weighted_fs  frame_ms\n",
+        "generated / hand-written (exact methods, all-float; frame times measured in alternation):\n  material               scene          instr_fs  weighted_fs  frame_ms (generated, hand-written)\n",
     );
     for hand in rows.iter().filter(|r| r.method == HAND_WRITTEN) {
         let Some(generated) = rows.iter().find(|r| {
@@ -744,9 +810,12 @@ fn summary(rows: &[Row]) -> String {
                 hand.instructions_fs as f64
             ),
             ratio(generated.weighted_cost_fs, hand.weighted_cost_fs),
-            match (generated.frame_ms, hand.frame_ms) {
-                (Some(g), Some(h)) => ratio(g, h),
-                _ => "-".into(),
+            match ratios
+                .iter()
+                .find(|r| r.0 == hand.material && r.1 == hand.scene)
+            {
+                Some((_, _, g, h)) => format!("{} ({g:.3} ms, {h:.3} ms)", ratio(*g, *h)),
+                None => "-".into(),
             }
         ));
     }

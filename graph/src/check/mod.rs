@@ -9,6 +9,8 @@
 //! The node catalog ([`catalog`]: every node kind's ports, settings and `lower`) lives in this
 //! folder (`check/catalog/`), with the checking that reads it.
 
+pub mod auto;
+
 use crate::catalog::{self, NodeDef, OutputKind, PortDefault, PortType};
 use crate::diag::{Code, Diagnostic, Diagnostics, codes};
 use crate::format::{Document, NodeDecl, SourceDecl};
@@ -265,6 +267,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
 
     // Stages: what feeds vertex_output runs per vertex, and must not need the fragment stage.
     let narrowings = std::mem::take(&mut b.narrowings);
+    let auto_methods = std::mem::take(&mut b.auto_methods);
     let module = b.module;
     let vertex_roots: Vec<Handle> = roots
         .vertex_position
@@ -335,6 +338,7 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
     let material = Material {
         name: doc.name.clone().unwrap_or_default(),
         narrowings,
+        auto_methods,
         outputs,
         tests: doc.tests.clone(),
         properties: doc.properties.clone(),

@@ -20,6 +20,8 @@ pub struct Builder {
     pub problems: Vec<Problem>,
     /// The implicit float -> half / fixed conversions at ports, in lowering order.
     pub narrowings: Vec<crate::Narrowing>,
+    /// The choices of `"method": "auto"` nodes, in lowering order.
+    pub auto_methods: Vec<crate::auto::AutoChoice>,
 }
 
 #[derive(Debug, Clone)]
@@ -29,6 +31,11 @@ pub enum Problem {
 }
 
 impl Builder {
+    /// The node that new expressions are attributed to (0 before any).
+    pub fn current_node(&self) -> u32 {
+        self.origin.map(|o| o.node).unwrap_or(0)
+    }
+
     /// Sets the node that new expressions are attributed to.
     pub fn begin_node(&mut self, node: u32) {
         self.origin = Some(Origin { node, port: None });

@@ -90,7 +90,7 @@ fn specular(
         ctx.input("light_dir"),
         ctx.input("view_dir"),
     );
-    let method = ctx.setting_str("method").map(str::to_owned);
+    let choice = super::math::MethodChoice::of(ctx);
     let (i_in, k, shininess) = (
         ctx.input("light_color"),
         ctx.input("k_specular"),
@@ -98,7 +98,7 @@ fn specular(
     );
     let b = &mut *ctx.b;
     let x = term(b, n, l, v);
-    let s = super::math::pow_by_method(b, method.as_deref(), x, shininess);
+    let s = super::math::pow_by_method(b, &choice, x, shininess);
     let ik = b.mul(i_in, k);
     let h = b.mul(ik, s);
     ctx.out(h)
@@ -165,7 +165,7 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[choice("method", METHODS, "exact"), TOLERANCE],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| specular(ctx, phong_term),
@@ -183,7 +183,7 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[choice("method", METHODS, "exact"), TOLERANCE],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| specular(ctx, blinn_term),

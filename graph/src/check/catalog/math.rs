@@ -44,19 +44,83 @@ macro_rules! binary {
     };
 }
 
-/// x^n by `method`: `exact` (guarded WGSL pow) or `schlick` (x / (n - n x + x), for x in 0..1).
-pub(crate) fn pow_by_method(
+/// x^n by one concrete `method`: `exact` (guarded WGSL pow) or `schlick` (x / (n - n x + x),
+/// for x in 0..1).
+fn pow_concrete(
     b: &mut crate::lower::Builder,
-    method: Option<&str>,
+    method: &str,
     x: crate::ir::Handle,
     n: crate::ir::Handle,
 ) -> crate::ir::Handle {
-    let op = if method == Some("schlick") {
+    let op = if method == "schlick" {
         BinaryOp::PowSchlick
     } else {
         BinaryOp::Pow
     };
     b.binary(op, x, n)
+}
+
+/// A node's `method` and `tolerance` settings, read once by its `lower`.
+pub(crate) struct MethodChoice<'a> {
+    pub method: Option<String>,
+    pub tolerance: f64,
+    pub properties: &'a [crate::format::PropertyDecl],
+}
+
+impl<'a> MethodChoice<'a> {
+    pub fn of(ctx: &NodeCtx<'a>) -> MethodChoice<'a> {
+        MethodChoice {
+            method: ctx.setting_str("method").map(str::to_owned),
+            tolerance: ctx
+                .setting_number("tolerance")
+                .unwrap_or(crate::auto::DEFAULT_TOLERANCE),
+            properties: ctx.properties,
+        }
+    }
+}
+
+/// x^n by the node's method; `auto` picks the cheapest concrete method within the tolerance
+/// (`crate::auto`) and records the choice in the builder.
+pub(crate) fn pow_by_method(
+    b: &mut crate::lower::Builder,
+    choice: &MethodChoice,
+    x: crate::ir::Handle,
+    n: crate::ir::Handle,
+) -> crate::ir::Handle {
+    let method = choice.method.as_deref().unwrap_or("exact");
+    if method != "auto" {
+        return pow_concrete(b, method, x, n);
+    }
+    let exact = pow_concrete(b, "exact", x, n);
+    let mut candidates = Vec::new();
+    let mut handles = Vec::new();
+    for m in METHODS.iter().copied().filter(|m| *m != "auto") {
+        let h = pow_concrete(b, m, x, n);
+        candidates.push(crate::auto::Candidate {
+            method: m,
+            cost: crate::auto::cost(&b.module, h, &[x, n]),
+            error: crate::auto::error(&b.module, choice.properties, exact, h),
+        });
+        handles.push(h);
+    }
+    // The cheapest within the tolerance; exact (error 0) always qualifies; ties keep the
+    // catalog's order.
+    let mut best = 0;
+    for (i, c) in candidates.iter().enumerate() {
+        let b_ = &candidates[best];
+        if c.error <= choice.tolerance && (b_.error > choice.tolerance || c.cost < b_.cost) {
+            best = i;
+        }
+    }
+    let node = b.current_node();
+    b.auto_methods.push(crate::auto::AutoChoice {
+        node,
+        tolerance: choice.tolerance,
+        picked: candidates[best].method,
+        error: candidates[best].error,
+        candidates: candidates.clone(),
+    });
+    handles[best]
 }
 
 pub const DEFS: &[&NodeDef] = &[
@@ -219,13 +283,13 @@ pub const DEFS: &[&NodeDef] = &[
               `schlick` (a / (b - b a + a), for a in 0..1).",
         inputs: &[t("a"), t("b")],
         outputs: OUT_T,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[choice("method", METHODS, "exact"), TOLERANCE],
         float_only: true,
         output: OutputKind::None,
         lower: |ctx| {
             let (a, b) = (ctx.input("a"), ctx.input("b"));
-            let method = ctx.setting_str("method").map(str::to_owned);
-            let h = pow_by_method(ctx.b, method.as_deref(), a, b);
+            let choice = MethodChoice::of(ctx);
+            let h = pow_by_method(ctx.b, &choice, a, b);
             ctx.out(h)
         },
     },

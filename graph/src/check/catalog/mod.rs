@@ -194,7 +194,15 @@ pub(crate) mod dsl {
             default: Some(default),
         }
     }
-    pub const METHODS: &[&str] = &["exact", "schlick"];
+    /// `auto`: the cheapest of the others whose error stays within `tolerance` (`crate::auto`).
+    pub const METHODS: &[&str] = &["exact", "schlick", "auto"];
+    /// The error budget of `"method": "auto"` (default 1/255).
+    pub const TOLERANCE: SettingDef = SettingDef {
+        name: "tolerance",
+        kind: SettingKind::Number { min: 0.0, max: 1.0 },
+        required: false,
+        default: Some("0.00392156862745098"),
+    };
 }
 
 /// Every node kind, in catalog order.

@@ -58,6 +58,7 @@ pub const DEFS: &[&NodeDef] = &[
                 default: None,
             },
             choice("method", METHODS, "exact"),
+            TOLERANCE,
         ],
         float_only: false,
         output: OutputKind::Surface,
@@ -73,7 +74,7 @@ pub const DEFS: &[&NodeDef] = &[
                 Some("additive") => Blend::Additive,
                 _ => Blend::Opaque,
             };
-            let method = ctx.setting_str("method").map(str::to_owned);
+            let method = super::math::MethodChoice::of(ctx);
             let alpha_clip = ctx.setting_number("alpha_clip");
             let normal_mapped = ctx.is_connected("normal");
             let [
@@ -119,7 +120,7 @@ pub const DEFS: &[&NodeDef] = &[
                     let specular = b.convert(specular, Elem::Float);
                     let k128 = b.lit(Type::FLOAT, &[128.0]);
                     let exponent = b.mul(specular, k128);
-                    let spec = super::math::pow_by_method(b, method.as_deref(), x, exponent);
+                    let spec = super::math::pow_by_method(b, &method, x, exponent);
                     let gloss = b.convert(gloss, Elem::Float);
                     let spec = b.mul(spec, gloss);
                     let highlight = b.mul(i_in, spec_color);

@@ -1,0 +1,95 @@
+//! `"method": "auto"`: the cheapest method whose error over the preview scene's shading points
+//! and the declared property ranges stays within the tolerance (graph/src/check/auto.rs).
+
+use matgraph_graph::compile;
+
+fn auto_choice(text: &str) -> matgraph_graph::auto::AutoChoice {
+    let (material, diags) = compile(text);
+    let material = material.unwrap_or_else(|| panic!("does not compile: {diags:?}"));
+    assert_eq!(material.auto_methods.len(), 1, "one auto node");
+    material.auto_methods[0].clone()
+}
+
+/// A pow of a clamped N.V whose exponent property ranges over `min..max`.
+fn pow_material(min: f64, max: f64, tolerance: Option<f64>) -> String {
+    let tolerance = tolerance
+        .map(|t| format!(r#", "tolerance": {t}"#))
+        .unwrap_or_default();
+    format!(
+        r#"{{
+  "matgraph": 1,
+  "properties": {{ "_N": {{ "type": "range", "min": {min}, "max": {max}, "default": {min} }} }},
+  "nodes": {{
+    "n": {{ "op": "normal", "space": "world" }},
+    "v": {{ "op": "view_dir", "space": "world" }},
+    "d": {{ "op": "dot", "in": {{ "a": "n", "b": "v" }} }},
+    "x": {{ "op": "saturate", "in": {{ "in": "d" }} }},
+    "p": {{ "op": "pow", "method": "auto"{tolerance}, "in": {{ "a": "x", "b": "@_N" }} }},
+    "c": {{ "op": "combine", "in": {{ "x": "p", "y": "p", "z": "p" }} }},
+    "out": {{ "op": "surface_output", "lighting": "unlit", "in": {{ "albedo": "c" }} }}
+  }}
+}}"#
+    )
+}
+
+/// x^n for n in 1..1.01: Schlick's x / (n - n x + x) is x^n to within 1/255 (at n = 1 both are
+/// x), and it is the cheaper one (a division against log2 + exp2 and pow's guard).
+#[test]
+fn auto_picks_the_cheap_method_where_it_is_accurate_enough() {
+    let c = auto_choice(&pow_material(1.0, 1.01, None));
+    assert_eq!(c.picked, "schlick", "{c:?}");
+    assert!(c.error <= 1.0 / 255.0, "{c:?}");
+    assert_eq!(c.tolerance, 1.0 / 255.0);
+    let exact = c.candidates.iter().find(|k| k.method == "exact").unwrap();
+    let schlick = c.candidates.iter().find(|k| k.method == "schlick").unwrap();
+    assert!(schlick.cost < exact.cost, "{c:?}");
+    assert_eq!(exact.error, 0.0);
+    assert!(
+        schlick.error > 0.0,
+        "the approximation is measured, not assumed exact"
+    );
+}
+
+/// The seed's shininess range: Schlick's long tail is far over 1/255 there, so auto keeps the
+/// exact pow.
+#[test]
+fn auto_keeps_exact_where_the_cheap_method_is_off() {
+    let c = auto_choice(&pow_material(8.0, 128.0, None));
+    assert_eq!(c.picked, "exact", "{c:?}");
+    assert_eq!(c.error, 0.0);
+    let schlick = c.candidates.iter().find(|k| k.method == "schlick").unwrap();
+    assert!(schlick.error > 1.0 / 255.0, "{c:?}");
+}
+
+/// A looser tolerance lets the same node take the cheap method.
+#[test]
+fn the_tolerance_setting_moves_the_choice() {
+    let strict = auto_choice(&pow_material(8.0, 128.0, None));
+    let schlick_error = strict
+        .candidates
+        .iter()
+        .find(|k| k.method == "schlick")
+        .unwrap()
+        .error;
+    let loose = auto_choice(&pow_material(
+        8.0,
+        128.0,
+        Some((schlick_error * 1.01).min(1.0)),
+    ));
+    assert_eq!(loose.picked, "schlick", "{loose:?}");
+}
+
+/// A lighting node with auto at the default shininess (32) keeps the exact pow.
+#[test]
+fn auto_on_a_lighting_node() {
+    let c = auto_choice(
+        r#"{
+  "matgraph": 1,
+  "nodes": {
+    "s": { "op": "blinn_phong", "method": "auto" },
+    "out": { "op": "surface_output", "lighting": "unlit", "in": { "albedo": "s" } }
+  }
+}"#,
+    );
+    assert_eq!(c.picked, "exact", "{c:?}");
+}
