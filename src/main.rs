@@ -110,6 +110,10 @@ enum Command {
         /// its diagnostics as they come.
         #[arg(long)]
         watch: bool,
+        /// Print, on standard error, each `"method": "auto"` node's candidates with their cost
+        /// and measured error, and the method picked.
+        #[arg(long)]
+        explain: bool,
     },
     /// Check materials and print their diagnostics.
     Check {
@@ -241,6 +245,7 @@ fn main() -> ExitCode {
             codegen,
             format,
             watch,
+            explain: _,
         } if Path::new(&input).is_dir() => {
             if layout.is_some() || !matches!(target, TargetArg::Wgsl) {
                 return io_error(
@@ -264,6 +269,7 @@ fn main() -> ExitCode {
             codegen,
             format,
             watch,
+            explain,
         } => {
             let options = codegen.options();
             let once = || {
@@ -275,6 +281,7 @@ fn main() -> ExitCode {
                     stage,
                     &options,
                     format,
+                    explain,
                 )
             };
             if !watch {
@@ -381,6 +388,8 @@ fn write_output(path: Option<&str>, bytes: &[u8]) -> Result<(), String> {
     }
 }
 
+// The flags of `build` for one file, as parsed; a struct would only rename them.
+#[allow(clippy::too_many_arguments)]
 fn build(
     input: &str,
     output: Option<&str>,
@@ -389,12 +398,18 @@ fn build(
     stage: StageArg,
     options: &Options,
     format: Format,
+    explain: bool,
 ) -> ExitCode {
     let (name, text) = match read_input(input) {
         Ok(x) => x,
         Err(e) => return io_error(&e),
     };
     let (result, mut diags) = matgraph_codegen::build(&text, options);
+    if let Some((material, _)) = &result
+        && explain
+    {
+        eprint!("{}", explain_auto(material));
+    }
     if let Some((material, _)) = &result {
         texture_file_warnings(&mut diags, material, input);
     }
@@ -475,6 +490,39 @@ fn check(files: &[String], options: &Options, format: Format) -> ExitCode {
         );
     }
     ExitCode::from(status)
+}
+
+/// `build --explain`: each `"method": "auto"` node's candidates, cost and measured error.
+fn explain_auto(material: &matgraph_graph::Material) -> String {
+    if material.auto_methods.is_empty() {
+        return "explain: no node has \"method\": \"auto\"\n".into();
+    }
+    let mut out = String::new();
+    for a in &material.auto_methods {
+        let node = &material.module.nodes[a.node as usize];
+        out.push_str(&format!(
+            "explain: node `{node}`: method auto, tolerance {:.6} ({:.2}/255): picked `{}` (error {:.6})\n",
+            a.tolerance,
+            a.tolerance * 255.0,
+            a.picked,
+            a.error
+        ));
+        for c in &a.candidates {
+            out.push_str(&format!(
+                "  {:<10} cost {:>5.1}  max error {:.6} ({:.2}/255){}\n",
+                c.method,
+                c.cost,
+                c.error,
+                c.error * 255.0,
+                if c.error <= a.tolerance {
+                    ""
+                } else {
+                    "  over the tolerance"
+                }
+            ));
+        }
+    }
+    out
 }
 
 /// `build` and `check`: a warning (W0301) for each texture default's file that cannot be opened,

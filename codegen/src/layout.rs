@@ -177,6 +177,14 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
         "helpers": interface.helpers,
         // Implicit float -> half / fixed conversions: silent in the diagnostics, as in Cg, and
         // listed here so that they can be audited.
+        // `"method": "auto"` nodes: the method each compiled to and the error measured.
+        "auto_methods": m.auto_methods.iter().map(|a| json!({
+            "node": m.module.nodes[a.node as usize],
+            "picked": a.picked,
+            "error": a.error,
+            "tolerance": a.tolerance,
+            "candidates": a.candidates.iter().map(|c| json!({"method": c.method, "cost": c.cost, "error": c.error})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
         "narrowing": m.narrowings.iter().map(|n| json!({"node": n.node, "port": n.port, "from": n.from.to_string(), "to": n.to.to_string()})).collect::<Vec<_>>(),
         "entry_points": { "vertex": "vs_main", "fragment": "fs_main" },
         "blend": interface.blend.name(),

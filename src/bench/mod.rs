@@ -124,7 +124,7 @@ fn scenes() -> Vec<(&'static str, MeshKind, Scene)> {
         eye: [0.0, 0.0, 2.3],
         model: Scene::model_for(MeshKind::Plane),
         light: Light::Directional {
-            towards: normalize([-0.35, 0.92, 0.27]),
+            towards: normalize(matgraph_graph::auto::GRAZING_LIGHT),
         },
         ..Scene::default()
     };
