@@ -588,6 +588,18 @@ fn math_cases() -> Vec<Case> {
             r#""t": { "op": "pow", "method": "schlick", "in": { "a": "@_C", "b": "@_E" } }"#,
             &v4(|i| C[i] / (E[i] - E[i] * C[i] + C[i])),
         ),
+        // `auto` with tolerance 0 must keep exact; with tolerance 1 every method qualifies (both
+        // stay in 0..1 for a base in 0..1) and the cheaper Schlick wins.
+        case(
+            "pow auto, tolerance 0",
+            r#""t": { "op": "pow", "method": "auto", "tolerance": 0, "in": { "a": "@_C", "b": "@_E" } }"#,
+            &v4(|i| C[i].powf(E[i])),
+        ),
+        case(
+            "pow auto, tolerance 1",
+            r#""t": { "op": "pow", "method": "auto", "tolerance": 1, "in": { "a": "@_C", "b": "@_E" } }"#,
+            &v4(|i| C[i] / (E[i] - E[i] * C[i] + C[i])),
+        ),
         case(
             "step",
             r#""t": { "op": "step", "in": { "edge": "@_A", "in": "@_C" } }"#,
@@ -1026,6 +1038,18 @@ fn lighting_cases() -> Vec<Case> {
             &scale(cmul(p.light_color, ks), s),
         )
     };
+    // `auto` at tolerance 0 keeps exact, at 1 takes the cheaper Schlick.
+    let spec_auto = |op: &str, tolerance: u8, term: f64, shininess: f64| {
+        let picks = if tolerance == 0 { "exact" } else { "schlick" };
+        let s = pow_by(picks, term, shininess);
+        case(
+            &format!("{op} auto, tolerance {tolerance}"),
+            &format!(
+                r#""t": {{ "op": "{op}", "method": "auto", "tolerance": {tolerance}, "in": {{ "shininess": {shininess}, "k_specular": [0.8, 0.5, 0.3] }} }}"#
+            ),
+            &scale(cmul(p.light_color, ks), s),
+        )
+    };
     vec![
         case(
             "ambient",
@@ -1051,6 +1075,10 @@ fn lighting_cases() -> Vec<Case> {
                 lambert(normalize([0.6, -0.2, 0.7]), [0.0, 0.6, 0.8]),
             ),
         ),
+        spec_auto("phong", 0, phong(n, l, v), 17.5),
+        spec_auto("phong", 1, phong(n, l, v), 17.5),
+        spec_auto("blinn_phong", 0, blinn_phong(n, l, v), 17.5),
+        spec_auto("blinn_phong", 1, blinn_phong(n, l, v), 17.5),
         spec("phong", None, phong(n, l, v), 17.5),
         spec("phong", Some("exact"), phong(n, l, v), 6.0),
         spec("phong", Some("schlick"), phong(n, l, v), 17.5),
@@ -1109,6 +1137,23 @@ fn output_cases() -> Vec<Case> {
         )
         .target(Target::Surface)
     };
+    // `auto` at tolerance 0 keeps exact, at 1 takes the cheaper Schlick.
+    let lit_auto = |tolerance: u8| {
+        let picks = if tolerance == 0 { "exact" } else { "schlick" };
+        let s = surface(n);
+        let mut c = shade("blinn_phong", picks, &s, &p).to_vec();
+        c.push(0.45);
+        case(
+            &format!("surface_output blinn_phong auto, tolerance {tolerance}"),
+            &format!(
+                r#""out": {{ "op": "surface_output", "lighting": "blinn_phong", "method": "auto", "tolerance": {tolerance},
+                  "in": {{ "albedo": [0.8, 0.45, 0.2], "emission": [0.05, 0.1, 0.02], "specular": 0.3,
+                          "gloss": 0.6, "specular_color": [0.9, 0.7, 1], "alpha": 0.45 }} }}"#
+            ),
+            &c,
+        )
+        .target(Target::Surface)
+    };
     // Blending: an unlit colour over the background on a render.
     let bg = Scene::default().background;
     let blended = |blend: Option<&str>, clip: Option<f64>, alpha: f64, expect: [f64; 4]| {
@@ -1136,6 +1181,8 @@ fn output_cases() -> Vec<Case> {
     let opaque = |a: f64| [src[0], src[1], src[2], a];
     let displaced = add(p.position, scale(n, 0.25 * p.time.sin()));
     vec![
+        lit_auto(0),
+        lit_auto(1),
         lit("unlit", None, false),
         // The default lighting is Blinn-Phong.
         {
