@@ -99,6 +99,9 @@ struct Plan {
     rounds: usize,
 }
 
+/// A checked material and its shader.
+type Compiled = (Material, Shader);
+
 /// A copy of a shader (naga's module is not `Clone` behind `Shader`, so it is validated again).
 fn shader_clone(s: &Shader) -> Result<Shader, String> {
     let (module, info) = matgraph_codegen::validate(&s.wgsl, s.interface.uses_f16)
@@ -498,7 +501,7 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
     let mut notes = Vec::new();
     let mut seen_code = Vec::new();
     // (model index, generated, hand-written) for the interleaved frame-time ratio.
-    let mut pairs: Vec<(usize, (Material, Shader), Option<(Material, Shader)>)> = Vec::new();
+    let mut pairs: Vec<(usize, Compiled, Option<Compiled>)> = Vec::new();
     for case in &cases {
         let model_index = MODELS
             .iter()

@@ -89,19 +89,19 @@ pub const TRANSCENDENTAL: f64 = 4.0;
 fn ext_weight(op: u32, n: f64, arg_n: f64) -> f64 {
     let t = TRANSCENDENTAL;
     match op {
-        26 => n * (2.0 * t + 1.0),    // Pow = log2, mul, exp2
-        29 | 30 | 32 => n * t,        // Exp2, Log2, InverseSqrt
-        27 | 28 => n * (t + 1.0),     // Exp, Log: a scale and the base-2 op
-        31 => n * (t + 1.0),          // Sqrt = x * rsqrt(x)
-        13 | 14 => n * (t + 1.0),     // Sin, Cos: range reduction and the op
-        15 => n * (2.0 * t + 1.0),    // Tan = sin / cos
-        69 => 2.0 * arg_n + t,        // Normalize: dot, rsqrt, scale
-        66 => arg_n + t + 1.0,        // Length: dot, sqrt
-        67 => 2.0 * arg_n + t + 1.0,  // Distance: subtract, dot, sqrt
-        71 => 3.0 * arg_n,            // Reflect: dot, scale, subtract
-        68 => 6.0,                    // Cross
-        43 | 44 | 45 | 46 => 2.0 * n, // Clamp (min, max), Mix (sub, fma)
-        49 => 6.0 * n,                // SmoothStep
+        26 => n * (2.0 * t + 1.0),   // Pow = log2, mul, exp2
+        29 | 30 | 32 => n * t,       // Exp2, Log2, InverseSqrt
+        27 | 28 => n * (t + 1.0),    // Exp, Log: a scale and the base-2 op
+        31 => n * (t + 1.0),         // Sqrt = x * rsqrt(x)
+        13 | 14 => n * (t + 1.0),    // Sin, Cos: range reduction and the op
+        15 => n * (2.0 * t + 1.0),   // Tan = sin / cos
+        69 => 2.0 * arg_n + t,       // Normalize: dot, rsqrt, scale
+        66 => arg_n + t + 1.0,       // Length: dot, sqrt
+        67 => 2.0 * arg_n + t + 1.0, // Distance: subtract, dot, sqrt
+        71 => 3.0 * arg_n,           // Reflect: dot, scale, subtract
+        68 => 6.0,                   // Cross
+        43..=46 => 2.0 * n,          // Clamp (min, max), Mix (sub, fma)
+        49 => 6.0 * n,               // SmoothStep
         _ => n,
     }
 }
