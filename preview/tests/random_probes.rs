@@ -131,7 +131,12 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
     let mut failures = Vec::new();
     let mut worst = 0.0f64;
     let points = oracle_probes().len();
-    for _ in 0..GRAPHS {
+    // GRAPHS graphs, and more (up to twice as many) while fewer than GRAPHS points were checked:
+    // the catalog's settings shape the deterministic stream, so a catalog change (a new setting
+    // value) can leave a fixed number of graphs a few points short.
+    let mut drawn = 0;
+    while drawn < GRAPHS || (checked < GRAPHS && drawn < 2 * GRAPHS) {
+        drawn += 1;
         let text = document(&strategy.new_tree(&mut runner).unwrap().current());
         let (built, _) = matgraph_codegen::build(&text, &options);
         let Some((m, _)) = built else {
