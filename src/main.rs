@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod batch;
+mod bench;
 mod test_cmd;
 
 #[derive(Parser)]
@@ -109,6 +110,10 @@ enum Command {
         /// its diagnostics as they come.
         #[arg(long)]
         watch: bool,
+        /// Print, on standard error, each `"method": "auto"` node's candidates with their cost
+        /// and measured error, and the method picked.
+        #[arg(long)]
+        explain: bool,
     },
     /// Check materials and print their diagnostics.
     Check {
@@ -133,6 +138,21 @@ enum Command {
     Test(test_cmd::TestArgs),
     /// Print the JSON Schema of the material format (for editors: validation and completion).
     Schema,
+    /// Chart speed against accuracy (spec section 9): every lighting model, method and
+    /// precision mode on the preview scenes; writes DIR/speed_accuracy.csv and
+    /// DIR/speed_accuracy.png. Without a GPU adapter: instruction counts and the reference's
+    /// error only.
+    Bench {
+        /// The output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Smaller images and fewer frames (about a minute on a software adapter).
+        #[arg(long)]
+        quick: bool,
+        /// The side of the timed frames (tests use a tiny one).
+        #[arg(long, hide = true)]
+        size: Option<u32>,
+    },
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -225,6 +245,7 @@ fn main() -> ExitCode {
             codegen,
             format,
             watch,
+            explain: _,
         } if Path::new(&input).is_dir() => {
             if layout.is_some() || !matches!(target, TargetArg::Wgsl) {
                 return io_error(
@@ -248,6 +269,7 @@ fn main() -> ExitCode {
             codegen,
             format,
             watch,
+            explain,
         } => {
             let options = codegen.options();
             let once = || {
@@ -259,6 +281,7 @@ fn main() -> ExitCode {
                     stage,
                     &options,
                     format,
+                    explain,
                 )
             };
             if !watch {
@@ -278,6 +301,17 @@ fn main() -> ExitCode {
         } => check(&files, &codegen.options(), format),
         Command::Render(args) => render(&args),
         Command::Test(args) => test_cmd::run(&args),
+        Command::Bench { out, quick, size } => {
+            quiet_device_select();
+            match bench::run(&bench::BenchArgs {
+                out: &out,
+                quick,
+                size,
+            }) {
+                Ok(_) => ExitCode::SUCCESS,
+                Err(e) => io_error(&e),
+            }
+        }
         Command::Schema => {
             let schema = matgraph_codegen::schema::schema();
             print_stdout(&serde_json::to_string_pretty(&schema).unwrap_or_default());
@@ -354,6 +388,8 @@ fn write_output(path: Option<&str>, bytes: &[u8]) -> Result<(), String> {
     }
 }
 
+// The flags of `build` for one file, as parsed; a struct would only rename them.
+#[allow(clippy::too_many_arguments)]
 fn build(
     input: &str,
     output: Option<&str>,
@@ -362,12 +398,18 @@ fn build(
     stage: StageArg,
     options: &Options,
     format: Format,
+    explain: bool,
 ) -> ExitCode {
     let (name, text) = match read_input(input) {
         Ok(x) => x,
         Err(e) => return io_error(&e),
     };
     let (result, mut diags) = matgraph_codegen::build(&text, options);
+    if let Some((material, _)) = &result
+        && explain
+    {
+        eprint!("{}", explain_auto(material));
+    }
     if let Some((material, _)) = &result {
         texture_file_warnings(&mut diags, material, input);
     }
@@ -448,6 +490,39 @@ fn check(files: &[String], options: &Options, format: Format) -> ExitCode {
         );
     }
     ExitCode::from(status)
+}
+
+/// `build --explain`: each `"method": "auto"` node's candidates, cost and measured error.
+fn explain_auto(material: &matgraph_graph::Material) -> String {
+    if material.auto_methods().is_empty() {
+        return "explain: no node has \"method\": \"auto\"\n".into();
+    }
+    let mut out = String::new();
+    for a in material.auto_methods() {
+        let node = &material.module().nodes[a.node as usize];
+        out.push_str(&format!(
+            "explain: node `{node}`: method auto, tolerance {:.6} ({:.2}/255): picked `{}` (error {:.6})\n",
+            a.tolerance,
+            a.tolerance * 255.0,
+            a.picked,
+            a.error
+        ));
+        for c in &a.candidates {
+            out.push_str(&format!(
+                "  {:<10} cost {:>5.1}  max error {:.6} ({:.2}/255){}\n",
+                c.method,
+                c.cost,
+                c.error,
+                c.error * 255.0,
+                if c.error <= a.tolerance {
+                    ""
+                } else {
+                    "  over the tolerance"
+                }
+            ));
+        }
+    }
+    out
 }
 
 /// `build` and `check`: a warning (W0301) for each texture default's file that cannot be opened,

@@ -21,6 +21,7 @@ pub mod edit;
 pub mod ir;
 pub mod types;
 
+pub use catalog::auto;
 pub use document::{files, format, ident, json, limits, source};
 pub use ir::{eval, lower};
 
@@ -117,6 +118,30 @@ pub struct Narrowing {
     pub port: String,
     pub from: Type,
     pub to: Type,
+}
+
+/// What `"method": "auto"` decided for one node (the choice itself is made in
+/// `catalog::auto`; the record sits here, beside [`Narrowing`], because the builder keeps it).
+/// One candidate of an `auto` node, as the layout report and `build --explain` show it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    pub method: &'static str,
+    /// The method's operations weighed by the cost model.
+    pub cost: f64,
+    /// The largest absolute error against `exact` over the shading points and property ranges.
+    pub error: f64,
+}
+
+/// The choice made for one `auto` node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AutoChoice {
+    /// The node's index (`Module::nodes`).
+    pub node: u32,
+    pub tolerance: f64,
+    pub picked: &'static str,
+    /// The picked method's measured error.
+    pub error: f64,
+    pub candidates: Vec<Candidate>,
 }
 
 /// Parses and checks material text. Diagnostics carry spans into `text`.

@@ -7,7 +7,7 @@ use crate::format::{PropertyDecl, TestDecl};
 use crate::ir::{self, Expr, Handle, Literal, Op, Origin};
 use crate::json::Spans;
 use crate::types::{Elem, Type};
-use crate::{Blend, Lighting, Narrowing, Roots, SurfaceRoots};
+use crate::{AutoChoice, Blend, Lighting, Narrowing, Roots, SurfaceRoots};
 use std::sync::Arc;
 
 /// A checked material: its properties and its typed, optimised IR.
@@ -21,6 +21,7 @@ pub struct Material {
     outputs: Vec<Vec<(&'static str, Handle)>>,
     tests: Vec<TestDecl>,
     narrowings: Vec<Narrowing>,
+    auto_methods: Vec<AutoChoice>,
     spans: Arc<Spans>,
 }
 
@@ -51,6 +52,7 @@ pub(super) fn from(cx: &mut Context) -> Material {
     Material {
         name: doc.name.clone().unwrap_or_default(),
         narrowings: std::mem::take(&mut cx.b.narrowings),
+        auto_methods: std::mem::take(&mut cx.b.auto_methods),
         outputs,
         tests: doc.tests.clone(),
         properties: doc.properties.clone(),
@@ -94,6 +96,12 @@ impl Material {
     /// The document's graph unit tests.
     pub fn tests(&self) -> &[TestDecl] {
         &self.tests
+    }
+
+    /// The method each `"method": "auto"` node compiled to, with every candidate's cost and
+    /// error ([`crate::auto`]), in lowering order.
+    pub fn auto_methods(&self) -> &[AutoChoice] {
+        &self.auto_methods
     }
 
     /// Every implicit narrowing (float into a half or fixed port) among the live nodes: silent,

@@ -120,7 +120,7 @@ fn specular(ctx: &mut NodeCtx, lobe: Lobe) -> Result<(), Failed> {
         ctx.input("light_dir"),
         ctx.input("view_dir"),
     );
-    let method = ctx.setting_str("method").map(str::to_owned);
+    let choice = methods::MethodChoice::of(ctx);
     let normalize = ctx.setting_str("normalize").map(str::to_owned);
     let (i_in, k, shininess) = (
         ctx.input("light_color"),
@@ -128,20 +128,20 @@ fn specular(ctx: &mut NodeCtx, lobe: Lobe) -> Result<(), Failed> {
         ctx.input("shininess"),
     );
     let b = &mut *ctx.b;
-    let s = match (lobe, method.as_deref()) {
+    let s = match (lobe, choice.method.as_deref()) {
         (Lobe::Phong, Some("blinn")) => {
             let x = blinn_term(b, normalize.as_deref(), n, l, v);
             let four = b.lit(Type::FLOAT, &[4.0]);
             let exponent = b.mul(shininess, four);
             methods::pow(b, None, x, exponent)
         }
-        (Lobe::Phong, method) => {
+        (Lobe::Phong, _) => {
             let x = phong_term(b, n, l, v);
-            methods::pow(b, method, x, shininess)
+            methods::pow_chosen(b, &choice, x, shininess)
         }
-        (Lobe::Blinn, method) => {
+        (Lobe::Blinn, _) => {
             let x = blinn_term(b, normalize.as_deref(), n, l, v);
-            methods::pow(b, method, x, shininess)
+            methods::pow_chosen(b, &choice, x, shininess)
         }
     };
     let ik = b.mul(i_in, k);
@@ -217,6 +217,7 @@ pub const DEFS: &[&NodeDef] = &[
             choice("method", methods::PHONG, "exact"),
             choice("normalize", methods::NORMALIZE, "exact"),
             EVALUATE,
+            TOLERANCE,
         ],
         float_only: false,
         output: OutputKind::None,
@@ -241,6 +242,7 @@ pub const DEFS: &[&NodeDef] = &[
             choice("method", METHODS, "exact"),
             choice("normalize", methods::NORMALIZE, "exact"),
             EVALUATE,
+            TOLERANCE,
         ],
         float_only: false,
         output: OutputKind::None,

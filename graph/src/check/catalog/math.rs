@@ -214,16 +214,17 @@ pub const DEFS: &[&NodeDef] = &[
         category: Category::Math,
         doc: "a^b. `method`: `exact` (WGSL pow, guarded: a base <= 0 gives 0, or 1 when b <= 0), \
               `schlick` (a / (b (1 - a) + a), with a clamped to 0..1 and b to b >= 0) or `exp2` (the spherical-Gaussian form \
-              exp2(min(b (a - 1) log2(e), 0)), for a in 0..1 and b >= 0; error about 0.27 / b).",
+              exp2(min(b (a - 1) log2(e), 0)), for a in 0..1 and b >= 0; error about 0.27 / b), or `auto`: \
+              the cheapest of these whose error over the preview scene stays within `tolerance`.",
         inputs: &[t("a"), t("b")],
         outputs: OUT_T,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[choice("method", METHODS, "exact"), TOLERANCE],
         float_only: true,
         output: OutputKind::None,
         lower: |ctx| {
             let (a, b) = (ctx.input("a"), ctx.input("b"));
-            let method = ctx.setting_str("method").map(str::to_owned);
-            let h = super::methods::pow(ctx.b, method.as_deref(), a, b);
+            let choice = super::methods::MethodChoice::of(ctx);
+            let h = super::methods::pow_chosen(ctx.b, &choice, a, b);
             ctx.out(h)
         },
     },

@@ -9,13 +9,74 @@
 use crate::ir::{BinaryOp, Handle, UnaryOp};
 use crate::lower::Builder;
 
+/// A node's `method` and `tolerance` settings, read once by its `lower`.
+pub(crate) struct MethodChoice<'a> {
+    pub method: Option<String>,
+    pub tolerance: f64,
+    pub properties: &'a [crate::format::PropertyDecl],
+}
+
+impl<'a> MethodChoice<'a> {
+    pub fn of(ctx: &super::NodeCtx<'a>) -> MethodChoice<'a> {
+        MethodChoice {
+            method: ctx.setting_str("method").map(str::to_owned),
+            tolerance: ctx
+                .setting_number("tolerance")
+                .unwrap_or(super::auto::DEFAULT_TOLERANCE),
+            properties: ctx.properties,
+        }
+    }
+}
+
+/// x^n by the node's method; `auto` picks the cheapest concrete pow method within the
+/// tolerance ([`super::auto`]) and records the choice in the builder. The candidates not picked
+/// are dead expressions, never emitted.
+pub(crate) fn pow_chosen(b: &mut Builder, choice: &MethodChoice, x: Handle, n: Handle) -> Handle {
+    let method = choice.method.as_deref();
+    if method != Some("auto") {
+        return pow(b, method, x, n);
+    }
+    let exact = pow(b, Some("exact"), x, n);
+    let mut candidates = Vec::new();
+    let mut handles = Vec::new();
+    for m in POW.iter().copied().filter(|m| *m != "auto") {
+        let h = pow(b, Some(m), x, n);
+        candidates.push(crate::Candidate {
+            method: m,
+            cost: super::auto::cost(&b.module, h, &[x, n]),
+            error: super::auto::error(&b.module, choice.properties, exact, h),
+        });
+        handles.push(h);
+    }
+    // The cheapest within the tolerance; exact (error 0) always qualifies; ties keep the
+    // catalog's order.
+    let mut best = 0;
+    for (i, c) in candidates.iter().enumerate() {
+        let current = &candidates[best];
+        if c.error <= choice.tolerance && (current.error > choice.tolerance || c.cost < current.cost)
+        {
+            best = i;
+        }
+    }
+    let node = b.current_node();
+    b.auto_methods.push(crate::AutoChoice {
+        node,
+        tolerance: choice.tolerance,
+        picked: candidates[best].method,
+        error: candidates[best].error,
+        candidates,
+    });
+    handles[best]
+}
+
 /// `method` of `pow`, `blinn_phong` and `surface_output`: x^n as WGSL `pow` (guarded), Schlick's
 /// rational x / (n - n x + x), or the spherical-Gaussian form exp2(n (x - 1) log2(e)).
-pub const POW: &[&str] = &["exact", "schlick", "exp2"];
+/// `auto`: the cheapest of the others whose error stays within `tolerance` ([`super::auto`]).
+pub const POW: &[&str] = &["exact", "schlick", "exp2", "auto"];
 
 /// `method` of `phong`: the pow methods, and `blinn`: Blinn-Phong's N.H with exponent 4n as a
 /// stand-in for Phong's R.V with exponent n.
-pub const PHONG: &[&str] = &["exact", "schlick", "exp2", "blinn"];
+pub const PHONG: &[&str] = &["exact", "schlick", "exp2", "blinn", "auto"];
 
 /// `method` of `normalize`, `normalize` of the lighting nodes: the guarded `normalize` helper,
 /// or `v * inverseSqrt(max(dot(v, v), tiny))` written inline.

@@ -8,6 +8,7 @@
 //! Adding a node kind: write its `NodeDef` in the module of its category and add it to that
 //! module's `DEFS`; `tests::registry_is_complete` keeps the registry honest.
 
+pub mod auto;
 mod ctx;
 mod geometry;
 mod lighting;
@@ -197,6 +198,13 @@ pub(crate) mod dsl {
         }
     }
     pub const METHODS: &[&str] = super::methods::POW;
+    /// The error budget of `"method": "auto"` (default 1/255).
+    pub const TOLERANCE: SettingDef = SettingDef {
+        name: "tolerance",
+        kind: SettingKind::Number { min: 0.0, max: 1.0 },
+        required: false,
+        default: Some("0.00392156862745098"),
+    };
     /// Where a lighting term is evaluated (spec section 9): per pixel, or per vertex and
     /// interpolated (Gouraud; `ir::Op::Interpolated`).
     pub const EVALUATE: SettingDef = choice("evaluate", &["fragment", "vertex"], "fragment");

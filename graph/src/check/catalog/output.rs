@@ -62,6 +62,7 @@ pub const DEFS: &[&NodeDef] = &[
             choice("method", METHODS, "exact"),
             choice("normalize", super::methods::NORMALIZE, "exact"),
             EVALUATE,
+            TOLERANCE,
         ],
         float_only: false,
         output: OutputKind::Surface,
@@ -77,7 +78,7 @@ pub const DEFS: &[&NodeDef] = &[
                 Some("additive") => Blend::Additive,
                 _ => Blend::Opaque,
             };
-            let method = ctx.setting_str("method").map(str::to_owned);
+            let method = super::methods::MethodChoice::of(ctx);
             let normalize = ctx.setting_str("normalize").map(str::to_owned);
             let alpha_clip = ctx.setting_number("alpha_clip");
             let normal_mapped = ctx.is_connected("normal");
@@ -130,7 +131,7 @@ pub const DEFS: &[&NodeDef] = &[
                     let specular = b.convert(specular, Elem::Float);
                     let k128 = b.lit(Type::FLOAT, &[128.0]);
                     let exponent = b.mul(specular, k128);
-                    let mut spec = super::methods::pow(b, method.as_deref(), x, exponent);
+                    let mut spec = super::methods::pow_chosen(b, &method, x, exponent);
                     if per_vertex {
                         spec = b.interpolated(spec, "specular");
                     }
