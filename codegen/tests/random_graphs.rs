@@ -338,7 +338,12 @@ fn success_rate() {
 // Points where f16-sized input perturbations move the output by more than 1% are ill-conditioned
 // (a discontinuity such as step, floor or an int conversion right at its threshold, or
 // catastrophic cancellation) and are skipped, counted by reason; so are points beyond f16's range
-// (65504) or non-finite. The test bounds the skips and needs a minimum number of checked points.
+// (65504), below its normal range (a nonzero half value under 2^-14, where rounding is absolute,
+// not relative, and can cross a discontinuity at 0 that relative perturbations never reach) or
+// non-finite. The test bounds the skips and needs a minimum number of checked points.
+
+/// f16's smallest normal number, 2^-14: below it f16 keeps fewer than 11 significant bits.
+const F16_MIN_NORMAL: f64 = 6.103515625e-5;
 
 #[derive(Default, Debug)]
 struct OracleTally {
@@ -404,6 +409,17 @@ fn oracle(text: &str, declared: Emulation, tally: &mut OracleTally) {
             .any(|x| !x.is_finite() || x.abs() > 65504.0)
         {
             *tally.skipped.entry("beyond f16 range").or_default() += 1;
+            continue;
+        }
+        // Below f16's smallest normal number the rounding error is absolute (up to 2^-25, a
+        // subnormal or zero), not u relative, and the relative leaf perturbations cannot
+        // measure what that does downstream: a value of 1e-10 that becomes 0 in half can cross
+        // a discontinuity at 0, such as 0^n (0 for n > 0, 1 at n = 0).
+        if half_values
+            .iter()
+            .any(|x| *x != 0.0 && x.abs() < F16_MIN_NORMAL)
+        {
+            *tally.skipped.entry("below f16 normal range").or_default() += 1;
             continue;
         }
         let m_half = half_values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
@@ -515,6 +531,43 @@ fn the_oracle_catches_a_semantic_difference() {
     oracle(doc, Emulation::of(Precision::Declared, true), &mut declared);
     assert_eq!(declared.checked, 2, "{declared:?}");
     assert!(declared.failures.is_empty(), "{declared:?}");
+}
+
+/// Found by the oracle ("random 877": a blinn_phong specular term of 1e-10 in half, made the
+/// exponent of phong's schlick pow): 1e-10 is 0 in f16, and 0^0 is 1 where all-float's
+/// 0^1.3e-8 is 0. Both evaluations are right for their values; the point is not one that f16
+/// error bounds can describe (f16 underflows below 2^-14), so the oracle skips it, and only it.
+#[test]
+fn the_oracle_skips_values_below_f16_normal_range() {
+    let doc = |h: &str| {
+        format!(
+            r#"{{"matgraph":1,"properties":{{"h":{{"type":"half","default":{h}}}}},"nodes":{{
+            "p":{{"op":"pow","method":"schlick","in":{{"a":0,"b":"@h"}}}},
+            "out":{{"op":"surface_output","lighting":"unlit","in":{{"albedo":"p"}}}}}}}}"#
+        )
+    };
+    let mut tiny = OracleTally::default();
+    oracle(
+        &doc("1e-10"),
+        Emulation::of(Precision::Declared, true),
+        &mut tiny,
+    );
+    assert!(tiny.failures.is_empty(), "{tiny:?}");
+    assert_eq!(tiny.checked, 0, "{tiny:?}");
+    assert_eq!(
+        tiny.skipped.get("below f16 normal range"),
+        Some(&2),
+        "{tiny:?}"
+    );
+    // At a normal half exponent the same graph is checked (and agrees).
+    let mut normal = OracleTally::default();
+    oracle(
+        &doc("0.5"),
+        Emulation::of(Precision::Declared, true),
+        &mut normal,
+    );
+    assert_eq!(normal.checked, 2, "{normal:?}");
+    assert!(normal.failures.is_empty(), "{normal:?}");
 }
 
 // ---------------------------------------------------------------------------------------------
