@@ -410,7 +410,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
             } else {
                 let env = point(out);
                 let values = eval::evaluate_quad(
-                    &material.module(),
+                    material.module(),
                     [&env; 4],
                     setup.emulation,
                     Some(&tlive),
