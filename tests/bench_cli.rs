@@ -82,7 +82,11 @@ fn quick_bench_writes_the_csv_and_the_chart() {
         assert!(r[col("instructions_fs")].parse::<u32>().unwrap() > 0);
         // Exact methods in f32 are within one 8-bit step of the f64 reference; with textures,
         // within the preview's stated agreement (8-bit texel filtering differs: max 8/255).
-        if r[col("method")] == "exact" && r[col("precision")] == "all-float" {
+        // (Per fragment: a term evaluated per vertex is wrong inside a triangle by design.)
+        if r[col("method")] == "exact"
+            && r[col("evaluate")] == "fragment"
+            && r[col("precision")] == "all-float"
+        {
             let max: f64 = r[col("max_abs_err")].parse().unwrap();
             let bound = if r[col("material")] == "bumped_specular" {
                 8.0

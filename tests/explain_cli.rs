@@ -46,5 +46,6 @@ fn explain_prints_the_candidates_and_the_layout_names_the_pick() {
     assert_eq!(auto["node"], "spec");
     assert_eq!(auto["picked"], "exact");
     assert_eq!(auto["error"], 0.0);
-    assert_eq!(auto["candidates"].as_array().unwrap().len(), 2);
+    // Every concrete pow method of the catalog is a candidate: exact, schlick, exp2.
+    assert_eq!(auto["candidates"].as_array().unwrap().len(), 3);
 }

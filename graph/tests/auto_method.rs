@@ -61,22 +61,23 @@ fn auto_keeps_exact_where_the_cheap_method_is_off() {
     assert!(schlick.error > 1.0 / 255.0, "{c:?}");
 }
 
-/// A looser tolerance lets the same node take the cheap method.
+/// A looser tolerance lets the same node take the cheapest method.
 #[test]
 fn the_tolerance_setting_moves_the_choice() {
     let strict = auto_choice(&pow_material(8.0, 128.0, None));
-    let schlick_error = strict
+    assert_eq!(strict.picked, "exact", "{strict:?}");
+    let cheapest = strict
         .candidates
         .iter()
-        .find(|k| k.method == "schlick")
-        .unwrap()
-        .error;
+        .min_by(|a, b| a.cost.total_cmp(&b.cost))
+        .unwrap();
+    assert_ne!(cheapest.method, "exact", "{strict:?}");
     let loose = auto_choice(&pow_material(
         8.0,
         128.0,
-        Some((schlick_error * 1.01).min(1.0)),
+        Some((cheapest.error * 1.01).min(1.0)),
     ));
-    assert_eq!(loose.picked, "schlick", "{loose:?}");
+    assert_eq!(loose.picked, cheapest.method, "{loose:?}");
 }
 
 /// A lighting node with auto at the default shininess (32) keeps the exact pow.

@@ -35,9 +35,8 @@ const LAYERS: &[(&str, &[&str])] = &[
 /// What a `crate::NAME` path names, for the names at the crate root.
 fn module_of(name: &str) -> Option<&'static str> {
     Some(match name {
-        "Roots" | "SurfaceRoots" | "Lighting" | "Blend" | "Narrowing" | "AutoChoice" | "Candidate" => {
-            "roots"
-        }
+        "Roots" | "SurfaceRoots" | "Lighting" | "Blend" | "Narrowing" | "AutoChoice"
+        | "Candidate" => "roots",
         "Document" | "PropertyDecl" | "PropertyType" => "format",
         "Handle" => "ir",
         "Elem" | "Type" => "types",

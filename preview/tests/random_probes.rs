@@ -135,12 +135,15 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
     // the catalog's settings shape the deterministic stream, so a catalog change (a new setting
     // value) can leave a fixed number of graphs a few points short.
     let mut drawn = 0;
+    // Graphs the compiler rejects (the generator draws settings blindly: a textured term with
+    // `"evaluate": "vertex"` is E0206) have no points to probe: counted apart from the skips.
+    let mut rejected = 0;
     while drawn < GRAPHS || (checked < GRAPHS && drawn < 2 * GRAPHS) {
         drawn += 1;
         let text = document(&strategy.new_tree(&mut runner).unwrap().current());
         let (built, _) = matgraph_codegen::build(&text, &options);
         let Some((m, _)) = built else {
-            *skipped.entry("rejected").or_default() += points;
+            rejected += 1;
             continue;
         };
         let Some(surface) = m.roots().surface else {
@@ -171,8 +174,13 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
     let skips: usize = skipped.values().sum();
     eprintln!(
         "{checked} GPU probe points checked ({varying} with a colour that is no constant), \
-         {skips} skipped {skipped:?}; the largest difference used {:.3}% of its bound",
+         {skips} skipped {skipped:?}, {rejected} of {drawn} graphs rejected; the largest \
+         difference used {:.3}% of its bound",
         worst * 100.0
+    );
+    assert!(
+        rejected * 3 <= drawn,
+        "{rejected} of {drawn} graphs rejected: the generator has drifted from the catalog"
     );
     assert!(
         failures.is_empty(),

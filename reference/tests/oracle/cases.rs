@@ -607,8 +607,8 @@ fn math_cases() -> Vec<Case> {
             r#""t": { "op": "pow", "method": "schlick", "in": { "a": "@_C", "b": "@_E" } }"#,
             &v4(|i| C[i] / (E[i] - E[i] * C[i] + C[i])),
         ),
-        // `auto` with tolerance 0 must keep exact; with tolerance 1 every method qualifies (both
-        // stay in 0..1 for a base in 0..1) and the cheaper Schlick wins.
+        // `auto` with tolerance 0 must keep exact; with tolerance 1 every method qualifies (all
+        // stay in 0..1 for a base in 0..1) and the cheapest, exp2, wins.
         case(
             "pow auto, tolerance 0",
             r#""t": { "op": "pow", "method": "auto", "tolerance": 0, "in": { "a": "@_C", "b": "@_E" } }"#,
@@ -617,7 +617,7 @@ fn math_cases() -> Vec<Case> {
         case(
             "pow auto, tolerance 1",
             r#""t": { "op": "pow", "method": "auto", "tolerance": 1, "in": { "a": "@_C", "b": "@_E" } }"#,
-            &v4(|i| C[i] / (E[i] - E[i] * C[i] + C[i])),
+            &v4(|i| (E[i] * (C[i] - 1.0)).exp()),
         ),
         case(
             "pow exp2",
@@ -1127,9 +1127,9 @@ fn lighting_cases() -> Vec<Case> {
             &scale(cmul(p.light_color, ks), s),
         )
     };
-    // `auto` at tolerance 0 keeps exact, at 1 takes the cheaper Schlick.
+    // `auto` at tolerance 0 keeps exact, at 1 takes the cheapest method, exp2.
     let spec_auto = |op: &str, tolerance: u8, term: f64, shininess: f64| {
-        let picks = if tolerance == 0 { "exact" } else { "schlick" };
+        let picks = if tolerance == 0 { "exact" } else { "exp2" };
         let s = pow_by(picks, term, shininess);
         case(
             &format!("{op} auto, tolerance {tolerance}"),
@@ -1275,9 +1275,9 @@ fn output_cases() -> Vec<Case> {
         )
         .target(Target::Surface)
     };
-    // `auto` at tolerance 0 keeps exact, at 1 takes the cheaper Schlick.
+    // `auto` at tolerance 0 keeps exact, at 1 takes the cheapest method, exp2.
     let lit_auto = |tolerance: u8| {
-        let picks = if tolerance == 0 { "exact" } else { "schlick" };
+        let picks = if tolerance == 0 { "exact" } else { "exp2" };
         let s = surface(n);
         let mut c = shade("blinn_phong", picks, &s, &p).to_vec();
         c.push(0.45);

@@ -16,10 +16,10 @@
 //! output's error while I_in * k_specular <= 1; the cost is the method's IR operations (those it
 //! adds beyond its operands) weighed by the bench's cost model (docs/performance.md).
 
-pub use crate::{AutoChoice, Candidate};
 use crate::format::{PropertyDecl, PropertyType};
 use crate::ir::eval::{self, Emulation, Env, Lod, Value};
 use crate::ir::{BinaryOp, Handle, Input, Module, Op, UnaryOp};
+pub use crate::{AutoChoice, Candidate};
 
 /// The default camera of the preview scene (`Scene::default().eye`).
 pub const PREVIEW_EYE: [f64; 3] = [0.0, 0.0, 3.2];

@@ -53,7 +53,8 @@ pub(crate) fn pow_chosen(b: &mut Builder, choice: &MethodChoice, x: Handle, n: H
     let mut best = 0;
     for (i, c) in candidates.iter().enumerate() {
         let current = &candidates[best];
-        if c.error <= choice.tolerance && (current.error > choice.tolerance || c.cost < current.cost)
+        if c.error <= choice.tolerance
+            && (current.error > choice.tolerance || c.cost < current.cost)
         {
             best = i;
         }
