@@ -24,7 +24,7 @@
 //!
 //! [`reference::probe_values`]: matgraph_reference::probe_values
 
-use crate::{Pass, PreviewError, Renderer, Textures};
+use crate::{MaterialState, Pass, PreviewError, Renderer, Textures};
 use matgraph_codegen::Options;
 use matgraph_graph::Material;
 use matgraph_graph::check::ProbeVariant;
@@ -167,24 +167,7 @@ impl Renderer {
         let (variants, n) = variants(material, target).map_err(PreviewError::Usage)?;
         let mut out = Vec::with_capacity(n.div_ceil(4) * 4);
         for v in &variants {
-            let shader = matgraph_codegen::generate(v, options).map_err(|d| {
-                let text: Vec<String> = d.iter().map(|x| x.message.clone()).collect();
-                PreviewError::Gpu(format!(
-                    "the probe shader for `{}` did not compile: {}",
-                    material.name(),
-                    text.join("; ")
-                ))
-            })?;
-            let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let state = self.build_material(v, &shader, textures, Pass::Probe);
-            let error = pollster::block_on(scope.pop());
-            let state = state?;
-            if let Some(e) = error {
-                return Err(PreviewError::Gpu(format!(
-                    "wgpu rejected the probe shader for `{}`: {e}",
-                    material.name()
-                )));
-            }
+            let state = self.probe_pipeline(material, v, options, textures)?;
             if let Some(buf) = &state.uniform {
                 self.queue
                     .write_buffer(buf, 0, &state.layout.pack(v, &values));
@@ -193,6 +176,36 @@ impl Renderer {
         }
         out.truncate(n);
         Ok(out)
+    }
+
+    /// The pipeline of one probe variant `v` of `material`; a shader that does not compile or
+    /// that wgpu rejects is a GPU error naming the material.
+    fn probe_pipeline(
+        &mut self,
+        material: &Material,
+        v: &Material,
+        options: &Options,
+        textures: &Textures,
+    ) -> Result<MaterialState, PreviewError> {
+        let shader = matgraph_codegen::generate(v, options).map_err(|d| {
+            let text: Vec<String> = d.iter().map(|x| x.message.clone()).collect();
+            PreviewError::Gpu(format!(
+                "the probe shader for `{}` did not compile: {}",
+                material.name(),
+                text.join("; ")
+            ))
+        })?;
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let state = self.build_material(v, &shader, textures, Pass::Probe);
+        let error = pollster::block_on(scope.pop());
+        let state = state?;
+        if let Some(e) = error {
+            return Err(PreviewError::Gpu(format!(
+                "wgpu rejected the probe shader for `{}`: {e}",
+                material.name()
+            )));
+        }
+        Ok(state)
     }
 
     /// The target's value at each of many probe points of one material: the probe shaders are
@@ -215,24 +228,7 @@ impl Renderer {
         let (variants, n) = variants(material, target).map_err(PreviewError::Usage)?;
         let mut out = vec![Vec::with_capacity(n.div_ceil(4) * 4); probes.len()];
         for v in &variants {
-            let shader = matgraph_codegen::generate(v, options).map_err(|d| {
-                let text: Vec<String> = d.iter().map(|x| x.message.clone()).collect();
-                PreviewError::Gpu(format!(
-                    "the probe shader for `{}` did not compile: {}",
-                    material.name(),
-                    text.join("; ")
-                ))
-            })?;
-            let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let state = self.build_material(v, &shader, &textures, Pass::Probe);
-            let error = pollster::block_on(scope.pop());
-            let state = state?;
-            if let Some(e) = error {
-                return Err(PreviewError::Gpu(format!(
-                    "wgpu rejected the probe shader for `{}`: {e}",
-                    material.name()
-                )));
-            }
+            let state = self.probe_pipeline(material, v, options, &textures)?;
             for (probe, values_out) in probes.iter().zip(&mut out) {
                 let values = probe.values(material).map_err(PreviewError::Usage)?;
                 let scene = Scene {

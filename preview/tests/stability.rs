@@ -25,19 +25,6 @@ fn material(text: &str) -> Material {
     m.unwrap_or_else(|| panic!("{}", d.render("sweep.json", text)))
 }
 
-fn worst(a: &[f64], b: &[f64]) -> f64 {
-    if a.len() != b.len() {
-        return f64::INFINITY;
-    }
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(
-            0.0,
-            |m, d| if d.is_nan() { f64::INFINITY } else { m.max(d) },
-        )
-}
-
 #[test]
 fn gpu_sweeps_are_finite_and_within_each_methods_error() {
     let Some(mut r) = common::renderer() else {
@@ -90,21 +77,21 @@ fn gpu_sweeps_are_finite_and_within_each_methods_error() {
                 Target::Color => reference::probe_color(&m, &p.probe, emu).map(|c| c.to_vec()),
             };
             match reference {
-                Ok(want) if worst(v, &want) > p.tolerance => failures.push(format!(
+                Ok(want) if sweeps::worst(v, &want) > p.tolerance => failures.push(format!(
                     "{at}: the GPU gives {v:?}, the reference {want:?} (tolerance {:e})",
                     p.tolerance
                 )),
                 Ok(_) => {}
                 Err(e) => failures.push(format!("{at}: reference: {e}")),
             }
-            if !p.method.is_empty() && worst(v, &p.method) > p.tolerance {
+            if !p.method.is_empty() && sweeps::worst(v, &p.method) > p.tolerance {
                 failures.push(format!(
                     "{at}: the GPU gives {v:?}, the method {:?}",
                     p.method
                 ));
             }
             if let (Some(b), false) = (p.bound, p.exact.is_empty()) {
-                let err = worst(v, &p.exact);
+                let err = sweeps::worst(v, &p.exact);
                 if err > b + p.tolerance {
                     failures.push(format!(
                         "{at}: the GPU gives {v:?}, {err:e} from the exact {:?} (bound {b})",
@@ -113,7 +100,7 @@ fn gpu_sweeps_are_finite_and_within_each_methods_error() {
                 }
             }
             if let Some(twin) = &twin
-                && worst(v, &twin[i]) > p.tolerance
+                && sweeps::worst(v, &twin[i]) > p.tolerance
             {
                 failures.push(format!(
                     "{at}: the GPU gives {v:?}, the exact variant {:?}",

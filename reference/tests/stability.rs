@@ -30,19 +30,6 @@ pub fn evaluate(m: &Material, sweep: &Sweep, probe: &Probe) -> Vec<f64> {
     .unwrap_or_else(|e| panic!("{}: {e}", sweep.name))
 }
 
-fn worst(a: &[f64], b: &[f64]) -> f64 {
-    if a.len() != b.len() {
-        return f64::INFINITY;
-    }
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(
-            0.0,
-            |m, d| if d.is_nan() { f64::INFINITY } else { m.max(d) },
-        )
-}
-
 #[test]
 fn every_sweep_point_is_finite_and_within_its_methods_error() {
     let mut failures = Vec::new();
@@ -60,14 +47,14 @@ fn every_sweep_point_is_finite_and_within_its_methods_error() {
                 failures.push(format!("{at}: not finite: {v:?}"));
                 continue;
             }
-            if !p.method.is_empty() && worst(&v, &p.method) > p.tolerance {
+            if !p.method.is_empty() && sweeps::worst(&v, &p.method) > p.tolerance {
                 failures.push(format!(
                     "{at}: {v:?}, but the method gives {:?} (tolerance {:e})",
                     p.method, p.tolerance
                 ));
             }
             if !p.exact.is_empty() {
-                let err = worst(&v, &p.exact);
+                let err = sweeps::worst(&v, &p.exact);
                 match p.bound {
                     Some(b) => {
                         // Relative above 1 (exact pow reaches 10^12 off [0, 1]).
@@ -85,7 +72,7 @@ fn every_sweep_point_is_finite_and_within_its_methods_error() {
             }
             if let Some(twin) = &twin {
                 let w = evaluate(twin, &sweep, &p.probe);
-                if worst(&v, &w) > p.tolerance {
+                if sweeps::worst(&v, &w) > p.tolerance {
                     failures.push(format!("{at}: {v:?}, but the exact variant gives {w:?}"));
                 }
             }
@@ -112,7 +99,7 @@ fn a_method_outside_its_bound_is_caught() {
     let m = material(&sweep.document);
     let beyond = sweep.points.iter().any(|p| {
         let v = evaluate(&m, &sweep, &p.probe);
-        p.bound.is_some() && worst(&v, &p.exact) > sweeps::pow_bound("exp2", 32.0)
+        p.bound.is_some() && sweeps::worst(&v, &p.exact) > sweeps::pow_bound("exp2", 32.0)
     });
     assert!(
         beyond,

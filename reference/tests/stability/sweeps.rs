@@ -765,3 +765,17 @@ pub fn sweeps() -> Vec<Sweep> {
     ]
     .concat()
 }
+
+/// The largest component difference; a NaN or a length mismatch is infinitely far.
+pub fn worst(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(
+            0.0,
+            |m, d| if d.is_nan() { f64::INFINITY } else { m.max(d) },
+        )
+}
