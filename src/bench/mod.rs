@@ -318,6 +318,28 @@ fn baseline_shader(generated: &Shader, wgsl: &str) -> Result<Shader, String> {
 
 /// The pixels compared: covered in the reference, less those whose 3x3 neighbourhood crosses the
 /// silhouette (rasterisers may differ by a pixel there) or the image border.
+/// The CPU reference's image of `material` on one mesh and scene, at `size` x `size`, with the
+/// property defaults and the given precision emulation.
+fn reference_image(
+    material: &Material,
+    textures: &[Option<matgraph_reference::Texture>],
+    (mesh, scene): (MeshKind, &Scene),
+    size: u32,
+    emulation: Emulation,
+) -> matgraph_reference::Image {
+    let m = mesh.mesh();
+    let setup = matgraph_reference::Setup {
+        scene,
+        mesh: &m,
+        width: size,
+        height: size,
+        values: &[],
+        textures,
+        emulation,
+    };
+    matgraph_reference::render(material, &setup)
+}
+
 fn compared(image: &matgraph_reference::Image) -> Vec<bool> {
     let (w, h) = (image.width as usize, image.height as usize);
     let mut out = vec![false; w * h];
@@ -481,17 +503,13 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         let mut per_scene = Vec::new();
         for (_, mesh, scene) in &scenes {
             progress.set_message(format!("reference {}", model.material));
-            let m = mesh.mesh();
-            let setup = matgraph_reference::Setup {
-                scene,
-                mesh: &m,
-                width: plan.error_size,
-                height: plan.error_size,
-                values: &[],
-                textures: &per_property,
-                emulation: Emulation::EXACT,
-            };
-            let image = matgraph_reference::render(&material, &setup);
+            let image = reference_image(
+                &material,
+                &per_property,
+                (*mesh, scene),
+                plan.error_size,
+                Emulation::EXACT,
+            );
             per_scene.push((display(&image), compared(&image)));
         }
         references.push(per_scene);
@@ -605,18 +623,13 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                     )
                 }
                 None => {
-                    let m = mesh.mesh();
-                    let per_property = tex.for_reference(&material);
-                    let setup = matgraph_reference::Setup {
-                        scene,
-                        mesh: &m,
-                        width: plan.error_size,
-                        height: plan.error_size,
-                        values: &[],
-                        textures: &per_property,
-                        emulation: Emulation::of(case.precision, case.f16),
-                    };
-                    let image = matgraph_reference::render(&material, &setup);
+                    let image = reference_image(
+                        &material,
+                        &tex.for_reference(&material),
+                        (*mesh, scene),
+                        plan.error_size,
+                        Emulation::of(case.precision, case.f16),
+                    );
                     (
                         None,
                         "none".to_owned(),

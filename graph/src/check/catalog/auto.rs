@@ -51,6 +51,11 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
+/// The centre of cell `i` of `n` equal cells across [-1, 1].
+fn cell_centre(i: usize, n: usize) -> f64 {
+    -1.0 + (2 * i + 1) as f64 / n as f64
+}
+
 /// The sphere's visible hemisphere under the default light, on a 24 x 24 grid of directions,
 /// and the plane under the grazing light on a 12 x 12 grid.
 pub fn shading_points() -> Vec<Point> {
@@ -59,10 +64,7 @@ pub fn shading_points() -> Vec<Point> {
     let n = 24;
     for i in 0..n {
         for j in 0..n {
-            let (x, y) = (
-                -1.0 + (2 * i + 1) as f64 / n as f64,
-                -1.0 + (2 * j + 1) as f64 / n as f64,
-            );
+            let (x, y) = (cell_centre(i, n), cell_centre(j, n));
             let r2 = x * x + y * y;
             if r2 >= 1.0 {
                 continue;
@@ -86,10 +88,7 @@ pub fn shading_points() -> Vec<Point> {
     let m = 12;
     for i in 0..m {
         for j in 0..m {
-            let (x, y) = (
-                -1.0 + (2 * i + 1) as f64 / m as f64,
-                -1.0 + (2 * j + 1) as f64 / m as f64,
-            );
+            let (x, y) = (cell_centre(i, m), cell_centre(j, m));
             let p = [x, y, 0.0];
             out.push(Point {
                 position: p,
