@@ -7,6 +7,10 @@
 //! itself is still checked by naga's and tint's WGSL front ends in the tests (`tests/examples.rs`,
 //! `codegen/tests/every_node.rs`, the random graphs), so the two cannot drift apart unnoticed.
 //!
+//! Vertex-evaluated terms (`Op::Interpolated`) are computed in `vs_main` after `vertex_output`,
+//! from the displaced position and normal (a second pass over the IR in the same function, as
+//! the writer's), and read by `fs_main` from their varyings `vt_{node}_{term}`.
+//!
 //! Every function expression's span is its IR index (`Span::new(i, i + 1)`), so a validation
 //! error names the node behind it ([`node_of_span`]).
 
@@ -61,6 +65,9 @@ struct Builder<'m> {
     use_f16: bool,
     strict: bool,
     emu: Emulation,
+    /// The vertex-evaluated terms the fragment stage reads, in arena order, with their
+    /// varyings (the interface's `vertex_terms`, in the same order).
+    terms: Vec<(Handle, String)>,
 }
 
 /// One function under construction: its expressions, the statements so far and the
@@ -73,8 +80,20 @@ struct Body {
     values: Vec<Option<Ex>>,
     /// The span new expressions get (the IR expression being built).
     span: Span,
-    /// Varying or attribute struct members by raw value / attribute name.
-    fields: HashMap<&'static str, u32>,
+    /// Varying or attribute struct members by name.
+    fields: HashMap<String, u32>,
+    /// In the vertex stage after `vertex_output`: the displaced data, from which the raw
+    /// values that the vertex-evaluated terms read are computed.
+    displaced: Option<Displaced>,
+}
+
+/// `vs_main`'s position and normal after `vertex_output`.
+#[derive(Copy, Clone)]
+struct Displaced {
+    obj_pos: Ex,
+    /// `object.model * vec4<f32>(obj_pos, 1.0)`.
+    world: Ex,
+    obj_normal: Ex,
 }
 
 impl Body {
@@ -86,6 +105,7 @@ impl Body {
             values: vec![None; n],
             span: NO_SPAN,
             fields: HashMap::new(),
+            displaced: None,
         }
     }
 
@@ -147,14 +167,24 @@ pub fn build(
     layout: &Layout,
     interface: &Interface,
 ) -> naga::Module {
+    let ir = m.module();
+    let surface = m.roots().surface;
+    let flive = ir.reachable_per_fragment(surface.iter().flat_map(|s| [s.color, s.alpha]));
+    let terms = ir
+        .vertex_terms(&flive)
+        .into_iter()
+        .zip(&interface.vertex_terms)
+        .map(|(h, t)| (h, t.varying.clone()))
+        .collect();
     let mut b = Builder {
         m,
-        ir: &m.module,
+        ir,
         module: naga::Module::default(),
         types: HashMap::new(),
         use_f16: options.shader_f16 && options.precision != Precision::AllFloat,
         strict: options.precision == Precision::Strict,
         emu: Emulation::of(options.precision, options.shader_f16),
+        terms,
     };
     let globals = b.globals(layout);
     let varyings = b.vertex(&globals, interface);
@@ -293,7 +323,7 @@ impl Builder<'_> {
                 .enumerate()
                 .map(|(i, mem)| {
                     members.insert(mem.property, i as u32);
-                    let stored = layout::stored_type(&self.m.properties[mem.property]);
+                    let stored = layout::stored_type(&self.m.properties()[mem.property]);
                     // Stored types are f32 / i32 whatever the precision.
                     let inner = match stored {
                         Type::Matrix { .. } => TypeInner::Matrix {
@@ -487,6 +517,18 @@ impl Builder<'_> {
         if body.stage == Stage::Fragment {
             return self.field(body, r.name());
         }
+        if let Some(d) = body.displaced {
+            match r {
+                Raw::WorldPos => return self.xyz(body, d.world),
+                Raw::ObjPos => return d.obj_pos,
+                Raw::WorldNormal => {
+                    let nm = self.uniform(body, g.object, 1);
+                    return self.transform(body, nm, d.obj_normal, 0.0);
+                }
+                Raw::ObjNormal => return d.obj_normal,
+                _ => {}
+            }
+        }
         let model = |w: &Self, body: &mut Body| w.uniform(body, g.object, 0);
         match r {
             Raw::WorldPos => {
@@ -531,11 +573,34 @@ impl Builder<'_> {
         match &e.op {
             Op::Literal(l) => self.literal(body, t, &l.0),
             Op::Input(r) => self.raw(body, g, *r),
+            // In the vertex stage the term is its value; the fragment stage reads its varying
+            // (f32, whatever the term's precision).
+            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => arg(body, value),
+            Op::Interpolated { .. } => {
+                let name = self
+                    .terms
+                    .iter()
+                    .find(|(k, _)| *k == h)
+                    .map(|(_, n)| n.as_str())
+                    .unwrap_or("");
+                let x = self.field(body, name);
+                let wide = t.with_elem(Elem::Float);
+                if same(self, wide, t) {
+                    x
+                } else {
+                    let s = self.scalar(t.elem().unwrap_or(Elem::Float));
+                    body.push(E::As {
+                        expr: x,
+                        kind: s.kind,
+                        convert: Some(s.width),
+                    })
+                }
+            }
             Op::Property(p) => {
                 let index = g.members[&(*p as usize)];
                 let material = g.material.expect("a material struct");
                 let v = self.uniform(body, material, index);
-                let stored = layout::stored_type(&self.m.properties[*p as usize]);
+                let stored = layout::stored_type(&self.m.properties()[*p as usize]);
                 if same(self, stored, t) {
                     v
                 } else {
@@ -769,7 +834,11 @@ impl Builder<'_> {
 
     /// Builds every expression that `roots` reach, in arena order.
     fn stage(&mut self, body: &mut Body, g: &Globals, roots: &[Handle]) {
-        let live = self.ir.reachable(roots.iter().copied());
+        // The fragment stage stops at vertex-evaluated terms: their varyings carry them.
+        let live = match body.stage {
+            Stage::Fragment => self.ir.reachable_per_fragment(roots.iter().copied()),
+            Stage::Vertex => self.ir.reachable(roots.iter().copied()),
+        };
         for (i, is_live) in live.iter().enumerate() {
             if !is_live {
                 continue;
@@ -811,12 +880,13 @@ impl Builder<'_> {
         }
         for (location, name, wgsl) in fields {
             let width = match wgsl.as_str() {
+                "f32" => 1,
                 "vec2<f32>" => 2,
                 "vec4<f32>" => 4,
                 _ => 3,
             };
             let ty = self.f32_ty(width);
-            body.fields.insert(field_key(name), members.len() as u32);
+            body.fields.insert(name.clone(), members.len() as u32);
             members.push(StructMember {
                 name: Some(name.clone()),
                 ty,
@@ -855,13 +925,13 @@ impl Builder<'_> {
     }
 
     /// `vs_main`; returns the `Varyings` type and its fields for the fragment stage.
-    fn vertex(&mut self, g: &Globals, interface: &Interface) -> (Ty, HashMap<&'static str, u32>) {
+    fn vertex(&mut self, g: &Globals, interface: &Interface) -> (Ty, HashMap<String, u32>) {
         let n = self.ir.exprs.len();
         let mut body = Body::new(Stage::Vertex, n);
         let in_ty = self.io_struct("VertexIn", false, &interface.attributes, &mut body);
         let mut fbody = Body::new(Stage::Fragment, 0);
         let out_ty = self.io_struct("Varyings", true, &interface.varyings, &mut fbody);
-        let roots = &self.m.roots;
+        let roots = self.m.roots();
         let vroots: Vec<Handle> = roots
             .vertex_position
             .iter()
@@ -880,8 +950,13 @@ impl Builder<'_> {
         let world = body.binary(naga::BinaryOperator::Multiply, model, p4);
         let view_proj = self.uniform(&mut body, g.scene, 0);
         let clip = body.binary(naga::BinaryOperator::Multiply, view_proj, world);
+        let term_values = self.vertex_terms(&mut body, g, obj_pos, world);
         let mut components = vec![clip];
         for (_, name, _) in &interface.varyings {
+            if let Some(v) = term_values.get(name.as_str()) {
+                components.push(*v);
+                continue;
+            }
             let r = Raw::VARYINGS
                 .iter()
                 .copied()
@@ -925,10 +1000,62 @@ impl Builder<'_> {
         (out_ty, fbody.fields)
     }
 
-    fn fragment(&mut self, g: &Globals, (in_ty, fields): (Ty, HashMap<&'static str, u32>)) {
+    /// The vertex-evaluated terms' values, by varying: a second pass over the IR in `vs_main`,
+    /// reading the displaced position and normal (what the fragment stage sees at the vertex),
+    /// each value as f32 (varyings are f32 whatever the term's precision).
+    fn vertex_terms(
+        &mut self,
+        body: &mut Body,
+        g: &Globals,
+        obj_pos: Ex,
+        world: Ex,
+    ) -> HashMap<String, Ex> {
+        let mut out = HashMap::new();
+        if self.terms.is_empty() {
+            return out;
+        }
+        let obj_normal = match self.m.roots().vertex_normal {
+            Some(h) => body.values[h.index()].expect("a live root"),
+            None => self.field(body, "normal"),
+        };
+        let vertex_output = std::mem::replace(&mut body.values, vec![None; self.ir.exprs.len()]);
+        body.displaced = Some(Displaced {
+            obj_pos,
+            world,
+            obj_normal,
+        });
+        let terms = self.terms.clone();
+        let values: Vec<Handle> = terms
+            .iter()
+            .filter_map(|(h, _)| match self.ir.expr(*h).op {
+                Op::Interpolated { value, .. } => Some(value),
+                _ => None,
+            })
+            .collect();
+        self.stage(body, g, &values);
+        for (value, (_, name)) in values.iter().zip(&terms) {
+            let t = self.ir.ty(*value);
+            let v = body.values[value.index()].expect("a live term");
+            let v = if self.inner(t) == self.inner(t.with_elem(Elem::Float)) {
+                v
+            } else {
+                body.push(E::As {
+                    expr: v,
+                    kind: ScalarKind::Float,
+                    convert: Some(4),
+                })
+            };
+            out.insert(name.clone(), v);
+        }
+        body.displaced = None;
+        body.values = vertex_output;
+        out
+    }
+
+    fn fragment(&mut self, g: &Globals, (in_ty, fields): (Ty, HashMap<String, u32>)) {
         let mut body = Body::new(Stage::Fragment, self.ir.exprs.len());
         body.fields = fields;
-        let surface = self.m.roots.surface;
+        let surface = self.m.roots().surface;
         let roots: Vec<Handle> = surface.iter().flat_map(|s| [s.color, s.alpha]).collect();
         self.stage(&mut body, g, &roots);
         let out = match surface {
@@ -974,23 +1101,4 @@ impl Builder<'_> {
         });
         self.entry("fs_main", naga::ShaderStage::Fragment, body.f);
     }
-}
-
-/// Attribute and varying struct fields are looked up by their (static) names.
-fn field_key(name: &str) -> &'static str {
-    const NAMES: &[&str] = &[
-        "position",
-        "normal",
-        "tangent",
-        "uv0",
-        "uv1",
-        "color",
-        "world_pos",
-        "world_normal",
-        "world_tangent",
-        "obj_pos",
-        "obj_normal",
-        "obj_tangent",
-    ];
-    NAMES.iter().find(|n| **n == name).copied().unwrap_or("")
 }

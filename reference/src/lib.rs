@@ -25,7 +25,7 @@ pub mod unit;
 use crate::scene::{Mesh, Scene, Vec3, transform};
 use crate::texture::{CubeData, TextureData, linear_to_srgb};
 use matgraph_graph::eval::{self, Emulation, Env, Lod, Value};
-use matgraph_graph::ir::Raw;
+use matgraph_graph::ir::{Handle, Raw};
 use matgraph_graph::{Blend, Material, PropertyType};
 
 /// What a texture property samples.
@@ -184,6 +184,11 @@ struct Point<'a> {
     /// The scene values as the IR reads them ([`Raw::View`], [`Raw::NormalMatrix`], ...).
     view: Value,
     normal_matrix: Value,
+    /// The vertex-evaluated terms (`Op::Interpolated`) and their values here, interpolated from
+    /// the triangle's vertices; empty in the vertex stage and at a probe point, where a term is
+    /// evaluated in place.
+    terms: &'a [Handle],
+    term_values: Vec<Value>,
 }
 
 fn xyz4(v: Value) -> Vec3 {
@@ -208,7 +213,7 @@ impl Env for Point<'_> {
 
     fn property(&self, index: u32) -> Value {
         let i = index as usize;
-        let p = &self.material.properties[i];
+        let p = &self.material.properties()[i];
         let v = self
             .setup
             .values
@@ -217,6 +222,11 @@ impl Env for Point<'_> {
             .flatten()
             .unwrap_or_else(|| p.default.clone());
         Value::from_slice(&v)
+    }
+
+    fn interpolated(&self, term: Handle) -> Option<Value> {
+        let k = self.terms.iter().position(|t| *t == term)?;
+        self.term_values.get(k).copied()
     }
 
     fn sample(&self, texture: u32, coord: &Value, lod: Lod) -> Value {
@@ -248,7 +258,7 @@ impl Env for Point<'_> {
 /// Renders the preview scene with the CPU reference evaluator.
 pub fn render(material: &Material, setup: &Setup) -> Image {
     let textures: Vec<Option<Texture>> = material
-        .properties
+        .properties()
         .iter()
         .enumerate()
         .map(|(i, p)| {
@@ -263,6 +273,18 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
     let scene = setup.scene;
     let view = Value::from_slice(&columns(&scene.view(), 4));
     let normal_matrix = Value::from_slice(&columns(&scene.normal_matrix(), 3));
+    // The fragment stage reads vertex-evaluated terms interpolated; the vertex stage computes
+    // them at each vertex from the displaced data, as `vs_main` does.
+    let surface = material.roots().surface;
+    let flive = material
+        .module()
+        .reachable_per_fragment(surface.iter().flat_map(|s| [s.color, s.alpha]));
+    let terms = material.module().vertex_terms(&flive);
+    let term_args: Vec<Handle> = terms
+        .iter()
+        .flat_map(|t| material.module().expr(*t).op.args())
+        .collect();
+    let tlive = material.module().reachable(term_args.iter().copied());
     let point = |raws: Raws| Point {
         raws,
         setup,
@@ -270,18 +292,20 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
         textures: &textures,
         view,
         normal_matrix,
+        terms: &[],
+        term_values: Vec::new(),
     };
 
     // Vertex stage.
     let vroots: Vec<_> = material
-        .roots
+        .roots()
         .vertex_position
         .iter()
-        .chain(material.roots.vertex_normal.iter())
+        .chain(material.roots().vertex_normal.iter())
         .copied()
         .collect();
-    let vlive = material.module.reachable(vroots.iter().copied());
-    let verts: Vec<(Raws, [f64; 4])> = setup
+    let vlive = material.module().reachable(vroots.iter().copied());
+    let verts: Vec<(Raws, [f64; 4], Vec<Value>)> = setup
         .mesh
         .vertices
         .iter()
@@ -302,18 +326,18 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
             if !vroots.is_empty() {
                 let env = point(attr);
                 let values = eval::evaluate_quad(
-                    &material.module,
+                    material.module(),
                     [&env; 4],
                     setup.emulation,
                     Some(&vlive),
                     true,
                 );
                 let pos = material
-                    .roots
+                    .roots()
                     .vertex_position
                     .map_or(attr.get3(Raw::ObjPos), |h| xyz4(values[h.index()][0]));
                 let normal = material
-                    .roots
+                    .roots()
                     .vertex_normal
                     .map_or(attr.get3(Raw::ObjNormal), |h| xyz4(values[h.index()][0]));
                 out = Raws::of_vertex(scene, [pos, normal], tangent, uv, color);
@@ -323,7 +347,28 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                 &scene.view_proj(setup.width as f64 / setup.height as f64),
                 [wp[0], wp[1], wp[2], 1.0],
             );
-            (out, clip)
+            let term_values = if terms.is_empty() {
+                Vec::new()
+            } else {
+                let env = point(out);
+                let values = eval::evaluate_quad(
+                    material.module(),
+                    [&env; 4],
+                    setup.emulation,
+                    Some(&tlive),
+                    true,
+                );
+                // The varyings are f32, whatever the term's precision.
+                let f32s = Emulation {
+                    float: eval::Round::F32,
+                    ..Emulation::EXACT
+                };
+                term_args
+                    .iter()
+                    .map(|a| f32s.round(material.module().ty(*a), values[a.index()][0]))
+                    .collect()
+            };
+            (out, clip, term_values)
         })
         .collect();
 
@@ -394,10 +439,6 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
     let bg = scene.background;
     let mut pixels = vec![bg; w * h];
     let mut drawn = vec![false; w * h];
-    let surface = material.roots.surface;
-    let flive = material
-        .module
-        .reachable(surface.iter().flat_map(|s| [s.color, s.alpha]));
     for qy in (0..h).step_by(2) {
         for qx in (0..w).step_by(2) {
             let lanes = [(qx, qy), (qx + 1, qy), (qx, qy + 1), (qx + 1, qy + 1)];
@@ -428,7 +469,18 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                         let bw = [b[0] / c[0][3], b[1] / c[1][3], b[2] / c[2][3]];
                         let s = bw[0] + bw[1] + bw[2];
                         let bp = bw.map(|v| v / s);
-                        point(Raws::lerp3(t.map(|i| &verts[i as usize].0), bp))
+                        let mut env = point(Raws::lerp3(t.map(|i| &verts[i as usize].0), bp));
+                        env.terms = &terms;
+                        env.term_values = (0..terms.len())
+                            .map(|k| {
+                                let at = t.map(|i| verts[i as usize].2[k].as_slice());
+                                let v: Vec<f64> = (0..at[0].len())
+                                    .map(|c| bp[0] * at[0][c] + bp[1] * at[1][c] + bp[2] * at[2][c])
+                                    .collect();
+                                Value::from_slice(&v)
+                            })
+                            .collect();
+                        env
                     })
                     .collect();
                 let Some(s) = surface else {
@@ -442,7 +494,7 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
                     continue;
                 };
                 let values = eval::evaluate_quad(
-                    &material.module,
+                    material.module(),
                     [&envs[0], &envs[1], &envs[2], &envs[3]],
                     setup.emulation,
                     Some(&flive),
@@ -552,14 +604,14 @@ impl Probe {
 
     /// Property values in the material's order (`None`: default), or the unknown name.
     pub fn values(&self, material: &Material) -> Result<Vec<Option<Vec<f64>>>, String> {
-        let mut values = vec![None; material.properties.len()];
+        let mut values = vec![None; material.properties().len()];
         for (name, v) in &self.properties {
             let i = material
-                .properties
+                .properties()
                 .iter()
                 .position(|p| &p.name == name)
                 .ok_or_else(|| format!("the material has no property `{name}`"))?;
-            let want = material.properties[i].value_type().components();
+            let want = material.properties()[i].value_type().components();
             let v = if v.len() == 1 && want > 1 {
                 vec![v[0]; want]
             } else {
@@ -588,7 +640,7 @@ pub fn probe_values(
     let scene = probe.scene();
     let values = probe.values(material)?;
     let textures: Vec<Option<Texture>> = material
-        .properties
+        .properties()
         .iter()
         .enumerate()
         .map(|(i, p)| {
@@ -620,8 +672,10 @@ pub fn probe_values(
         textures: &textures,
         view: Value::from_slice(&columns(&scene.view(), 4)),
         normal_matrix: Value::from_slice(&columns(&scene.normal_matrix(), 3)),
+        terms: &[],
+        term_values: Vec::new(),
     };
-    Ok(eval::evaluate(&material.module, &env, emulation, None))
+    Ok(eval::evaluate(material.module(), &env, emulation, None))
 }
 
 /// The surface colour (rgb) and alpha at a probe point, before blending.
@@ -641,7 +695,7 @@ pub fn probe_color_with(
     emulation: Emulation,
 ) -> Result<[f64; 4], String> {
     let values = probe_values(material, probe, textures, emulation)?;
-    let Some(s) = material.roots.surface else {
+    let Some(s) = material.roots().surface else {
         return Ok([0.5, 0.5, 0.5, 1.0]);
     };
     let c = values[s.color.index()];

@@ -1,10 +1,8 @@
-//! Building typed IR: the [`Builder`] (hash-consing, constant folding, type inference) and the
-//! [`NodeCtx`] a node's `lower` function sees.
+//! Building typed IR: the [`Builder`] (hash-consing, constant folding, type inference). What a
+//! node's `lower` function sees around it is the catalog's `NodeCtx`: the builder knows no
+//! documents and no node kinds.
 
-use crate::catalog::{Failed, NodeDef};
-use crate::diag::{Code, Diagnostic, codes};
 use crate::eval;
-use crate::format::{NodeDecl, SettingValue, SourceDecl};
 use crate::ir::{
     BinaryOp, Expr, FastMap, Handle, Input, Literal, Module, Op, Origin, Raw, Space, TernaryOp,
     UnaryOp,
@@ -24,6 +22,8 @@ pub struct Builder {
     pub problems: Vec<Problem>,
     /// The implicit float -> half / fixed conversions at ports, in lowering order.
     pub narrowings: Vec<crate::Narrowing>,
+    /// The choices of `"method": "auto"` nodes, in lowering order.
+    pub auto_methods: Vec<crate::AutoChoice>,
 }
 
 #[derive(Debug, Clone)]
@@ -33,6 +33,11 @@ pub enum Problem {
 }
 
 impl Builder {
+    /// The node that new expressions are attributed to (0 before any).
+    pub fn current_node(&self) -> u32 {
+        self.origin.map(|o| o.node).unwrap_or(0)
+    }
+
     /// Sets the node that new expressions are attributed to.
     pub fn begin_node(&mut self, node: u32) {
         self.origin = Some(Origin {
@@ -386,17 +391,29 @@ impl Builder {
         self.select(at_zero, p, positive)
     }
 
-    /// Schlick's approximation of x^n for x in [0, 1]: x / (n - n x + x); a zero denominator
-    /// (x = n = 0) gives 0.
+    /// Schlick's approximation of x^n: x / (n (1 - x) + x) on its domain, x clamped to [0, 1]
+    /// and n to n >= 0 (outside, the denominator has a pole at x = n / (n - 1) where the value
+    /// runs to infinity). The denominator is n (1 - x) + x, not n - n x + x: in half at
+    /// n = 10^4, n x near n loses the 1 - x it is there for. A zero denominator (x = n = 0)
+    /// gives 1, the limit at n = 0 and pow's 0^0.
     pub fn pow_schlick(&mut self, x: Handle, n: Handle) -> Handle {
-        let nx = self.mul(n, x);
-        let d = self.sub(n, nx);
+        let x = self.unary(UnaryOp::Saturate, x);
+        let n = self.max0(n);
+        let one = self.splat_const(x, 1.0);
+        let zero = self.splat_const(x, 0.0);
+        let rest = self.sub(one, x);
+        let d = self.mul(n, rest);
         let d = self.add2(d, x);
-        let zero = self.splat_const(d, 0.0);
-        let one = self.splat_const(d, 1.0);
         let is_zero = self.binary(BinaryOp::Equal, d, zero);
-        let d = self.select(d, one, is_zero);
-        self.binary(BinaryOp::Divide, x, d)
+        // A constant denominator is made nonzero where the guard discards the quotient, so
+        // that folding never divides by zero (as for the constant base of [`Builder::pow`]).
+        let d = if self.module.literal(d).is_some() {
+            self.select(d, one, is_zero)
+        } else {
+            d
+        };
+        let q = self.binary(BinaryOp::Divide, x, d);
+        self.select(q, one, is_zero)
     }
 
     /// Hermite smoothstep(edge0, edge1, x); equal edges are a step at edge0 (the width is raised
@@ -478,15 +495,28 @@ impl Builder {
     }
 
     /// Guarded normalize: v * inverseSqrt(v . v), and the zero vector (v . v at most the
-    /// smallest normal number) stays zero instead of becoming NaN.
+    /// smallest normal number of v's precision) stays zero instead of becoming NaN. A half or
+    /// fixed vector's length is taken in f32: f16's v . v overflows from |v| = 256, and the
+    /// inverse square root of infinity would turn a long vector into zero.
     pub fn normalize(&mut self, v: Handle) -> Handle {
-        let d = self.dot(v, v);
-        let tiny = self.splat_const(d, eval::tiny(self.ty(d).elem()));
+        let elem = self.ty(v).elem();
+        let narrow = matches!(elem, Some(Elem::Half | Elem::Fixed));
+        let w = if narrow {
+            self.convert(v, Elem::Float)
+        } else {
+            v
+        };
+        let d = self.dot(w, w);
+        let tiny = self.splat_const(d, eval::tiny(elem));
         let r = self.unary(UnaryOp::Rsqrt, d);
-        let unit = self.mul(v, r);
-        let zero = self.splat_const(v, 0.0);
+        let unit = self.mul(w, r);
+        let zero = self.splat_const(w, 0.0);
         let degenerate = self.binary(BinaryOp::LessEqual, d, tiny);
-        self.select(unit, zero, degenerate)
+        let n = self.select(unit, zero, degenerate);
+        match elem {
+            Some(e) if narrow => self.convert(n, e),
+            _ => n,
+        }
     }
 
     pub fn dot(&mut self, a: Handle, b: Handle) -> Handle {
@@ -515,110 +545,14 @@ impl Builder {
         self.binary(BinaryOp::Multiply, a, b)
     }
 
+    /// `a` evaluated per vertex and interpolated ([`Op::Interpolated`]); `term` names it in the
+    /// interface. A constant stays a constant (it interpolates to itself).
+    pub fn interpolated(&mut self, a: Handle, term: &'static str) -> Handle {
+        self.add(Op::Interpolated { value: a, term }, None)
+    }
+
     pub fn max0(&mut self, a: Handle) -> Handle {
         let zero = self.splat_const(a, 0.0);
         self.binary(BinaryOp::Max, a, zero)
-    }
-}
-
-/// What a node's `lower` sees: its coerced inputs, settings, and the builder.
-pub struct NodeCtx<'a> {
-    pub def: &'static NodeDef,
-    pub decl: &'a NodeDecl,
-    pub b: &'a mut Builder,
-    /// Per `def.inputs`, after conversion; `None` for an open optional input.
-    pub inputs: Vec<Option<Handle>>,
-    /// The unified generic type, when the node has generic ports.
-    pub generic: Option<Type>,
-    /// Per `def.outputs`.
-    pub outputs: Vec<Option<Handle>>,
-    pub diags: &'a mut Vec<Diagnostic>,
-    pub properties: &'a [crate::format::PropertyDecl],
-    /// Set by output nodes.
-    pub roots: &'a mut crate::Roots,
-}
-
-impl NodeCtx<'_> {
-    /// The value at input `name`. Panics only on a catalog bug (a name that is not a port).
-    pub fn input(&self, name: &str) -> Handle {
-        self.input_opt(name)
-            .unwrap_or_else(|| panic!("`{}` lowers `{name}` without a value", self.def.op))
-    }
-
-    pub fn input_opt(&self, name: &str) -> Option<Handle> {
-        let i = self.def.inputs.iter().position(|p| p.name == name)?;
-        self.inputs[i]
-    }
-
-    pub fn is_connected(&self, name: &str) -> bool {
-        self.decl.inputs.iter().any(|(p, _)| p == name)
-    }
-
-    pub fn setting_str(&self, name: &str) -> Option<&str> {
-        match self.decl.setting(name) {
-            Some(SettingValue::Str(s)) => Some(s),
-            _ => self.def.setting(name).and_then(|s| s.default),
-        }
-    }
-
-    pub fn setting_number(&self, name: &str) -> Option<f64> {
-        match self.decl.setting(name) {
-            Some(SettingValue::Number(x)) => Some(*x),
-            _ => self
-                .def
-                .setting(name)
-                .and_then(|s| s.default)
-                .and_then(|d| d.parse().ok()),
-        }
-    }
-
-    pub fn setting_type(&self, name: &str) -> Option<Type> {
-        match self.decl.setting(name) {
-            Some(SettingValue::Type(t)) => Some(*t),
-            _ => None,
-        }
-    }
-
-    pub fn setting_literal(&self, name: &str) -> Option<&SourceDecl> {
-        match self.decl.setting(name) {
-            Some(SettingValue::Literal(l)) => Some(l),
-            _ => None,
-        }
-    }
-
-    pub fn set_output(&mut self, name: &'static str, h: Handle) {
-        let i = self
-            .def
-            .outputs
-            .iter()
-            .position(|p| p.name == name)
-            .expect("catalog bug: unknown output");
-        self.b.name_output(h, name);
-        self.outputs[i] = Some(h);
-    }
-
-    /// Sets the single output `out`.
-    pub fn out(&mut self, h: Handle) -> Result<(), Failed> {
-        self.set_output("out", h);
-        Ok(())
-    }
-
-    /// Reports an error on this node (at `pointer_suffix` below the node, e.g. `/mask`).
-    pub fn error(
-        &mut self,
-        code: Code,
-        pointer_suffix: &str,
-        message: impl Into<String>,
-    ) -> Failed {
-        self.diags.push(
-            Diagnostic::error(code, message)
-                .at(format!("{}{pointer_suffix}", self.decl.pointer()))
-                .node(&self.decl.id),
-        );
-        Failed
-    }
-
-    pub fn setting_error(&mut self, setting: &str, message: impl Into<String>) -> Failed {
-        self.error(codes::BAD_SETTING, &format!("/{setting}"), message)
     }
 }

@@ -2,13 +2,15 @@
 //! helpers that `surface_output` and `world_refl` use too.
 
 use super::dsl::*;
+use super::methods;
 use super::*;
 use crate::ir::{BinaryOp, Handle, Input, Space, UnaryOp};
 use crate::lower::Builder;
 use crate::types::{Elem, Type};
 
-/// A tangent-space vector to world space through the TBN basis (B = cross(N, T) * tangent.w).
-pub(crate) fn tangent_to_world(b: &mut Builder, n_ts: Handle) -> Handle {
+/// A tangent-space vector to world space through the TBN basis (B = cross(N, T) * tangent.w),
+/// normalised by `normalize` (a [`methods::NORMALIZE`] choice).
+pub(crate) fn tangent_to_world(b: &mut Builder, normalize: Option<&str>, n_ts: Handle) -> Handle {
     let n_ts = b.convert(n_ts, Elem::Float);
     let t = b.input(Input::Tangent(Space::World));
     let n = b.input(Input::Normal(Space::World));
@@ -23,7 +25,7 @@ pub(crate) fn tangent_to_world(b: &mut Builder, n_ts: Handle) -> Handle {
     let nz = b.mul(n, z);
     let sum = b.add2(tx, by);
     let sum = b.add2(sum, nz);
-    b.normalize(sum)
+    methods::normalize(b, normalize, sum)
 }
 
 /// max(0, a . b): every dot is clamped at 0 before pow (spec section 5).
@@ -32,11 +34,17 @@ pub(crate) fn clamped_dot(b: &mut Builder, x: Handle, y: Handle) -> Handle {
     b.max0(d)
 }
 
-/// Blinn-Phong's max(0, N.H), H = normalize(L + V); the guarded normalize makes H = 0 (and so
-/// the highlight 0) when L = -V.
-pub(crate) fn blinn_term(b: &mut Builder, n: Handle, l: Handle, v: Handle) -> Handle {
+/// Blinn-Phong's max(0, N.H), H = normalize(L + V) by `normalize`; both normalize methods make
+/// H = 0 (and so the term 0) when L = -V.
+pub(crate) fn blinn_term(
+    b: &mut Builder,
+    normalize: Option<&str>,
+    n: Handle,
+    l: Handle,
+    v: Handle,
+) -> Handle {
     let h = b.add2(l, v);
-    let h = b.normalize(h);
+    let h = methods::normalize(b, normalize, h);
     clamped_dot(b, n, h)
 }
 
@@ -45,6 +53,22 @@ pub(crate) fn phong_term(b: &mut Builder, n: Handle, l: Handle, v: Handle) -> Ha
     let minus_l = b.unary(UnaryOp::Negate, l);
     let r = b.binary(BinaryOp::Reflect, minus_l, n);
     clamped_dot(b, r, v)
+}
+
+/// Whether the node asks for `"evaluate": "vertex"`: its term is computed per vertex and
+/// interpolated (the check's stage rule keeps textures and derivatives out of it).
+pub(crate) fn per_vertex(ctx: &NodeCtx) -> bool {
+    ctx.setting_str("evaluate") == Some("vertex")
+}
+
+/// The node's output, per vertex where it asks for that.
+fn lighting_out(ctx: &mut NodeCtx, h: Handle) -> Result<(), Failed> {
+    let h = if per_vertex(ctx) {
+        ctx.b.interpolated(h, "out")
+    } else {
+        h
+    };
+    ctx.out(h)
 }
 
 const NORMAL: InputDef = input(
@@ -79,27 +103,48 @@ const K_SPECULAR: InputDef = input(
 );
 const FLOAT3_OUT: &[OutputDef] = &[out(OutputType::Concrete(Type::FLOAT3))];
 
-fn specular(
-    ctx: &mut NodeCtx,
-    term: fn(&mut Builder, Handle, Handle, Handle) -> Handle,
-) -> Result<(), Failed> {
+/// Which specular term a lighting node computes.
+#[derive(Copy, Clone, PartialEq)]
+enum Lobe {
+    Phong,
+    Blinn,
+}
+
+/// The specular highlight I_in * k_specular * term^n. Phong's `blinn` method computes
+/// Blinn-Phong's N.H with exponent 4n instead (the half-angle lobe is about four times wider).
+fn specular(ctx: &mut NodeCtx, lobe: Lobe) -> Result<(), Failed> {
     let (n, l, v) = (
         ctx.input("normal"),
         ctx.input("light_dir"),
         ctx.input("view_dir"),
     );
-    let method = ctx.setting_str("method").map(str::to_owned);
+    let choice = methods::MethodChoice::of(ctx);
+    let normalize = ctx.setting_str("normalize").map(str::to_owned);
     let (i_in, k, shininess) = (
         ctx.input("light_color"),
         ctx.input("k_specular"),
         ctx.input("shininess"),
     );
     let b = &mut *ctx.b;
-    let x = term(b, n, l, v);
-    let s = super::math::pow_by_method(b, method.as_deref(), x, shininess);
+    let s = match (lobe, choice.method.as_deref()) {
+        (Lobe::Phong, Some("blinn")) => {
+            let x = blinn_term(b, normalize.as_deref(), n, l, v);
+            let four = b.lit(Type::FLOAT, &[4.0]);
+            let exponent = b.mul(shininess, four);
+            methods::pow(b, None, x, exponent)
+        }
+        (Lobe::Phong, _) => {
+            let x = phong_term(b, n, l, v);
+            methods::pow_chosen(b, &choice, x, shininess)
+        }
+        (Lobe::Blinn, _) => {
+            let x = blinn_term(b, normalize.as_deref(), n, l, v);
+            methods::pow_chosen(b, &choice, x, shininess)
+        }
+    };
     let ik = b.mul(i_in, k);
     let h = b.mul(ik, s);
-    ctx.out(h)
+    lighting_out(ctx, h)
 }
 
 pub const DEFS: &[&NodeDef] = &[
@@ -137,7 +182,7 @@ pub const DEFS: &[&NodeDef] = &[
             ),
         ],
         outputs: FLOAT3_OUT,
-        settings: &[],
+        settings: &[EVALUATE],
         float_only: false,
         output: OutputKind::None,
         lower: |ctx| {
@@ -147,13 +192,16 @@ pub const DEFS: &[&NodeDef] = &[
             let diff = clamped_dot(b, l, n);
             let ik = b.mul(i_in, k);
             let h = b.mul(ik, diff);
-            ctx.out(h)
+            lighting_out(ctx, h)
         },
     },
     &NodeDef {
         op: "phong",
         category: Category::Lighting,
-        doc: "Phong specular I_in * k_specular * max(0, R.V)^n, R = reflect(-L, N); n is `shininess` (default 32).",
+        doc: "Phong specular I_in * k_specular * max(0, R.V)^n, R = reflect(-L, N); n is `shininess` \
+              (default 32). `method`: how x^n is computed (`exact`, `schlick`, `exp2`, as `pow`), or \
+              `blinn`: Blinn-Phong's max(0, N.H)^(4n) as a stand-in (`normalize` chooses how H is \
+              normalised).",
         inputs: &[
             NORMAL,
             LIGHT_DIR,
@@ -163,15 +211,22 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[
+            choice("method", methods::PHONG, "exact"),
+            choice("normalize", methods::NORMALIZE, "exact"),
+            EVALUATE,
+            TOLERANCE,
+        ],
         float_only: false,
         output: OutputKind::None,
-        lower: |ctx| specular(ctx, phong_term),
+        lower: |ctx| specular(ctx, Lobe::Phong),
     },
     &NodeDef {
         op: "blinn_phong",
         category: Category::Lighting,
-        doc: "Blinn-Phong specular I_in * k_specular * max(0, N.H)^n, H = normalize(L + V) (0 when L = -V).",
+        doc: "Blinn-Phong specular I_in * k_specular * max(0, N.H)^n, H = normalize(L + V) (0 when \
+              L = -V). `method`: how x^n is computed (`exact`, `schlick`, `exp2`, as `pow`); \
+              `normalize`: how H is normalised (`exact` or `rsqrt`, as the `normalize` node).",
         inputs: &[
             NORMAL,
             LIGHT_DIR,
@@ -181,9 +236,14 @@ pub const DEFS: &[&NodeDef] = &[
             K_SPECULAR,
         ],
         outputs: FLOAT3_OUT,
-        settings: &[choice("method", METHODS, "exact")],
+        settings: &[
+            choice("method", METHODS, "exact"),
+            choice("normalize", methods::NORMALIZE, "exact"),
+            EVALUATE,
+            TOLERANCE,
+        ],
         float_only: false,
         output: OutputKind::None,
-        lower: |ctx| specular(ctx, blinn_term),
+        lower: |ctx| specular(ctx, Lobe::Blinn),
     },
 ];

@@ -17,6 +17,8 @@ pub const DEFS: &[&NodeDef] = &[
         doc: "Unity's SurfaceOutput. `lighting`: unlit (albedo + emission), lambert, phong or blinn_phong \
               (c = albedo * I_in * max(0, N.L) + I_in * specular_color * spec + I_a * albedo + emission, \
               spec = max(0, N.H or R.V)^(specular * 128) * gloss). `normal` is tangent space. \
+              `method`: how the specular power is computed (`exact`, `schlick`, `exp2`, as `pow`); \
+              `normalize`: how the mapped normal and H are normalised (`exact` or `rsqrt`). \
               `blend`: opaque, alpha or additive; `alpha_clip` discards pixels whose alpha is below it.",
         inputs: &[
             input(
@@ -58,6 +60,9 @@ pub const DEFS: &[&NodeDef] = &[
                 default: None,
             },
             choice("method", METHODS, "exact"),
+            choice("normalize", super::methods::NORMALIZE, "exact"),
+            EVALUATE,
+            TOLERANCE,
         ],
         float_only: false,
         output: OutputKind::Surface,
@@ -73,9 +78,13 @@ pub const DEFS: &[&NodeDef] = &[
                 Some("additive") => Blend::Additive,
                 _ => Blend::Opaque,
             };
-            let method = ctx.setting_str("method").map(str::to_owned);
+            let method = super::methods::MethodChoice::of(ctx);
+            let normalize = ctx.setting_str("normalize").map(str::to_owned);
             let alpha_clip = ctx.setting_number("alpha_clip");
             let normal_mapped = ctx.is_connected("normal");
+            // Per vertex: the diffuse and specular factors (Gouraud); albedo, gloss, colours,
+            // emission and alpha stay per pixel, so they may be textured.
+            let per_vertex = super::lighting::per_vertex(ctx);
             let [
                 albedo,
                 normal_ts,
@@ -99,14 +108,17 @@ pub const DEFS: &[&NodeDef] = &[
                 b.add2(albedo, emission)
             } else {
                 let n = if normal_mapped {
-                    tangent_to_world(b, normal_ts)
+                    tangent_to_world(b, normalize.as_deref(), normal_ts)
                 } else {
                     b.input(Input::Normal(Space::World))
                 };
                 let l = b.input(Input::LightDir);
                 let i_in = b.input(Input::LightColor);
                 let i_a = b.input(Input::Ambient);
-                let diff = clamped_dot(b, n, l);
+                let mut diff = clamped_dot(b, n, l);
+                if per_vertex {
+                    diff = b.interpolated(diff, "diffuse");
+                }
                 let lit = b.mul(albedo, i_in);
                 let mut c = b.mul(lit, diff);
                 if lighting != Lighting::Lambert {
@@ -114,12 +126,15 @@ pub const DEFS: &[&NodeDef] = &[
                     let x = if lighting == Lighting::Phong {
                         phong_term(b, n, l, v)
                     } else {
-                        blinn_term(b, n, l, v)
+                        blinn_term(b, normalize.as_deref(), n, l, v)
                     };
                     let specular = b.convert(specular, Elem::Float);
                     let k128 = b.lit(Type::FLOAT, &[128.0]);
                     let exponent = b.mul(specular, k128);
-                    let spec = super::math::pow_by_method(b, method.as_deref(), x, exponent);
+                    let mut spec = super::methods::pow_chosen(b, &method, x, exponent);
+                    if per_vertex {
+                        spec = b.interpolated(spec, "specular");
+                    }
                     let gloss = b.convert(gloss, Elem::Float);
                     let spec = b.mul(spec, gloss);
                     let highlight = b.mul(i_in, spec_color);
