@@ -36,6 +36,7 @@ use std::fmt;
 use std::path::Path;
 
 pub mod gpu_test;
+pub mod live;
 pub mod probe;
 
 pub use image::RgbaImage;
@@ -44,6 +45,8 @@ pub use matgraph_reference::texture;
 
 /// The colour target format: the shader writes linear colour, the image holds sRGB.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The colour target seen as plain bytes, for showing it in egui (`live::Renderer::draw`).
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// The depth buffer format.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Side of the generated sky cubemap used for cube properties without user data.
@@ -349,6 +352,9 @@ struct Target {
     color: wgpu::Texture,
     depth: wgpu::TextureView,
     color_view: wgpu::TextureView,
+    /// The colour target's bytes as plain `Rgba8Unorm`: what egui samples (it expects
+    /// gamma-encoded texels, and the target holds sRGB).
+    display_view: wgpu::TextureView,
     readback: wgpu::Buffer,
     padded_row: u32,
 }
@@ -559,266 +565,12 @@ impl Renderer {
         textures: &Textures,
         pass: Pass,
     ) -> Result<MaterialState, PreviewError> {
-        let device = &self.device;
-        let layout = &shader.layout;
-        let interface = &shader.interface;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(&material.name),
-            source: wgpu::ShaderSource::Wgsl(shader.wgsl.as_str().into()),
-        });
-
-        // Group 1: the material uniform (when the struct has members), then texture/sampler pairs.
-        let mut entries = Vec::new();
-        if !layout.members.is_empty() {
-            entries.push(wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            });
-        }
-        for t in &layout.textures {
-            let visibility = if interface.vertex_textures.contains(&t.property) {
-                wgpu::ShaderStages::VERTEX_FRAGMENT
-            } else {
-                wgpu::ShaderStages::FRAGMENT
-            };
-            entries.push(wgpu::BindGroupLayoutEntry {
-                binding: t.texture_binding,
-                visibility,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: if t.cube {
-                        wgpu::TextureViewDimension::Cube
-                    } else {
-                        wgpu::TextureViewDimension::D2
-                    },
-                    multisampled: false,
-                },
-                count: None,
-            });
-            entries.push(wgpu::BindGroupLayoutEntry {
-                binding: t.sampler_binding,
-                visibility,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            });
-        }
-        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("material"),
-            entries: &entries,
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("material"),
-            bind_group_layouts: &[Some(&self.scene_layout), Some(&material_layout)],
-            immediate_size: 0,
-        });
-
-        let attributes: Vec<wgpu::VertexAttribute> = [
-            wgpu::VertexFormat::Float32x3,
-            wgpu::VertexFormat::Float32x3,
-            wgpu::VertexFormat::Float32x4,
-            wgpu::VertexFormat::Float32x2,
-            wgpu::VertexFormat::Float32x2,
-            wgpu::VertexFormat::Float32x4,
-        ]
-        .into_iter()
-        .zip(Vertex::OFFSETS)
-        .enumerate()
-        .map(|(location, (format, offset))| wgpu::VertexAttribute {
-            format,
-            offset,
-            shader_location: location as u32,
-        })
-        .collect();
-        let blend = match interface.blend {
-            Blend::Opaque => None,
-            Blend::Alpha => Some(wgpu::BlendState::ALPHA_BLENDING),
-            Blend::Additive => Some(wgpu::BlendState {
-                color: wgpu::BlendComponent {
-                    src_factor: wgpu::BlendFactor::One,
-                    dst_factor: wgpu::BlendFactor::One,
-                    operation: wgpu::BlendOperation::Add,
-                },
-                alpha: wgpu::BlendComponent {
-                    src_factor: wgpu::BlendFactor::One,
-                    dst_factor: wgpu::BlendFactor::One,
-                    operation: wgpu::BlendOperation::Add,
-                },
-            }),
+        let gpu = Gpu {
+            device: &self.device,
+            queue: &self.queue,
+            scene_layout: &self.scene_layout,
         };
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&material.name),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: Vertex::STRIDE,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                strip_index_format: None,
-                front_face: wgpu::FrontFace::Ccw,
-                cull_mode: match pass {
-                    Pass::Preview => Some(wgpu::Face::Back),
-                    Pass::Probe => None,
-                },
-                unclipped_depth: false,
-                polygon_mode: wgpu::PolygonMode::Fill,
-                conservative: false,
-            },
-            depth_stencil: match pass {
-                Pass::Preview => Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(interface.blend == Blend::Opaque),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                Pass::Probe => None,
-            },
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: match pass {
-                        Pass::Preview => COLOR_FORMAT,
-                        Pass::Probe => probe::FORMAT,
-                    },
-                    blend: match pass {
-                        Pass::Preview => blend,
-                        Pass::Probe => None,
-                    },
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-
-        // Resources.
-        let values = vec![None; material.properties.len()];
-        let uniform = if layout.members.is_empty() {
-            None
-        } else {
-            let bytes = layout.pack(material, &values);
-            let buf = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("material uniforms"),
-                size: bytes.len() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.queue.write_buffer(&buf, 0, &bytes);
-            Some(buf)
-        };
-        let mut views = Vec::new();
-        for t in &layout.textures {
-            let p = &material.properties[t.property];
-            let view = if t.cube {
-                let cube = match textures.cubes.get(&p.name) {
-                    Some(c) => c.clone(),
-                    None if textures.images.contains_key(&p.name) => {
-                        return Err(PreviewError::Texture(format!(
-                            "property `{}` is a texturecube: it needs six faces, not one image",
-                            p.name
-                        )));
-                    }
-                    None if textures.sky_cubes || p.texture_default.as_deref() == Some("sky") => {
-                        self.sky
-                            .get_or_insert_with(|| CubeData::sky(SKY_SIZE))
-                            .clone()
-                    }
-                    None => {
-                        let mut c =
-                            CubeData::uniform(p.texture_default.as_deref().unwrap_or("black"));
-                        for f in &mut c.faces {
-                            f.srgb = p.srgb;
-                        }
-                        c
-                    }
-                };
-                check_cube(&cube)
-                    .map_err(|e| PreviewError::Texture(format!("cubemap for `{}`: {e}", p.name)))?;
-                upload_cube(&self.device, &self.queue, &p.name, &cube)
-            } else {
-                let tex = match textures.images.get(&p.name) {
-                    Some(t) => t.clone(),
-                    None if textures.cubes.contains_key(&p.name) => {
-                        return Err(PreviewError::Texture(format!(
-                            "property `{}` is a texture2d, not a texturecube",
-                            p.name
-                        )));
-                    }
-                    None => {
-                        let mut t = TextureData::default_named(
-                            p.texture_default.as_deref().unwrap_or("white"),
-                        );
-                        t.srgb = p.srgb;
-                        t
-                    }
-                };
-                check_texture(&tex)
-                    .map_err(|e| PreviewError::Texture(format!("texture for `{}`: {e}", p.name)))?;
-                upload_2d(&self.device, &self.queue, &p.name, &tex)
-            };
-            let address = if t.cube {
-                wgpu::AddressMode::ClampToEdge
-            } else {
-                wgpu::AddressMode::Repeat
-            };
-            let sampler = self.device.create_sampler(&wgpu::SamplerDescriptor {
-                label: Some(&p.name),
-                address_mode_u: address,
-                address_mode_v: address,
-                address_mode_w: address,
-                mag_filter: wgpu::FilterMode::Linear,
-                min_filter: wgpu::FilterMode::Linear,
-                mipmap_filter: wgpu::MipmapFilterMode::Linear,
-                ..Default::default()
-            });
-            views.push((t.texture_binding, view, t.sampler_binding, sampler));
-        }
-        let mut group_entries = Vec::new();
-        if let Some(u) = &uniform {
-            group_entries.push(wgpu::BindGroupEntry {
-                binding: 0,
-                resource: u.as_entire_binding(),
-            });
-        }
-        for (tb, view, sb, sampler) in &views {
-            group_entries.push(wgpu::BindGroupEntry {
-                binding: *tb,
-                resource: wgpu::BindingResource::TextureView(view),
-            });
-            group_entries.push(wgpu::BindGroupEntry {
-                binding: *sb,
-                resource: wgpu::BindingResource::Sampler(sampler),
-            });
-        }
-        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("material"),
-            layout: &material_layout,
-            entries: &group_entries,
-        });
-        Ok(MaterialState {
-            material: material.clone(),
-            layout: layout.clone(),
-            pipeline,
-            uniform,
-            bind_group,
-            values,
-        })
+        build_material(gpu, &mut self.sky, material, shader, textures, pass)
     }
 
     /// Sets property values (`values[i]` for property `i`, components row-major as in the
@@ -920,6 +672,16 @@ impl Renderer {
 
     /// Renders one frame and reads it back (8-bit sRGB RGBA).
     pub fn render(&mut self, width: u32, height: u32) -> Result<RgbaImage, PreviewError> {
+        self.draw_frame(width, height, true)?;
+        let Some(target) = &self.target else {
+            unreachable!("draw_frame made the target");
+        };
+        read_back(&self.device, target)
+    }
+
+    /// Draws one frame into the colour target; with `read`, also copies it to the read-back
+    /// buffer (the editor shows the target as a texture and reads nothing back).
+    fn draw_frame(&mut self, width: u32, height: u32, read: bool) -> Result<(), PreviewError> {
         let max = self.device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(PreviewError::Usage(format!(
@@ -987,33 +749,310 @@ impl Renderer {
             pass.set_index_buffer(self.mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..self.mesh.count, 0, 0..1);
         }
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &target.color,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &target.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(target.padded_row),
-                    rows_per_image: Some(height),
+        if read {
+            encoder.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &target.color,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
                 },
-            },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-        );
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &target.readback,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(target.padded_row),
+                        rows_per_image: Some(height),
+                    },
+                },
+                wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
         self.queue.submit([encoder.finish()]);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(PreviewError::Gpu(format!("wgpu rejected the frame: {e}")));
         }
-        read_back(&self.device, target)
+        Ok(())
     }
+}
+
+/// The device, queue and scene bind group layout a material's pipeline is built against: a
+/// [`Renderer`]'s own, or clones of them on a compile thread (`live::MaterialBuilder`).
+#[derive(Copy, Clone)]
+struct Gpu<'a> {
+    device: &'a wgpu::Device,
+    queue: &'a wgpu::Queue,
+    scene_layout: &'a wgpu::BindGroupLayout,
+}
+
+fn build_material(
+    gpu: Gpu<'_>,
+    sky: &mut Option<CubeData>,
+    material: &Material,
+    shader: &Shader,
+    textures: &Textures,
+    pass: Pass,
+) -> Result<MaterialState, PreviewError> {
+    let (device, queue) = (gpu.device, gpu.queue);
+    let layout = &shader.layout;
+    let interface = &shader.interface;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(&material.name),
+        source: wgpu::ShaderSource::Wgsl(shader.wgsl.as_str().into()),
+    });
+
+    // Group 1: the material uniform (when the struct has members), then texture/sampler pairs.
+    let mut entries = Vec::new();
+    if !layout.members.is_empty() {
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        });
+    }
+    for t in &layout.textures {
+        let visibility = if interface.vertex_textures.contains(&t.property) {
+            wgpu::ShaderStages::VERTEX_FRAGMENT
+        } else {
+            wgpu::ShaderStages::FRAGMENT
+        };
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: t.texture_binding,
+            visibility,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: if t.cube {
+                    wgpu::TextureViewDimension::Cube
+                } else {
+                    wgpu::TextureViewDimension::D2
+                },
+                multisampled: false,
+            },
+            count: None,
+        });
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: t.sampler_binding,
+            visibility,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        });
+    }
+    let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("material"),
+        entries: &entries,
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("material"),
+        bind_group_layouts: &[Some(&gpu.scene_layout), Some(&material_layout)],
+        immediate_size: 0,
+    });
+
+    let attributes: Vec<wgpu::VertexAttribute> = [
+        wgpu::VertexFormat::Float32x3,
+        wgpu::VertexFormat::Float32x3,
+        wgpu::VertexFormat::Float32x4,
+        wgpu::VertexFormat::Float32x2,
+        wgpu::VertexFormat::Float32x2,
+        wgpu::VertexFormat::Float32x4,
+    ]
+    .into_iter()
+    .zip(Vertex::OFFSETS)
+    .enumerate()
+    .map(|(location, (format, offset))| wgpu::VertexAttribute {
+        format,
+        offset,
+        shader_location: location as u32,
+    })
+    .collect();
+    let blend = match interface.blend {
+        Blend::Opaque => None,
+        Blend::Alpha => Some(wgpu::BlendState::ALPHA_BLENDING),
+        Blend::Additive => Some(wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            },
+        }),
+    };
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(&material.name),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: Vertex::STRIDE,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &attributes,
+            })],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            strip_index_format: None,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: match pass {
+                Pass::Preview => Some(wgpu::Face::Back),
+                Pass::Probe => None,
+            },
+            unclipped_depth: false,
+            polygon_mode: wgpu::PolygonMode::Fill,
+            conservative: false,
+        },
+        depth_stencil: match pass {
+            Pass::Preview => Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(interface.blend == Blend::Opaque),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            Pass::Probe => None,
+        },
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: match pass {
+                    Pass::Preview => COLOR_FORMAT,
+                    Pass::Probe => probe::FORMAT,
+                },
+                blend: match pass {
+                    Pass::Preview => blend,
+                    Pass::Probe => None,
+                },
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+
+    // Resources.
+    let values = vec![None; material.properties.len()];
+    let uniform = if layout.members.is_empty() {
+        None
+    } else {
+        let bytes = layout.pack(material, &values);
+        let buf = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("material uniforms"),
+            size: bytes.len() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        queue.write_buffer(&buf, 0, &bytes);
+        Some(buf)
+    };
+    let mut views = Vec::new();
+    for t in &layout.textures {
+        let p = &material.properties[t.property];
+        let view = if t.cube {
+            let cube = match textures.cubes.get(&p.name) {
+                Some(c) => c.clone(),
+                None if textures.images.contains_key(&p.name) => {
+                    return Err(PreviewError::Texture(format!(
+                        "property `{}` is a texturecube: it needs six faces, not one image",
+                        p.name
+                    )));
+                }
+                None if textures.sky_cubes || p.texture_default.as_deref() == Some("sky") => {
+                    sky.get_or_insert_with(|| CubeData::sky(SKY_SIZE)).clone()
+                }
+                None => {
+                    let mut c = CubeData::uniform(p.texture_default.as_deref().unwrap_or("black"));
+                    for f in &mut c.faces {
+                        f.srgb = p.srgb;
+                    }
+                    c
+                }
+            };
+            check_cube(&cube)
+                .map_err(|e| PreviewError::Texture(format!("cubemap for `{}`: {e}", p.name)))?;
+            upload_cube(device, &queue, &p.name, &cube)
+        } else {
+            let tex = match textures.images.get(&p.name) {
+                Some(t) => t.clone(),
+                None if textures.cubes.contains_key(&p.name) => {
+                    return Err(PreviewError::Texture(format!(
+                        "property `{}` is a texture2d, not a texturecube",
+                        p.name
+                    )));
+                }
+                None => {
+                    let mut t =
+                        TextureData::default_named(p.texture_default.as_deref().unwrap_or("white"));
+                    t.srgb = p.srgb;
+                    t
+                }
+            };
+            check_texture(&tex)
+                .map_err(|e| PreviewError::Texture(format!("texture for `{}`: {e}", p.name)))?;
+            upload_2d(device, &queue, &p.name, &tex)
+        };
+        let address = if t.cube {
+            wgpu::AddressMode::ClampToEdge
+        } else {
+            wgpu::AddressMode::Repeat
+        };
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some(&p.name),
+            address_mode_u: address,
+            address_mode_v: address,
+            address_mode_w: address,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        views.push((t.texture_binding, view, t.sampler_binding, sampler));
+    }
+    let mut group_entries = Vec::new();
+    if let Some(u) = &uniform {
+        group_entries.push(wgpu::BindGroupEntry {
+            binding: 0,
+            resource: u.as_entire_binding(),
+        });
+    }
+    for (tb, view, sb, sampler) in &views {
+        group_entries.push(wgpu::BindGroupEntry {
+            binding: *tb,
+            resource: wgpu::BindingResource::TextureView(view),
+        });
+        group_entries.push(wgpu::BindGroupEntry {
+            binding: *sb,
+            resource: wgpu::BindingResource::Sampler(sampler),
+        });
+    }
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("material"),
+        layout: &material_layout,
+        entries: &group_entries,
+    });
+    Ok(MaterialState {
+        material: material.clone(),
+        layout: layout.clone(),
+        pipeline,
+        uniform,
+        bind_group,
+        values,
+    })
 }
 
 fn read_back(device: &wgpu::Device, target: &Target) -> Result<RgbaImage, PreviewError> {
@@ -1066,8 +1105,10 @@ fn create_target(device: &wgpu::Device, width: u32, height: u32) -> Target {
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: COLOR_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[DISPLAY_FORMAT],
     });
     let depth = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("preview depth"),
@@ -1091,6 +1132,10 @@ fn create_target(device: &wgpu::Device, width: u32, height: u32) -> Target {
         width,
         height,
         color_view: color.create_view(&Default::default()),
+        display_view: color.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(DISPLAY_FORMAT),
+            ..Default::default()
+        }),
         color,
         depth: depth.create_view(&Default::default()),
         readback,
