@@ -133,6 +133,14 @@ enum Command {
     Test(test_cmd::TestArgs),
     /// Print the JSON Schema of the material format (for editors: validation and completion).
     Schema,
+    /// Open the visual node editor on a material (or on a new graph holding a surface_output).
+    ///
+    /// Needs a display and a GPU adapter; without either it exits 2 and says what to install or
+    /// set. Shortcuts: F1 in the editor.
+    Edit {
+        /// Material file to open (created on the first save when it does not exist yet).
+        file: Option<PathBuf>,
+    },
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -283,7 +291,26 @@ fn main() -> ExitCode {
             print_stdout(&serde_json::to_string_pretty(&schema).unwrap_or_default());
             ExitCode::SUCCESS
         }
+        Command::Edit { file } => edit(file.as_deref()),
     }
+}
+
+#[cfg(feature = "editor")]
+fn edit(file: Option<&Path>) -> ExitCode {
+    quiet_device_select();
+    match matgraph_editor::run(file) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => io_error(&e.to_string()),
+    }
+}
+
+/// Built with `--no-default-features` (a headless build server): the editor is not in this binary.
+#[cfg(not(feature = "editor"))]
+fn edit(_file: Option<&Path>) -> ExitCode {
+    io_error(
+        "this matgraph was built without the editor: rebuild with the default features \
+         (`cargo install matgraph` or `cargo build`, without --no-default-features)",
+    )
 }
 
 /// Mesa's device-select Vulkan layer prints "error: XDG_RUNTIME_DIR is invalid or not set"

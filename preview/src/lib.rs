@@ -360,6 +360,45 @@ struct MeshBuffers {
     count: u32,
 }
 
+/// The adapter the preview uses: the preferred one, else a fallback (software) adapter.
+async fn find_adapter() -> Result<wgpu::Adapter, PreviewError> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let options = wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::from_env()
+            .unwrap_or(wgpu::PowerPreference::HighPerformance),
+        force_fallback_adapter: false,
+        compatible_surface: None,
+        apply_limit_buckets: false,
+    };
+    let adapter = match instance.request_adapter(&options).await {
+        Ok(a) => a,
+        Err(first) => {
+            let fallback = wgpu::RequestAdapterOptions {
+                force_fallback_adapter: true,
+                ..options
+            };
+            instance
+                .request_adapter(&fallback)
+                .await
+                .map_err(|_| PreviewError::NoAdapter(format!("{INSTALL_HINT} ({first})")))?
+        }
+    };
+    Ok(adapter)
+}
+
+/// Whether the machine has a GPU adapter (its description), or the install hint: for a program
+/// that must say so before it opens a window (`matgraph edit`).
+pub fn adapter_available() -> Result<String, String> {
+    match pollster::block_on(find_adapter()) {
+        Ok(a) => {
+            let i = a.get_info();
+            Ok(format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type))
+        }
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 /// A headless renderer for the preview scene: one device, reused across materials.
 pub struct Renderer {
     device: wgpu::Device,
@@ -388,32 +427,10 @@ impl Renderer {
     }
 
     async fn new_async() -> Result<Renderer, PreviewError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let options = wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::from_env()
-                .unwrap_or(wgpu::PowerPreference::HighPerformance),
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        };
-        let adapter = match instance.request_adapter(&options).await {
-            Ok(a) => a,
-            Err(first) => {
-                let fallback = wgpu::RequestAdapterOptions {
-                    force_fallback_adapter: true,
-                    ..options
-                };
-                instance
-                    .request_adapter(&fallback)
-                    .await
-                    .map_err(|_| PreviewError::NoAdapter(format!("{INSTALL_HINT} ({first})")))?
-            }
-        };
+        let adapter = find_adapter().await?;
         let adapter_info = adapter.get_info();
-        let shader_f16 = adapter.features().contains(wgpu::Features::SHADER_F16);
         let mut required_features = wgpu::Features::empty();
-        if shader_f16 {
+        if adapter.features().contains(wgpu::Features::SHADER_F16) {
             required_features |= wgpu::Features::SHADER_F16;
         }
         let (device, queue) = adapter
@@ -430,6 +447,18 @@ impl Renderer {
                     adapter_info.name
                 ))
             })?;
+        Ok(Renderer::from_device(device, queue, adapter_info))
+    }
+
+    /// A renderer on a device someone else opened (the editor's: eframe's `wgpu_render_state`),
+    /// so that its targets can be shown as egui textures without a copy between devices.
+    /// `shader-f16` is used when the device was opened with it.
+    pub fn from_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        adapter_info: wgpu::AdapterInfo,
+    ) -> Renderer {
+        let shader_f16 = device.features().contains(wgpu::Features::SHADER_F16);
 
         let uniform_entry = |binding| wgpu::BindGroupLayoutEntry {
             binding,
@@ -487,7 +516,7 @@ impl Renderer {
             sky: None,
         };
         r.set_scene(&Scene::default());
-        Ok(r)
+        r
     }
 
     /// The device has `shader-f16`: compile materials with `Options { shader_f16: true, .. }`.

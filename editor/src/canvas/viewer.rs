@@ -1,0 +1,693 @@
+//! The `SnarlViewer`: draws nodes from their [`NodeView`] and turns what the user does into
+//! [`Intent`]s. It never changes the snarl: a connection the document accepts comes back as a
+//! wire when the view is rebuilt after the command; one it refuses never appears.
+
+use super::intent::{In, Intent, Out};
+use super::pins;
+use super::search;
+use super::view::{NodeView, Remote};
+use eframe::egui::{self, Color32, RichText, Ui, emath::TSTransform};
+use egui_snarl::ui::{AnyPins, PinInfo, SnarlViewer};
+use egui_snarl::{InPin, NodeId, OutPin, Snarl};
+use matgraph_graph::catalog::{PortDefault, SettingKind};
+use matgraph_graph::edit::{Doc, Input};
+use matgraph_graph::{Severity, Type};
+use serde_json::Value;
+use std::collections::HashMap;
+
+/// Decides whether a wire may be made, and why not, in the compiler's words.
+pub type CanConnect<'a> = dyn Fn(&Out, &In) -> Result<(), String> + 'a;
+
+/// A refused connection, shown at its input for a while.
+#[derive(Clone, Debug)]
+pub struct Refusal {
+    pub to: In,
+    pub message: String,
+    pub at: f64,
+}
+
+/// The viewer of one frame.
+pub struct Viewer<'a> {
+    pub doc: &'a Doc,
+    pub intents: &'a mut Vec<Intent>,
+    pub can_connect: &'a CanConnect<'a>,
+    pub refusal: &'a mut Option<Refusal>,
+    /// The transform of this frame (graph to screen), read by the canvas for popups.
+    pub transform: &'a mut TSTransform,
+    /// A transform to impose this frame (frame all / selected; identity in tests).
+    pub impose: Option<TSTransform>,
+    /// Node rectangles in graph space, for framing.
+    pub rects: &'a mut HashMap<NodeId, egui::Rect>,
+    /// Each pin row's rectangle (graph space): (node, is input, index).
+    pub rows: &'a mut HashMap<(NodeId, bool, usize), egui::Rect>,
+    /// Nodes to draw highlighted (the diagnostics panel's pick).
+    pub focused: Option<&'a str>,
+    pub now: f64,
+    pub search: &'a mut search::Search,
+}
+
+fn out_of(snarl: &Snarl<NodeView>, pin: &OutPin) -> Option<Out> {
+    let n = snarl.get_node(pin.id.node)?;
+    Some(Out {
+        node: n.id.clone(),
+        port: Some(n.outputs.get(pin.id.output)?.name.clone()),
+        swizzle: None,
+    })
+}
+
+fn in_of(snarl: &Snarl<NodeView>, pin: &InPin) -> Option<In> {
+    let n = snarl.get_node(pin.id.node)?;
+    Some(In {
+        node: n.id.clone(),
+        port: n.inputs.get(pin.id.input)?.name.clone(),
+    })
+}
+
+/// A literal's components.
+fn literal_values(input: Option<&Input>, default: Option<PortDefault>) -> Option<Vec<f64>> {
+    match input {
+        Some(Input::Literal(Value::Number(x))) => x.as_f64().map(|x| vec![x]),
+        Some(Input::Literal(Value::Array(v))) => v.iter().map(Value::as_f64).collect(),
+        Some(Input::Literal(Value::Bool(b))) => Some(vec![if *b { 1.0 } else { 0.0 }]),
+        Some(_) => None,
+        None => match default {
+            Some(PortDefault::Value(v)) => Some(v.to_vec()),
+            _ => None,
+        },
+    }
+}
+
+fn looks_like_colour(name: &str) -> bool {
+    ["albedo", "color", "colour", "tint", "emission"]
+        .iter()
+        .any(|w| name.contains(w))
+}
+
+fn severity_badge(ui: &mut Ui, problems: &[(Severity, String)]) {
+    let errors = problems.iter().filter(|(s, _)| *s == Severity::Error).count();
+    let warnings = problems.len() - errors;
+    let text = problems
+        .iter()
+        .map(|(s, m)| {
+            let tag = if *s == Severity::Error { "error" } else { "warning" };
+            format!("{tag}: {m}")
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    if errors > 0 {
+        ui.label(RichText::new(format!("⛔{errors}")).color(Color32::from_rgb(255, 90, 80)))
+            .on_hover_text(&text);
+    } else if warnings > 0 {
+        ui.label(RichText::new(format!("⚠{warnings}")).color(Color32::from_rgb(250, 200, 60)))
+            .on_hover_text(&text);
+    }
+}
+
+impl Viewer<'_> {
+    /// The mark of an implicit conversion at input `index`, with the swizzles that make a
+    /// truncation explicit (the compiler warns about an implicit one).
+    fn conversion_mark(
+        &mut self,
+        ui: &mut Ui,
+        view: &NodeView,
+        index: usize,
+        (node, port): (&String, usize),
+        from: Type,
+        to: Type,
+    ) {
+        use matgraph_graph::types::{Conversion, conversion};
+        let c = conversion(from, to);
+        let (Some(fw), Some(tw)) = (from.width(), to.width()) else {
+            return;
+        };
+        match c {
+            Conversion::Truncation | Conversion::NarrowingTruncation => {
+                let name = &view.inputs[index].name;
+                let masks: Vec<String> = ["rgba", "xyzw"]
+                    .iter()
+                    .map(|m| m[..usize::from(tw)].to_owned())
+                    .chain(
+                        (tw == 1)
+                            .then(|| ["g", "b", "a"].iter().take(usize::from(fw) - 1).map(|m| (*m).to_owned()))
+                            .into_iter()
+                            .flatten(),
+                    )
+                    .collect();
+                let port_name = self
+                    .doc
+                    .node(node)
+                    .and_then(|n| n.def())
+                    .and_then(|d| d.outputs.get(port))
+                    .map(|o| o.name.to_owned());
+                ui.menu_button(RichText::new("✂").color(Color32::from_rgb(250, 200, 60)), |ui| {
+                    ui.label(format!("{from} is truncated to {to}: pick the components"));
+                    for m in masks {
+                        if ui.button(format!(".{m}")).clicked() {
+                            self.intents.push(Intent::Connect {
+                                from: Out {
+                                    node: node.clone(),
+                                    port: port_name.clone(),
+                                    swizzle: Some(m),
+                                },
+                                to: In {
+                                    node: view.id.clone(),
+                                    port: name.clone(),
+                                },
+                            });
+                            ui.close();
+                        }
+                    }
+                })
+                .response
+                .on_hover_text(format!("{from} truncated to {to} (implicit: the compiler warns)"));
+            }
+            _ if fw == 1 && tw > 1 => {
+                ui.label(RichText::new("⇉").weak())
+                    .on_hover_text(format!("{from} broadcast to {to}"));
+            }
+            _ => {}
+        }
+    }
+
+    /// The inline editor of an unconnected input: a literal's components (drag values, a colour
+    /// button for colour-like inputs) and a menu to read a property instead.
+    fn inline_editor(&mut self, ui: &mut Ui, view: &NodeView, index: usize) {
+        let input = &view.inputs[index];
+        let to = In {
+            node: view.id.clone(),
+            port: input.name.clone(),
+        };
+        if let Some(mut values) = literal_values(input.input.as_ref(), input.default) {
+            let mut changed = false;
+            let colour = values.len() >= 3
+                && values.len() <= 4
+                && looks_like_colour(&input.name)
+                && input.ty.is_none_or(|t| t.elem().is_some_and(|e| e.is_float()));
+            if colour {
+                let mut rgba = [0f32; 4];
+                for (i, v) in values.iter().enumerate().take(4) {
+                    rgba[i] = *v as f32;
+                }
+                if values.len() == 3 {
+                    rgba[3] = 1.0;
+                    let mut rgb = [rgba[0], rgba[1], rgba[2]];
+                    if ui.color_edit_button_rgb(&mut rgb).changed() {
+                        values = rgb.iter().map(|&x| f64::from(x)).collect();
+                        changed = true;
+                    }
+                } else if ui.color_edit_button_rgba_unmultiplied(&mut rgba).changed() {
+                    values = rgba.iter().map(|&x| f64::from(x)).collect();
+                    changed = true;
+                }
+            }
+            let mut ended = false;
+            for v in values.iter_mut() {
+                let r = ui.add(
+                    egui::DragValue::new(v)
+                        .speed(0.01)
+                        .max_decimals(3)
+                        .min_decimals(1),
+                );
+                changed |= r.changed();
+                ended |= r.drag_stopped() || r.lost_focus();
+            }
+            if changed {
+                let value = if values.len() == 1 {
+                    serde_json::json!(values[0])
+                } else {
+                    serde_json::json!(values)
+                };
+                self.intents.push(Intent::SetInput {
+                    to: to.clone(),
+                    value,
+                });
+            }
+            if ended {
+                self.intents.push(Intent::EndEdit);
+            }
+        }
+        // Properties that this input can read (through a `property` node).
+        let names: Vec<String> = self.doc.properties().map(|(n, _)| n.to_owned()).collect();
+        if !names.is_empty() {
+            ui.menu_button("@", |ui| {
+                for name in names {
+                    if ui.button(format!("@{name}")).clicked() {
+                        self.intents.push(Intent::ReadProperty {
+                            to: to.clone(),
+                            name,
+                        });
+                        ui.close();
+                    }
+                }
+            })
+            .response
+            .on_hover_text("read a material property");
+        }
+    }
+
+    fn settings(&mut self, ui: &mut Ui, view: &NodeView) {
+        let Some(def) = view.def else {
+            let why = view.placeholder.clone().unwrap_or_default();
+            ui.label(RichText::new(why).color(Color32::from_rgb(255, 90, 80)));
+            return;
+        };
+        let properties: Vec<String> = self.doc.properties().map(|(n, _)| n.to_owned()).collect();
+        for s in def.settings {
+            let current = view.setting(s.name).cloned();
+            ui.horizontal(|ui| {
+                ui.label(s.name);
+                let push = |intents: &mut Vec<Intent>, value: Option<Value>| {
+                    intents.push(Intent::SetSetting {
+                        node: view.id.clone(),
+                        name: s.name.to_owned(),
+                        value,
+                    });
+                };
+                match s.kind {
+                    SettingKind::Choice(words) => {
+                        let text = match &current {
+                            Some(Value::String(w)) => w.clone(),
+                            _ => s.default.unwrap_or("").to_owned(),
+                        };
+                        egui::ComboBox::from_id_salt((&view.id, s.name))
+                            .selected_text(&text)
+                            .show_ui(ui, |ui| {
+                                for w in words {
+                                    if ui.selectable_label(text == *w, *w).clicked() && text != *w {
+                                        push(self.intents, Some(Value::from(*w)));
+                                    }
+                                }
+                            });
+                    }
+                    SettingKind::Number { min, max } => {
+                        let mut x = match &current {
+                            Some(v) => v.as_f64().unwrap_or(min),
+                            _ => s.default.and_then(|d| d.parse().ok()).unwrap_or(min),
+                        };
+                        let r = ui.add(egui::DragValue::new(&mut x).range(min..=max).speed(0.01));
+                        if r.changed() {
+                            push(self.intents, Some(serde_json::json!(x)));
+                        }
+                        if r.drag_stopped() || r.lost_focus() {
+                            self.intents.push(Intent::EndEdit);
+                        }
+                    }
+                    SettingKind::Type => {
+                        let text = match &current {
+                            Some(Value::String(t)) => t.clone(),
+                            _ => "(auto)".to_owned(),
+                        };
+                        egui::ComboBox::from_id_salt((&view.id, s.name))
+                            .selected_text(&text)
+                            .show_ui(ui, |ui| {
+                                if !s.required
+                                    && ui.selectable_label(current.is_none(), "(auto)").clicked()
+                                {
+                                    push(self.intents, None);
+                                }
+                                for t in type_names() {
+                                    if ui.selectable_label(text == t, &t).clicked() {
+                                        push(self.intents, Some(Value::from(t)));
+                                    }
+                                }
+                            });
+                    }
+                    SettingKind::Literal | SettingKind::Text => {
+                        let text = match &current {
+                            Some(Value::String(w)) => w.clone(),
+                            Some(v) => v.to_string(),
+                            None => String::new(),
+                        };
+                        let id = ui.id().with((&view.id, s.name, "edit"));
+                        // The text being typed lives in egui's memory until it is committed
+                        // (Enter or focus lost), so that a half-typed value is not a command.
+                        let mut buffer = ui
+                            .data_mut(|d| d.get_temp::<String>(id))
+                            .unwrap_or_else(|| text.clone());
+                        let r = ui.add(egui::TextEdit::singleline(&mut buffer).desired_width(80.0));
+                        if r.changed() {
+                            ui.data_mut(|d| d.insert_temp(id, buffer.clone()));
+                        }
+                        if r.lost_focus() {
+                            ui.data_mut(|d| d.remove::<String>(id));
+                            if buffer != text {
+                                let value = if matches!(s.kind, SettingKind::Literal) {
+                                    serde_json::from_str::<Value>(buffer.trim()).ok()
+                                } else {
+                                    Some(Value::from(buffer))
+                                };
+                                if value.is_some() {
+                                    push(self.intents, value);
+                                }
+                            }
+                        }
+                        // A text setting that names a property (`property`'s `name`): offer the
+                        // blackboard's names.
+                        if matches!(s.kind, SettingKind::Text)
+                            && s.name == "name"
+                            && !properties.is_empty()
+                        {
+                            ui.menu_button("▾", |ui| {
+                                for p in &properties {
+                                    if ui.button(p).clicked() {
+                                        push(self.intents, Some(Value::from(p.clone())));
+                                        ui.close();
+                                    }
+                                }
+                            });
+                        }
+                    }
+                }
+            });
+        }
+    }
+}
+
+/// Every value type name, for the `type` settings.
+fn type_names() -> Vec<String> {
+    let mut v = Vec::new();
+    for e in ["float", "half", "fixed", "int", "bool"] {
+        v.push(e.to_owned());
+        for w in 2..=4 {
+            v.push(format!("{e}{w}"));
+        }
+    }
+    for e in ["float", "half", "fixed"] {
+        for r in 2..=4 {
+            v.push(format!("{e}{r}x{r}"));
+        }
+    }
+    v
+}
+
+impl SnarlViewer<NodeView> for Viewer<'_> {
+    fn title(&mut self, node: &NodeView) -> String {
+        node.op.clone()
+    }
+
+    fn show_header(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeView>,
+    ) {
+        let view = &snarl[node];
+        ui.horizontal(|ui| {
+            let title = RichText::new(&view.op).strong();
+            let title = if view.placeholder.is_some() {
+                title.color(Color32::from_rgb(255, 90, 80))
+            } else {
+                title
+            };
+            let r = ui.label(title);
+            if let Some(def) = view.def {
+                r.on_hover_text(def.doc);
+            }
+            ui.label(RichText::new(&view.id).weak().small());
+            let problems: Vec<_> = view.all_problems().cloned().collect();
+            severity_badge(ui, &problems);
+        });
+    }
+
+    fn inputs(&mut self, node: &NodeView) -> usize {
+        node.inputs.len()
+    }
+
+    fn outputs(&mut self, node: &NodeView) -> usize {
+        node.outputs.len()
+    }
+
+    fn show_input(
+        &mut self,
+        pin: &InPin,
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeView>,
+    ) -> impl egui_snarl::ui::SnarlPin + 'static {
+        let view = snarl[pin.id.node].clone();
+        let index = pin.id.input;
+        let Some(input) = view.inputs.get(index) else {
+            return PinInfo::circle();
+        };
+        let shown_ty = input.ty.or(input.arriving);
+        let refused = self
+            .refusal
+            .as_ref()
+            .filter(|r| r.to.node == view.id && r.to.port == input.name && self.now - r.at < 6.0)
+            .map(|r| r.message.clone());
+        let row = ui.horizontal(|ui| {
+            let name = ui.label(&input.name);
+            ui.label(RichText::new(pins::label(input.ty)).small().weak());
+            match &input.remote {
+                Some(Remote::Node { swizzle: Some(s), .. }) => {
+                    ui.label(RichText::new(format!(".{s}")).monospace().small());
+                }
+                Some(Remote::Property { name, swizzle }) => {
+                    let text = match swizzle {
+                        Some(s) => format!("@{name}.{s}"),
+                        None => format!("@{name}"),
+                    };
+                    ui.label(RichText::new(text).monospace().color(pins::color(input.arriving)));
+                    if ui.small_button("×").on_hover_text("disconnect").clicked() {
+                        self.intents.push(Intent::Disconnect {
+                            to: In {
+                                node: view.id.clone(),
+                                port: input.name.clone(),
+                            },
+                        });
+                    }
+                }
+                Some(Remote::Node { .. }) => {}
+                None => self.inline_editor(ui, &view, index),
+            }
+            // An implicit conversion on the wire (a wider vector truncated, a scalar
+            // broadcast) is marked; a truncation offers the explicit swizzle instead.
+            if let (Some(Remote::Node { node, port, swizzle: None }), Some(from), Some(to)) =
+                (&input.remote, input.arriving, input.ty)
+            {
+                self.conversion_mark(ui, &view, index, (node, *port), from, to);
+            }
+            if !input.problems.is_empty() {
+                severity_badge(ui, &input.problems);
+            }
+            if let Some(message) = &refused {
+                ui.label(RichText::new("✖").color(Color32::from_rgb(255, 90, 80)))
+                    .on_hover_text(message);
+                name.on_hover_text(message);
+            }
+        });
+        self.rows.insert((pin.id.node, true, index), row.response.rect);
+        let colour = pins::color(shown_ty);
+        let info = if input.ty.is_some_and(Type::is_resource) {
+            PinInfo::square()
+        } else {
+            PinInfo::circle()
+        };
+        let info = info.with_fill(colour).with_wire_color(pins::color(input.arriving.or(shown_ty)));
+        if refused.is_some() {
+            info.with_stroke(egui::Stroke::new(2.0, Color32::from_rgb(255, 90, 80)))
+        } else {
+            info
+        }
+    }
+
+    fn show_output(
+        &mut self,
+        pin: &OutPin,
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeView>,
+    ) -> impl egui_snarl::ui::SnarlPin + 'static {
+        let view = &snarl[pin.id.node];
+        let Some(output) = view.outputs.get(pin.id.output) else {
+            return PinInfo::circle();
+        };
+        let row = ui.horizontal(|ui| {
+            ui.label(RichText::new(pins::label(output.ty)).small().weak());
+            ui.label(&output.name);
+        });
+        self.rows.insert((pin.id.node, false, pin.id.output), row.response.rect);
+        let colour = pins::color(output.ty);
+        let info = if output.ty.is_some_and(Type::is_resource) {
+            PinInfo::square()
+        } else {
+            PinInfo::circle()
+        };
+        info.with_fill(colour).with_wire_color(colour)
+    }
+
+    fn has_body(&mut self, node: &NodeView) -> bool {
+        node.def.is_none_or(|d| !d.settings.is_empty())
+    }
+
+    fn show_body(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeView>,
+    ) {
+        let view = snarl[node].clone();
+        ui.vertical(|ui| self.settings(ui, &view));
+    }
+
+    fn node_frame(
+        &mut self,
+        default: egui::Frame,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        snarl: &Snarl<NodeView>,
+    ) -> egui::Frame {
+        let view = &snarl[node];
+        if self.focused == Some(view.id.as_str()) {
+            default.stroke(egui::Stroke::new(2.5, Color32::from_rgb(120, 200, 255)))
+        } else if view.errors() > 0 || view.def.is_none() {
+            default.stroke(egui::Stroke::new(1.5, Color32::from_rgb(220, 70, 60)))
+        } else {
+            default
+        }
+    }
+
+    fn final_node_rect(
+        &mut self,
+        node: NodeId,
+        rect: egui::Rect,
+        _ui: &mut Ui,
+        _snarl: &mut Snarl<NodeView>,
+    ) {
+        self.rects.insert(node, rect);
+    }
+
+    fn has_node_menu(&mut self, _node: &NodeView) -> bool {
+        true
+    }
+
+    fn show_node_menu(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeView>,
+    ) {
+        let id = snarl[node].id.clone();
+        if ui.button("Duplicate (Ctrl+D)").clicked() {
+            self.intents.push(Intent::Duplicate(vec![id.clone()]));
+            ui.close();
+        }
+        if ui.button("Delete (Del)").clicked() {
+            self.intents.push(Intent::Remove(vec![id]));
+            ui.close();
+        }
+        let open = snarl.get_node_info(node).is_some_and(|n| n.open);
+        if ui.button(if open { "Collapse" } else { "Expand" }).clicked() {
+            snarl.open_node(node, !open);
+            ui.close();
+        }
+    }
+
+    fn has_graph_menu(&mut self, _pos: egui::Pos2, _snarl: &mut Snarl<NodeView>) -> bool {
+        true
+    }
+
+    fn show_graph_menu(&mut self, pos: egui::Pos2, ui: &mut Ui, _snarl: &mut Snarl<NodeView>) {
+        ui.label("Add node");
+        if let Some(op) = self.search.show(ui, None) {
+            self.intents.push(Intent::AddNode {
+                op,
+                pos: (pos.x, pos.y),
+                from: None,
+                to: None,
+            });
+            ui.close();
+        }
+    }
+
+    fn has_dropped_wire_menu(&mut self, _src: AnyPins, _snarl: &mut Snarl<NodeView>) -> bool {
+        true
+    }
+
+    fn show_dropped_wire_menu(
+        &mut self,
+        pos: egui::Pos2,
+        ui: &mut Ui,
+        src: AnyPins,
+        snarl: &mut Snarl<NodeView>,
+    ) {
+        let (from, to) = match src {
+            AnyPins::Out(pins) => (
+                pins.first().and_then(|p| out_of(snarl, &snarl.out_pin(*p))),
+                None,
+            ),
+            AnyPins::In(pins) => (
+                None,
+                pins.first().and_then(|p| in_of(snarl, &snarl.in_pin(*p))),
+            ),
+        };
+        let filter = match src {
+            AnyPins::Out(pins) => search::WireFilter::FromOutput(
+                pins.first()
+                    .and_then(|p| snarl.get_node(p.node)?.outputs.get(p.output)?.ty),
+            ),
+            AnyPins::In(pins) => search::WireFilter::IntoInput(pins.first().and_then(|p| {
+                let input = snarl.get_node(p.node)?.inputs.get(p.input)?;
+                input.ty
+            })),
+        };
+        ui.label("Add a connected node");
+        if let Some(op) = self.search.show(ui, Some(filter)) {
+            self.intents.push(Intent::AddNode {
+                op,
+                pos: (pos.x, pos.y),
+                from,
+                to,
+            });
+            ui.close();
+        }
+    }
+
+    fn connect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<NodeView>) {
+        let (Some(from), Some(to)) = (out_of(snarl, from), in_of(snarl, to)) else {
+            return;
+        };
+        match (self.can_connect)(&from, &to) {
+            Ok(()) => self.intents.push(Intent::Connect { from, to }),
+            Err(message) => {
+                *self.refusal = Some(Refusal {
+                    to,
+                    message,
+                    at: self.now,
+                })
+            }
+        }
+    }
+
+    fn disconnect(&mut self, _from: &OutPin, to: &InPin, snarl: &mut Snarl<NodeView>) {
+        if let Some(to) = in_of(snarl, to) {
+            self.intents.push(Intent::Disconnect { to });
+        }
+    }
+
+    fn drop_inputs(&mut self, pin: &InPin, snarl: &mut Snarl<NodeView>) {
+        if let Some(to) = in_of(snarl, pin) {
+            self.intents.push(Intent::Disconnect { to });
+        }
+    }
+
+    fn drop_outputs(&mut self, pin: &OutPin, snarl: &mut Snarl<NodeView>) {
+        for remote in &pin.remotes {
+            if let Some(to) = in_of(snarl, &snarl.in_pin(*remote)) {
+                self.intents.push(Intent::Disconnect { to });
+            }
+        }
+    }
+
+    fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<NodeView>) {
+        if let Some(t) = self.impose {
+            *to_global = t;
+        }
+        *self.transform = *to_global;
+    }
+}
