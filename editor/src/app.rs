@@ -166,7 +166,7 @@ impl EditorApp {
         }
         if let Some(path) = dropped
             .into_iter()
-            .filter_map(|f| f.path)
+            .map(|f| f.path().to_path_buf())
             .find(|p| p.extension().is_some_and(|e| e == "json"))
         {
             self.request(Pending::Open(path));
