@@ -63,6 +63,7 @@ impl EditorApp {
                 ui.label(&self.session.status);
             });
         });
+        self.panels.selection = self.canvas.selected(&ctx);
         self.panels.show(ui, &mut self.session, self.gpu.as_ref());
         egui::CentralPanel::default().show(ui, |ui| {
             self.canvas.show(ui, &mut self.session);

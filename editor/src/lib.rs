@@ -12,6 +12,8 @@
 
 pub mod app;
 pub mod canvas;
+pub mod compile;
+pub mod headless;
 pub mod launch;
 pub mod panels;
 pub mod session;

@@ -19,6 +19,9 @@ pub struct Panels {
     pub code: code::Code,
     pub diagnostics: diagnostics::DiagnosticsPanel,
     pub recovery: recovery::Recovery,
+    /// The canvas's selected nodes (document ids), set by the app before each frame: the code
+    /// panel highlights their lines.
+    pub selection: Vec<String>,
 }
 
 impl Panels {
@@ -29,6 +32,7 @@ impl Panels {
             code: code::Code::default(),
             diagnostics: diagnostics::DiagnosticsPanel::default(),
             recovery: recovery::Recovery::default(),
+            selection: Vec::new(),
         }
     }
 
@@ -37,19 +41,30 @@ impl Panels {
         self.recovery.show(ui, session);
         egui::Panel::left("blackboard")
             .resizable(true)
-            .default_size(240.0)
+            .default_size(260.0)
             .show(ui, |ui| self.blackboard.show(ui, session));
+        let mut focus = None;
         egui::Panel::right("preview")
             .resizable(true)
-            .default_size(320.0)
+            .default_size(340.0)
             .show(ui, |ui| {
                 self.preview.show(ui, session, gpu);
                 ui.separator();
-                self.code.show(ui, session);
+                focus = self
+                    .code
+                    .show(ui, self.preview.last_good.as_ref(), &self.selection);
             });
         egui::Panel::bottom("diagnostics")
             .resizable(true)
             .default_size(120.0)
-            .show(ui, |ui| self.diagnostics.show(ui, session));
+            .show(ui, |ui| {
+                let list = diagnostics::merged(&session.diagnostics, &self.preview.last_diagnostics);
+                if let Some(n) = self.diagnostics.show(ui, &list) {
+                    focus = Some(n);
+                }
+            });
+        if let Some(n) = focus {
+            session.requests.push(crate::session::Request::FocusNode(n));
+        }
     }
 }

@@ -362,3 +362,14 @@ fn merge_changes(changes: &mut Vec<Change>, more: Vec<Change>) {
         changes.push(c);
     }
 }
+
+impl Session {
+    /// A session over a document that is not what its file holds (restored from the editor's
+    /// recovery file): dirty until [`mark_saved`](Self::mark_saved), with an empty history.
+    pub fn unsaved(doc: Doc) -> Session {
+        let mut s = Session::new(doc);
+        // No state ever has this number, so the session stays dirty until it is saved.
+        s.saved_state = u64::MAX;
+        s
+    }
+}

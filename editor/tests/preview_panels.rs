@@ -1,0 +1,175 @@
+//! The master preview inside the editor, on the window's own wgpu device (lavapipe in CI): an
+//! edit changes its pixels, undo restores them, a property slider changes them without a new
+//! pipeline, and the blackboard's slider drag is one undo step.
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use matgraph_editor::{EditorApp, Session};
+use matgraph_graph::edit::{Command, InPort, OutPort};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+fn example(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(name)
+}
+
+/// The editor on a wgpu harness, or `None` (with the reason on standard error) when this
+/// machine has no adapter and MATGRAPH_REQUIRE_GPU is not set.
+fn gpu_harness(name: &str) -> Option<Harness<'static, EditorApp>> {
+    if !matgraph_preview::gpu_test::available() {
+        assert!(
+            std::env::var_os("MATGRAPH_REQUIRE_GPU").is_none(),
+            "MATGRAPH_REQUIRE_GPU is set and there is no adapter"
+        );
+        eprintln!("skipped: no GPU adapter ({})", matgraph_preview::INSTALL_HINT);
+        return None;
+    }
+    let session = Session::open(&example(name)).expect("the example opens");
+    let mut h = Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .wgpu()
+        .build_eframe(move |cc| {
+            let mut app = EditorApp::new(session, cc.wgpu_render_state.clone());
+            app.canvas.identity_transform = true;
+            app
+        });
+    settle(&mut h);
+    Some(h)
+}
+
+/// Steps until the preview has no compile in flight and has drawn the result.
+fn settle(h: &mut Harness<'static, EditorApp>) {
+    let start = Instant::now();
+    loop {
+        h.step();
+        let p = &h.state().panels.preview;
+        if !p.compiling() && p.pipelines_built() > 0 && p.image_rect.is_some() {
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(120), "the compile never finished");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    h.run_steps(2);
+}
+
+/// The preview's pixels as they are on screen.
+fn preview_pixels(h: &mut Harness<'static, EditorApp>) -> Vec<u8> {
+    let rect = h.state().panels.preview.image_rect.expect("the preview is shown");
+    let image = h.render().expect("the harness renders");
+    let ppp = h.ctx.pixels_per_point();
+    let (x0, y0) = ((rect.min.x * ppp) as u32, (rect.min.y * ppp) as u32);
+    let (x1, y1) = ((rect.max.x * ppp) as u32, (rect.max.y * ppp) as u32);
+    let mut out = Vec::new();
+    for y in y0..y1.min(image.height()) {
+        for x in x0..x1.min(image.width()) {
+            out.extend_from_slice(&image.get_pixel(x, y).0);
+        }
+    }
+    assert!(!out.is_empty());
+    out
+}
+
+fn differing(a: &[u8], b: &[u8]) -> usize {
+    a.chunks(4).zip(b.chunks(4)).filter(|(p, q)| p != q).count()
+}
+
+#[test]
+fn an_edit_changes_the_preview_and_undo_restores_it() {
+    let Some(mut h) = gpu_harness("blinn_phong_by_hand.json") else {
+        return;
+    };
+    let before = preview_pixels(&mut h);
+    let pipelines = h.state().panels.preview.pipelines_built();
+    // Albedo from the diffuse term alone: no ambient, no specular.
+    h.state_mut()
+        .session
+        .apply(Command::Connect {
+            from: OutPort::node("i_diffuse"),
+            to: InPort::new("out", "albedo"),
+        })
+        .expect("the connection is allowed");
+    settle(&mut h);
+    assert_eq!(h.state().panels.preview.pipelines_built(), pipelines + 1);
+    let edited = preview_pixels(&mut h);
+    assert!(
+        differing(&before, &edited) > 100,
+        "the preview did not change after the edit"
+    );
+    h.state_mut().session.undo();
+    settle(&mut h);
+    let undone = preview_pixels(&mut h);
+    assert_eq!(differing(&before, &undone), 0, "undo did not restore the preview");
+}
+
+#[test]
+fn a_property_slider_changes_the_pixels_with_no_new_pipeline_in_one_undo_step() {
+    let Some(mut h) = gpu_harness("blinn_phong_by_hand.json") else {
+        return;
+    };
+    let before = preview_pixels(&mut h);
+    let pipelines = h.state().panels.preview.pipelines_built();
+    let undo_steps_before = h.state().session.edit.can_undo();
+    assert!(!undo_steps_before);
+    // Drag the shininess slider from its middle to its left end, in several frames.
+    let rect = h.get_by_label("_Shininess").rect();
+    let (a, b) = (rect.center(), egui::pos2(rect.left() + 2.0, rect.center().y));
+    h.hover_at(a);
+    h.step();
+    h.drag_at(a);
+    h.step();
+    for t in [0.25f32, 0.5, 0.75, 1.0] {
+        h.hover_at(a + (b - a) * t);
+        h.step();
+    }
+    h.drop_at(b);
+    h.run_steps(3);
+    let value = h
+        .state()
+        .session
+        .doc()
+        .property("_Shininess")
+        .and_then(|d| d.get("default"))
+        .and_then(|v| v.as_f64())
+        .expect("a number");
+    assert!(value < 64.0, "the slider did not move: {value}");
+    settle(&mut h);
+    let after = preview_pixels(&mut h);
+    assert!(differing(&before, &after) > 50, "the highlight did not change");
+    assert_eq!(
+        h.state().panels.preview.pipelines_built(),
+        pipelines,
+        "a value change built a pipeline"
+    );
+    // The whole drag is one step: one undo gives the default back.
+    assert_eq!(h.state().session.edit.undo_label(), Some("change property value"));
+    h.state_mut().session.undo();
+    assert!(!h.state().session.edit.can_undo(), "the drag took more than one undo step");
+    settle(&mut h);
+    assert_eq!(differing(&before, &preview_pixels(&mut h)), 0);
+    assert_eq!(h.state().panels.preview.pipelines_built(), pipelines);
+}
+
+#[test]
+fn a_graph_with_errors_keeps_the_last_good_preview() {
+    let Some(mut h) = gpu_harness("blinn_phong_by_hand.json") else {
+        return;
+    };
+    let before = preview_pixels(&mut h);
+    let pipelines = h.state().panels.preview.pipelines_built();
+    // A cycle: the document is rejected by the checker.
+    h.state_mut()
+        .session
+        .apply(Command::Connect {
+            from: OutPort::node("sum"),
+            to: InPort::new("k_diffuse", "a"),
+        })
+        .ok();
+    settle(&mut h);
+    if h.state().session.diagnostics.has_errors() {
+        assert_eq!(h.state().panels.preview.pipelines_built(), pipelines);
+        assert_eq!(differing(&before, &preview_pixels(&mut h)), 0);
+        assert!(!h.state().panels.preview.status.is_empty());
+    }
+}
