@@ -89,10 +89,11 @@ pub fn run(path: Option<&Path>) -> Result<(), LaunchError> {
         "matgraph",
         options,
         Box::new(move |cc| {
-            Ok(Box::new(EditorApp::new(
-                session,
-                cc.wgpu_render_state.clone(),
-            )))
+            let mut app = EditorApp::new(session, cc.wgpu_render_state.clone());
+            // The window autosaves and offers recovery; test harnesses leave it off so that
+            // no recovery file lands beside the examples they edit.
+            app.panels.recovery.enabled = true;
+            Ok(Box::new(app))
         }),
     )
     .map_err(|e| match e {

@@ -328,6 +328,9 @@ pub struct Recovery {
     /// The document (`Session::version().0`) and file the autosaver follows.
     following: Option<(u64, Option<PathBuf>)>,
     offer: Option<Pending>,
+    /// Off by default: `launch::run` turns it on for the window (an egui_kittest harness of
+    /// the app would otherwise write recovery files beside the examples its tests edit).
+    pub enabled: bool,
 }
 
 impl Default for Recovery {
@@ -336,12 +339,16 @@ impl Default for Recovery {
             autosave: Autosave::new(None),
             following: None,
             offer: None,
+            enabled: false,
         }
     }
 }
 
 impl Recovery {
     pub fn show(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        if !self.enabled {
+            return;
+        }
         let ctx = ui.ctx().clone();
         let (generation, revision) = session.version();
         let following = (generation, session.path.clone());
