@@ -22,7 +22,10 @@ fn a_killed_editor_is_recovered_on_the_next_start() {
 
     let mut child = matgraph()
         .args(["edit", file.to_str().unwrap()])
-        .env("MATGRAPH_EDITOR_SCRIPT", "set-property _Shininess 7\nidle 600")
+        .env(
+            "MATGRAPH_EDITOR_SCRIPT",
+            "set-property _Shininess 7\nidle 600",
+        )
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -35,14 +38,19 @@ fn a_killed_editor_is_recovered_on_the_next_start() {
     // The autosave writes within its delay; a loaded machine may take longer, so wait for the
     // file (the figure is printed, not asserted).
     while !recovery.exists() {
-        assert!(edited.elapsed() < Duration::from_secs(30), "no recovery file");
+        assert!(
+            edited.elapsed() < Duration::from_secs(30),
+            "no recovery file"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     eprintln!("recovery file after {:?}", edited.elapsed());
     child.kill().expect("SIGKILL"); // Child::kill sends SIGKILL on Unix.
     child.wait().unwrap();
     assert!(
-        std::fs::read_to_string(&file).unwrap().contains("\"default\": 64"),
+        std::fs::read_to_string(&file)
+            .unwrap()
+            .contains("\"default\": 64"),
         "the file itself was not saved"
     );
 
@@ -52,11 +60,22 @@ fn a_killed_editor_is_recovered_on_the_next_start() {
         .output()
         .expect("matgraph starts again");
     let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let mut lines = stdout.lines();
-    assert!(lines.next().unwrap().starts_with("recovery: offered"), "{stdout}");
+    assert!(
+        lines.next().unwrap().starts_with("recovery: offered"),
+        "{stdout}"
+    );
     assert_eq!(lines.next(), Some("restored"));
-    assert_eq!(lines.next(), Some("dirty true"), "a restored document is unsaved");
+    assert_eq!(
+        lines.next(),
+        Some("dirty true"),
+        "a restored document is unsaved"
+    );
     let doc = lines.collect::<Vec<_>>().join("\n");
     assert!(
         doc.contains("\"_Shininess\"") && doc.contains("\"default\": 7"),
@@ -72,7 +91,10 @@ fn saving_removes_the_recovery_file() {
     std::fs::copy(src, &file).unwrap();
     let run = matgraph()
         .args(["edit", file.to_str().unwrap()])
-        .env("MATGRAPH_EDITOR_SCRIPT", "set-property _Shininess 9\nidle 1.5\nsave\nrecovery")
+        .env(
+            "MATGRAPH_EDITOR_SCRIPT",
+            "set-property _Shininess 9\nidle 1.5\nsave\nrecovery",
+        )
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);

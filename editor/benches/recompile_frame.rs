@@ -35,7 +35,10 @@ fn main() {
     let start = Instant::now();
     while h.state().panels.preview.pipelines_built() == 0 || h.state().panels.preview.compiling() {
         h.step();
-        assert!(start.elapsed() < Duration::from_secs(120), "no first compile");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no first compile"
+        );
     }
     h.run_steps(20);
 
@@ -72,7 +75,10 @@ fn main() {
                 break;
             }
             busy.push(took);
-            assert!(began.elapsed() < Duration::from_secs(60), "the compile never finished");
+            assert!(
+                began.elapsed() < Duration::from_secs(60),
+                "the compile never finished"
+            );
         }
         compile_times.push(began.elapsed());
     }

@@ -61,7 +61,9 @@ pub fn run(file: Option<&Path>, script: &str, out: &mut dyn Write) -> Result<(),
             }
             "undo" => say(format!("undo {}", session.undo())),
             "idle" => {
-                let secs: f64 = rest.parse().map_err(|_| format!("`{line}`: idle SECONDS"))?;
+                let secs: f64 = rest
+                    .parse()
+                    .map_err(|_| format!("`{line}`: idle SECONDS"))?;
                 let end = Instant::now() + Duration::from_secs_f64(secs);
                 let mut announced = None;
                 while Instant::now() < end {

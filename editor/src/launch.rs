@@ -59,7 +59,8 @@ pub fn run(path: Option<&Path>) -> Result<(), LaunchError> {
     // Tests of the process (SIGKILL, the next start) run the session without a window.
     if let Some(script) = std::env::var_os(crate::headless::SCRIPT_VAR) {
         let script = script.to_string_lossy();
-        return crate::headless::run(path, &script, &mut std::io::stdout()).map_err(LaunchError::Open);
+        return crate::headless::run(path, &script, &mut std::io::stdout())
+            .map_err(LaunchError::Open);
     }
     if !display_available() {
         return Err(LaunchError::NoDisplay);

@@ -23,7 +23,10 @@ fn gpu_harness(name: &str) -> Option<Harness<'static, EditorApp>> {
             std::env::var_os("MATGRAPH_REQUIRE_GPU").is_none(),
             "MATGRAPH_REQUIRE_GPU is set and there is no adapter"
         );
-        eprintln!("skipped: no GPU adapter ({})", matgraph_preview::INSTALL_HINT);
+        eprintln!(
+            "skipped: no GPU adapter ({})",
+            matgraph_preview::INSTALL_HINT
+        );
         return None;
     }
     let session = Session::open(&example(name)).expect("the example opens");
@@ -48,7 +51,10 @@ fn settle(h: &mut Harness<'static, EditorApp>) {
         if !p.compiling() && p.pipelines_built() > 0 && p.image_rect.is_some() {
             break;
         }
-        assert!(start.elapsed() < Duration::from_secs(120), "the compile never finished");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the compile never finished"
+        );
         std::thread::sleep(Duration::from_millis(10));
     }
     h.run_steps(2);
@@ -56,7 +62,12 @@ fn settle(h: &mut Harness<'static, EditorApp>) {
 
 /// The preview's pixels as they are on screen.
 fn preview_pixels(h: &mut Harness<'static, EditorApp>) -> Vec<u8> {
-    let rect = h.state().panels.preview.image_rect.expect("the preview is shown");
+    let rect = h
+        .state()
+        .panels
+        .preview
+        .image_rect
+        .expect("the preview is shown");
     let image = h.render().expect("the harness renders");
     let ppp = h.ctx.pixels_per_point();
     let (x0, y0) = ((rect.min.x * ppp) as u32, (rect.min.y * ppp) as u32);
@@ -100,7 +111,11 @@ fn an_edit_changes_the_preview_and_undo_restores_it() {
     h.state_mut().session.undo();
     settle(&mut h);
     let undone = preview_pixels(&mut h);
-    assert_eq!(differing(&before, &undone), 0, "undo did not restore the preview");
+    assert_eq!(
+        differing(&before, &undone),
+        0,
+        "undo did not restore the preview"
+    );
 }
 
 #[test]
@@ -114,7 +129,10 @@ fn a_property_slider_changes_the_pixels_with_no_new_pipeline_in_one_undo_step() 
     assert!(!undo_steps_before);
     // Drag the shininess slider from its middle to its left end, in several frames.
     let rect = h.get_by_label("_Shininess").rect();
-    let (a, b) = (rect.center(), egui::pos2(rect.left() + 2.0, rect.center().y));
+    let (a, b) = (
+        rect.center(),
+        egui::pos2(rect.left() + 2.0, rect.center().y),
+    );
     h.hover_at(a);
     h.step();
     h.drag_at(a);
@@ -136,16 +154,25 @@ fn a_property_slider_changes_the_pixels_with_no_new_pipeline_in_one_undo_step() 
     assert!(value < 64.0, "the slider did not move: {value}");
     settle(&mut h);
     let after = preview_pixels(&mut h);
-    assert!(differing(&before, &after) > 50, "the highlight did not change");
+    assert!(
+        differing(&before, &after) > 50,
+        "the highlight did not change"
+    );
     assert_eq!(
         h.state().panels.preview.pipelines_built(),
         pipelines,
         "a value change built a pipeline"
     );
     // The whole drag is one step: one undo gives the default back.
-    assert_eq!(h.state().session.edit.undo_label(), Some("change property value"));
+    assert_eq!(
+        h.state().session.edit.undo_label(),
+        Some("change property value")
+    );
     h.state_mut().session.undo();
-    assert!(!h.state().session.edit.can_undo(), "the drag took more than one undo step");
+    assert!(
+        !h.state().session.edit.can_undo(),
+        "the drag took more than one undo step"
+    );
     settle(&mut h);
     assert_eq!(differing(&before, &preview_pixels(&mut h)), 0);
     assert_eq!(h.state().panels.preview.pipelines_built(), pipelines);

@@ -8,8 +8,8 @@
 //! released, so a whole drag is one undo step. A value change is not a graph change: the
 //! preview rewrites its uniform buffer and builds no pipeline.
 
-use eframe::egui;
 use crate::session::Session;
+use eframe::egui;
 use matgraph_graph::edit::{Command, property_template};
 use serde_json::{Value, json};
 use std::collections::HashMap;
@@ -17,8 +17,24 @@ use std::path::{Path, PathBuf};
 
 /// The types the "type" menu offers, in the order the spec lists them.
 pub const TYPES: &[&str] = &[
-    "range", "color", "vector", "float", "float2", "float3", "float4", "half", "half2", "half3",
-    "half4", "fixed", "fixed2", "fixed3", "fixed4", "float4x4", "texture2d", "texturecube",
+    "range",
+    "color",
+    "vector",
+    "float",
+    "float2",
+    "float3",
+    "float4",
+    "half",
+    "half2",
+    "half3",
+    "half4",
+    "fixed",
+    "fixed2",
+    "fixed3",
+    "fixed4",
+    "float4x4",
+    "texture2d",
+    "texturecube",
 ];
 
 /// Built-in texture defaults.
@@ -89,7 +105,11 @@ impl Blackboard {
         file: Option<&Path>,
         commands: &mut Vec<Command>,
     ) {
-        let ty = decl.get("type").and_then(Value::as_str).unwrap_or("?").to_owned();
+        let ty = decl
+            .get("type")
+            .and_then(Value::as_str)
+            .unwrap_or("?")
+            .to_owned();
         ui.horizontal(|ui| {
             match &mut self.renaming {
                 Some((from, text)) if from == name => {
@@ -108,7 +128,10 @@ impl Blackboard {
                 }
                 _ => {
                     if ui
-                        .add(egui::Label::new(egui::RichText::new(name).strong()).sense(egui::Sense::click()))
+                        .add(
+                            egui::Label::new(egui::RichText::new(name).strong())
+                                .sense(egui::Sense::click()),
+                        )
                         .on_hover_text("double-click to rename")
                         .double_clicked()
                     {
@@ -131,7 +154,11 @@ impl Blackboard {
                     ty: chosen,
                 });
             }
-            if ui.add_enabled(index > 0, egui::Button::new("⬆")).on_hover_text("move up").clicked() {
+            if ui
+                .add_enabled(index > 0, egui::Button::new("⬆"))
+                .on_hover_text("move up")
+                .clicked()
+            {
                 commands.push(Command::MoveProperty {
                     name: name.to_owned(),
                     index: index - 1,
@@ -147,7 +174,11 @@ impl Blackboard {
                     index: index + 1,
                 });
             }
-            if ui.button("🗑").on_hover_text("delete (inputs reading it are emptied)").clicked() {
+            if ui
+                .button("🗑")
+                .on_hover_text("delete (inputs reading it are emptied)")
+                .clicked()
+            {
                 commands.push(Command::RemoveProperty {
                     name: name.to_owned(),
                 });
@@ -189,7 +220,9 @@ impl Blackboard {
             }
             _ => {
                 let mut v = Vec::new();
-                let nested = default.as_array().is_some_and(|a| a.iter().any(Value::is_array));
+                let nested = default
+                    .as_array()
+                    .is_some_and(|a| a.iter().any(Value::is_array));
                 collect(&default, &mut v);
                 let mut changed = false;
                 ui.horizontal_wrapped(|ui| {
@@ -202,7 +235,11 @@ impl Blackboard {
                         json!(v[0])
                     } else if nested {
                         let side = (v.len() as f64).sqrt() as usize;
-                        json!(v.chunks(side.max(1)).map(|r| r.to_vec()).collect::<Vec<_>>())
+                        json!(
+                            v.chunks(side.max(1))
+                                .map(|r| r.to_vec())
+                                .collect::<Vec<_>>()
+                        )
                     } else {
                         json!(v)
                     };
@@ -252,7 +289,10 @@ impl Blackboard {
             let path = base.join(&current);
             match self.thumbnail(ui.ctx(), &path) {
                 Some(t) => {
-                    ui.add(egui::Image::new((t.id(), egui::vec2(48.0, 48.0))).alt_text("texture thumbnail"));
+                    ui.add(
+                        egui::Image::new((t.id(), egui::vec2(48.0, 48.0)))
+                            .alt_text("texture thumbnail"),
+                    );
                 }
                 None => {
                     ui.colored_label(
@@ -272,15 +312,22 @@ impl Blackboard {
         {
             return t.clone();
         }
-        let t = matgraph_preview::load_png(path, true).ok().and_then(|data| {
-            let texels: Vec<u8> = data.levels.first()?.iter().flatten().copied().collect();
-            let image = egui::ColorImage::from_rgba_unmultiplied(
-                [data.width as usize, data.height as usize],
-                &texels,
-            );
-            Some(ctx.load_texture(path.display().to_string(), image, egui::TextureOptions::LINEAR))
-        });
-        self.thumbnails.insert(path.to_path_buf(), (modified, t.clone()));
+        let t = matgraph_preview::load_png(path, true)
+            .ok()
+            .and_then(|data| {
+                let texels: Vec<u8> = data.levels.first()?.iter().flatten().copied().collect();
+                let image = egui::ColorImage::from_rgba_unmultiplied(
+                    [data.width as usize, data.height as usize],
+                    &texels,
+                );
+                Some(ctx.load_texture(
+                    path.display().to_string(),
+                    image,
+                    egui::TextureOptions::LINEAR,
+                ))
+            });
+        self.thumbnails
+            .insert(path.to_path_buf(), (modified, t.clone()));
         t
     }
 
@@ -315,7 +362,9 @@ impl Blackboard {
                         self.new_name.clear();
                         self.message = None;
                     }
-                    None => self.message = Some(format!("no template for {}", TYPES[self.new_type])),
+                    None => {
+                        self.message = Some(format!("no template for {}", TYPES[self.new_type]))
+                    }
                 }
             }
         });

@@ -107,11 +107,17 @@ impl Code {
             .position(|n| n.as_ref().is_some_and(|n| selected.contains(n)));
         let id = ui.id().with("code scrolled to");
         let last: Option<Vec<String>> = ui.data(|d| d.get_temp(id));
-        let scroll_to = (last.as_deref() != Some(selected)).then_some(first_selected).flatten();
+        let scroll_to = (last.as_deref() != Some(selected))
+            .then_some(first_selected)
+            .flatten();
         ui.data_mut(|d| d.insert_temp(id, selected.to_vec()));
-        let mut area = egui::ScrollArea::both().id_salt("code").auto_shrink([false, false]);
+        let mut area = egui::ScrollArea::both()
+            .id_salt("code")
+            .auto_shrink([false, false]);
         if let Some(i) = scroll_to {
-            area = area.vertical_scroll_offset((i as f32 - 3.0).max(0.0) * (row_height + ui.spacing().item_spacing.y));
+            area = area.vertical_scroll_offset(
+                (i as f32 - 3.0).max(0.0) * (row_height + ui.spacing().item_spacing.y),
+            );
         }
         area.show_rows(ui, row_height, lines.len(), |ui, range| {
             for i in range {
@@ -127,7 +133,8 @@ impl Code {
                 }
                 let r = ui.add(label);
                 if let Some(n) = node {
-                    let r = r.on_hover_text(format!("generated for node `{n}`: click to select it"));
+                    let r =
+                        r.on_hover_text(format!("generated for node `{n}`: click to select it"));
                     if r.clicked() {
                         clicked = Some(n.clone());
                     }

@@ -58,7 +58,8 @@ impl Panels {
             .resizable(true)
             .default_size(120.0)
             .show(ui, |ui| {
-                let list = diagnostics::merged(&session.diagnostics, &self.preview.last_diagnostics);
+                let list =
+                    diagnostics::merged(&session.diagnostics, &self.preview.last_diagnostics);
                 if let Some(n) = self.diagnostics.show(ui, &list) {
                     focus = Some(n);
                 }

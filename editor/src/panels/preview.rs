@@ -13,10 +13,10 @@
 //! their difference, rendered on a thread of its own (it takes a while on big images).
 
 use crate::compile::{CompileWorker, Compiled, IDLE_DELAY, Job};
+use crate::session::Session;
 use eframe::egui;
 use eframe::egui_wgpu::RenderState;
 use matgraph_codegen::{Precision, Shader};
-use crate::session::Session;
 use matgraph_graph::edit::Doc;
 use matgraph_graph::eval::Emulation;
 use matgraph_graph::{Diagnostics, Material, PropertyType};
@@ -184,7 +184,9 @@ impl Preview {
 
     /// Render pipelines created so far (one per installed material; value changes add none).
     pub fn pipelines_built(&self) -> u64 {
-        self.gpu.as_ref().map_or(0, |g| g.renderer.pipelines_built())
+        self.gpu
+            .as_ref()
+            .map_or(0, |g| g.renderer.pipelines_built())
     }
 
     /// A compile of the newest graph is under way.
@@ -201,7 +203,9 @@ impl Preview {
     /// uniform buffer. Called by [`Preview::show`] once per frame.
     pub fn sync(&mut self, session: &Session, pointer_down: bool) {
         // A drag ended with a compile still waiting for its idle delay: start it now.
-        if self.pointer_was_down && !pointer_down && self.worker.busy()
+        if self.pointer_was_down
+            && !pointer_down
+            && self.worker.busy()
             && let Some(job) = &self.last_job
         {
             self.worker.request(Job {
@@ -446,7 +450,8 @@ impl Preview {
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y) as f64;
             if scroll != 0.0 {
-                self.orbit.distance = (self.orbit.distance * (-scroll * 0.002).exp()).clamp(1.5, 12.0);
+                self.orbit.distance =
+                    (self.orbit.distance * (-scroll * 0.002).exp()).clamp(1.5, 12.0);
                 self.needs_draw = true;
             }
         }
@@ -503,7 +508,11 @@ impl Preview {
         let scene = self.scene();
         let mut h = std::collections::hash_map::DefaultHasher::new();
         good.revision.hash(&mut h);
-        format!("{scene:?}{:?}{:?}{:?}", self.mesh, self.values, self.precision).hash(&mut h);
+        format!(
+            "{scene:?}{:?}{:?}{:?}",
+            self.mesh, self.values, self.precision
+        )
+        .hash(&mut h);
         let key = h.finish();
         if self.reference_state.key == key {
             return;
@@ -561,16 +570,22 @@ impl Preview {
                     r.pending = None;
                 }
                 Ok(_) => r.pending = None,
-                Err(mpsc::TryRecvError::Empty) => ui.ctx().request_repaint_after(Duration::from_millis(50)),
+                Err(mpsc::TryRecvError::Empty) => {
+                    ui.ctx().request_repaint_after(Duration::from_millis(50))
+                }
                 Err(mpsc::TryRecvError::Disconnected) => r.pending = None,
             }
         }
         ui.horizontal(|ui| {
             if let Some(t) = &r.cpu {
-                ui.add(egui::Image::new((t.id(), egui::vec2(side, side))).alt_text("reference render"));
+                ui.add(
+                    egui::Image::new((t.id(), egui::vec2(side, side))).alt_text("reference render"),
+                );
             }
             if let Some(t) = &r.diff {
-                ui.add(egui::Image::new((t.id(), egui::vec2(side, side))).alt_text("difference image"));
+                ui.add(
+                    egui::Image::new((t.id(), egui::vec2(side, side))).alt_text("difference image"),
+                );
             }
         });
         match (r.stats, &r.pending) {

@@ -23,7 +23,11 @@ pub const AUTOSAVE_DELAY: Duration = Duration::from_millis(500);
 /// The folder of untitled graphs' recovery files: `MATGRAPH_RECOVERY_DIR`, else
 /// `$XDG_STATE_HOME/matgraph`, else `~/.local/state/matgraph`, else the temporary folder.
 pub fn recovery_dir() -> PathBuf {
-    let env = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let env = |k: &str| {
+        std::env::var_os(k)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
     if let Some(d) = env("MATGRAPH_RECOVERY_DIR") {
         return d;
     }
@@ -262,10 +266,16 @@ mod tests {
         std::fs::write(&file, "{}").unwrap();
         let mut a = Autosave::new(Some(&file));
         let t0 = Instant::now();
-        assert!(a.tick(t0, 1, true, || "edited".into()).is_some(), "too early");
+        assert!(
+            a.tick(t0, 1, true, || "edited".into()).is_some(),
+            "too early"
+        );
         assert!(!a.path().exists());
         a.tick(t0 + AUTOSAVE_DELAY, 1, true, || "edited".into());
-        assert!(matches!(a.flush(Duration::from_secs(10)), Some(Written::Ok { revision: 1, .. })));
+        assert!(matches!(
+            a.flush(Duration::from_secs(10)),
+            Some(Written::Ok { revision: 1, .. })
+        ));
         assert_eq!(std::fs::read_to_string(a.path()).unwrap(), "edited");
         // Newer than the file and different: offered.
         let p = pending(Some(&file)).expect("offered");
@@ -355,7 +365,10 @@ impl Recovery {
         if self.following.as_ref() != Some(&following) {
             // Another document, or the same saved under another name. A new document with a
             // recovery file is offered it first; a Save As is not (its file was just written).
-            let same_doc = self.following.as_ref().is_some_and(|(g, _)| *g == generation);
+            let same_doc = self
+                .following
+                .as_ref()
+                .is_some_and(|(g, _)| *g == generation);
             self.autosave.set_file(session.path.as_deref());
             self.offer = if same_doc {
                 None
@@ -377,8 +390,12 @@ impl Recovery {
                     // The restored document is this one: no second offer.
                     self.following = Some((session.version().0, session.path.clone()));
                     match restored {
-                        Ok(()) => session.status = format!("restored from {}", offer.path.display()),
-                        Err(e) => session.status = format!("cannot restore {}: {e}", offer.path.display()),
+                        Ok(()) => {
+                            session.status = format!("restored from {}", offer.path.display())
+                        }
+                        Err(e) => {
+                            session.status = format!("cannot restore {}: {e}", offer.path.display())
+                        }
                     }
                     self.offer = None;
                 }
@@ -391,9 +408,12 @@ impl Recovery {
         }
         let (_, revision_now) = session.version();
         let _ = revision;
-        if let Some(after) = self.autosave.tick(Instant::now(), revision_now, session.dirty(), || {
-            session.edit.save_text()
-        }) {
+        if let Some(after) =
+            self.autosave
+                .tick(Instant::now(), revision_now, session.dirty(), || {
+                    session.edit.save_text()
+                })
+        {
             ctx.request_repaint_after(after);
         }
         if let Some(Written::Failed { path, why }) = &self.autosave.last {
