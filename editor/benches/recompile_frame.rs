@@ -28,10 +28,15 @@ fn main() {
     }
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/blinn_phong_by_hand.json");
     let session = Session::open(&file).expect("the example opens");
+    let gpu = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        Default::default(),
+    );
+    let app = EditorApp::new(session, Some(gpu.clone()));
     let mut h = Harness::builder()
         .with_size([1600.0, 1000.0])
-        .wgpu()
-        .build_eframe(move |cc| EditorApp::new(session, cc.wgpu_render_state.clone()));
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
     let start = Instant::now();
     while h.state().panels.preview.pipelines_built() == 0 || h.state().panels.preview.compiling() {
         h.step();

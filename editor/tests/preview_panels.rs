@@ -30,14 +30,18 @@ fn gpu_harness(name: &str) -> Option<Harness<'static, EditorApp>> {
         return None;
     }
     let session = Session::open(&example(name)).expect("the example opens");
+    // One render state for the harness and the app: the preview draws on the device that
+    // egui renders with, as in the window.
+    let gpu = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        Default::default(),
+    );
+    let mut app = EditorApp::new(session, Some(gpu.clone()));
+    app.canvas.identity_transform = true;
     let mut h = Harness::builder()
         .with_size([1600.0, 1000.0])
-        .wgpu()
-        .build_eframe(move |cc| {
-            let mut app = EditorApp::new(session, cc.wgpu_render_state.clone());
-            app.canvas.identity_transform = true;
-            app
-        });
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
     settle(&mut h);
     Some(h)
 }
@@ -128,7 +132,9 @@ fn a_property_slider_changes_the_pixels_with_no_new_pipeline_in_one_undo_step() 
     let undo_steps_before = h.state().session.edit.can_undo();
     assert!(!undo_steps_before);
     // Drag the shininess slider from its middle to its left end, in several frames.
-    let rect = h.get_by_label("_Shininess").rect();
+    let rect = h
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "_Shininess")
+        .rect();
     let (a, b) = (
         rect.center(),
         egui::pos2(rect.left() + 2.0, rect.center().y),
@@ -185,18 +191,22 @@ fn a_graph_with_errors_keeps_the_last_good_preview() {
     };
     let before = preview_pixels(&mut h);
     let pipelines = h.state().panels.preview.pipelines_built();
-    // A cycle: the document is rejected by the checker.
+    // An unknown op: the node stays as a placeholder and the checker rejects the document.
     h.state_mut()
         .session
-        .apply(Command::Connect {
-            from: OutPort::node("sum"),
-            to: InPort::new("k_diffuse", "a"),
+        .apply(Command::ReplaceNode {
+            id: "i_specular".into(),
+            json: serde_json::json!({ "op": "no_such_op" }),
         })
-        .ok();
+        .expect("a placeholder is allowed");
+    h.run_steps(3);
     settle(&mut h);
-    if h.state().session.diagnostics.has_errors() {
-        assert_eq!(h.state().panels.preview.pipelines_built(), pipelines);
-        assert_eq!(differing(&before, &preview_pixels(&mut h)), 0);
-        assert!(!h.state().panels.preview.status.is_empty());
-    }
+    assert!(h.state().session.diagnostics.has_errors());
+    assert_eq!(h.state().panels.preview.pipelines_built(), pipelines);
+    assert_eq!(differing(&before, &preview_pixels(&mut h)), 0);
+    assert!(
+        h.state().panels.preview.status.contains("last good preview"),
+        "{}",
+        h.state().panels.preview.status
+    );
 }
