@@ -205,8 +205,76 @@ fn a_graph_with_errors_keeps_the_last_good_preview() {
     assert_eq!(h.state().panels.preview.pipelines_built(), pipelines);
     assert_eq!(differing(&before, &preview_pixels(&mut h)), 0);
     assert!(
-        h.state().panels.preview.status.contains("last good preview"),
+        h.state()
+            .panels
+            .preview
+            .status
+            .contains("last good preview"),
         "{}",
         h.state().panels.preview.status
+    );
+}
+
+/// The UI frame while a recompile runs against the idle frame (issue 12: within 1.5x). A
+/// measurement, not a check: `cargo test -p matgraph-editor --test preview_panels -- --ignored
+/// --nocapture frame_time` (the optimised run is `cargo bench --bench recompile_frame`).
+#[test]
+#[ignore]
+fn frame_time_while_recompiling() {
+    let Some(mut h) = gpu_harness("blinn_phong_by_hand.json") else {
+        return;
+    };
+    const SAMPLES: usize = 200;
+    let median = |mut v: Vec<Duration>| {
+        v.sort();
+        (v[v.len() / 2], v[v.len() * 9 / 10])
+    };
+    let mut idle = Vec::new();
+    while idle.len() < SAMPLES {
+        let t = Instant::now();
+        h.step();
+        idle.push(t.elapsed());
+    }
+    let (mut busy, mut compiles, mut exact) = (Vec::new(), Vec::new(), false);
+    while busy.len() < SAMPLES {
+        exact = !exact;
+        h.state_mut()
+            .session
+            .apply(Command::SetSetting {
+                node: "i_specular".into(),
+                name: "method".into(),
+                value: Some(serde_json::json!(if exact { "exact" } else { "schlick" })),
+            })
+            .expect("the setting exists");
+        let built = h.state().panels.preview.pipelines_built();
+        let began = Instant::now();
+        loop {
+            let t = Instant::now();
+            h.step();
+            let took = t.elapsed();
+            if h.state().panels.preview.pipelines_built() > built {
+                break;
+            }
+            busy.push(took);
+            assert!(began.elapsed() < Duration::from_secs(60));
+        }
+        compiles.push(began.elapsed());
+    }
+    let ((im, ip), (bm, bp), (cm, _)) =
+        (median(idle), median(busy.clone()), median(compiles.clone()));
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!("frame idle: median {:.2} ms, p90 {:.2} ms", ms(im), ms(ip));
+    println!(
+        "frame while compiling: median {:.2} ms, p90 {:.2} ms ({} frames, {} recompiles, median recompile {:.0} ms)",
+        ms(bm),
+        ms(bp),
+        busy.len(),
+        compiles.len(),
+        ms(cm)
+    );
+    println!(
+        "ratio: median {:.2}x, p90 {:.2}x",
+        ms(bm) / ms(im),
+        ms(bp) / ms(ip)
     );
 }
