@@ -4,6 +4,7 @@
 mod common;
 
 use common::*;
+use egui_kittest::kittest::Queryable;
 use egui::{Key, Modifiers, Pos2};
 use matgraph_editor::Session;
 use matgraph_graph::edit::{InPort, Input};
@@ -26,7 +27,7 @@ fn an_example_opens_with_every_node_on_the_canvas() {
         assert!(h.state().canvas.screen_rect(n.id).is_some(), "{} not drawn", n.id);
     }
     // Titles are the ops.
-    assert!(!h.query_all_by_label("surface_output").next().is_none());
+    assert!(h.query_all_by_label("surface_output").next().is_some());
     assert!(h.query_all_by_label("normal_unpack").next().is_some());
 }
 
@@ -163,4 +164,33 @@ fn save_and_reopen_gives_the_same_document() {
     let reopened = Session::open(&path).expect("the saved file opens");
     assert_eq!(reopened.doc().to_text(), saved);
     assert_eq!(std::fs::read_to_string(&path).expect("read back"), saved);
+}
+
+#[test]
+fn a_node_drag_is_one_move_command_and_changes_one_line() {
+    let mut h = open("bumped_specular.json");
+    // The first move writes the node's "editor" field (the example has none).
+    let a = header_of(&h, "n");
+    drag(&mut h, a, a + egui::vec2(50.0, 60.0));
+    let before = text(&h);
+    let old = h.state().session.doc().node("n").and_then(|n| n.position());
+    assert!(old.is_some(), "the drag gave the node a position");
+    let a = header_of(&h, "n");
+    drag(&mut h, a, a + egui::vec2(-30.0, 20.0));
+    let new = h.state().session.doc().node("n").and_then(|n| n.position());
+    assert_ne!(old, new, "the drag moved the node in the document");
+    // Only the node's "editor" line changed.
+    let after = text(&h);
+    assert_eq!(before.lines().count(), after.lines().count());
+    let changed: Vec<(&str, &str)> = before
+        .lines()
+        .zip(after.lines())
+        .filter(|(x, y)| x != y)
+        .collect();
+    assert_eq!(changed.len(), 1, "{changed:?}");
+    assert!(changed[0].1.contains("\"editor\""), "{changed:?}");
+    // The drag is one undo step.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(2);
+    assert_eq!(text(&h), before);
 }

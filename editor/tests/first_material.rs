@@ -5,6 +5,7 @@
 mod common;
 
 use common::*;
+use egui_kittest::kittest::Queryable;
 use egui::{Key, Modifiers, Pos2};
 use matgraph_editor::Session;
 use matgraph_graph::edit::{Command, property_template};

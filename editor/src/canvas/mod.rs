@@ -50,7 +50,7 @@ pub struct Canvas {
     transform: TSTransform,
     /// A transform to impose on the next frame (frame all / frame selected).
     impose: Option<TSTransform>,
-    /// Forces a transform without scale, graph (0, 0) at the canvas's top-left corner (tests:
+    /// Forces a transform without scale, graph (0, 0) near the canvas's top-left corner (tests:
     /// positions are predictable and widgets keep their size).
     pub identity_transform: bool,
     /// The canvas's screen rectangle in the last frame.
@@ -347,7 +347,10 @@ impl Canvas {
         let mut intents = Vec::new();
         let now = ui.input(|i| i.time);
         let impose = if self.identity_transform {
-            Some(TSTransform::from_translation(self.viewport.min.to_vec2()))
+            // A margin, so that a node at (0, 0) has its input pins inside the canvas.
+            Some(TSTransform::from_translation(
+                self.viewport.min.to_vec2() + Vec2::splat(40.0),
+            ))
         } else {
             self.impose.take()
         };

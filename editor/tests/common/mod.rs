@@ -37,7 +37,14 @@ pub fn drag(h: &mut Harness<'static, EditorApp>, a: egui::Pos2, b: egui::Pos2) {
         h.hover_at(a + (b - a) * t);
         h.step();
     }
-    h.drop_at(b);
+    // Released where it is, the pointer still over the pin (kittest's `drop_at` also takes the
+    // pointer away, and a pin under no pointer is not hovered).
+    h.event(egui::Event::PointerButton {
+        pos: b,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
     h.step();
     h.run_steps(2);
 }
