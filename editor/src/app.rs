@@ -133,6 +133,7 @@ impl EditorApp {
         self.session.prompt = Some(Prompt {
             kind: PromptKind::Open,
             text: dir,
+            focused: false,
         });
     }
 
@@ -197,9 +198,17 @@ impl EditorApp {
             .show(ctx, |ui| {
                 ui.label("material file (.json):");
                 let r = ui.add(egui::TextEdit::singleline(&mut prompt.text).desired_width(420.0));
-                r.request_focus();
-                if r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+                if !prompt.focused {
+                    r.request_focus();
+                    prompt.focused = true;
+                }
+                // Enter takes the path wherever the focus is: the prompt is the only thing
+                // that reads Enter while it is open.
+                if ui.input(|i| i.key_pressed(egui::Key::Enter)) {
                     go = true;
+                }
+                if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+                    keep = false;
                 }
                 ui.horizontal(|ui| {
                     go |= ui.button(title).clicked();

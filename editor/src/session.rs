@@ -48,6 +48,8 @@ pub struct Session {
 pub struct Prompt {
     pub kind: PromptKind,
     pub text: String,
+    /// The text field took the keyboard focus (once, when the prompt opened).
+    pub focused: bool,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -207,6 +209,7 @@ impl Session {
         self.prompt = Some(Prompt {
             kind: PromptKind::SaveAs,
             text,
+            focused: false,
         });
     }
 

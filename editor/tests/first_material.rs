@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use egui_kittest::kittest::Queryable;
-use egui::{Key, Modifiers, Pos2};
+use egui::{Key, Modifiers};
 use matgraph_editor::Session;
 use matgraph_graph::edit::{Command, property_template};
 
@@ -85,7 +85,12 @@ fn the_normal_mapped_blinn_phong_from_an_empty_graph() {
     // Save As, typing the path.
     h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
     h.run_steps(2);
-    assert!(h.state().session.prompt.is_some());
+    assert!(
+        h.state().session.prompt.is_some(),
+        "typing: {}, status: {}",
+        h.ctx.egui_wants_keyboard_input(),
+        h.state().session.status
+    );
     h.state_mut().session.prompt.as_mut().expect("the prompt").text = saved.display().to_string();
     h.key_press(Key::Enter);
     h.run_steps(3);
@@ -95,5 +100,8 @@ fn the_normal_mapped_blinn_phong_from_an_empty_graph() {
     let text = std::fs::read_to_string(&saved).expect("saved");
     let (built, diags) = matgraph_codegen::build(&text, &matgraph_codegen::Options::default());
     assert!(built.is_some() && diags.is_empty(), "{:?}\n{text}", diags);
-    let _ = Pos2::ZERO;
+    // Kept for a look or a `matgraph build` by hand.
+    if let Some(out) = std::env::var_os("MATGRAPH_FIRST_MATERIAL_OUT") {
+        std::fs::write(out, &text).expect("copied");
+    }
 }
