@@ -10,9 +10,7 @@ use std::hint::black_box;
 /// A material of `n` nodes: chains of `multiply` feeding `add`s that reach the output, laid
 /// out on a grid so that a large graph is mostly off screen (as it is in use).
 fn material(n: usize) -> String {
-    let mut nodes = vec![
-        r#""uv": { "op": "uv", "editor": { "x": 0, "y": 0 } }"#.to_owned(),
-    ];
+    let mut nodes = vec![r#""uv": { "op": "uv", "editor": { "x": 0, "y": 0 } }"#.to_owned()];
     let mut prev = "uv".to_owned();
     for i in 1..n.saturating_sub(1) {
         let id = format!("n{i}");

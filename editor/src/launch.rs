@@ -91,10 +91,9 @@ pub fn run(path: Option<&Path>) -> Result<(), LaunchError> {
         }),
     )
     .map_err(|e| match e {
-        eframe::Error::Wgpu(e) => LaunchError::NoAdapter(format!(
-            "{} ({e})",
-            matgraph_preview::INSTALL_HINT
-        )),
+        eframe::Error::Wgpu(e) => {
+            LaunchError::NoAdapter(format!("{} ({e})", matgraph_preview::INSTALL_HINT))
+        }
         e => LaunchError::Window(e.to_string()),
     })
 }

@@ -4,8 +4,8 @@
 mod common;
 
 use common::*;
-use egui_kittest::kittest::Queryable;
 use egui::{Key, Modifiers, Pos2};
+use egui_kittest::kittest::Queryable;
 use matgraph_editor::Session;
 use matgraph_graph::edit::{InPort, Input};
 
@@ -24,7 +24,11 @@ fn an_example_opens_with_every_node_on_the_canvas() {
     let s = &h.state().session;
     assert!(s.material.is_some(), "{:?}", s.diagnostics);
     for n in s.doc().nodes() {
-        assert!(h.state().canvas.screen_rect(n.id).is_some(), "{} not drawn", n.id);
+        assert!(
+            h.state().canvas.screen_rect(n.id).is_some(),
+            "{} not drawn",
+            n.id
+        );
     }
     // Titles are the ops.
     assert!(h.query_all_by_label("surface_output").next().is_some());
@@ -47,15 +51,27 @@ fn lambert_from_the_search_popup_connects_and_undo_restores_the_document() {
         .map(|n| n.id.to_owned())
         .expect("a lambert node");
     // Its position is where the popup opened.
-    let pos = h.state().session.doc().node(&lambert).and_then(|n| n.position());
+    let pos = h
+        .state()
+        .session
+        .doc()
+        .node(&lambert)
+        .and_then(|n| n.position());
     let at = h.state().canvas.to_graph(Pos2::new(500.0, 500.0));
-    assert_eq!(pos, Some([f64::from(at.x).round(), f64::from(at.y).round()]));
+    assert_eq!(
+        pos,
+        Some([f64::from(at.x).round(), f64::from(at.y).round()])
+    );
 
     // Connect lambert's output to the surface's emission with a drag.
     let from = pin(&h, &lambert, false, "out");
     let to = pin(&h, "out", true, "emission");
     drag(&mut h, from, to);
-    let input = h.state().session.doc().input(&InPort::new("out", "emission"));
+    let input = h
+        .state()
+        .session
+        .doc()
+        .input(&InPort::new("out", "emission"));
     assert!(
         matches!(&input, Some(Input::Wire(w)) if w.node == lambert),
         "emission holds {input:?}; status: {}",
@@ -98,7 +114,13 @@ fn a_refused_connection_leaves_the_document_unchanged_and_says_why() {
 #[test]
 fn paste_of_a_copied_fragment_adds_the_same_nodes_with_fresh_ids() {
     let mut h = open("bumped_specular.json");
-    let before: Vec<String> = h.state().session.doc().nodes().map(|n| n.id.to_owned()).collect();
+    let before: Vec<String> = h
+        .state()
+        .session
+        .doc()
+        .nodes()
+        .map(|n| n.id.to_owned())
+        .collect();
     // Select two nodes (shift-click), copy them.
     let a = header_of(&h, "tint");
     click_at(&mut h, a, Modifiers::SHIFT);

@@ -5,19 +5,25 @@
 mod common;
 
 use common::*;
-use egui_kittest::kittest::Queryable;
 use egui::{Key, Modifiers};
+use egui_kittest::kittest::Queryable;
 use matgraph_editor::Session;
 use matgraph_graph::edit::{Command, property_template};
 
 /// Clicks the widget labelled `label` inside the row of input `port` of node `id`.
-fn click_in_row(h: &mut egui_kittest::Harness<'static, matgraph_editor::EditorApp>, id: &str, port: &str, label: &str) {
-    let row = h.state().canvas.row_rect(id, true, port).expect("the row is drawn");
+fn click_in_row(
+    h: &mut egui_kittest::Harness<'static, matgraph_editor::EditorApp>,
+    id: &str,
+    port: &str,
+    label: &str,
+) {
+    let row = h
+        .state()
+        .canvas
+        .row_rect(id, true, port)
+        .expect("the row is drawn");
     let origin = h.state().canvas.origin();
-    let hits: Vec<egui::Rect> = h
-        .query_all_by_label(label)
-        .map(|n| n.rect())
-        .collect();
+    let hits: Vec<egui::Rect> = h.query_all_by_label(label).map(|n| n.rect()).collect();
     // Accesskit rectangles of widgets on the canvas are in graph space; the rows are on screen.
     let target = hits
         .iter()
@@ -39,7 +45,11 @@ fn the_normal_mapped_blinn_phong_from_an_empty_graph() {
     let saved = dir.path().join("bumped.json");
     let mut session = Session::new_graph();
     // The properties, as the blackboard declares them (its commands).
-    for (name, ty) in [("_MainTex", "texture2d"), ("_BumpMap", "texture2d"), ("_Shininess", "range")] {
+    for (name, ty) in [
+        ("_MainTex", "texture2d"),
+        ("_BumpMap", "texture2d"),
+        ("_Shininess", "range"),
+    ] {
         let decl = property_template(ty).expect("a template");
         session
             .apply(Command::AddProperty {
@@ -56,8 +66,22 @@ fn the_normal_mapped_blinn_phong_from_an_empty_graph() {
     add_with_search(&mut h, o + egui::vec2(20.0, 220.0), "texture_sample");
     add_with_search(&mut h, o + egui::vec2(20.0, 480.0), "texture_sample");
     add_with_search(&mut h, o + egui::vec2(330.0, 480.0), "normal_unpack");
-    let ids: Vec<String> = h.state().session.doc().nodes().map(|n| n.id.to_owned()).collect();
-    assert_eq!(ids, ["out", "texture_sample_1", "texture_sample_2", "normal_unpack_1"]);
+    let ids: Vec<String> = h
+        .state()
+        .session
+        .doc()
+        .nodes()
+        .map(|n| n.id.to_owned())
+        .collect();
+    assert_eq!(
+        ids,
+        [
+            "out",
+            "texture_sample_1",
+            "texture_sample_2",
+            "normal_unpack_1"
+        ]
+    );
 
     // The textures read their properties (the row's `@` menu).
     click_in_row(&mut h, "texture_sample_1", "texture", "@");
@@ -68,11 +92,20 @@ fn the_normal_mapped_blinn_phong_from_an_empty_graph() {
     click_label(&mut h, "@_Shininess");
 
     // Wires.
-    let (a, b) = (pin(&h, "texture_sample_2", false, "rgba"), pin(&h, "normal_unpack_1", true, "packed"));
+    let (a, b) = (
+        pin(&h, "texture_sample_2", false, "rgba"),
+        pin(&h, "normal_unpack_1", true, "packed"),
+    );
     drag(&mut h, a, b);
-    let (a, b) = (pin(&h, "normal_unpack_1", false, "out"), pin(&h, "out", true, "normal"));
+    let (a, b) = (
+        pin(&h, "normal_unpack_1", false, "out"),
+        pin(&h, "out", true, "normal"),
+    );
     drag(&mut h, a, b);
-    let (a, b) = (pin(&h, "texture_sample_1", false, "rgba"), pin(&h, "out", true, "albedo"));
+    let (a, b) = (
+        pin(&h, "texture_sample_1", false, "rgba"),
+        pin(&h, "out", true, "albedo"),
+    );
     drag(&mut h, a, b);
     // float4 into float3 truncates (a warning): pick the components explicitly.
     click_in_row(&mut h, "out", "albedo", "✂");
@@ -91,7 +124,12 @@ fn the_normal_mapped_blinn_phong_from_an_empty_graph() {
         h.ctx.egui_wants_keyboard_input(),
         h.state().session.status
     );
-    h.state_mut().session.prompt.as_mut().expect("the prompt").text = saved.display().to_string();
+    h.state_mut()
+        .session
+        .prompt
+        .as_mut()
+        .expect("the prompt")
+        .text = saved.display().to_string();
     h.key_press(Key::Enter);
     h.run_steps(3);
     assert!(!h.state().session.dirty(), "{}", h.state().session.status);

@@ -7,14 +7,23 @@ use eframe::egui;
 pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Space / Tab", "search and add a node at the pointer"),
     ("right click (canvas)", "add-node menu"),
-    ("drop a wire on empty space", "add a node that takes it, connected"),
-    ("drag pin to pin", "connect (an input takes one wire: the old one is replaced)"),
+    (
+        "drop a wire on empty space",
+        "add a node that takes it, connected",
+    ),
+    (
+        "drag pin to pin",
+        "connect (an input takes one wire: the old one is replaced)",
+    ),
     ("right click a pin", "disconnect it"),
     ("shift+click / shift+drag", "select nodes / box select"),
     ("ctrl+click", "deselect"),
     ("Delete / Backspace", "delete the selected nodes"),
     ("Ctrl+D", "duplicate the selected nodes"),
-    ("Ctrl+C / Ctrl+X / Ctrl+V", "copy / cut / paste nodes (a JSON fragment)"),
+    (
+        "Ctrl+C / Ctrl+X / Ctrl+V",
+        "copy / cut / paste nodes (a JSON fragment)",
+    ),
     ("Ctrl+Z", "undo"),
     ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
     ("A", "frame all nodes"),

@@ -31,13 +31,24 @@ pub enum Intent {
         to: Option<In>,
     },
     /// A wire; an input takes one wire, so this replaces the input's old source.
-    Connect { from: Out, to: In },
+    Connect {
+        from: Out,
+        to: In,
+    },
     /// The input goes back to its default.
-    Disconnect { to: In },
+    Disconnect {
+        to: In,
+    },
     /// A literal (number, 2-4 numbers, boolean) written into an unconnected input.
-    SetInput { to: In, value: Value },
+    SetInput {
+        to: In,
+        value: Value,
+    },
     /// A `property` node reading `name`, wired into `to`, placed left of it.
-    ReadProperty { to: In, name: String },
+    ReadProperty {
+        to: In,
+        name: String,
+    },
     /// A node setting (`None`: the catalog default).
     SetSetting {
         node: String,
@@ -51,5 +62,8 @@ pub enum Intent {
     Remove(Vec<String>),
     Duplicate(Vec<String>),
     /// A JSON fragment pasted at `pos` (graph space).
-    Paste { text: String, pos: (f32, f32) },
+    Paste {
+        text: String,
+        pos: (f32, f32),
+    },
 }

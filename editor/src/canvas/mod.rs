@@ -157,12 +157,26 @@ impl Canvas {
         };
         let (from, to) = match (a.2, b.2) {
             (false, true) => (
-                Out { node: a.0, port: Some(a.1), swizzle: None },
-                In { node: b.0, port: b.1 },
+                Out {
+                    node: a.0,
+                    port: Some(a.1),
+                    swizzle: None,
+                },
+                In {
+                    node: b.0,
+                    port: b.1,
+                },
             ),
             (true, false) => (
-                Out { node: b.0, port: Some(b.1), swizzle: None },
-                In { node: a.0, port: a.1 },
+                Out {
+                    node: b.0,
+                    port: Some(b.1),
+                    swizzle: None,
+                },
+                In {
+                    node: a.0,
+                    port: a.1,
+                },
             ),
             _ => return,
         };
@@ -174,7 +188,10 @@ impl Canvas {
                 egui::PopupAnchor::Pointer,
             )
             .show(|ui| {
-                ui.colored_label(egui::Color32::from_rgb(255, 110, 100), format!("cannot connect: {why}"));
+                ui.colored_label(
+                    egui::Color32::from_rgb(255, 110, 100),
+                    format!("cannot connect: {why}"),
+                );
             });
         }
     }
@@ -194,7 +211,11 @@ impl Canvas {
             self.frame_on_open = true;
         }
         self.built = Some(session.version());
-        let views = view::build(session.doc(), session.material.as_ref(), &session.diagnostics);
+        let views = view::build(
+            session.doc(),
+            session.material.as_ref(),
+            &session.diagnostics,
+        );
         let auto = auto_layout(&views);
         // Nodes gone from the document.
         let live: std::collections::HashSet<&str> = views.iter().map(|v| v.id.as_str()).collect();
@@ -212,10 +233,7 @@ impl Canvas {
             }
         }
         for (i, v) in views.iter().enumerate() {
-            let pos = v
-                .pos
-                .map(|(x, y)| Pos2::new(x, y))
-                .unwrap_or(auto[i]);
+            let pos = v.pos.map(|(x, y)| Pos2::new(x, y)).unwrap_or(auto[i]);
             match self.ids.get(&v.id) {
                 Some(&n) => {
                     if let Some(info) = self.snarl.get_node_info_mut(n) {
@@ -405,7 +423,11 @@ impl Canvas {
         let moved: Vec<(String, (f32, f32))> = self
             .snarl
             .nodes_pos_ids()
-            .filter(|(n, pos, _)| self.placed.get(n).is_some_and(|p| (*p - *pos).length() > 0.5))
+            .filter(|(n, pos, _)| {
+                self.placed
+                    .get(n)
+                    .is_some_and(|p| (*p - *pos).length() > 0.5)
+            })
             .map(|(_, pos, v)| (v.id.clone(), (pos.x.round(), pos.y.round())))
             .collect();
         if !moved.is_empty() {
@@ -527,7 +549,10 @@ fn style() -> SnarlStyle {
     // Pins on the frame's edge: where `pin_pos` says they are.
     s.pin_placement = Some(egui_snarl::ui::PinPlacement::Edge);
     s.centering = Some(false);
-    s.bg_pattern = Some(egui_snarl::ui::BackgroundPattern::grid(Vec2::splat(40.0), 0.0));
+    s.bg_pattern = Some(egui_snarl::ui::BackgroundPattern::grid(
+        Vec2::splat(40.0),
+        0.0,
+    ));
     s
 }
 

@@ -2,9 +2,9 @@
 //! catalog is the only list of nodes), optionally filtered to nodes that accept a dropped wire.
 
 use eframe::egui::{self, Key, RichText, Ui};
+use matgraph_graph::Type;
 use matgraph_graph::catalog::{self, Category, NodeDef, OutputType, PortType};
 use matgraph_graph::types::{Conversion, conversion};
-use matgraph_graph::Type;
 
 /// A dropped wire's end: nodes offered must take it.
 #[derive(Copy, Clone, Debug)]

@@ -16,7 +16,10 @@ pub enum Remote {
         swizzle: Option<String>,
     },
     /// A material property (`@name`, with its swizzle).
-    Property { name: String, swizzle: Option<String> },
+    Property {
+        name: String,
+        swizzle: Option<String>,
+    },
 }
 
 /// One input row.
@@ -81,7 +84,10 @@ impl NodeView {
     }
 
     pub fn setting(&self, name: &str) -> Option<&Value> {
-        self.settings.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+        self.settings
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v)
     }
 }
 
@@ -110,7 +116,12 @@ fn node_view(doc: &Doc, id: &str, material: Option<&Material>, diags: &Diagnosti
     };
     let def = node.def();
     let mut names: Vec<(String, Option<&'static matgraph_graph::catalog::InputDef>)> = def
-        .map(|d| d.inputs.iter().map(|i| (i.name.to_owned(), Some(i))).collect())
+        .map(|d| {
+            d.inputs
+                .iter()
+                .map(|i| (i.name.to_owned(), Some(i)))
+                .collect()
+        })
         .unwrap_or_default();
     // Inputs written in the document that the catalog does not list (a placeholder's, or a
     // typo the check reports) still show, so that their wires are visible and removable.

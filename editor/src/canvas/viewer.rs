@@ -48,9 +48,12 @@ pub struct Viewer<'a> {
 
 fn out_of(snarl: &Snarl<NodeView>, pin: &OutPin) -> Option<Out> {
     let n = snarl.get_node(pin.id.node)?;
+    let name = n.outputs.get(pin.id.output)?.name.clone();
     Some(Out {
         node: n.id.clone(),
-        port: Some(n.outputs.get(pin.id.output)?.name.clone()),
+        // The first output is the node's default: `albedo`, not `albedo.rgba`, as people
+        // write it.
+        port: (pin.id.output > 0).then_some(name),
         swizzle: None,
     })
 }
@@ -84,12 +87,19 @@ fn looks_like_colour(name: &str) -> bool {
 }
 
 fn severity_badge(ui: &mut Ui, problems: &[(Severity, String)]) {
-    let errors = problems.iter().filter(|(s, _)| *s == Severity::Error).count();
+    let errors = problems
+        .iter()
+        .filter(|(s, _)| *s == Severity::Error)
+        .count();
     let warnings = problems.len() - errors;
     let text = problems
         .iter()
         .map(|(s, m)| {
-            let tag = if *s == Severity::Error { "error" } else { "warning" };
+            let tag = if *s == Severity::Error {
+                "error"
+            } else {
+                "warning"
+            };
             format!("{tag}: {m}")
         })
         .collect::<Vec<_>>()
@@ -128,7 +138,12 @@ impl Viewer<'_> {
                     .map(|m| m[..usize::from(tw)].to_owned())
                     .chain(
                         (tw == 1)
-                            .then(|| ["g", "b", "a"].iter().take(usize::from(fw) - 1).map(|m| (*m).to_owned()))
+                            .then(|| {
+                                ["g", "b", "a"]
+                                    .iter()
+                                    .take(usize::from(fw) - 1)
+                                    .map(|m| (*m).to_owned())
+                            })
                             .into_iter()
                             .flatten(),
                     )
@@ -138,28 +153,34 @@ impl Viewer<'_> {
                     .node(node)
                     .and_then(|n| n.def())
                     .and_then(|d| d.outputs.get(port))
+                    .filter(|_| port > 0)
                     .map(|o| o.name.to_owned());
-                ui.menu_button(RichText::new("✂").color(Color32::from_rgb(250, 200, 60)), |ui| {
-                    ui.label(format!("{from} is truncated to {to}: pick the components"));
-                    for m in masks {
-                        if ui.button(format!(".{m}")).clicked() {
-                            self.intents.push(Intent::Connect {
-                                from: Out {
-                                    node: node.clone(),
-                                    port: port_name.clone(),
-                                    swizzle: Some(m),
-                                },
-                                to: In {
-                                    node: view.id.clone(),
-                                    port: name.clone(),
-                                },
-                            });
-                            ui.close();
+                ui.menu_button(
+                    RichText::new("✂").color(Color32::from_rgb(250, 200, 60)),
+                    |ui| {
+                        ui.label(format!("{from} is truncated to {to}: pick the components"));
+                        for m in masks {
+                            if ui.button(format!(".{m}")).clicked() {
+                                self.intents.push(Intent::Connect {
+                                    from: Out {
+                                        node: node.clone(),
+                                        port: port_name.clone(),
+                                        swizzle: Some(m),
+                                    },
+                                    to: In {
+                                        node: view.id.clone(),
+                                        port: name.clone(),
+                                    },
+                                });
+                                ui.close();
+                            }
                         }
-                    }
-                })
+                    },
+                )
                 .response
-                .on_hover_text(format!("{from} truncated to {to} (implicit: the compiler warns)"));
+                .on_hover_text(format!(
+                    "{from} truncated to {to} (implicit: the compiler warns)"
+                ));
             }
             _ if fw == 1 && tw > 1 => {
                 ui.label(RichText::new("⇉").weak())
@@ -182,7 +203,9 @@ impl Viewer<'_> {
             let colour = values.len() >= 3
                 && values.len() <= 4
                 && looks_like_colour(&input.name)
-                && input.ty.is_none_or(|t| t.elem().is_some_and(|e| e.is_float()));
+                && input
+                    .ty
+                    .is_none_or(|t| t.elem().is_some_and(|e| e.is_float()));
             if colour {
                 let mut rgba = [0f32; 4];
                 for (i, v) in values.iter().enumerate().take(4) {
@@ -440,7 +463,9 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
             let name = ui.label(&input.name);
             ui.label(RichText::new(pins::label(input.ty)).small().weak());
             match &input.remote {
-                Some(Remote::Node { swizzle: Some(s), .. }) => {
+                Some(Remote::Node {
+                    swizzle: Some(s), ..
+                }) => {
                     ui.label(RichText::new(format!(".{s}")).monospace().small());
                 }
                 Some(Remote::Property { name, swizzle }) => {
@@ -448,7 +473,11 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
                         Some(s) => format!("@{name}.{s}"),
                         None => format!("@{name}"),
                     };
-                    ui.label(RichText::new(text).monospace().color(pins::color(input.arriving)));
+                    ui.label(
+                        RichText::new(text)
+                            .monospace()
+                            .color(pins::color(input.arriving)),
+                    );
                     if ui.small_button("×").on_hover_text("disconnect").clicked() {
                         self.intents.push(Intent::Disconnect {
                             to: In {
@@ -463,8 +492,15 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
             }
             // An implicit conversion on the wire (a wider vector truncated, a scalar
             // broadcast) is marked; a truncation offers the explicit swizzle instead.
-            if let (Some(Remote::Node { node, port, swizzle: None }), Some(from), Some(to)) =
-                (&input.remote, input.arriving, input.ty)
+            if let (
+                Some(Remote::Node {
+                    node,
+                    port,
+                    swizzle: None,
+                }),
+                Some(from),
+                Some(to),
+            ) = (&input.remote, input.arriving, input.ty)
             {
                 self.conversion_mark(ui, &view, index, (node, *port), from, to);
             }
@@ -477,14 +513,17 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
                 name.on_hover_text(message);
             }
         });
-        self.rows.insert((pin.id.node, true, index), row.response.rect);
+        self.rows
+            .insert((pin.id.node, true, index), row.response.rect);
         let colour = pins::color(shown_ty);
         let info = if input.ty.is_some_and(Type::is_resource) {
             PinInfo::square()
         } else {
             PinInfo::circle()
         };
-        let info = info.with_fill(colour).with_wire_color(pins::color(input.arriving.or(shown_ty)));
+        let info = info
+            .with_fill(colour)
+            .with_wire_color(pins::color(input.arriving.or(shown_ty)));
         if refused.is_some() {
             info.with_stroke(egui::Stroke::new(2.0, Color32::from_rgb(255, 90, 80)))
         } else {
@@ -506,7 +545,8 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
             ui.label(RichText::new(pins::label(output.ty)).small().weak());
             ui.label(&output.name);
         });
-        self.rows.insert((pin.id.node, false, pin.id.output), row.response.rect);
+        self.rows
+            .insert((pin.id.node, false, pin.id.output), row.response.rect);
         let colour = pins::color(output.ty);
         let info = if output.ty.is_some_and(Type::is_resource) {
             PinInfo::square()
@@ -582,7 +622,10 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
             ui.close();
         }
         let open = snarl.get_node_info(node).is_some_and(|n| n.open);
-        if ui.button(if open { "Collapse" } else { "Expand" }).clicked() {
+        if ui
+            .button(if open { "Collapse" } else { "Expand" })
+            .clicked()
+        {
             snarl.open_node(node, !open);
             ui.close();
         }
