@@ -78,13 +78,13 @@ pub fn score(def: &NodeDef, query: &str) -> Option<i32> {
     if name.starts_with(&q) {
         return Some(900 - name.len() as i32);
     }
-    if name.contains(&q) {
-        return Some(800 - name.len() as i32);
-    }
     // Words of the name (`normal_unpack`: "normal", "unpack"), each starting a match.
     let initials: String = name.split('_').filter_map(|w| w.chars().next()).collect();
     if initials.starts_with(&q) {
-        return Some(700);
+        return Some(850);
+    }
+    if name.contains(&q) {
+        return Some(800 - name.len() as i32);
     }
     if is_subsequence(&q, name) {
         return Some(600 - name.len() as i32);
