@@ -40,6 +40,24 @@ pub struct Interface {
     pub alpha_clip: Option<f64>,
     pub lighting: Lighting,
     pub uses_f16: bool,
+    /// The terms evaluated per vertex (`"evaluate": "vertex"`), each a varying written in
+    /// `vs_main` (also listed in `varyings`, after the mesh data).
+    pub vertex_terms: Vec<VertexTerm>,
+}
+
+/// One vertex-evaluated term: computed in `vs_main`, interpolated, read by `fs_main`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VertexTerm {
+    pub location: u32,
+    /// `vt_{node}_{term}`.
+    pub varying: String,
+    /// The node that asked for it.
+    pub node: String,
+    /// Which of the node's terms: `out` (a lighting node's output), `diffuse` or `specular`
+    /// (`surface_output`'s lighting factors).
+    pub term: &'static str,
+    /// The varying's WGSL type.
+    pub wgsl: String,
 }
 
 /// A validated shader module.
@@ -75,7 +93,7 @@ pub fn generate_split_at(
         .split_at(locals)
         .write()
         .map_err(|e| {
-            let node = &material.module.nodes[e.node as usize];
+            let node = &material.module().nodes[e.node as usize];
             let mut d = Diagnostics::default();
             d.push(
                 Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
@@ -85,7 +103,7 @@ pub fn generate_split_at(
             d
         })?;
     let (module, info) = validate(&emitted.wgsl, options.shader_f16).map_err(|(msg, line)| {
-        let node = line.as_deref().and_then(|l| node_of_line(l, &emitted.local_nodes)).map(|n| material.module.nodes[n as usize].clone());
+        let node = line.as_deref().and_then(|l| node_of_line(l, &emitted.local_nodes)).map(|n| material.module().nodes[n as usize].clone());
         let mut d = Diagnostic::error(codes::INTERNAL, format!("internal compiler error: the generated WGSL does not validate: {msg}"))
             .note("this is a matgraph bug, not a problem with the material; please report it with the material file");
         if let Some(node) = node {
@@ -162,7 +180,7 @@ pub fn build(text: &str, options: &Options) -> (Option<(Material, Shader)>, Diag
         Ok(shader) => (Some((material, shader)), diags),
         Err(errs) => {
             let mut errs = errs;
-            errs.locate(&material.spans);
+            errs.locate(material.spans());
             diags.extend(errs);
             (None, diags)
         }

@@ -10,8 +10,8 @@ use matgraph_graph::{Material, PropertyDecl};
 /// never makes one, but `Material`'s fields are public: this keeps the guarantee above for
 /// materials built or changed by other code too.
 pub fn check(m: &Material) -> Result<(), Diagnostics> {
-    let nodes = m.module.nodes.iter().map(|n| ("node id", n));
-    let props = m.properties.iter().map(|p| ("property name", &p.name));
+    let nodes = m.module().nodes.iter().map(|n| ("node id", n));
+    let props = m.properties().iter().map(|p| ("property name", &p.name));
     match nodes.chain(props).find(|(_, name)| !is_identifier(name)) {
         None => Ok(()),
         Some((what, name)) => {
@@ -55,4 +55,10 @@ pub fn local(node: &str, port: Option<&str>, k: usize) -> String {
         Some(p) => format!("n_{node}_{p}"),
         None => format!("n_{node}_{k}"),
     }
+}
+
+/// The varying of a vertex-evaluated term: `vt_{node}_{term}` (`vt_spec_out`,
+/// `vt_surface_specular`). Terms are fixed words with distinct endings, so two never meet.
+pub fn vertex_term(node: &str, term: &str) -> String {
+    format!("vt_{node}_{term}")
 }

@@ -90,6 +90,10 @@ pub struct Writer<'m> {
     pub used_props: BTreeSet<usize>,
     vertex_textures: BTreeSet<usize>,
     varyings: BTreeSet<Raw>,
+    /// The vertex-evaluated terms the fragment stage reads, with their varyings.
+    terms: BTreeMap<Handle, String>,
+    /// The object-space normal after `vertex_output`, for the terms' vertex stage.
+    displaced_normal: String,
     attrs: BTreeSet<Attr>,
     /// Generated local name -> node index, to name the node behind a validation error.
     pub local_nodes: HashMap<String, u32>,
@@ -110,6 +114,9 @@ struct Line {
 /// Per-stage emission state.
 struct Body {
     stage: Stage,
+    /// A vertex stage reading the mesh data after `vertex_output` (`obj_pos`, `world`), as the
+    /// fragment stage sees it: where vertex-evaluated terms are computed.
+    displaced: bool,
     lines: Vec<Line>,
     names: HashMap<Handle, String>,
     inputs: HashMap<Input, String>,
@@ -121,6 +128,7 @@ impl Body {
     fn new(stage: Stage) -> Body {
         Body {
             stage,
+            displaced: false,
             lines: Vec::new(),
             names: HashMap::new(),
             inputs: HashMap::new(),
@@ -147,7 +155,7 @@ impl<'m> Writer<'m> {
     pub fn new(m: &'m Material, opts: &Options) -> Self {
         Writer {
             m,
-            module: &m.module,
+            module: m.module(),
             use_f16: opts.shader_f16 && opts.precision != Precision::AllFloat,
             strict: opts.precision == Precision::Strict,
             emu: Emulation::of(opts.precision, opts.shader_f16),
@@ -156,6 +164,8 @@ impl<'m> Writer<'m> {
             used_props: BTreeSet::new(),
             vertex_textures: BTreeSet::new(),
             varyings: BTreeSet::new(),
+            terms: BTreeMap::new(),
+            displaced_normal: String::new(),
             attrs: BTreeSet::new(),
             local_nodes: HashMap::new(),
             errors: Vec::new(),
@@ -276,6 +286,14 @@ impl<'m> Writer<'m> {
             let zero = w.k_vec(t, 0.0);
             if t.is_scalar() {
                 format!("fn {name}(v: {ty}) -> {ty} {{\n    return select(v / abs(v), {zero}, abs(v) * abs(v) <= {tiny});\n}}\n")
+            } else if ty.contains("f16") {
+                // dot(v, v) overflows f16 from |v| = 256 and inverseSqrt(inf) is 0: the length
+                // is taken in f32 (the guard's floor stays f16's smallest normal).
+                let wide = w.ty(t.with_elem(Elem::Float));
+                let tiny = w.k(t.with_elem(Elem::Float), eval::tiny(t.elem()));
+                format!(
+                    "fn {name}(v: {ty}) -> {ty} {{\n    let w = {wide}(v);\n    let d = dot(w, w);\n    return select({ty}(w * inverseSqrt(d)), {zero}, d <= {tiny});\n}}\n"
+                )
             } else {
                 format!(
                     "fn {name}(v: {ty}) -> {ty} {{\n    let d = dot(v, v);\n    return select(v * inverseSqrt(d), {zero}, d <= {tiny});\n}}\n"
@@ -297,14 +315,16 @@ impl<'m> Writer<'m> {
         })
     }
 
-    /// Schlick's x / (n - n x + x); a zero denominator (x = n = 0) gives 0.
+    /// Schlick's x / (n (1 - x) + x) on its domain (x clamped to [0, 1], n to n >= 0: outside,
+    /// the denominator has a pole); 1 - x is exact near 1, where n x would round away the
+    /// difference in half; a zero denominator (x = n = 0) gives 1, the n = 0 limit.
     fn schlick_fn(&mut self, t: Type) -> String {
         let name = format!("mg_pow_schlick_{}", self.suffix(t));
         self.helper(name.clone(), |w| {
             let ty = w.ty(t);
             let (zero, one) = (w.k_vec(t, 0.0), w.k_vec(t, 1.0));
             format!(
-                "fn {name}(x: {ty}, n: {ty}) -> {ty} {{\n    let d = n - n * x + x;\n    return x / select(d, {one}, d == {zero});\n}}\n"
+                "fn {name}(x0: {ty}, n0: {ty}) -> {ty} {{\n    let x = saturate(x0);\n    let n = max(n0, {zero});\n    let d = n * ({one} - x) + x;\n    return select(x / d, {one}, d == {zero});\n}}\n"
             )
         })
     }
@@ -351,6 +371,21 @@ impl<'m> Writer<'m> {
             Stage::Fragment => {
                 self.varyings.insert(r);
                 format!("v.{}", r.varying().0)
+            }
+            Stage::Vertex if body.displaced && matches!(r, Raw::WorldPos | Raw::ObjPos) => {
+                if r == Raw::WorldPos {
+                    "world.xyz".into()
+                } else {
+                    "obj_pos".into()
+                }
+            }
+            Stage::Vertex if body.displaced && matches!(r, Raw::WorldNormal | Raw::ObjNormal) => {
+                let n = self.displaced_normal.clone();
+                if r == Raw::WorldNormal {
+                    format!("(object.normal_matrix * vec4<f32>({n}, 0.0)).xyz")
+                } else {
+                    n
+                }
             }
             Stage::Vertex => {
                 let attr = |w: &mut Self, a: Attr| {
@@ -470,7 +505,7 @@ impl<'m> Writer<'m> {
                 }
             }
         };
-        let name = match input {
+        let mut name = match input {
             Input::Uv(s) => format!("in_uv{s}"),
             Input::Position(s) => format!("in_position_{}", space_name(s)),
             Input::Normal(s) => format!("in_normal_{}", space_name(s)),
@@ -490,6 +525,11 @@ impl<'m> Writer<'m> {
             Input::Time | Input::TangentSign => "f32",
             _ => "vec3<f32>",
         };
+        // The terms' vertex stage follows vertex_output's in one function: its inputs (after
+        // displacement) take a fresh name where vertex_output's already took one.
+        while !body.taken.insert(name.clone()) {
+            name.push('_');
+        }
         body.lines.push(Line {
             name: name.clone(),
             ty: ty.to_owned(),
@@ -506,7 +546,7 @@ impl<'m> Writer<'m> {
     }
 
     fn property(&mut self, body: &Body, index: u32, t: Type) -> String {
-        let p = &self.m.properties[index as usize];
+        let p = &self.m.properties()[index as usize];
         self.used_props.insert(index as usize);
         let stored = layout::stored_type(p);
         let access = format!("material.{}", crate::names::member(p));
@@ -525,7 +565,7 @@ impl<'m> Writer<'m> {
         coord: Handle,
         lod: Option<Handle>,
     ) -> String {
-        let p = &self.m.properties[texture as usize];
+        let p = &self.m.properties()[texture as usize];
         self.used_props.insert(texture as usize);
         if body.stage == Stage::Vertex {
             self.vertex_textures.insert(texture as usize);
@@ -552,6 +592,29 @@ impl<'m> Writer<'m> {
                 coord,
                 lod,
             } => self.sample(body, *texture, *coord, *lod),
+            // In the vertex stage the term is its value; the fragment stage reads its varying.
+            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => self.arg(body, *value),
+            Op::Interpolated { term, .. } => {
+                let node = self.module.node_id(e.origin);
+                let name = match self.terms.get(&h) {
+                    Some(n) => n.clone(),
+                    None => {
+                        let mut n = crate::names::vertex_term(node, term);
+                        while self.terms.values().any(|t| *t == n) {
+                            n.push('_');
+                        }
+                        self.terms.insert(h, n.clone());
+                        n
+                    }
+                };
+                let wide = self.ty(t.with_elem(Elem::Float));
+                let ty = self.ty(t);
+                if ty == wide {
+                    format!("v.{name}")
+                } else {
+                    format!("{ty}(v.{name})")
+                }
+            }
             Op::Convert(a) | Op::Splat(a) => {
                 let ty = self.ty(t);
                 let a_text = self.arg(body, *a);
@@ -707,7 +770,11 @@ impl<'m> Writer<'m> {
 
     /// Emits the live expressions for `roots` into `body`.
     fn emit_stage(&mut self, body: &mut Body, roots: &[Handle]) {
-        let live = self.module.reachable(roots.iter().copied());
+        // The fragment stage stops at vertex-evaluated terms: their varyings carry them.
+        let live = match body.stage {
+            Stage::Fragment => self.module.reachable_per_fragment(roots.iter().copied()),
+            Stage::Vertex => self.module.reachable(roots.iter().copied()),
+        };
         for (i, is_live) in live.iter().enumerate() {
             if !is_live {
                 continue;
@@ -752,7 +819,7 @@ impl<'m> Writer<'m> {
 
     pub fn write(mut self) -> Result<Emitted, EmitError> {
         let m = self.m;
-        let surface = m.roots.surface;
+        let surface = m.roots().surface;
 
         // Fragment stage.
         let mut frag = Body::new(Stage::Fragment);
@@ -778,25 +845,73 @@ impl<'m> Writer<'m> {
         // stage reads.
         let mut vert = Body::new(Stage::Vertex);
         let vroots: Vec<Handle> = m
-            .roots
+            .roots()
             .vertex_position
             .iter()
-            .chain(m.roots.vertex_normal.iter())
+            .chain(m.roots().vertex_normal.iter())
             .copied()
             .collect();
         self.emit_stage(&mut vert, &vroots);
         self.attrs.insert(Attr::Position);
-        let obj_pos = match m.roots.vertex_position {
+        let obj_pos = match m.roots().vertex_position {
             Some(h) => self.arg(&vert, h),
             None => "in.position".into(),
         };
-        let obj_normal = m.roots.vertex_normal.map(|h| self.arg(&vert, h));
+        let obj_normal = m.roots().vertex_normal.map(|h| self.arg(&vert, h));
         let mut vtail = String::new();
-        let _ = writeln!(vtail, "    let obj_pos = {obj_pos};");
-        let _ = writeln!(
-            vtail,
-            "    let world = object.model * vec4<f32>(obj_pos, 1.0);"
-        );
+        let world = "object.model * vec4<f32>(obj_pos, 1.0)";
+        // Vertex-evaluated terms: computed after vertex_output from the displaced data (what
+        // the fragment stage would see at the vertex), written to their varyings below.
+        let terms: Vec<(Handle, String)> =
+            self.terms.iter().map(|(h, n)| (*h, n.clone())).collect();
+        let mut term_values = Vec::new();
+        if terms.is_empty() {
+            let _ = writeln!(vtail, "    let obj_pos = {obj_pos};");
+            let _ = writeln!(vtail, "    let world = {world};");
+        } else {
+            for (name, ty, expr) in [
+                ("obj_pos", "vec3<f32>", obj_pos.clone()),
+                ("world", "vec4<f32>", world.to_owned()),
+            ] {
+                vert.taken.insert(name.to_owned());
+                vert.lines.push(Line {
+                    name: name.to_owned(),
+                    ty: ty.to_owned(),
+                    expr,
+                });
+            }
+            self.displaced_normal = match &obj_normal {
+                Some(n) => n.clone(),
+                None => {
+                    self.attrs.insert(Attr::Normal);
+                    "in.normal".into()
+                }
+            };
+            let mut tv = Body::new(Stage::Vertex);
+            tv.displaced = true;
+            tv.taken = std::mem::take(&mut vert.taken);
+            tv.per_node = std::mem::take(&mut vert.per_node);
+            let values: Vec<Handle> = terms
+                .iter()
+                .filter_map(|(h, _)| match self.module.expr(*h).op {
+                    Op::Interpolated { value, .. } => Some(value),
+                    _ => None,
+                })
+                .collect();
+            self.emit_stage(&mut tv, &values);
+            for (value, (h, name)) in values.iter().zip(&terms) {
+                let t = self.module.ty(*h);
+                let (ty, wide) = (self.ty(t), self.ty(t.with_elem(Elem::Float)));
+                let v = self.arg(&tv, *value);
+                let v = if ty == wide {
+                    v
+                } else {
+                    format!("{wide}({v})")
+                };
+                term_values.push((name.clone(), wide, v));
+            }
+            vert.lines.append(&mut tv.lines);
+        }
         let _ = writeln!(vtail, "    var out: Varyings;");
         let _ = writeln!(vtail, "    out.clip = scene.view_proj * world;");
         let varyings: Vec<Raw> = self.varyings.iter().copied().collect();
@@ -823,6 +938,9 @@ impl<'m> Writer<'m> {
             };
             let _ = writeln!(vtail, "    out.{name} = {value};");
         }
+        for (name, _, value) in &term_values {
+            let _ = writeln!(vtail, "    out.{name} = {value};");
+        }
         let _ = writeln!(vtail, "    return out;");
 
         if let Some((node, message)) = self.errors.first().cloned() {
@@ -830,7 +948,7 @@ impl<'m> Writer<'m> {
         }
 
         // Assemble.
-        let used: Vec<bool> = (0..m.properties.len())
+        let used: Vec<bool> = (0..m.properties().len())
             .map(|i| self.used_props.contains(&i))
             .collect();
         let layout = layout::compute(m, &used);
@@ -841,7 +959,7 @@ impl<'m> Writer<'m> {
         let _ = writeln!(
             out,
             "// Generated by matgraph from \"{}\". Do not edit.",
-            escape_comment(&m.name)
+            escape_comment(m.name())
         );
         out.push_str(SCENE_DECLS);
         if !layout.members.is_empty() {
@@ -881,6 +999,10 @@ impl<'m> Writer<'m> {
         out.push_str("}\n\nstruct Varyings {\n    @builtin(position) clip: vec4<f32>,\n");
         for (loc, r) in varyings.iter().enumerate() {
             let (name, ty) = r.varying();
+            let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
+        }
+        for (k, (name, ty, _)) in term_values.iter().enumerate() {
+            let loc = varyings.len() + k;
             let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
         }
         out.push_str("}\n");
@@ -927,8 +1049,29 @@ impl<'m> Writer<'m> {
                 .collect(),
             varyings: varyings
                 .iter()
+                .map(|r| (r.varying().0.to_owned(), r.varying().1.to_owned()))
+                .chain(term_values.iter().map(|(n, ty, _)| (n.clone(), ty.clone())))
                 .enumerate()
-                .map(|(i, r)| (i as u32, r.varying().0.to_owned(), r.varying().1.to_owned()))
+                .map(|(i, (name, ty))| (i as u32, name, ty))
+                .collect(),
+            vertex_terms: terms
+                .iter()
+                .zip(&term_values)
+                .enumerate()
+                .map(|(k, ((h, name), (_, ty, _)))| {
+                    let e = self.module.expr(*h);
+                    let term = match e.op {
+                        Op::Interpolated { term, .. } => term,
+                        _ => "out",
+                    };
+                    crate::VertexTerm {
+                        location: (varyings.len() + k) as u32,
+                        varying: name.clone(),
+                        node: self.module.node_id(e.origin).to_owned(),
+                        term,
+                        wgsl: ty.clone(),
+                    }
+                })
                 .collect(),
             helpers: self.helpers.keys().cloned().collect(),
             vertex_textures: self.vertex_textures.iter().copied().collect(),

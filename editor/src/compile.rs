@@ -193,14 +193,14 @@ pub fn compile(job: &Job, builder: Option<&mut MaterialBuilder>) -> Compiled {
         let shader = match matgraph_codegen::generate(&material, &options) {
             Ok(s) => s,
             Err(mut e) => {
-                e.locate(&material.spans);
+                e.locate(material.spans());
                 diagnostics.extend(e);
                 return None;
             }
         };
         let mut textures = Textures::with_sky();
         let mut d = textures.load_defaults(&material, &job.base);
-        d.locate(&material.spans);
+        d.locate(material.spans());
         diagnostics.extend(d);
         let prepared = builder.map(|b| {
             b.build(&material, &shader, &textures)

@@ -72,7 +72,7 @@ impl MaterialBuilder {
         if let Some(e) = error {
             return Err(PreviewError::Gpu(format!(
                 "wgpu rejected the material `{}`: {e}",
-                material.name
+                material.name()
             )));
         }
         Ok(PreparedMaterial(state))

@@ -34,7 +34,7 @@ use std::collections::BTreeMap;
 const GRAPHS: usize = 64;
 
 fn uses_derivatives(m: &Material) -> bool {
-    m.module.exprs.iter().any(|e| {
+    m.module().exprs.iter().any(|e| {
         matches!(
             e.op,
             Op::Unary(UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth, _)
@@ -48,7 +48,7 @@ fn uses_derivatives(m: &Material) -> bool {
 /// it, as the argument absorbs them. Points with a sin or cos argument beyond 1e4 are skipped.
 fn huge_trig_argument(m: &Material, probe: &Probe, emulation: Emulation) -> bool {
     let values = probe_values(m, probe, &[], emulation).expect("reference probe");
-    m.module.exprs.iter().any(|e| match e.op {
+    m.module().exprs.iter().any(|e| match e.op {
         Op::Unary(UnaryOp::Sin | UnaryOp::Cos, arg) => {
             values[arg.index()].as_slice().iter().any(|x| x.abs() > 1e4)
         }
@@ -131,14 +131,22 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
     let mut failures = Vec::new();
     let mut worst = 0.0f64;
     let points = oracle_probes().len();
-    for _ in 0..GRAPHS {
+    // GRAPHS graphs, and more (up to twice as many) while fewer than GRAPHS points were checked:
+    // the catalog's settings shape the deterministic stream, so a catalog change (a new setting
+    // value) can leave a fixed number of graphs a few points short.
+    let mut drawn = 0;
+    // Graphs the compiler rejects (the generator draws settings blindly: a textured term with
+    // `"evaluate": "vertex"` is E0206) have no points to probe: counted apart from the skips.
+    let mut rejected = 0;
+    while drawn < GRAPHS || (checked < GRAPHS && drawn < 2 * GRAPHS) {
+        drawn += 1;
         let text = document(&strategy.new_tree(&mut runner).unwrap().current());
         let (built, _) = matgraph_codegen::build(&text, &options);
         let Some((m, _)) = built else {
-            *skipped.entry("rejected").or_default() += points;
+            rejected += 1;
             continue;
         };
-        let Some(surface) = m.roots.surface else {
+        let Some(surface) = m.roots().surface else {
             *skipped.entry("no surface output").or_default() += points;
             continue;
         };
@@ -152,7 +160,7 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
                 Point::Checked(ratio, failure) => {
                     checked += 1;
                     // Not a folded constant: the colour depends on the point.
-                    if m.module.literal(surface.color).is_none() {
+                    if m.module().literal(surface.color).is_none() {
                         varying += 1;
                     }
                     worst = worst.max(ratio);
@@ -166,8 +174,13 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
     let skips: usize = skipped.values().sum();
     eprintln!(
         "{checked} GPU probe points checked ({varying} with a colour that is no constant), \
-         {skips} skipped {skipped:?}; the largest difference used {:.3}% of its bound",
+         {skips} skipped {skipped:?}, {rejected} of {drawn} graphs rejected; the largest \
+         difference used {:.3}% of its bound",
         worst * 100.0
+    );
+    assert!(
+        rejected * 3 <= drawn,
+        "{rejected} of {drawn} graphs rejected: the generator has drifted from the catalog"
     );
     assert!(
         failures.is_empty(),

@@ -159,7 +159,7 @@ fn node_view(doc: &Doc, id: &str, material: Option<&Material>, diags: &Diagnosti
             let arriving = match &remote {
                 Some(Remote::Node { node, port, .. }) => output_type(doc, material, node, *port),
                 Some(Remote::Property { name, .. }) => material
-                    .and_then(|m| m.properties.iter().find(|p| p.name == *name))
+                    .and_then(|m| m.properties().iter().find(|p| p.name == *name))
                     .map(|p| p.value_type()),
                 None => None,
             };

@@ -69,7 +69,7 @@ impl Code {
         if !fresh {
             let text = render(good, self.view);
             let lines: Vec<String> = text.lines().map(str::to_owned).collect();
-            let nodes = line_nodes(&lines, &good.material.module.nodes);
+            let nodes = line_nodes(&lines, &good.material.module().nodes);
             self.cache = Some((good.revision, self.view, lines, nodes));
         }
         let (.., lines, nodes) = self.cache.as_ref().expect("filled above");

@@ -299,7 +299,7 @@ impl Preview {
         };
         let values: Vec<Option<Vec<f64>>> = good
             .material
-            .properties
+            .properties()
             .iter()
             .map(|p| match p.ty {
                 PropertyType::Texture2d | PropertyType::TextureCube => None,

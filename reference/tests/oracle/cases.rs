@@ -78,12 +78,31 @@ fn pow_schlick(x: f64, n: f64) -> f64 {
     x / (n - n * x + x)
 }
 
+/// The spherical-Gaussian form of x^n: e^(n (x - 1)), never above 1.
+fn pow_exp2(x: f64, n: f64) -> f64 {
+    (n * (x - 1.0)).min(0.0).exp()
+}
+
 /// x^n by a specular `method`.
 fn pow_by(method: &str, x: f64, n: f64) -> f64 {
     match method {
         "schlick" => pow_schlick(x, n),
+        "exp2" => pow_exp2(x, n),
         _ => x.powf(n),
     }
+}
+
+/// The dielectric Fresnel equations (unpolarised: the mean of s and p reflectance) at cos(theta)
+/// `c`, for the index of refraction whose normal-incidence reflectance is `f0`:
+/// eta = (1 + sqrt F0) / (1 - sqrt F0), Snell's law for the transmitted angle.
+fn fresnel_exact(f0: f64, n: V3, v: V3) -> f64 {
+    let eta = (1.0 + f0.sqrt()) / (1.0 - f0.sqrt());
+    let ci = dot(n, v).clamp(0.0, 1.0);
+    let st = (1.0 - ci * ci).sqrt() / eta;
+    let ct = (1.0 - st * st).sqrt();
+    let rs = (ci - eta * ct) / (ci + eta * ct);
+    let rp = (eta * ci - ct) / (eta * ci + ct);
+    0.5 * (rs * rs + rp * rp)
 }
 
 /// Schlick's Fresnel: F0 + (1 - F0)(1 - N.V)^5, N.V clamped to 0..1.
@@ -418,10 +437,10 @@ impl Case {
         let text = self.document();
         let (m, d) = compile(&text);
         let m = m.ok_or_else(|| d.render("case.json", &text))?;
-        let mut textures: Vec<Option<Texture>> = vec![None; m.properties.len()];
+        let mut textures: Vec<Option<Texture>> = vec![None; m.properties().len()];
         for (name, t) in &self.textures {
             let i = m
-                .properties
+                .properties()
                 .iter()
                 .position(|p| p.name == *name)
                 .ok_or_else(|| format!("no texture property {name}"))?;
@@ -438,19 +457,19 @@ impl Case {
             }
             Target::Matrix => value_of(m.output("t", None).ok_or("t has no live output")?),
             Target::Surface => {
-                let s = m.roots.surface.ok_or("no surface")?;
+                let s = m.roots().surface.ok_or("no surface")?;
                 let v = values()?;
                 let mut c = v[s.color.index()].as_slice().to_vec();
                 c.push(v[s.alpha.index()].as_slice()[0]);
                 Ok(c)
             }
-            Target::VertexPosition => value_of(m.roots.vertex_position.ok_or("no position")?),
-            Target::VertexNormal => value_of(m.roots.vertex_normal.ok_or("no normal")?),
+            Target::VertexPosition => value_of(m.roots().vertex_position.ok_or("no position")?),
+            Target::VertexNormal => value_of(m.roots().vertex_normal.ok_or("no normal")?),
             Target::Quad { uvs, lane } => {
                 let envs = uvs.map(|uv| QuadEnv { uv, material: &m });
                 let h = m.output("t", None).ok_or("t has no live output")?;
                 let q = eval::evaluate_quad(
-                    &m.module,
+                    m.module(),
                     [&envs[0], &envs[1], &envs[2], &envs[3]],
                     self.emulation,
                     None,
@@ -494,7 +513,7 @@ impl Env for QuadEnv<'_> {
         }
     }
     fn property(&self, index: u32) -> Value {
-        Value::from_slice(&self.material.properties[index as usize].default)
+        Value::from_slice(&self.material.properties()[index as usize].default)
     }
     /// Reports the UV derivatives an implicit sample picks its level from (du/dx, dv/dx, du/dy,
     /// dv/dy); an explicit level as (level, 0, 0, 0).
@@ -588,6 +607,33 @@ fn math_cases() -> Vec<Case> {
             r#""t": { "op": "pow", "method": "schlick", "in": { "a": "@_C", "b": "@_E" } }"#,
             &v4(|i| C[i] / (E[i] - E[i] * C[i] + C[i])),
         ),
+        // `auto` with tolerance 0 must keep exact; with tolerance 1 every method qualifies (all
+        // stay in 0..1 for a base in 0..1) and the cheapest, exp2, wins.
+        case(
+            "pow auto, tolerance 0",
+            r#""t": { "op": "pow", "method": "auto", "tolerance": 0, "in": { "a": "@_C", "b": "@_E" } }"#,
+            &v4(|i| C[i].powf(E[i])),
+        ),
+        case(
+            "pow auto, tolerance 1",
+            r#""t": { "op": "pow", "method": "auto", "tolerance": 1, "in": { "a": "@_C", "b": "@_E" } }"#,
+            &v4(|i| (E[i] * (C[i] - 1.0)).exp()),
+        ),
+        case(
+            "pow exp2",
+            r#""t": { "op": "pow", "method": "exp2", "in": { "a": "@_C", "b": "@_E" } }"#,
+            &v4(|i| (E[i] * (C[i] - 1.0)).exp()),
+        ),
+        case(
+            "normalize rsqrt",
+            r#""t": { "op": "normalize", "method": "rsqrt", "in": { "in": "@_A" } }"#,
+            &v4(|i| A[i] / (A.iter().map(|x| x * x).sum::<f64>()).sqrt()),
+        ),
+        case(
+            "normalize exact",
+            r#""t": { "op": "normalize", "method": "exact", "in": { "in": "@_B" } }"#,
+            &v4(|i| B[i] / (B.iter().map(|x| x * x).sum::<f64>()).sqrt()),
+        ),
         case(
             "step",
             r#""t": { "op": "step", "in": { "edge": "@_A", "in": "@_C" } }"#,
@@ -647,6 +693,34 @@ fn math_cases() -> Vec<Case> {
                 r#""n": { "op": "normalize", "in": { "in": "@_B.xyz" } },
                 "t": { "op": "fresnel", "in": { "f0": "@_C.xyz", "normal": "n", "view_dir": [0.5, 0.1, -0.4] } }"#,
                 &[0, 1, 2].map(|i| fresnel(C[i], n, v)),
+            )
+        },
+        {
+            let p = base();
+            case(
+                "fresnel exact, default F0 0.04",
+                r#""t": { "op": "fresnel", "method": "exact" }"#,
+                &[fresnel_exact(0.04, p.normal, p.view_dir)],
+            )
+            .tolerance(1e-9)
+        },
+        {
+            let n = normalize(b3);
+            let v = [0.5, 0.1, -0.4];
+            case(
+                "fresnel exact, float3 F0 and given vectors",
+                r#""n": { "op": "normalize", "in": { "in": "@_B.xyz" } },
+                "t": { "op": "fresnel", "method": "exact", "in": { "f0": "@_C.xyz", "normal": "n", "view_dir": [0.5, 0.1, -0.4] } }"#,
+                &[0, 1, 2].map(|i| fresnel_exact(C[i], n, v)),
+            )
+            .tolerance(1e-9)
+        },
+        {
+            let p = base();
+            case(
+                "fresnel schlick named",
+                r#""t": { "op": "fresnel", "method": "schlick", "in": { "f0": 0.2 } }"#,
+                &[fresnel(0.2, p.normal, p.view_dir)],
             )
         },
         case(
@@ -983,6 +1057,33 @@ fn texture_cases() -> Vec<Case> {
         unpack_case(Some("ag"), Some(1.3)),
         unpack_case(Some("rg"), None),
         unpack_case(Some("rg"), Some(0.6)),
+        {
+            // Without the final normalize: rgb * 2 - 1 as it is (|n| = 0.83 here).
+            let e = PACKED.map(|c| c * 2.0 - 1.0);
+            case(
+                "normal_unpack rgb unnormalized",
+                r#""t": { "op": "normal_unpack", "method": "unnormalized", "in": { "packed": "@_Packed", "scale": 0.8 } }"#,
+                &[e[0] * 0.8, e[1] * 0.8, e[2]],
+            )
+        },
+        {
+            // ag with x^2 + y^2 > 1 after the scale: z = 0 and the vector is longer than 1.
+            let (x, y) = ((PACKED[3] * 2.0 - 1.0) * 2.5, (PACKED[1] * 2.0 - 1.0) * 2.5);
+            assert!(x * x + y * y > 1.0);
+            case(
+                "normal_unpack ag unnormalized, x^2 + y^2 > 1",
+                r#""t": { "op": "normal_unpack", "encoding": "ag", "method": "unnormalized", "in": { "packed": "@_Packed", "scale": 2.5 } }"#,
+                &[x, y, 0.0],
+            )
+        },
+        {
+            let (x, y) = ((PACKED[0] * 2.0 - 1.0) * 0.6, (PACKED[1] * 2.0 - 1.0) * 0.6);
+            case(
+                "normal_unpack rg exact named",
+                r#""t": { "op": "normal_unpack", "encoding": "rg", "method": "exact", "in": { "packed": "@_Packed", "scale": 0.6 } }"#,
+                &[x, y, (1.0 - x * x - y * y).sqrt()],
+            )
+        },
         case(
             "tiling_offset",
             r#""t": { "op": "tiling_offset", "in": { "tiling": [1.5, -0.5], "offset": [0.1, 0.9] } }"#,
@@ -1026,6 +1127,18 @@ fn lighting_cases() -> Vec<Case> {
             &scale(cmul(p.light_color, ks), s),
         )
     };
+    // `auto` at tolerance 0 keeps exact, at 1 takes the cheapest method, exp2.
+    let spec_auto = |op: &str, tolerance: u8, term: f64, shininess: f64| {
+        let picks = if tolerance == 0 { "exact" } else { "exp2" };
+        let s = pow_by(picks, term, shininess);
+        case(
+            &format!("{op} auto, tolerance {tolerance}"),
+            &format!(
+                r#""t": {{ "op": "{op}", "method": "auto", "tolerance": {tolerance}, "in": {{ "shininess": {shininess}, "k_specular": [0.8, 0.5, 0.3] }} }}"#
+            ),
+            &scale(cmul(p.light_color, ks), s),
+        )
+    };
     vec![
         case(
             "ambient",
@@ -1051,12 +1164,65 @@ fn lighting_cases() -> Vec<Case> {
                 lambert(normalize([0.6, -0.2, 0.7]), [0.0, 0.6, 0.8]),
             ),
         ),
+        spec_auto("phong", 0, phong(n, l, v), 17.5),
+        spec_auto("phong", 1, phong(n, l, v), 17.5),
+        spec_auto("blinn_phong", 0, blinn_phong(n, l, v), 17.5),
+        spec_auto("blinn_phong", 1, blinn_phong(n, l, v), 17.5),
         spec("phong", None, phong(n, l, v), 17.5),
         spec("phong", Some("exact"), phong(n, l, v), 6.0),
         spec("phong", Some("schlick"), phong(n, l, v), 17.5),
         spec("blinn_phong", None, blinn_phong(n, l, v), 17.5),
         spec("blinn_phong", Some("exact"), blinn_phong(n, l, v), 90.0),
         spec("blinn_phong", Some("schlick"), blinn_phong(n, l, v), 17.5),
+        spec("phong", Some("exp2"), phong(n, l, v), 17.5),
+        spec("blinn_phong", Some("exp2"), blinn_phong(n, l, v), 17.5),
+        {
+            // Phong's `blinn` stand-in: N.H with four times the exponent.
+            let x = blinn_phong(n, l, v);
+            case(
+                "phong blinn: N.H^(4n)",
+                r#""t": { "op": "phong", "method": "blinn", "normalize": "rsqrt", "in": { "shininess": 6, "k_specular": [0.8, 0.5, 0.3] } }"#,
+                &scale(cmul(p.light_color, ks), x.powf(24.0)),
+            )
+        },
+        case(
+            "phong blinn, normalize exact",
+            r#""t": { "op": "phong", "method": "blinn", "normalize": "exact", "in": { "shininess": 3 } }"#,
+            &scale(p.light_color, blinn_phong(n, l, v).powf(12.0)),
+        ),
+        case(
+            "blinn_phong normalize rsqrt",
+            r#""t": { "op": "blinn_phong", "normalize": "rsqrt", "in": { "shininess": 17.5 } }"#,
+            &scale(p.light_color, blinn_phong(n, l, v).powf(17.5)),
+        ),
+        // Per vertex (Gouraud): at one point the term equals its per-fragment value.
+        {
+            let mut c = spec("phong", None, phong(n, l, v), 17.5);
+            c.nodes = c
+                .nodes
+                .replace(r#""op": "phong""#, r#""op": "phong", "evaluate": "vertex""#);
+            c.name = "phong evaluated per vertex, at one point".to_owned();
+            c
+        },
+        {
+            let mut c = spec("blinn_phong", Some("schlick"), blinn_phong(n, l, v), 17.5);
+            c.nodes = c.nodes.replace(
+                r#""op": "blinn_phong""#,
+                r#""op": "blinn_phong", "evaluate": "vertex""#,
+            );
+            c.name = "blinn_phong schlick evaluated per vertex, at one point".to_owned();
+            c
+        },
+        case(
+            "lambert evaluated per vertex, at one point",
+            r#""t": { "op": "lambert", "evaluate": "vertex", "in": { "albedo": "@_C.xyz" } }"#,
+            &scale(cmul(p.light_color, xyz(C)), lambert(n, l)),
+        ),
+        case(
+            "lambert evaluated per fragment (the default), said",
+            r#""t": { "op": "lambert", "evaluate": "fragment", "in": { "albedo": "@_C.xyz" } }"#,
+            &scale(cmul(p.light_color, xyz(C)), lambert(n, l)),
+        ),
         case(
             "blinn_phong of a given normal, defaults (n = 32, k_specular = 1)",
             r#""t": { "op": "blinn_phong", "in": { "normal": "nm" } },
@@ -1109,6 +1275,23 @@ fn output_cases() -> Vec<Case> {
         )
         .target(Target::Surface)
     };
+    // `auto` at tolerance 0 keeps exact, at 1 takes the cheapest method, exp2.
+    let lit_auto = |tolerance: u8| {
+        let picks = if tolerance == 0 { "exact" } else { "exp2" };
+        let s = surface(n);
+        let mut c = shade("blinn_phong", picks, &s, &p).to_vec();
+        c.push(0.45);
+        case(
+            &format!("surface_output blinn_phong auto, tolerance {tolerance}"),
+            &format!(
+                r#""out": {{ "op": "surface_output", "lighting": "blinn_phong", "method": "auto", "tolerance": {tolerance},
+                  "in": {{ "albedo": [0.8, 0.45, 0.2], "emission": [0.05, 0.1, 0.02], "specular": 0.3,
+                          "gloss": 0.6, "specular_color": [0.9, 0.7, 1], "alpha": 0.45 }} }}"#
+            ),
+            &c,
+        )
+        .target(Target::Surface)
+    };
     // Blending: an unlit colour over the background on a render.
     let bg = Scene::default().background;
     let blended = |blend: Option<&str>, clip: Option<f64>, alpha: f64, expect: [f64; 4]| {
@@ -1136,6 +1319,8 @@ fn output_cases() -> Vec<Case> {
     let opaque = |a: f64| [src[0], src[1], src[2], a];
     let displaced = add(p.position, scale(n, 0.25 * p.time.sin()));
     vec![
+        lit_auto(0),
+        lit_auto(1),
         lit("unlit", None, false),
         // The default lighting is Blinn-Phong.
         {
@@ -1154,6 +1339,39 @@ fn output_cases() -> Vec<Case> {
         lit("blinn_phong", Some("exact"), true),
         lit("blinn_phong", Some("schlick"), false),
         lit("blinn_phong", Some("schlick"), true),
+        lit("phong", Some("exp2"), true),
+        lit("blinn_phong", Some("exp2"), true),
+        {
+            // `normalize: rsqrt` for the mapped normal and H: the same values.
+            let mut c = lit("blinn_phong", None, true);
+            c.nodes = c.nodes.replace(
+                r#""lighting": "blinn_phong""#,
+                r#""lighting": "blinn_phong", "normalize": "rsqrt""#,
+            );
+            assert!(c.nodes.contains("rsqrt"));
+            c.name = "surface_output normalize rsqrt".to_owned();
+            c
+        },
+        // Per vertex (Gouraud): at one point the term equals its per-fragment value, so the
+        // formula is the same; the images (`codegen/tests/vertex_terms.rs`) show the difference.
+        {
+            let mut c = lit("phong", None, false);
+            c.nodes = c.nodes.replace(
+                r#""lighting": "phong""#,
+                r#""lighting": "phong", "evaluate": "vertex""#,
+            );
+            c.name = "surface_output phong evaluated per vertex, at one point".to_owned();
+            c
+        },
+        {
+            let mut c = lit("blinn_phong", Some("schlick"), false);
+            c.nodes = c.nodes.replace(
+                r#""lighting": "blinn_phong""#,
+                r#""lighting": "blinn_phong", "evaluate": "fragment""#,
+            );
+            c.name = "surface_output evaluated per fragment (the default), said".to_owned();
+            c
+        },
         {
             // Defaults: albedo 0.5, specular 0.078125 (n = 10), gloss 1, specular colour 0.5.
             let s = Surface {

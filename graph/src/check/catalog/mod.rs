@@ -8,16 +8,19 @@
 //! Adding a node kind: write its `NodeDef` in the module of its category and add it to that
 //! module's `DEFS`; `tests::registry_is_complete` keeps the registry honest.
 
+pub mod auto;
+mod ctx;
 mod geometry;
 mod lighting;
 mod math;
+pub mod methods;
 mod output;
 mod texture;
 mod vector;
 
 use crate::ir::Input;
-pub use crate::lower::NodeCtx;
 use crate::types::Type;
+pub use ctx::NodeCtx;
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
@@ -194,7 +197,17 @@ pub(crate) mod dsl {
             default: Some(default),
         }
     }
-    pub const METHODS: &[&str] = &["exact", "schlick"];
+    pub const METHODS: &[&str] = super::methods::POW;
+    /// The error budget of `"method": "auto"` (default 1/255).
+    pub const TOLERANCE: SettingDef = SettingDef {
+        name: "tolerance",
+        kind: SettingKind::Number { min: 0.0, max: 1.0 },
+        required: false,
+        default: Some("0.00392156862745098"),
+    };
+    /// Where a lighting term is evaluated (spec section 9): per pixel, or per vertex and
+    /// interpolated (Gouraud; `ir::Op::Interpolated`).
+    pub const EVALUATE: SettingDef = choice("evaluate", &["fragment", "vertex"], "fragment");
 }
 
 /// Every node kind, in catalog order.
@@ -213,6 +226,23 @@ pub fn all() -> &'static [&'static NodeDef] {
         .flat_map(|defs| defs.iter().copied())
         .collect()
     })
+}
+
+/// The names of the settings that choose a method (spec section 9): `method` (how the node's
+/// own term is computed) and `normalize` (how a lighting node normalises internally).
+pub const METHOD_SETTINGS: &[&str] = &["method", "normalize"];
+
+/// A node's method settings with their choices, in declaration order: what a sweep over methods
+/// (the bench, `"method": "auto"`) iterates. Empty for a node without methods.
+pub fn method_settings(def: &NodeDef) -> Vec<(&'static str, &'static [&'static str])> {
+    def.settings
+        .iter()
+        .filter(|s| METHOD_SETTINGS.contains(&s.name))
+        .filter_map(|s| match s.kind {
+            SettingKind::Choice(words) => Some((s.name, words)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The definition of `op`.
@@ -291,6 +321,45 @@ mod tests {
         "surface_output",
         "vertex_output",
     ];
+
+    /// The method choices a sweep reads: every node named in docs/methods.md has them (other
+    /// choices, such as `auto`, may join), each default is its first choice (the pre-methods
+    /// behaviour), and nothing else is a method setting.
+    #[test]
+    fn method_settings_are_listed_with_their_default_first() {
+        let has = |op: &str, setting: &str, want: &[&str]| {
+            let list = method_settings(lookup(op).expect(op));
+            let Some((_, choices)) = list.iter().find(|(s, _)| *s == setting) else {
+                panic!("`{op}` has no method setting `{setting}`");
+            };
+            for w in want {
+                assert!(choices.contains(w), "`{op}` `{setting}` lacks `{w}`");
+            }
+        };
+        for op in ["pow", "blinn_phong", "surface_output"] {
+            has(op, "method", &["exact", "schlick", "exp2"]);
+        }
+        has("phong", "method", &["exact", "schlick", "exp2", "blinn"]);
+        for op in ["phong", "blinn_phong", "surface_output"] {
+            has(op, "normalize", &["exact", "rsqrt"]);
+        }
+        has("normalize", "method", &["exact", "rsqrt"]);
+        has("fresnel", "method", &["schlick", "exact"]);
+        has("normal_unpack", "method", &["exact", "unnormalized"]);
+        assert!(method_settings(lookup("lambert").expect("lambert")).is_empty());
+        for def in all() {
+            for s in def
+                .settings
+                .iter()
+                .filter(|s| METHOD_SETTINGS.contains(&s.name))
+            {
+                let SettingKind::Choice(words) = s.kind else {
+                    panic!("`{}`'s `{}` is not a choice", def.op, s.name);
+                };
+                assert_eq!(s.default, words.first().copied(), "`{}`", def.op);
+            }
+        }
+    }
 
     #[test]
     fn registry_is_complete() {
