@@ -44,7 +44,7 @@ fn frame(c: &mut Criterion) {
     group.sample_size(20);
     for n in [20usize, 200, 1000] {
         let session = Session::from_text(&material(n), None).expect("the bench material parses");
-        assert_eq!(session.doc.nodes.len(), n);
+        assert_eq!(session.doc().nodes().count(), n);
         let mut app = EditorApp::new(session, None);
         let ctx = egui::Context::default();
         // A few warm-up frames: fonts, node sizes measured, the first fit of the view.

@@ -40,8 +40,11 @@ pub struct Session {
     /// with the same revision number must still rebuild.
     generation: u64,
     /// can_connect answers for this revision (it may compile the document twice).
-    connect_cache: std::cell::RefCell<(u64, Vec<(Out, In, Result<(), String>)>)>,
+    connect_cache: std::cell::RefCell<(u64, Vec<ConnectAnswer>)>,
 }
+
+/// One `can_connect` answer: the wire and the verdict.
+type ConnectAnswer = (Out, In, Result<(), String>);
 
 /// A file path being typed (there is no native file dialog: it would bring a toolkit).
 #[derive(Clone, Debug)]

@@ -9,8 +9,8 @@ use matgraph_editor::{EditorApp, Session};
 
 #[test]
 fn the_editor_renders_the_normal_mapped_blinn_phong() {
-    if matgraph_preview::adapter_available().is_err() {
-        matgraph_preview::gpu_test::skip("no adapter for the editor's screenshot");
+    if let Err(why) = matgraph_preview::adapter_available() {
+        matgraph_preview::gpu_test::skip(&why);
         return;
     }
     let session = Session::open(&common::example("bumped_specular.json")).expect("opens");

@@ -111,7 +111,7 @@ pub fn results(query: &str, filter: Option<WireFilter>) -> Vec<&'static NodeDef>
         .filter_map(|d| score(d, query).map(|s| (s, *d)))
         .collect();
     // Stable: equal scores keep catalog order (grouped by category).
-    found.sort_by(|a, b| b.0.cmp(&a.0));
+    found.sort_by_key(|&(score, _)| std::cmp::Reverse(score));
     found.into_iter().map(|(_, d)| d).collect()
 }
 

@@ -44,10 +44,12 @@ impl View {
     }
 }
 
+/// The text shown for (revision, view): its lines, and each line's node.
+type Shown = (u64, View, Vec<String>, Vec<Option<String>>);
+
 pub struct Code {
     pub view: View,
-    /// The text shown, for (revision, view), with each line's node.
-    cache: Option<(u64, View, Vec<String>, Vec<Option<String>>)>,
+    cache: Option<Shown>,
 }
 
 impl Default for Code {
