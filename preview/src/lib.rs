@@ -368,8 +368,12 @@ struct MeshBuffers {
 
 /// The adapter the preview uses: the preferred one, else a fallback (software) adapter.
 async fn find_adapter() -> Result<wgpu::Adapter, PreviewError> {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    // The primary backends (Vulkan, Metal, DX12) unless WGPU_BACKEND says otherwise: wgpu is
+    // built with GL too (egui's test harness asks for it), but a GL adapter on a machine without
+    // a Vulkan driver is not one the preview is tested on, and the skip tests expect none.
+    let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle();
+    descriptor.backends = wgpu::Backends::PRIMARY;
+    let instance = wgpu::Instance::new(descriptor.with_env());
     let options = wgpu::RequestAdapterOptions {
         power_preference: wgpu::PowerPreference::from_env()
             .unwrap_or(wgpu::PowerPreference::HighPerformance),
@@ -1059,7 +1063,7 @@ fn build_material(
     });
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("material"),
-        bind_group_layouts: &[Some(&gpu.scene_layout), Some(&material_layout)],
+        bind_group_layouts: &[Some(gpu.scene_layout), Some(&material_layout)],
         immediate_size: 0,
     });
 
@@ -1192,7 +1196,7 @@ fn build_material(
             };
             check_cube(&cube)
                 .map_err(|e| PreviewError::Texture(format!("cubemap for `{}`: {e}", p.name)))?;
-            upload_cube(device, &queue, &p.name, &cube)
+            upload_cube(device, queue, &p.name, &cube)
         } else {
             let tex = match textures.images.get(&p.name) {
                 Some(t) => t.clone(),
@@ -1211,7 +1215,7 @@ fn build_material(
             };
             check_texture(&tex)
                 .map_err(|e| PreviewError::Texture(format!("texture for `{}`: {e}", p.name)))?;
-            upload_2d(device, &queue, &p.name, &tex)
+            upload_2d(device, queue, &p.name, &tex)
         };
         let address = if t.cube {
             wgpu::AddressMode::ClampToEdge
