@@ -34,6 +34,8 @@ pub struct Interface {
     pub attributes: Vec<(u32, String, String)>,
     /// (location, name, WGSL type) of each varying.
     pub varyings: Vec<(u32, String, String)>,
+    /// Helper functions the module declares: none now that the guards, the derived inputs and
+    /// the strict mode's fixed quantisation are IR (kept for the layout report's format).
     pub helpers: Vec<String>,
     /// Texture properties sampled in the vertex stage too.
     pub vertex_textures: Vec<usize>,
@@ -90,6 +92,14 @@ pub fn generate_split_at(
     locals: usize,
 ) -> Result<Shader, Diagnostics> {
     names::check(material)?;
+    // The strict mode's fixed quantisation is IR, as the reference evaluates it.
+    let quantized;
+    let material = if options.precision == Precision::Strict {
+        quantized = material.with_fixed_quantized();
+        &quantized
+    } else {
+        material
+    };
     let emitted = wgsl::Writer::new(material, options)
         .split_at(locals)
         .write()

@@ -63,7 +63,6 @@ struct Builder<'m> {
     module: naga::Module,
     types: HashMap<Type, Ty>,
     use_f16: bool,
-    strict: bool,
     emu: Emulation,
     /// The vertex-evaluated terms the fragment stage reads, in arena order, with their
     /// varyings (the interface's `vertex_terms`, in the same order).
@@ -182,7 +181,6 @@ pub fn build(
         module: naga::Module::default(),
         types: HashMap::new(),
         use_f16: options.shader_f16 && options.precision != Precision::AllFloat,
-        strict: options.precision == Precision::Strict,
         emu: Emulation::of(options.precision, options.shader_f16),
         terms,
     };
@@ -725,6 +723,7 @@ impl Builder<'_> {
                     }),
                     UnaryOp::Abs => math(body, M::Abs),
                     UnaryOp::Floor => math(body, M::Floor),
+                    UnaryOp::Round => math(body, M::Round),
                     UnaryOp::Fract => math(body, M::Fract),
                     UnaryOp::Sqrt => math(body, M::Sqrt),
                     UnaryOp::Rsqrt => math(body, M::InverseSqrt),
@@ -818,20 +817,6 @@ impl Builder<'_> {
         }
     }
 
-    /// The strict mode's fixed: round(clamp(x, -2, 2) * 256) / 256.
-    fn quantize(&mut self, body: &mut Body, t: Type, x: Ex) -> Ex {
-        use naga::BinaryOperator as B;
-        let (lo, hi, q) = (
-            self.splat(body, t, -2.0),
-            self.splat(body, t, 2.0),
-            self.splat(body, t, 256.0),
-        );
-        let c = body.math(M::Clamp, x, Some(lo), Some(hi));
-        let s = body.binary(B::Multiply, c, q);
-        let r = body.math(M::Round, s, None, None);
-        body.binary(B::Divide, r, q)
-    }
-
     /// Builds every expression that `roots` reach, in arena order.
     fn stage(&mut self, body: &mut Body, g: &Globals, roots: &[Handle]) {
         // The fragment stage stops at vertex-evaluated terms: their varyings carry them.
@@ -845,16 +830,7 @@ impl Builder<'_> {
             }
             let h = Handle(i as u32);
             body.span = Span::new(i as u32, i as u32 + 1);
-            let mut v = self.expr(body, g, h);
-            let e = self.ir.expr(h);
-            if e.ty.is_vector_or_scalar()
-                && self.strict
-                && e.ty.elem() == Some(Elem::Fixed)
-                && !matches!(e.op, Op::Literal(_))
-            {
-                v = self.quantize(body, e.ty, v);
-            }
-            body.values[i] = Some(v);
+            body.values[i] = Some(self.expr(body, g, h));
         }
         body.span = NO_SPAN;
     }

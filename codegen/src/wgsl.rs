@@ -2,9 +2,10 @@
 //!
 //! The writer walks the IR arena once per stage, in arena (topological) order, binding a `let`
 //! for each live non-trivial expression; literals, properties and inputs are inlined by name.
-//! It declares only what the emitted code asked for: attributes, varyings, bindings and helper
-//! functions are collected while the bodies are written, then the module is assembled in a
-//! fixed order, so the output is byte-deterministic.
+//! It declares only what the emitted code asked for: attributes, varyings and bindings are
+//! collected while the bodies are written, then the module is assembled in a fixed order, so
+//! the output is byte-deterministic. It writes no formula of its own: guards, derived inputs and
+//! the strict mode's fixed quantisation are IR, and each op is one WGSL expression.
 
 use crate::layout::{self, Layout};
 use crate::{Interface, Options};
@@ -54,10 +55,8 @@ pub struct Writer<'m> {
     m: &'m Material,
     module: &'m Module,
     use_f16: bool,
-    strict: bool,
     emu: Emulation,
     uses_f16: bool,
-    helpers: BTreeMap<String, String>,
     /// Properties read, by index (textures included).
     pub used_props: BTreeSet<usize>,
     vertex_textures: BTreeSet<usize>,
@@ -129,10 +128,8 @@ impl<'m> Writer<'m> {
             m,
             module: m.module(),
             use_f16: opts.shader_f16 && opts.precision != Precision::AllFloat,
-            strict: opts.precision == Precision::Strict,
             emu: Emulation::of(opts.precision, opts.shader_f16),
             uses_f16: false,
-            helpers: BTreeMap::new(),
             used_props: BTreeSet::new(),
             vertex_textures: BTreeSet::new(),
             varyings: BTreeSet::new(),
@@ -174,15 +171,6 @@ impl<'m> Writer<'m> {
             Type::Matrix { elem, rows, cols } => format!("mat{rows}x{cols}<{}>", self.scalar(elem)),
             Type::Texture2d => "texture_2d<f32>".into(),
             Type::TextureCube => "texture_cube<f32>".into(),
-        }
-    }
-
-    /// A short suffix for helper names: `v3f32`, `f16`.
-    fn suffix(&mut self, t: Type) -> String {
-        let s = self.scalar(t.elem().unwrap_or(Elem::Float));
-        match t.width() {
-            Some(1) | None => s.to_owned(),
-            Some(w) => format!("v{w}{s}"),
         }
     }
 
@@ -228,35 +216,6 @@ impl<'m> Writer<'m> {
     fn k(&mut self, t: Type, x: f64) -> String {
         self.scalar_lit(t.elem().unwrap_or(Elem::Float), x)
             .unwrap_or_else(|_| "0.0".into())
-    }
-
-    fn k_vec(&mut self, t: Type, x: f64) -> String {
-        let s = self.k(t, x);
-        if t.is_scalar() {
-            s
-        } else {
-            format!("{}({s})", self.ty(t))
-        }
-    }
-
-    // ---- helpers ----
-
-    fn helper(&mut self, name: String, body: impl FnOnce(&mut Self) -> String) -> String {
-        if !self.helpers.contains_key(&name) {
-            let text = body(self);
-            self.helpers.insert(name.clone(), text);
-        }
-        name
-    }
-
-    /// The strict mode's fixed: clamp to [-2, 2] and round to 1/256.
-    fn fixed_fn(&mut self, t: Type) -> String {
-        let name = format!("mg_fixed_{}", self.suffix(t));
-        self.helper(name.clone(), |w| {
-            let ty = w.ty(t);
-            let (lo, hi, q) = (w.k_vec(t, -2.0), w.k_vec(t, 2.0), w.k_vec(t, 256.0));
-            format!("fn {name}(x: {ty}) -> {ty} {{\n    return round(clamp(x, {lo}, {hi}) * {q}) / {q};\n}}\n")
-        })
     }
 
     // ---- inputs ----
@@ -452,6 +411,7 @@ impl<'m> Writer<'m> {
                     UnaryOp::Negate => format!("-({x})"),
                     UnaryOp::Abs => format!("abs({x})"),
                     UnaryOp::Floor => format!("floor({x})"),
+                    UnaryOp::Round => format!("round({x})"),
                     UnaryOp::Fract => format!("fract({x})"),
                     UnaryOp::Sqrt => format!("sqrt({x})"),
                     UnaryOp::Rsqrt => format!("inverseSqrt({x})"),
@@ -574,18 +534,7 @@ impl<'m> Writer<'m> {
                 Op::Input(_) => is_access(&text),
                 _ => false,
             };
-            // Fixed matrices are not emulated (as in the evaluator): only scalars and vectors.
-            let fixed = e.ty.is_vector_or_scalar()
-                && self.strict
-                && e.ty.elem() == Some(Elem::Fixed)
-                && !matches!(e.op, Op::Literal(_));
-            let text = if fixed {
-                format!("{}({text})", self.fixed_fn(e.ty))
-            } else {
-                text
-            };
-            let alias = is_plain_name(&text) && !fixed;
-            if (trivial && !fixed) || alias {
+            if trivial || is_plain_name(&text) {
                 body.names.insert(h, text);
             } else {
                 let name = self.local_name(body, h);
@@ -793,10 +742,6 @@ impl<'m> Writer<'m> {
             let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
         }
         out.push_str("}\n");
-        for text in self.helpers.values() {
-            out.push('\n');
-            out.push_str(text);
-        }
         let vs = split::stage_body(
             &vert.lines,
             &vtail,
@@ -860,7 +805,7 @@ impl<'m> Writer<'m> {
                     }
                 })
                 .collect(),
-            helpers: self.helpers.keys().cloned().collect(),
+            helpers: Vec::new(),
             vertex_textures: self.vertex_textures.iter().copied().collect(),
             blend: surface.map(|s| s.blend).unwrap_or_default(),
             alpha_clip: surface.and_then(|s| s.alpha_clip),

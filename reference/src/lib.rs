@@ -257,6 +257,14 @@ impl Env for Point<'_> {
 
 /// Renders the preview scene with the CPU reference evaluator.
 pub fn render(material: &Material, setup: &Setup) -> Image {
+    // The strict mode's fixed quantisation is IR: quantised once here, not per quad.
+    let quantized;
+    let material = if setup.emulation.quantize_fixed {
+        quantized = material.with_fixed_quantized();
+        &quantized
+    } else {
+        material
+    };
     let textures: Vec<Option<Texture>> = material
         .properties()
         .iter()

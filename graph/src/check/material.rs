@@ -144,6 +144,35 @@ impl Material {
         m
     }
 
+    /// The strict precision mode's form of this material: every fixed value quantised by IR
+    /// ([`ir::Module::with_fixed_quantized`]), roots and outputs following their values. Code
+    /// generation in strict mode and the reference under a strict emulation read this form, so
+    /// the quantisation is defined once. Unchanged if already quantised.
+    pub fn with_fixed_quantized(&self) -> Material {
+        if self.module.fixed_quantized {
+            return self.clone();
+        }
+        let (module, map) = self.module.with_fixed_quantized();
+        let at = |h: Handle| map[h.index()];
+        let mut m = Material {
+            module,
+            ..self.clone()
+        };
+        if let Some(s) = &mut m.roots.surface {
+            s.color = at(s.color);
+            s.alpha = at(s.alpha);
+        }
+        m.roots.vertex_position = m.roots.vertex_position.map(at);
+        m.roots.vertex_normal = m.roots.vertex_normal.map(at);
+        for outs in &mut m.outputs {
+            for (_, h) in outs {
+                *h = at(*h);
+            }
+        }
+        debug_assert_eq!(super::validate(&m), Ok(()));
+        m
+    }
+
     /// How many components a probe of `what` reads (one variant per four), or why it cannot
     /// be probed.
     pub fn probe_width(&self, what: ProbeVariant) -> Result<usize, String> {
@@ -277,6 +306,53 @@ mod tests {
                 assert!(v.roots().vertex_position.is_none());
             }
         }
+    }
+
+    /// The strict mode's fixed quantisation is IR: the evaluator computes it from the
+    /// quantised module's ops (clamp to [-2, 2], steps of 1/256), under a strict emulation even
+    /// when handed the plain module, and not at all otherwise.
+    #[test]
+    fn strict_fixed_is_quantised_by_the_ir() {
+        use crate::eval::{self, Emulation, Env, Lod, Precision, Value};
+        let text = r#"{"matgraph": 1,
+          "properties": {"_F": {"type": "fixed3", "default": [3.0, 0.3, -0.001]}},
+          "nodes": {"out": {"op": "surface_output", "lighting": "unlit", "in": {"albedo": "@_F"}}}}"#;
+        let (m, d) = crate::compile(text);
+        let m = m.unwrap_or_else(|| panic!("{d:?}"));
+        struct Defaults<'a>(&'a Material);
+        impl Env for Defaults<'_> {
+            fn input(&self, raw: Raw) -> Value {
+                Value::splat(raw.ty().components(), 0.0)
+            }
+            fn property(&self, index: u32) -> Value {
+                Value::from_slice(&self.0.properties()[index as usize].default)
+            }
+            fn sample(&self, _: u32, _: &Value, _: Lod) -> Value {
+                Value::splat(4, 0.0)
+            }
+        }
+        let color = |m: &Material, precision| {
+            let values = eval::evaluate(
+                m.module(),
+                &Defaults(m),
+                Emulation::of(precision, false),
+                None,
+            );
+            values[m.roots().surface.expect("a surface").color.index()]
+                .as_slice()
+                .to_vec()
+        };
+        let strict = [2.0, 77.0 / 256.0, 0.0];
+        assert_eq!(color(&m, Precision::Strict), strict);
+        let q = m.with_fixed_quantized();
+        assert!(q.module().fixed_quantized);
+        let rounds = |e: &Expr| matches!(e.op, Op::Unary(ir::UnaryOp::Round, _));
+        assert!(q.module().exprs.iter().any(rounds));
+        assert!(!m.module().exprs.iter().any(rounds));
+        assert_eq!(color(&q, Precision::Strict), strict);
+        assert_eq!(super::super::validate(&q), Ok(()));
+        let declared = color(&m, Precision::Declared);
+        assert_eq!(declared, [3.0, 0.3f32 as f64, -0.001f32 as f64]);
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! The CPU reference evaluator: every IR op in f64, with optional emulation of the precision the
-//! GPU computes in (f32, f16 rounding after each operation, fixed quantisation to 1/256 in
-//! [-2, 2]). Constant folding uses it too, so folded constants and run-time values agree.
+//! GPU computes in (f32 or f16 rounding after each operation). The strict mode's fixed
+//! quantisation is not a rounding here: it is IR ([`Module::with_fixed_quantized`]), which the
+//! evaluator runs like any other ops. Constant folding uses it too, so folded constants and
+//! run-time values agree.
 //!
 //! Each op is implemented here independently of the WGSL writer (`matgraph-codegen`), from its
 //! definition in `ir`: the two test each other. Guards are not ops: the builder lowers them into
@@ -72,10 +74,6 @@ pub enum Round {
     Exact,
     F32,
     F16,
-    /// Clamp to [-2, 2], then round to 1/256 (the strict mode's emulated `fixed`), stored in f16.
-    FixedF16,
-    /// The same, stored in f32 (a target without shader-f16).
-    FixedF32,
 }
 
 /// The rounding of each float precision.
@@ -83,7 +81,12 @@ pub enum Round {
 pub struct Emulation {
     pub float: Round,
     pub half: Round,
+    /// How `fixed` is stored (as half: f16 where the target has shader-f16, else f32).
     pub fixed: Round,
+    /// The strict mode: `fixed` values are quantised to 1/256 in [-2, 2]. The quantisation is
+    /// IR ([`Module::with_fixed_quantized`]): [`evaluate_quad`] evaluates a module's quantised
+    /// form when this is set and the module is not quantised yet.
+    pub quantize_fixed: bool,
 }
 
 /// The precision modes of spec section 7.
@@ -117,6 +120,7 @@ impl Emulation {
         float: Round::Exact,
         half: Round::Exact,
         fixed: Round::Exact,
+        quantize_fixed: false,
     };
 
     /// What generated code computes in for this mode and target.
@@ -126,15 +130,11 @@ impl Emulation {
         } else {
             Round::F32
         };
-        let fixed = match precision {
-            Precision::Strict if shader_f16 => Round::FixedF16,
-            Precision::Strict => Round::FixedF32,
-            _ => half,
-        };
         Emulation {
             float: Round::F32,
             half,
-            fixed,
+            fixed: half,
+            quantize_fixed: precision == Precision::Strict,
         }
     }
 
@@ -149,26 +149,12 @@ impl Emulation {
 
     /// Rounds a value of type `ty` as the emulated hardware would store it.
     pub fn round(&self, ty: Type, v: Value) -> Value {
-        let round = ty.elem().map(|e| self.round_of(e)).map(|r| match (r, ty) {
-            // Fixed matrices are stored, not emulated: quantisation covers scalars and vectors.
-            (Round::FixedF16, Type::Matrix { .. }) => Round::F16,
-            (Round::FixedF32, Type::Matrix { .. }) => Round::F32,
-            (r, _) => r,
-        });
-        match round {
+        match ty.elem().map(|e| self.round_of(e)) {
             None | Some(Round::Exact) => v,
             Some(Round::F32) => v.map(|x| x as f32 as f64),
             Some(Round::F16) => v.map(|x| half::f16::from_f64(x).to_f64()),
-            Some(Round::FixedF16) => v.map(|x| half::f16::from_f64(quantize_fixed(x)).to_f64()),
-            Some(Round::FixedF32) => v.map(|x| quantize_fixed(x) as f32 as f64),
         }
     }
-}
-
-/// The strict mode's fixed: clamp to [-2, 2], round to the nearest 1/256 (ties to even, as WGSL's
-/// `round`).
-pub fn quantize_fixed(x: f64) -> f64 {
-    (x.clamp(-2.0, 2.0) * 256.0).round_ties_even() / 256.0
 }
 
 /// The smallest positive normal number of a precision: the floor of the rsqrt, log2 and
@@ -246,6 +232,7 @@ fn unary(u: UnaryOp, a: &Value, ty: Type) -> Value {
         UnaryOp::Negate => a.map(|x| -x),
         UnaryOp::Abs => a.map(f64::abs),
         UnaryOp::Floor => a.map(f64::floor),
+        UnaryOp::Round => a.map(f64::round_ties_even),
         UnaryOp::Fract => a.map(|x| x - x.floor()),
         UnaryOp::Sqrt => a.map(f64::sqrt),
         UnaryOp::Rsqrt => a.map(|x| 1.0 / x.sqrt()),
@@ -393,6 +380,9 @@ pub fn evaluate_quad(
     live: Option<&[bool]>,
     vertex_stage: bool,
 ) -> Vec<[Value; 4]> {
+    if emu.quantize_fixed && !module.fixed_quantized {
+        return evaluate_quantized(module, envs, emu, live, vertex_stage);
+    }
     let empty = Value::splat(0, 0.0);
     let mut values: Vec<[Value; 4]> = Vec::with_capacity(module.exprs.len());
     let mut args: Vec<Value> = Vec::with_capacity(3);
@@ -459,6 +449,65 @@ pub fn evaluate_quad(
         values.push(quad);
     }
     values
+}
+
+/// [`evaluate_quad`] of the strict mode on a module not yet quantised: evaluates its quantised
+/// form and gives each expression of `module` its quantised value. A renderer that evaluates one
+/// material many times quantises it once instead (`Material::with_fixed_quantized`).
+fn evaluate_quantized(
+    module: &Module,
+    envs: [&dyn Env; 4],
+    emu: Emulation,
+    live: Option<&[bool]>,
+    vertex_stage: bool,
+) -> Vec<[Value; 4]> {
+    let (q, map) = module.with_fixed_quantized();
+    // Each expression of `q` belongs to the expression of `module` it was made for.
+    let mut owner = vec![0u32; q.exprs.len()];
+    let mut from = 0;
+    for (i, h) in map.iter().enumerate() {
+        owner[from..=h.index()].fill(i as u32);
+        from = h.index() + 1;
+    }
+    let qlive: Option<Vec<bool>> = live.map(|l| owner.iter().map(|&o| l[o as usize]).collect());
+    let wrapped = envs.map(|inner| Quantized {
+        inner,
+        owner: &owner,
+    });
+    let values = evaluate_quad(
+        &q,
+        [&wrapped[0], &wrapped[1], &wrapped[2], &wrapped[3]],
+        emu,
+        qlive.as_deref(),
+        vertex_stage,
+    );
+    map.iter().map(|h| values[h.index()]).collect()
+}
+
+/// An environment seen from a quantised module: its vertex-evaluated terms are asked for by the
+/// handle of the original module.
+struct Quantized<'a> {
+    inner: &'a dyn Env,
+    owner: &'a [u32],
+}
+
+impl Env for Quantized<'_> {
+    fn input(&self, raw: Raw) -> Value {
+        self.inner.input(raw)
+    }
+
+    fn property(&self, index: u32) -> Value {
+        self.inner.property(index)
+    }
+
+    fn sample(&self, texture: u32, coord: &Value, lod: Lod) -> Value {
+        self.inner.sample(texture, coord, lod)
+    }
+
+    fn interpolated(&self, term: crate::ir::Handle) -> Option<Value> {
+        self.inner
+            .interpolated(crate::ir::Handle(self.owner[term.index()]))
+    }
 }
 
 fn first3(v: Value) -> [f64; 3] {

@@ -226,6 +226,8 @@ pub enum UnaryOp {
     Abs,
     Floor,
     Fract,
+    /// To the nearest integer, halfway cases to even (WGSL's `round`).
+    Round,
     /// Defined for x >= 0 (the builder guards it: sqrt(max(x, 0))).
     Sqrt,
     /// Defined for x > 0 (the builder floors x at the smallest normal number of its type).
@@ -392,6 +394,31 @@ impl Op {
         }
     }
 
+    /// Replaces each argument by `f` of it.
+    pub fn map_args(&mut self, mut f: impl FnMut(Handle) -> Handle) {
+        match self {
+            Op::Literal(_) | Op::Input(_) | Op::Property(_) => {}
+            Op::Convert(a) | Op::Splat(a) | Op::Swizzle(a, _) | Op::Unary(_, a) => *a = f(*a),
+            Op::Interpolated { value, .. } => *value = f(*value),
+            Op::Compose(args) => args.iter_mut().for_each(|a| *a = f(*a)),
+            Op::Binary(_, a, b) => {
+                *a = f(*a);
+                *b = f(*b)
+            }
+            Op::Ternary(_, a, b, c) => {
+                *a = f(*a);
+                *b = f(*b);
+                *c = f(*c)
+            }
+            Op::Sample { coord, lod, .. } => {
+                *coord = f(*coord);
+                if let Some(l) = lod {
+                    *l = f(*l)
+                }
+            }
+        }
+    }
+
     /// Whether a value of this op can be computed at compile time from constant arguments.
     pub fn is_foldable(&self) -> bool {
         match self {
@@ -427,6 +454,9 @@ pub struct Module {
     pub exprs: Vec<Expr>,
     /// Node ids, by the index used in [`Origin::node`].
     pub nodes: Vec<String>,
+    /// Set by [`Module::with_fixed_quantized`]: every `fixed` value is followed by its
+    /// quantisation, so the strict mode needs nothing more of a backend.
+    pub fixed_quantized: bool,
 }
 
 impl Module {
@@ -443,6 +473,66 @@ impl Module {
             Op::Literal(Literal(v)) => Some(v),
             _ => None,
         }
+    }
+
+    /// The strict precision mode's `fixed` (spec section 7), lowered into the IR: every fixed
+    /// scalar or vector value (constants included) is followed by round(clamp(x, -2, 2) * 256)
+    /// / 256, which takes its place for its users, so the evaluator and the WGSL writer compute
+    /// the quantisation as ordinary ops and neither defines it. The last expression of each
+    /// chain keeps the value's origin (its port's name); the others are intermediates. Fixed
+    /// matrices are stored, not quantised. Returns the new module and, per expression of this
+    /// one, the expression that stands for its value there (its quantised value).
+    pub fn with_fixed_quantized(&self) -> (Module, Vec<Handle>) {
+        let mut out = Module {
+            exprs: Vec::with_capacity(self.exprs.len()),
+            nodes: self.nodes.clone(),
+            fixed_quantized: true,
+        };
+        let mut map: Vec<Handle> = Vec::with_capacity(self.exprs.len());
+        let push = |out: &mut Module, op: Op, ty: Type, origin: Origin| {
+            out.exprs.push(Expr { op, ty, origin });
+            Handle(out.exprs.len() as u32 - 1)
+        };
+        for e in &self.exprs {
+            let mut op = e.op.clone();
+            op.map_args(|a| map[a.index()]);
+            let ty = e.ty;
+            if self.fixed_quantized || !(ty.is_vector_or_scalar() && ty.elem() == Some(Elem::Fixed))
+            {
+                map.push(push(&mut out, op, ty, e.origin));
+                continue;
+            }
+            let inner = Origin {
+                port: None,
+                ..e.origin
+            };
+            let x = push(&mut out, op, ty, inner);
+            let k = |out: &mut Module, v: f64| {
+                let c = vec![v; ty.components()];
+                push(out, Op::Literal(Literal(c)), ty, inner)
+            };
+            let (lo, hi, steps) = (k(&mut out, -2.0), k(&mut out, 2.0), k(&mut out, 256.0));
+            let c = push(
+                &mut out,
+                Op::Ternary(TernaryOp::Clamp, x, lo, hi),
+                ty,
+                inner,
+            );
+            let s = push(
+                &mut out,
+                Op::Binary(BinaryOp::Multiply, c, steps),
+                ty,
+                inner,
+            );
+            let r = push(&mut out, Op::Unary(UnaryOp::Round, s), ty, inner);
+            map.push(push(
+                &mut out,
+                Op::Binary(BinaryOp::Divide, r, steps),
+                ty,
+                e.origin,
+            ));
+        }
+        (out, map)
     }
 
     pub fn node_id(&self, origin: Origin) -> &str {
