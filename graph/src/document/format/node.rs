@@ -6,6 +6,7 @@ use super::{NodeDecl, SettingValue, SourceDecl, UnreadableSetting};
 use crate::diag::{Diagnostic, codes};
 use crate::ident::is_identifier;
 use crate::json::escape_token;
+use crate::limits;
 use serde_json::Value;
 
 /// The node fields that are not settings.
@@ -17,44 +18,62 @@ pub(super) fn parse_node(
     decl: &Value,
     unreadable: &mut Vec<UnreadableSetting>,
 ) -> Option<NodeDecl> {
-    let pointer = format!("/nodes/{}", escape_token(id));
+    // Pointers are built only for a diagnostic: a clean node of a big graph allocates none (a
+    // measurable share of `format::parse` on a 10k-node chain, docs/compile_time.md).
+    let pointer = || format!("/nodes/{}", escape_token(id));
     if !is_identifier(id) {
         w.diags.push(
             Diagnostic::error(
                 codes::BAD_IDENTIFIER,
                 format!("node id `{id}` is not an identifier"),
             )
-            .at(&pointer)
+            .at(pointer())
             .at_key()
             .node(id)
             .note("node ids match [A-Za-z_][A-Za-z0-9_]* and have at most 64 characters"),
         );
     }
-    let m = w.object(decl, &pointer, "a node")?;
+    let m = match decl {
+        Value::Object(m) => m,
+        _ => return w.object(decl, &pointer(), "a node").and(None),
+    };
     let Some(opv) = m.get("op") else {
         w.diags.push(
             Diagnostic::error(codes::MISSING_FIELD, format!("node `{id}` has no `op`"))
-                .at(&pointer)
+                .at(pointer())
                 .node(id),
         );
         return None;
     };
-    let op = w.string(opv, &format!("{pointer}/op"), "`op`")?;
+    let op = match plain_string(opv) {
+        Some(op) => op,
+        None => w.string(opv, &format!("{}/op", pointer()), "`op`")?,
+    };
     let mut inputs = Vec::new();
-    if let Some(v) = m.get("in")
-        && let Some(ins) = w.object(v, &format!("{pointer}/in"), "`in`")
-    {
-        for (port, src) in ins {
-            let pptr = format!("{pointer}/in/{}", escape_token(port));
-            if let Some(s) = w.source(src, &pptr) {
-                inputs.push((port.clone(), s));
-            }
+    let ins = match m.get("in") {
+        Some(Value::Object(ins)) => Some(ins),
+        Some(v) => w.object(v, &format!("{}/in", pointer()), "`in`"),
+        None => None,
+    };
+    for (port, src) in ins.into_iter().flatten() {
+        let s = plain_source(src).or_else(|| {
+            let pptr = format!("{}/in/{}", pointer(), escape_token(port));
+            w.source(src, &pptr)
+        });
+        if let Some(s) = s {
+            inputs.push((port.clone(), s));
         }
     }
     let mut settings = Vec::new();
     for (name, v) in m.iter().filter(|(k, _)| !NODE_FIELDS.contains(&k.as_str())) {
-        let sptr = format!("{pointer}/{}", escape_token(name));
-        match setting_value(w, v, &sptr, name) {
+        let value = match plain_setting(v) {
+            Some(value) => Ok(value),
+            None => {
+                let sptr = format!("{}/{}", pointer(), escape_token(name));
+                setting_value(w, v, &sptr, name)
+            }
+        };
+        match value {
             Ok(value) => settings.push((name.clone(), value)),
             Err(found) => unreadable.push(UnreadableSetting {
                 node: id.to_owned(),
@@ -70,6 +89,42 @@ pub(super) fn parse_node(
         settings,
         editor: m.get("editor").cloned(),
     })
+}
+
+/// A string within the length limit: what [`Walker::string`] accepts without a diagnostic.
+fn plain_string(v: &Value) -> Option<&str> {
+    match v {
+        Value::String(s) if s.len() <= limits::STRING_LEN => Some(s),
+        _ => None,
+    }
+}
+
+/// A number within the magnitude limit: what [`Walker::number`] accepts without a diagnostic.
+fn plain_number(v: &Value) -> Option<f64> {
+    v.as_f64()
+        .filter(|x| x.is_finite() && x.abs() <= limits::NUMBER_MAGNITUDE)
+}
+
+/// The common sources (a reference, a number, a boolean) that read without a diagnostic;
+/// `None` sends the value to [`Walker::source`], which reads the rest and reports.
+fn plain_source(v: &Value) -> Option<SourceDecl> {
+    match v {
+        Value::String(_) => plain_string(v).map(|s| SourceDecl::Ref(s.to_owned())),
+        Value::Number(_) => plain_number(v).map(SourceDecl::Number),
+        Value::Bool(b) => Some(SourceDecl::Bool(*b)),
+        _ => None,
+    }
+}
+
+/// The common settings (a string, a number, a boolean) that read without a diagnostic; `None`
+/// sends the value to [`setting_value`].
+fn plain_setting(v: &Value) -> Option<SettingValue> {
+    match v {
+        Value::String(_) => plain_string(v).map(|s| SettingValue::Str(s.to_owned())),
+        Value::Number(_) => plain_number(v).map(SettingValue::Number),
+        Value::Bool(b) => Some(SettingValue::Literal(SourceDecl::Bool(*b))),
+        _ => None,
+    }
 }
 
 /// A setting's value by its JSON shape; `Err(Some(kind))` for a value that has no setting's
