@@ -25,7 +25,9 @@ pub use tests_section::TEST_INPUTS;
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::json::{self, Spans};
 use crate::limits;
-use serde_json::Value;
+use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde_json::{Map, Number, Value};
+use std::cell::Cell;
 use std::sync::Arc;
 
 /// Parses document text: JSON syntax, duplicate keys, then structure. Its diagnostics are
@@ -46,7 +48,8 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
         ));
         return (None, diags);
     }
-    let value: Value = match serde_json::from_str(text) {
+    let repeated = Cell::new(false);
+    let value: Value = match value_of(text, &repeated) {
         Ok(v) => v,
         Err(e) => {
             let mut offset = offset_of(text, e.line(), e.column());
@@ -85,7 +88,13 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
             return (None, diags);
         }
     };
-    for dup in json::scan(text, None) {
+    // The scan finds where a key repeats; a document without one (the common case) skips it.
+    let duplicates = if repeated.get() {
+        json::scan(text, None)
+    } else {
+        Vec::new()
+    };
+    for dup in duplicates {
         diags.push(
             Diagnostic::error(
                 codes::DUPLICATE_KEY,
@@ -101,6 +110,83 @@ pub fn parse(text: &str) -> (Option<Document>, Diagnostics) {
     let spans = Arc::new(Spans::new(text));
     diags.locate(&spans);
     (doc.map(|d| Document { spans, ..d }), diags)
+}
+
+/// The text as a JSON value (what `serde_json::from_str` gives), noting in `repeated` whether
+/// any object repeats a key (`serde_json` keeps the last silently; [`json::scan`] then says
+/// where).
+fn value_of(text: &str, repeated: &Cell<bool>) -> Result<Value, serde_json::Error> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = Checked(repeated).deserialize(&mut de)?;
+    de.end()?;
+    Ok(value)
+}
+
+/// Builds a [`Value`] as `serde_json`'s own visitor does, and notes a repeated key.
+#[derive(Copy, Clone)]
+struct Checked<'a>(&'a Cell<bool>);
+
+impl<'de> DeserializeSeed<'de> for Checked<'_> {
+    type Value = Value;
+
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Value, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> Visitor<'de> for Checked<'_> {
+    type Value = Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("any JSON value")
+    }
+
+    fn visit_bool<E>(self, b: bool) -> Result<Value, E> {
+        Ok(Value::Bool(b))
+    }
+
+    fn visit_i64<E>(self, x: i64) -> Result<Value, E> {
+        Ok(Value::Number(x.into()))
+    }
+
+    fn visit_u64<E>(self, x: u64) -> Result<Value, E> {
+        Ok(Value::Number(x.into()))
+    }
+
+    fn visit_f64<E>(self, x: f64) -> Result<Value, E> {
+        Ok(Number::from_f64(x).map_or(Value::Null, Value::Number))
+    }
+
+    fn visit_str<E>(self, s: &str) -> Result<Value, E> {
+        Ok(Value::String(s.to_owned()))
+    }
+
+    fn visit_string<E>(self, s: String) -> Result<Value, E> {
+        Ok(Value::String(s))
+    }
+
+    fn visit_unit<E>(self) -> Result<Value, E> {
+        Ok(Value::Null)
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Value, A::Error> {
+        let mut items = Vec::new();
+        while let Some(v) = seq.next_element_seed(self)? {
+            items.push(v);
+        }
+        Ok(Value::Array(items))
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Value, A::Error> {
+        let mut m = Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            let v = map.next_value_seed(self)?;
+            if m.insert(key, v).is_some() {
+                self.0.set(true);
+            }
+        }
+        Ok(Value::Object(m))
+    }
 }
 
 /// Every problem found inside a node names it, and the port when it is under `in`
