@@ -33,7 +33,8 @@ pub struct EditorApp {
 
 impl EditorApp {
     pub fn new(session: Session, gpu: Option<RenderState>) -> EditorApp {
-        let canvas = Canvas::new(&session);
+        let mut canvas = Canvas::new(&session);
+        canvas.thumbnails = crate::canvas::thumbnails::Thumbnails::new(gpu.as_ref());
         let panels = Panels::new(gpu.as_ref());
         EditorApp {
             session,
@@ -68,6 +69,13 @@ impl EditorApp {
         egui::CentralPanel::default().show(ui, |ui| {
             self.canvas.show(ui, &mut self.session);
         });
+        let preview = &self.panels.preview;
+        self.canvas.thumbnails.update(
+            &ctx,
+            preview.last_good.as_ref(),
+            preview.uniform_values(),
+            preview.precision,
+        );
         self.prompt(&ctx);
         self.pending_prompt(&ctx);
         self.update_title(&ctx);

@@ -10,6 +10,7 @@ pub mod help;
 pub mod intent;
 pub mod pins;
 pub mod search;
+pub mod thumbnails;
 pub mod view;
 pub mod viewer;
 
@@ -63,6 +64,8 @@ pub struct Canvas {
     focused: Option<String>,
     /// Frame the whole graph once its nodes have been measured (on open).
     frame_on_open: bool,
+    /// Each visible node's output, drawn on the window's device (none in a UI-only harness).
+    pub thumbnails: thumbnails::Thumbnails,
 }
 
 impl Canvas {
@@ -84,6 +87,7 @@ impl Canvas {
             refusal: None,
             focused: None,
             frame_on_open: true,
+            thumbnails: thumbnails::Thumbnails::new(None),
         };
         c.sync(session);
         c
@@ -225,6 +229,7 @@ impl Canvas {
             .filter(|id| !live.contains(id.as_str()))
             .cloned()
             .collect();
+        self.thumbnails.retain(|id| live.contains(id));
         for id in gone {
             if let Some(n) = self.ids.remove(&id) {
                 self.snarl.remove_node(n);
@@ -288,6 +293,21 @@ impl Canvas {
             view.outputs.iter().position(|o| o.name == port)?
         };
         Some(self.transform.mul_rect(*self.rows.get(&(n, input, index))?))
+    }
+
+    /// The canvas's screen rectangle in the last frame.
+    pub fn viewport(&self) -> Rect {
+        self.viewport
+    }
+
+    /// Collapses (`open` false) or expands a node, as its header's triangle does.
+    pub fn set_open(&mut self, node: NodeId, open: bool) {
+        self.snarl.open_node(node, open);
+    }
+
+    /// Where node `id`'s thumbnail was on screen in the last frame.
+    pub fn thumbnail_rect(&self, id: &str) -> Option<Rect> {
+        Some(self.transform.mul_rect(self.thumbnails.rect(id)?))
     }
 
     /// Where graph (0, 0) is on screen.
@@ -387,6 +407,7 @@ impl Canvas {
                 focused: self.focused.as_deref(),
                 now,
                 search: &mut self.search,
+                thumbnails: &mut self.thumbnails,
             };
             SnarlWidget::new()
                 .id(snarl_id())

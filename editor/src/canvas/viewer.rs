@@ -5,6 +5,7 @@
 use super::intent::{In, Intent, Out};
 use super::pins;
 use super::search;
+use super::thumbnails::{self, Thumbnails};
 use super::view::{NodeView, Remote};
 use eframe::egui::{self, Color32, RichText, Ui, emath::TSTransform};
 use egui_snarl::ui::{AnyPins, PinInfo, SnarlViewer};
@@ -44,6 +45,7 @@ pub struct Viewer<'a> {
     pub focused: Option<&'a str>,
     pub now: f64,
     pub search: &'a mut search::Search,
+    pub thumbnails: &'a mut Thumbnails,
 }
 
 fn out_of(snarl: &Snarl<NodeView>, pin: &OutPin) -> Option<Out> {
@@ -114,6 +116,32 @@ fn severity_badge(ui: &mut Ui, problems: &[(Severity, String)]) {
 }
 
 impl Viewer<'_> {
+    /// The node's thumbnail, dimmed while stale, or its place while none is drawn yet; a node
+    /// shown on screen is queued for drawing.
+    fn thumbnail(&mut self, ui: &mut Ui, id: &str) {
+        if !self.thumbnails.has_slot(id) {
+            return;
+        }
+        let size = egui::Vec2::splat(thumbnails::SIZE as f32);
+        let rect = match self.thumbnails.shown(id) {
+            Some(shown) => {
+                let tint = if shown.stale {
+                    thumbnails::STALE_TINT
+                } else {
+                    Color32::WHITE
+                };
+                let image = egui::Image::new((shown.texture, size))
+                    .tint(tint)
+                    .alt_text(format!("thumbnail of {id}"));
+                ui.add(image).rect
+            }
+            None => ui.allocate_exact_size(size, egui::Sense::hover()).0,
+        };
+        if ui.is_rect_visible(rect) {
+            self.thumbnails.mark_visible(id, rect);
+        }
+    }
+
     /// The mark of an implicit conversion at input `index`, with the swizzles that make a
     /// truncation explicit (the compiler warns about an implicit one).
     fn conversion_mark(
@@ -557,7 +585,7 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
     }
 
     fn has_body(&mut self, node: &NodeView) -> bool {
-        node.def.is_none_or(|d| !d.settings.is_empty())
+        node.def.is_none_or(|d| !d.settings.is_empty()) || self.thumbnails.has_slot(&node.id)
     }
 
     fn show_body(
@@ -569,7 +597,15 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         snarl: &mut Snarl<NodeView>,
     ) {
         let view = snarl[node].clone();
-        ui.vertical(|ui| self.settings(ui, &view));
+        // Snarl lays a collapsed node's body out too (clipped, for the animation): a collapsed
+        // node's thumbnail is not visible, and not drawn.
+        let open = snarl.get_node_info(node).is_some_and(|n| n.open);
+        ui.vertical(|ui| {
+            self.settings(ui, &view);
+            if open {
+                self.thumbnail(ui, &view.id);
+            }
+        });
     }
 
     fn node_frame(

@@ -189,6 +189,12 @@ impl Preview {
             .map_or(0, |g| g.renderer.pipelines_built())
     }
 
+    /// The property values the preview's uniform buffer holds (per property of the last good
+    /// material; `None`: the default). The thumbnails draw with the same.
+    pub fn uniform_values(&self) -> &[Option<Vec<f64>>] {
+        &self.values
+    }
+
     /// A compile of the newest graph is under way.
     pub fn compiling(&self) -> bool {
         self.worker.busy()
