@@ -1,11 +1,12 @@
 //! The README's screenshot: the editor on the seed's normal-mapped Blinn-Phong, rendered through
-//! egui's wgpu renderer (lavapipe on a machine without a GPU). Written to docs/images/editor.png
-//! only with `MATGRAPH_SCREENSHOT=1`; otherwise the test checks that the frame renders and is
-//! not blank.
+//! egui's wgpu renderer (lavapipe on a machine without a GPU), with the master preview and the
+//! node thumbnails drawn on the same device. Written to docs/images/editor.png only with
+//! `MATGRAPH_SCREENSHOT=1`; otherwise the test checks that the frame renders and is not blank.
 
 mod common;
 
 use matgraph_editor::{EditorApp, Session};
+use std::time::{Duration, Instant};
 
 #[test]
 fn the_editor_renders_the_normal_mapped_blinn_phong() {
@@ -14,12 +15,33 @@ fn the_editor_renders_the_normal_mapped_blinn_phong() {
         return;
     }
     let session = Session::open(&common::example("bumped_specular.json")).expect("opens");
-    let app = EditorApp::new(session, None);
+    let gpu = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        Default::default(),
+    );
+    let app = EditorApp::new(session, Some(gpu.clone()));
     let mut h = egui_kittest::Harness::builder()
         .with_size([1600.0, 900.0])
-        .wgpu()
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
         .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
-    h.run_steps(6);
+    // Until the preview is drawn and the thumbnails on screen are (a few frames after the
+    // compile, two thumbnails per frame).
+    let start = Instant::now();
+    while h.state().panels.preview.image_rect.is_none()
+        || h.state()
+            .canvas
+            .thumbnails
+            .shown("albedo")
+            .is_none_or(|s| s.stale)
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the preview never showed"
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    h.run_steps(12);
     let image = h.render().expect("the frame renders");
     let first = image.get_pixel(0, 0);
     assert!(

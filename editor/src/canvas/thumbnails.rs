@@ -21,7 +21,7 @@ use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 
 /// Side of a thumbnail in pixels (and points).
-pub const SIZE: u32 = 64;
+pub const SIZE: u32 = 48;
 /// How a stale thumbnail is dimmed (multiplied into its colour).
 pub const STALE_TINT: egui::Color32 = egui::Color32::from_gray(90);
 

@@ -585,7 +585,7 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
     }
 
     fn has_body(&mut self, node: &NodeView) -> bool {
-        node.def.is_none_or(|d| !d.settings.is_empty()) || self.thumbnails.has_slot(&node.id)
+        node.def.is_none_or(|d| !d.settings.is_empty())
     }
 
     fn show_body(
@@ -597,15 +597,29 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         snarl: &mut Snarl<NodeView>,
     ) {
         let view = snarl[node].clone();
-        // Snarl lays a collapsed node's body out too (clipped, for the animation): a collapsed
-        // node's thumbnail is not visible, and not drawn.
-        let open = snarl.get_node_info(node).is_some_and(|n| n.open);
-        ui.vertical(|ui| {
-            self.settings(ui, &view);
-            if open {
-                self.thumbnail(ui, &view.id);
-            }
-        });
+        ui.vertical(|ui| self.settings(ui, &view));
+    }
+
+    /// The thumbnail goes under the pins, as Shader Graph has it, so that it makes nodes taller
+    /// and not wider.
+    fn has_footer(&mut self, node: &NodeView) -> bool {
+        self.thumbnails.has_slot(&node.id)
+    }
+
+    fn show_footer(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeView>,
+    ) {
+        // Snarl lays a collapsed node's payload out too (clipped, for the animation): a
+        // collapsed node's thumbnail is not visible, and not drawn.
+        if snarl.get_node_info(node).is_some_and(|n| n.open) {
+            let id = snarl[node].id.clone();
+            self.thumbnail(ui, &id);
+        }
     }
 
     fn node_frame(
