@@ -75,6 +75,7 @@ impl EditorApp {
             preview.last_good.as_ref(),
             preview.uniform_values(),
             preview.precision,
+            preview.compiling(),
         );
         self.prompt(&ctx);
         self.pending_prompt(&ctx);

@@ -168,3 +168,48 @@ fn a_collapsed_node_is_not_redrawn_until_expanded() {
         fresh("k_ambient"),
     );
 }
+
+#[test]
+fn a_property_value_redraws_the_thumbnail_with_no_new_pipeline() {
+    let Some(mut h) = gpu_harness("blinn_phong_by_hand.json") else {
+        return;
+    };
+    let fresh = |app: &EditorApp| {
+        app.canvas
+            .thumbnails
+            .shown("k_diffuse")
+            .is_some_and(|s| !s.stale)
+    };
+    step_until(&mut h, "the k_diffuse thumbnail is drawn", fresh);
+    let white = pixels(&mut h, "k_diffuse");
+    let pipelines = h.state().canvas.thumbnails.pipelines_built();
+    // k_diffuse is the texture times the tint: a red tint makes it red.
+    h.state_mut()
+        .session
+        .apply(Command::SetPropertyDefault {
+            name: "_Color".into(),
+            value: serde_json::json!([1, 0, 0, 1]),
+        })
+        .expect("a colour");
+    step_until(&mut h, "the value reaches the thumbnail", |app| {
+        fresh(app) && app.canvas.thumbnails.drawn > 0
+    });
+    h.run_steps(4);
+    let red = pixels(&mut h, "k_diffuse");
+    assert_ne!(red, white);
+    let side = (red.len() as f64).sqrt() as usize;
+    let centre = red[side / 2 * side + side / 2];
+    assert!(
+        centre[0] > 200 && centre[1] < 40 && centre[2] < 40,
+        "not red: {centre:?}"
+    );
+    assert!(
+        !red.iter().any(|p| p[..3] == [255, 255, 255]),
+        "still white"
+    );
+    assert_eq!(
+        h.state().canvas.thumbnails.pipelines_built(),
+        pipelines,
+        "a value change built a thumbnail pipeline"
+    );
+}
