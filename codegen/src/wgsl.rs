@@ -39,15 +39,15 @@ enum Attr {
 }
 
 impl Attr {
+    /// Name and WGSL type, from the one list of attributes (`ir::VERTEX_ATTRIBUTES`).
     fn decl(self) -> (&'static str, &'static str) {
-        match self {
-            Attr::Position => ("position", "vec3<f32>"),
-            Attr::Normal => ("normal", "vec3<f32>"),
-            Attr::Tangent => ("tangent", "vec4<f32>"),
-            Attr::Uv0 => ("uv0", "vec2<f32>"),
-            Attr::Uv1 => ("uv1", "vec2<f32>"),
-            Attr::Color => ("color", "vec4<f32>"),
-        }
+        let a = matgraph_graph::ir::VERTEX_ATTRIBUTES[self as usize];
+        let ty = match a.width {
+            2 => "vec2<f32>",
+            3 => "vec3<f32>",
+            _ => "vec4<f32>",
+        };
+        (a.name, ty)
     }
 }
 

@@ -192,11 +192,12 @@ pub enum Conversion {
     Identity,
     /// Implicit and silent: widening precision, int -> float, scalar broadcast.
     Implicit,
-    /// Implicit, with a warning: float into half or fixed.
+    /// Implicit and silent, as in Cg: float into half or fixed (recorded for the layout report;
+    /// only a constant the narrower type cannot hold warns).
     Narrowing,
     /// Implicit, with a warning: a wider vector into a narrower port keeps the first components.
     Truncation,
-    /// Both narrowing and truncation.
+    /// Both narrowing and truncation (warns for the truncation).
     NarrowingTruncation,
     /// Not allowed.
     Error,

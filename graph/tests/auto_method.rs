@@ -1,5 +1,5 @@
 //! `"method": "auto"`: the cheapest method whose error over the preview scene's shading points
-//! and the declared property ranges stays within the tolerance (graph/src/check/auto.rs).
+//! and the declared property ranges stays within the tolerance (graph/src/check/catalog/auto.rs).
 
 use matgraph_graph::compile;
 

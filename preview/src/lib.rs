@@ -427,8 +427,10 @@ pub struct Renderer {
     sky: Option<CubeData>,
 }
 
-const SCENE_SIZE: u64 = 208;
-const OBJECT_SIZE: u64 = 128;
+/// The uniform buffers' sizes, from the one scene ABI (`ir::SCENE_UNIFORM` / `OBJECT_UNIFORM`).
+fn uniform_size(members: &[matgraph_graph::ir::UniformMember]) -> u64 {
+    u64::from(matgraph_graph::ir::uniform_offsets(members).1)
+}
 
 impl Renderer {
     /// Opens a headless device (no surface). Requests `SHADER_F16` when the adapter has it.
@@ -496,8 +498,9 @@ impl Renderer {
                 mapped_at_creation: false,
             })
         };
-        let scene_buffer = uniform_buffer("scene", SCENE_SIZE);
-        let object_buffer = uniform_buffer("object", OBJECT_SIZE);
+        let scene_buffer = uniform_buffer("scene", uniform_size(matgraph_graph::ir::SCENE_UNIFORM));
+        let object_buffer =
+            uniform_buffer("object", uniform_size(matgraph_graph::ir::OBJECT_UNIFORM));
         let scene_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("scene"),
             layout: &scene_layout,
@@ -1067,23 +1070,21 @@ fn build_material(
         immediate_size: 0,
     });
 
-    let attributes: Vec<wgpu::VertexAttribute> = [
-        wgpu::VertexFormat::Float32x3,
-        wgpu::VertexFormat::Float32x3,
-        wgpu::VertexFormat::Float32x4,
-        wgpu::VertexFormat::Float32x2,
-        wgpu::VertexFormat::Float32x2,
-        wgpu::VertexFormat::Float32x4,
-    ]
-    .into_iter()
-    .zip(Vertex::OFFSETS)
-    .enumerate()
-    .map(|(location, (format, offset))| wgpu::VertexAttribute {
-        format,
-        offset,
-        shader_location: location as u32,
-    })
-    .collect();
+    let attributes: Vec<wgpu::VertexAttribute> = matgraph_graph::ir::VERTEX_ATTRIBUTES
+        .iter()
+        .map(|a| match a.width {
+            2 => wgpu::VertexFormat::Float32x2,
+            3 => wgpu::VertexFormat::Float32x3,
+            _ => wgpu::VertexFormat::Float32x4,
+        })
+        .zip(Vertex::OFFSETS)
+        .enumerate()
+        .map(|(location, (format, offset))| wgpu::VertexAttribute {
+            format,
+            offset,
+            shader_location: location as u32,
+        })
+        .collect();
     let blend = match interface.blend {
         Blend::Opaque => None,
         Blend::Alpha => Some(wgpu::BlendState::ALPHA_BLENDING),

@@ -1,5 +1,6 @@
-//! GPU tests: they must run on a real adapter (lavapipe on CI: `apt-get install
-//! mesa-vulkan-drivers`). Without one they fail with the install hint; they never skip.
+//! GPU tests: they run on a real adapter (lavapipe on CI: `apt-get install
+//! mesa-vulkan-drivers`). Without one each says on one line that it skipped and why, with the
+//! install hint, and passes; with `MATGRAPH_REQUIRE_GPU=1` (as `.ci/run` sets) it fails instead.
 
 mod common;
 

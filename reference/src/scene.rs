@@ -505,6 +505,19 @@ mod tests {
     }
 
     #[test]
+    fn vertex_bytes_follow_the_attribute_list() {
+        let mut at = 0;
+        for (a, offset) in matgraph_graph::ir::VERTEX_ATTRIBUTES
+            .iter()
+            .zip(Vertex::OFFSETS)
+        {
+            assert_eq!(offset, at, "{}", a.name);
+            at += u64::from(a.width) * 4;
+        }
+        assert_eq!(at, Vertex::STRIDE);
+    }
+
+    #[test]
     fn uniform_sizes_match_the_shader_interface() {
         let s = Scene::default();
         assert_eq!(s.scene_uniform(1.0).len(), 208);

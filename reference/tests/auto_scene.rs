@@ -1,4 +1,4 @@
-//! The shading points of `"method": "auto"` (graph/src/check/auto.rs) are the preview scene's:
+//! The shading points of `"method": "auto"` (graph/src/check/catalog/auto.rs) are the preview scene's:
 //! graph cannot depend on this crate, so it mirrors the scene's constants, and this keeps them
 //! equal.
 

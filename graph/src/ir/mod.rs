@@ -807,6 +807,43 @@ pub type FastMap<K, V> = std::collections::HashMap<K, V, std::hash::BuildHasherD
 /// A `HashSet` with [`FastHasher`].
 pub type FastSet<K> = std::collections::HashSet<K, std::hash::BuildHasherDefault<FastHasher>>;
 
+/// One vertex attribute of the preview meshes (spec section 6): its name in generated code and
+/// its width in f32 components. The array index is the shader location; the WGSL writer
+/// declares these, the renderer's vertex layout and the mesh bytes follow them.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct VertexAttribute {
+    pub name: &'static str,
+    pub width: u32,
+}
+
+/// The vertex attributes, by location.
+pub const VERTEX_ATTRIBUTES: [VertexAttribute; 6] = [
+    VertexAttribute {
+        name: "position",
+        width: 3,
+    },
+    VertexAttribute {
+        name: "normal",
+        width: 3,
+    },
+    VertexAttribute {
+        name: "tangent",
+        width: 4,
+    },
+    VertexAttribute {
+        name: "uv0",
+        width: 2,
+    },
+    VertexAttribute {
+        name: "uv1",
+        width: 2,
+    },
+    VertexAttribute {
+        name: "color",
+        width: 4,
+    },
+];
+
 /// One member of a uniform struct every material shares (spec section 6).
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub struct UniformMember {
@@ -856,4 +893,16 @@ pub fn uniform_offsets(members: &[UniformMember]) -> (Vec<u32>, u32) {
         at += if m.matrix { 64 } else { 16 };
     }
     (offsets, at)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Raw;
+
+    /// The WGSL writer keeps the varyings a material reads in a `BTreeSet<Raw>` (the enum's
+    /// order), the naga module and the reference follow `Raw::VARYINGS`: the two orders are one.
+    #[test]
+    fn varying_order_is_the_enum_order() {
+        assert!(Raw::VARYINGS.windows(2).all(|w| w[0] < w[1]));
+    }
 }

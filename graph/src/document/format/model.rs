@@ -6,8 +6,8 @@ use serde_json::Value;
 use std::sync::Arc;
 
 /// A parsed document: syntax, structure and identifiers are checked; what the node kinds make of
-/// it (ops, settings, ports, sources) is the checker's business. This is also the model that an
-/// editor edits.
+/// it (ops, settings, ports, sources) is the checker's business. The editor edits the JSON itself
+/// (`edit::Doc`) and compiles through this.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Document {
     pub name: Option<String>,
