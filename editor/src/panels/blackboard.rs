@@ -37,6 +37,9 @@ pub const TYPES: &[&str] = &[
     "texturecube",
 ];
 
+/// The type menus' height: tall enough for every entry of [`TYPES`].
+const TYPES_HEIGHT: f32 = 480.0;
+
 /// Built-in texture defaults.
 const TEXTURE_NAMES: &[&str] = &["white", "black", "gray", "bump"];
 const CUBE_NAMES: &[&str] = &["black", "white", "sky"];
@@ -45,6 +48,9 @@ const CUBE_NAMES: &[&str] = &["black", "white", "sky"];
 pub struct Blackboard {
     /// The property being renamed and the text typed so far.
     renaming: Option<(String, String)>,
+    /// The texture file field being typed in: property and text so far (committed when the
+    /// field loses focus).
+    file_edit: Option<(String, String)>,
     /// The "add" row: name and type.
     new_name: String,
     new_type: usize,
@@ -143,6 +149,8 @@ impl Blackboard {
             egui::ComboBox::from_id_salt("type")
                 .selected_text(&chosen)
                 .width(90.0)
+                // All the types at once, no scrolling.
+                .height(TYPES_HEIGHT)
                 .show_ui(ui, |ui| {
                     for t in TYPES {
                         ui.selectable_value(&mut chosen, (*t).to_owned(), *t);
@@ -216,7 +224,24 @@ impl Blackboard {
                 });
             }
             "texture2d" | "sampler2D" | "texturecube" | "samplerCUBE" => {
-                self.texture_row(ui, &ty, &default, file, &set, commands);
+                self.texture_row(ui, name, &ty, &default, file, &set, commands);
+                if !ty.to_ascii_lowercase().contains("cube") {
+                    // Colour textures decode from sRGB; data (normal maps, masks) must not.
+                    let implied = default.as_str() != Some("bump");
+                    let mut srgb = decl.get("srgb").and_then(Value::as_bool).unwrap_or(implied);
+                    if ui
+                        .checkbox(&mut srgb, "sRGB")
+                        .on_hover_text("untick for data: normal maps, masks, gloss")
+                        .changed()
+                    {
+                        commands.push(Command::SetPropertyField {
+                            name: name.to_owned(),
+                            field: "srgb".into(),
+                            // The implied value is not written.
+                            value: (srgb != implied).then_some(Value::Bool(srgb)),
+                        });
+                    }
+                }
             }
             _ => {
                 let mut v = Vec::new();
@@ -249,9 +274,11 @@ impl Blackboard {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn texture_row(
         &mut self,
         ui: &mut egui::Ui,
+        name: &str,
         ty: &str,
         default: &Value,
         file: Option<&Path>,
@@ -262,14 +289,23 @@ impl Blackboard {
         let names = if cube { CUBE_NAMES } else { TEXTURE_NAMES };
         let current = default.as_str().unwrap_or("").to_owned();
         ui.horizontal(|ui| {
-            let mut text = current.clone();
+            // The text typed so far lives here between frames, not in the document.
+            let mut text = match &self.file_edit {
+                Some((n, t)) if n == name => t.clone(),
+                _ => current.clone(),
+            };
             let r = ui.add(
                 egui::TextEdit::singleline(&mut text)
                     .hint_text("built-in name or PNG path")
                     .desired_width(130.0),
             );
-            if r.lost_focus() && text != current && !text.is_empty() {
-                commands.push(set(json!(text)));
+            if r.lost_focus() {
+                if text != current && !text.is_empty() {
+                    commands.push(set(json!(text)));
+                }
+                self.file_edit = None;
+            } else if r.has_focus() {
+                self.file_edit = Some((name.to_owned(), text));
             }
             egui::ComboBox::from_id_salt("builtin")
                 .selected_text("…")
@@ -341,6 +377,8 @@ impl Blackboard {
             egui::ComboBox::from_id_salt("new type")
                 .selected_text(TYPES[self.new_type])
                 .width(90.0)
+                // All the types at once, no scrolling.
+                .height(TYPES_HEIGHT)
                 .show_ui(ui, |ui| {
                     for (i, t) in TYPES.iter().enumerate() {
                         ui.selectable_value(&mut self.new_type, i, *t);
