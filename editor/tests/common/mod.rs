@@ -99,3 +99,106 @@ pub fn add_with_search(h: &mut Harness<'static, EditorApp>, at: egui::Pos2, quer
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
 }
+
+/// The editor on the harness's wgpu device (the preview and the thumbnails render on the device
+/// egui renders with, as in the window), or `None` (with the reason on standard error) when this
+/// machine has no adapter and MATGRAPH_REQUIRE_GPU is not set.
+pub fn gpu_harness(session: Session) -> Option<Harness<'static, EditorApp>> {
+    if !matgraph_preview::gpu_test::available() {
+        return None;
+    }
+    let gpu = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        Default::default(),
+    );
+    let mut app = EditorApp::new(session, Some(gpu.clone()));
+    app.canvas.identity_transform = true;
+    let h = Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    Some(h)
+}
+
+/// Steps until the preview has no compile in flight and has drawn a result.
+pub fn settle(h: &mut Harness<'static, EditorApp>) {
+    let start = std::time::Instant::now();
+    loop {
+        h.step();
+        let p = &h.state().panels.preview;
+        if !p.compiling() && p.pipelines_built() > 0 && p.image_rect.is_some() {
+            break;
+        }
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(120),
+            "the compile never finished: {}",
+            p.status
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    h.run_steps(2);
+}
+
+/// The master preview's pixels as they are on screen (RGBA, row by row).
+pub fn preview_pixels(h: &mut Harness<'static, EditorApp>) -> Vec<u8> {
+    let rect = h
+        .state()
+        .panels
+        .preview
+        .image_rect
+        .expect("the preview is shown");
+    let image = h.render().expect("the harness renders");
+    let ppp = h.ctx.pixels_per_point();
+    let (x0, y0) = ((rect.min.x * ppp) as u32, (rect.min.y * ppp) as u32);
+    let (x1, y1) = ((rect.max.x * ppp) as u32, (rect.max.y * ppp) as u32);
+    let mut out = Vec::new();
+    for y in y0..y1.min(image.height()) {
+        for x in x0..x1.min(image.width()) {
+            out.extend_from_slice(&image.get_pixel(x, y).0);
+        }
+    }
+    assert!(!out.is_empty());
+    out
+}
+
+/// How many pixels differ between two captures of the same rectangle.
+pub fn differing(a: &[u8], b: &[u8]) -> usize {
+    a.chunks(4).zip(b.chunks(4)).filter(|(p, q)| p != q).count()
+}
+
+/// Drags with the primary button from `a` to `b` in a few frames, as a hand on a slider does.
+pub fn drag_slider(h: &mut Harness<'static, EditorApp>, a: egui::Pos2, b: egui::Pos2) {
+    h.hover_at(a);
+    h.step();
+    h.drag_at(a);
+    h.step();
+    for t in [0.25f32, 0.5, 0.75, 1.0] {
+        h.hover_at(a + (b - a) * t);
+        h.step();
+    }
+    h.drop_at(b);
+    h.run_steps(3);
+}
+
+/// Steps until the node thumbnails are drawn from the current material: none building and
+/// none stale, for a few frames in a row (they start two a frame, after the preview's compile).
+pub fn settle_thumbnails(h: &mut Harness<'static, EditorApp>) {
+    let start = std::time::Instant::now();
+    let mut quiet = 0;
+    while quiet < 10 {
+        h.step();
+        let app = h.state();
+        let t = &app.canvas.thumbnails;
+        let fresh = app
+            .session
+            .doc()
+            .nodes()
+            .all(|n| t.shown(n.id).is_none_or(|s| !s.stale));
+        quiet = if !t.building() && fresh { quiet + 1 } else { 0 };
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(120),
+            "the thumbnails never settled"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
