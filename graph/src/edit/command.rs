@@ -40,6 +40,11 @@ pub enum Command {
     SetLiteral { to: InPort, value: Value },
     /// Moves nodes to canvas positions (the `"editor"` field's `x` and `y`).
     MoveNodes { moves: Vec<(String, [f64; 2])> },
+    /// Lays the whole graph out ([`arrange`](super::arrange)): inputs on the left, outputs
+    /// on the right, no two nodes overlapping. `sizes`: each node's (width, height) as the
+    /// caller measured it; a node without one gets [`estimate_size`](super::estimate_size).
+    /// One step, never merged with a move.
+    Arrange { sizes: Option<super::layout::Sizes> },
     /// Replaces a node's whole JSON (the raw editor of a placeholder). Same id.
     ReplaceNode { id: String, json: Value },
     /// Declares a property; `decl` from [`property_template`] or written by hand. `index`: its
@@ -127,6 +132,7 @@ impl Command {
             Command::SetSetting { .. } => "change setting",
             Command::SetLiteral { .. } => "change value",
             Command::MoveNodes { .. } => "move",
+            Command::Arrange { .. } => "arrange",
             Command::ReplaceNode { .. } => "edit node",
             Command::AddProperty { .. } => "add property",
             Command::RenameProperty { .. } => "rename property",
@@ -202,6 +208,14 @@ impl Command {
             Command::MoveNodes { moves } => {
                 for (id, pos) in moves {
                     move_node(rec, &id, pos)?;
+                }
+            }
+            Command::Arrange { sizes } => {
+                for (id, pos) in super::layout::arrange(rec.doc, sizes.as_ref()) {
+                    let here = rec.doc.node(&id).and_then(|n| n.position());
+                    if here != Some(pos) {
+                        move_node(rec, &id, pos)?;
+                    }
                 }
             }
             Command::ReplaceNode { id, json } => {

@@ -31,6 +31,7 @@ mod connect;
 mod doc;
 mod fragment;
 pub mod history;
+mod layout;
 mod write;
 
 pub use command::{Applied, CoalesceKey, Command, property_template};
@@ -38,6 +39,7 @@ pub use connect::{WireCheck, ports_accepting};
 pub use doc::{Doc, InPort, Input, NodeView, OpenError, OutPort};
 pub use fragment::{Fragment, parse_fragment};
 pub use history::Session;
+pub use layout::{GAP_X, GAP_Y, Sizes, arrange, estimate_size};
 pub use write::write_value;
 
 /// Why a command was refused. The document is unchanged.
