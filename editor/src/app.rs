@@ -125,6 +125,11 @@ impl EditorApp {
                     self.session.redo();
                     ui.close();
                 }
+                ui.separator();
+                if ui.button("Arrange  (L)").clicked() {
+                    self.canvas.arrange(&mut self.session);
+                    ui.close();
+                }
             });
             if ui.button("Help (F1)").clicked() {
                 self.canvas.help_open = !self.canvas.help_open;

@@ -282,6 +282,11 @@ impl Session {
                 let _ = self.apply(Command::MoveNodes { moves });
                 self.edit.seal();
             }
+            Intent::Arrange(sizes) => {
+                self.edit.seal();
+                let _ = self.apply(Command::Arrange { sizes: Some(sizes) });
+                self.edit.seal();
+            }
             Intent::Remove(ids) => {
                 let _ = self.apply(Command::RemoveNodes { ids });
             }

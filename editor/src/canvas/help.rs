@@ -28,6 +28,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
     ("A", "frame all nodes"),
     ("F", "frame the selected nodes"),
+    (
+        "L",
+        "arrange: lay the graph out, inputs left, outputs right (one undo step)",
+    ),
     ("Ctrl+S / Ctrl+Shift+S", "save / save as"),
     ("Ctrl+O", "open"),
     ("drop a .json file", "open it"),

@@ -59,6 +59,8 @@ pub enum Intent {
     EndEdit,
     /// Nodes moved by a drag (one undo step).
     Move(Vec<(String, (f32, f32))>),
+    /// Arrange: the whole graph laid out, from these node sizes (one undo step).
+    Arrange(matgraph_graph::edit::Sizes),
     Remove(Vec<String>),
     Duplicate(Vec<String>),
     /// A JSON fragment pasted at `pos` (graph space).

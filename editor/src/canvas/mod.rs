@@ -62,8 +62,12 @@ pub struct Canvas {
     refusal: Option<viewer::Refusal>,
     /// The node the diagnostics panel picked (highlighted).
     focused: Option<String>,
-    /// Frame the whole graph once its nodes have been measured (on open).
+    /// Frame the whole graph once its nodes have been measured (on open, after Arrange).
     frame_on_open: bool,
+    /// The nodes' bounding box in the last frame (graph space), to see when sizes settled.
+    framed_bounds: Option<Rect>,
+    /// Frames framed so far while waiting for the sizes to settle (at most 30, then it stops).
+    framing_frames: u32,
     /// Each visible node's output, drawn on the window's device (none in a UI-only harness).
     pub thumbnails: thumbnails::Thumbnails,
 }
@@ -87,6 +91,8 @@ impl Canvas {
             refusal: None,
             focused: None,
             frame_on_open: true,
+            framed_bounds: None,
+            framing_frames: 0,
             thumbnails: thumbnails::Thumbnails::new(None),
         };
         c.sync(session);
@@ -220,7 +226,15 @@ impl Canvas {
             session.material.as_ref(),
             &session.diagnostics,
         );
-        let auto = auto_layout(&views);
+        // Where a node without a position goes: where Arrange would put it (sizes estimated).
+        let auto: HashMap<String, Pos2> = if views.iter().any(|v| v.pos.is_none()) {
+            matgraph_graph::edit::arrange(session.doc(), None)
+                .into_iter()
+                .map(|(id, [x, y])| (id, Pos2::new(x as f32, y as f32)))
+                .collect()
+        } else {
+            HashMap::new()
+        };
         // Nodes gone from the document.
         let live: std::collections::HashSet<&str> = views.iter().map(|v| v.id.as_str()).collect();
         let gone: Vec<String> = self
@@ -237,8 +251,12 @@ impl Canvas {
                 self.rects.remove(&n);
             }
         }
-        for (i, v) in views.iter().enumerate() {
-            let pos = v.pos.map(|(x, y)| Pos2::new(x, y)).unwrap_or(auto[i]);
+        for v in &views {
+            let pos = v
+                .pos
+                .map(|(x, y)| Pos2::new(x, y))
+                .or_else(|| auto.get(&v.id).copied())
+                .unwrap_or(Pos2::ZERO);
             match self.ids.get(&v.id) {
                 Some(&n) => {
                     if let Some(info) = self.snarl.get_node_info_mut(n) {
@@ -362,6 +380,34 @@ impl Canvas {
         self.frame(rects.into_iter());
     }
 
+    /// Each node's size (width, height, graph space) as the last frame laid it out: header,
+    /// pins, settings and the thumbnail under them, as the node is drawn now (a collapsed node
+    /// is its header). Nodes not drawn yet are absent (the layout estimates them).
+    pub fn measured_sizes(&self) -> matgraph_graph::edit::Sizes {
+        self.rects
+            .iter()
+            .filter_map(|(n, r)| {
+                let view = self.snarl.get_node(*n)?;
+                Some((
+                    view.id.clone(),
+                    [f64::from(r.width()), f64::from(r.height())],
+                ))
+            })
+            .collect()
+    }
+
+    /// Arrange (L, Edit menu): the whole graph laid out left to right from the measured node
+    /// sizes, one undo step, then framed once the nodes are drawn where they went.
+    pub fn arrange(&mut self, session: &mut Session) {
+        let sizes = self.measured_sizes();
+        let before = session.revision();
+        session.apply_intent(Intent::Arrange(sizes));
+        if session.revision() != before {
+            self.frame_on_open = true;
+        }
+        self.sync(session);
+    }
+
     pub fn frame_nodes(&mut self, ids: &[String]) {
         let rects: Vec<Rect> = ids
             .iter()
@@ -414,10 +460,18 @@ impl Canvas {
                 .style(style())
                 .show(&mut self.snarl, &mut viewer, ui);
         }
+        // Framed once the nodes' sizes have settled: a node's first frame is laid out before
+        // its contents are measured (framing that would cut the widest nodes off).
+        let bounds = self.rects.values().fold(Rect::NOTHING, |a, r| a.union(*r));
         if self.frame_on_open && !self.rects.is_empty() && !self.identity_transform {
-            self.frame_on_open = false;
+            self.framing_frames += 1;
+            if self.framed_bounds == Some(bounds) || self.framing_frames > 30 {
+                self.frame_on_open = false;
+                self.framing_frames = 0;
+            }
             self.frame_all();
         }
+        self.framed_bounds = Some(bounds);
         self.explain_refusal_while_dragging(ui.ctx(), session);
         self.moves_on_release(ui.ctx(), &mut intents);
         self.shortcuts(ui.ctx(), session, &mut intents);
@@ -514,6 +568,9 @@ impl Canvas {
                 self.frame_nodes(&selected);
             }
         }
+        if key(Key::L, Modifiers::NONE) {
+            self.arrange(session);
+        }
         if key(Key::F1, Modifiers::NONE) {
             self.help_open = !self.help_open;
         }
@@ -575,45 +632,4 @@ fn style() -> SnarlStyle {
         0.0,
     ));
     s
-}
-
-/// Positions for nodes whose document has none: columns by distance from the outputs (inputs
-/// on the left, outputs on the right), rows in document order.
-fn auto_layout(views: &[NodeView]) -> Vec<Pos2> {
-    let index: HashMap<&str, usize> = views
-        .iter()
-        .enumerate()
-        .map(|(i, v)| (v.id.as_str(), i))
-        .collect();
-    // depth[i]: the longest chain of consumers after node i.
-    let mut depth = vec![0usize; views.len()];
-    // Relax |V| times at most (a cycle stops growing at the bound).
-    for _ in 0..views.len().min(64) {
-        let mut changed = false;
-        for (i, v) in views.iter().enumerate() {
-            for input in &v.inputs {
-                if let Some(Remote::Node { node, .. }) = &input.remote
-                    && let Some(&j) = index.get(node.as_str())
-                    && depth[j] < depth[i] + 1
-                    && depth[i] < views.len()
-                {
-                    depth[j] = depth[i] + 1;
-                    changed = true;
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    let max = depth.iter().copied().max().unwrap_or(0);
-    let mut rows = vec![0usize; max + 1];
-    depth
-        .iter()
-        .map(|&d| {
-            let row = rows[d];
-            rows[d] += 1;
-            Pos2::new(((max - d) * 280) as f32, (row * 170) as f32)
-        })
-        .collect()
 }
