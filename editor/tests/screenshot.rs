@@ -20,8 +20,9 @@ fn the_editor_renders_the_normal_mapped_blinn_phong() {
         Default::default(),
     );
     let app = EditorApp::new(session, Some(gpu.clone()));
+    // 1920x1080: the canvas frames the example at a zoom where every label renders whole.
     let mut h = egui_kittest::Harness::builder()
-        .with_size([1600.0, 900.0])
+        .with_size([1920.0, 1080.0])
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
         .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
     // Until the preview is drawn and the thumbnails on screen are (a few frames after the
@@ -42,6 +43,21 @@ fn the_editor_renders_the_normal_mapped_blinn_phong() {
         std::thread::sleep(Duration::from_millis(10));
     }
     h.run_steps(12);
+    // Every node whole on the canvas (framed after opening) and none over another.
+    let canvas = &h.state().canvas;
+    let rects: Vec<(String, egui::Rect)> = h
+        .state()
+        .session
+        .doc()
+        .nodes()
+        .map(|n| (n.id.to_owned(), canvas.screen_rect(n.id).expect("drawn")))
+        .collect();
+    for (i, (a, ra)) in rects.iter().enumerate() {
+        assert!(canvas.viewport().contains_rect(*ra), "`{a}` is cut off");
+        for (b, rb) in &rects[i + 1..] {
+            assert!(!ra.intersects(*rb), "`{a}` overlaps `{b}`");
+        }
+    }
     let image = h.render().expect("the frame renders");
     let first = image.get_pixel(0, 0);
     assert!(

@@ -579,9 +579,17 @@ fn duplicate_is_copy_and_paste_in_one_step() {
         .unwrap()
         .created;
     assert_eq!(c, ["i_diffuse_1"]);
+    // The same node, moved by the offset.
+    let without_editor = |id: &str| {
+        let mut json = s.doc().node(id).unwrap().json.clone();
+        json.as_object_mut().unwrap().shift_remove("editor");
+        json
+    };
+    assert_eq!(without_editor("i_diffuse_1"), without_editor("i_diffuse"));
+    let [x, y] = s.doc().node("i_diffuse").unwrap().position().unwrap();
     assert_eq!(
-        s.doc().node("i_diffuse_1").unwrap().json,
-        s.doc().node("i_diffuse").unwrap().json
+        s.doc().node("i_diffuse_1").unwrap().position(),
+        Some([x + 30.0, y + 30.0])
     );
     assert!(s.undo());
     assert_eq!(s.save_text(), before);

@@ -55,9 +55,11 @@ fn moving_one_node_changes_only_its_editor_line() {
     for (path, text) in examples() {
         let doc = Doc::open(&text).unwrap();
         let before = doc.to_text();
-        let id = doc.nodes().last().expect("a node").id.to_owned();
+        let last = doc.nodes().last().expect("a node");
+        let id = last.id.to_owned();
+        let had_position = last.position().is_some();
         let mut s = Session::new(doc);
-        // Twice: the first move adds the field, the second changes it.
+        // Twice: the first move adds the field (or changes it), the second changes it.
         s.apply(Command::MoveNodes {
             moves: vec![(id.clone(), [10.0, 20.0])],
         })
@@ -84,8 +86,10 @@ fn moving_one_node_changes_only_its_editor_line() {
             "{}: {diff:?}",
             path.display()
         );
-        // The first move added exactly one line (the node's editor line) to the file.
-        assert_eq!(moved_once.lines().count(), before.lines().count() + 1);
+        // The first move added exactly one line (the node's editor line) to the file, or
+        // changed that line when the node had one.
+        let added = usize::from(!had_position);
+        assert_eq!(moved_once.lines().count(), before.lines().count() + added);
         // Undo both: the same bytes again.
         assert!(s.undo() && s.undo());
         assert_eq!(s.save_text(), before, "{}", path.display());
