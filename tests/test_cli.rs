@@ -34,7 +34,7 @@ fn passing_tests_run_on_both_evaluators() {
     assert_eq!(o.status.code(), Some(0), "{out}{err}");
     assert_eq!(out.matches("ok    reference").count(), 3, "{out}");
     assert_eq!(out.matches("ok    gpu").count(), 3, "{out}");
-    assert!(out.contains("simple_surface.json:12: ok"), "{out}");
+    assert!(out.contains("simple_surface.json:13: ok"), "{out}");
     assert!(
         out.contains("matgraph test: 6 of 6 passed (3 tests on the reference and the gpu)"),
         "{out}"
@@ -87,10 +87,10 @@ fn a_wrong_expectation_fails_on_both_with_exit_1() {
     let (out, err) = text(&o);
     assert_eq!(o.status.code(), Some(1), "{out}{err}");
     assert!(
-        out.contains("wrong.json:19: FAIL  reference  light at 60 degrees"),
+        out.contains("wrong.json:20: FAIL  reference  light at 60 degrees"),
         "{out}"
     );
-    assert!(out.contains("wrong.json:19: FAIL  gpu"), "{out}");
+    assert!(out.contains("wrong.json:20: FAIL  gpu"), "{out}");
     assert!(out.contains("off by 1.000e-1"), "{out}");
     assert!(out.contains("    expected [0.5, 0.6, 0.5, 1]"), "{out}");
     assert!(out.contains("4 of 6 passed"), "{out}");
@@ -104,7 +104,7 @@ fn a_wrong_expectation_fails_on_both_with_exit_1() {
     let failed: Vec<&serde_json::Value> = items.iter().filter(|i| i["passed"] == false).collect();
     assert_eq!(failed.len(), 2);
     assert_eq!(failed[0]["pointer"], "/tests/1");
-    assert_eq!(failed[0]["line"], 19);
+    assert_eq!(failed[0]["line"], 20);
 }
 
 #[test]
