@@ -110,10 +110,30 @@ pub fn arrange(doc: &Doc, sizes: Option<&Sizes>) -> Vec<(String, [f64; 2])> {
         })
         .collect();
     let wires = wires(doc, &nodes, &index);
+    let (g, forward) = acyclic(nodes.len(), &wires);
+    let column = columns(&g);
+    let layers = Layers::new(&nodes, &size, &column, &forward);
+    let ranks = layers.order();
+    let col_x = layers.column_x();
+    let y = layers.place_y(&ranks);
 
-    // 1. The wire graph without the back edges of a DFS in document order.
-    let mut g: DiGraph<(), usize> = DiGraph::with_capacity(nodes.len(), wires.len());
-    let ix: Vec<NodeIndex> = (0..nodes.len()).map(|_| g.add_node(())).collect();
+    // Whole numbers from (0, 0), in document order.
+    let top = (0..nodes.len()).map(|i| y[i]).fold(f64::INFINITY, f64::min);
+    (0..nodes.len())
+        .map(|i| {
+            (
+                nodes[i].id.to_owned(),
+                [col_x[column[i]].round(), (y[i] - top).round()],
+            )
+        })
+        .collect()
+}
+
+/// Step 1: the wire graph (one petgraph node per laid-out node, in order) without the back
+/// edges of a depth-first search in document order nor self-loops, and the wires it keeps.
+fn acyclic(nodes: usize, wires: &[Wire]) -> (DiGraph<(), usize>, Vec<Wire>) {
+    let mut g: DiGraph<(), usize> = DiGraph::with_capacity(nodes, wires.len());
+    let ix: Vec<NodeIndex> = (0..nodes).map(|_| g.add_node(())).collect();
     for (w, wire) in wires.iter().enumerate() {
         g.add_edge(ix[wire.from], ix[wire.to], w);
     }
@@ -134,101 +154,137 @@ pub fn arrange(doc: &Doc, sizes: Option<&Sizes>) -> Vec<(String, [f64; 2])> {
             .unwrap_or((NodeIndex::end(), NodeIndex::end()));
         a != b && !back.contains(&(a, b))
     });
+    (g, forward)
+}
 
-    // 2. Columns: the longest path to a node nobody reads, over the acyclic rest.
-    let order = petgraph::algo::toposort(&g, None).unwrap_or_else(|_| ix.clone());
-    let mut column = vec![0usize; nodes.len()];
+/// Step 2: each node's column, the longest path to a node nobody reads (0: the outputs).
+fn columns(g: &DiGraph<(), usize>) -> Vec<usize> {
+    let order = petgraph::algo::toposort(g, None).unwrap_or_else(|_| g.node_indices().collect());
+    let mut column = vec![0usize; g.node_count()];
     for &n in order.iter().rev() {
-        let c = g
+        column[n.index()] = g
             .neighbors(n)
             .map(|m| column[m.index()] + 1)
             .max()
             .unwrap_or(0);
-        column[n.index()] = c;
     }
-    let columns = column.iter().copied().max().unwrap_or(0) + 1;
+    column
+}
 
-    // Items: the nodes, then a passing point for each column a long wire crosses.
-    let mut items: Vec<Item> = (0..nodes.len())
-        .map(|i| Item {
-            node: Some(i),
-            size: size[i],
-        })
-        .collect();
-    let mut item_column: Vec<usize> = column.clone();
-    let rows = |i: usize, input: bool| -> usize {
-        let n = &nodes[i];
-        match n.def() {
-            Some(d) if input => d.inputs.len().max(1),
-            Some(d) => d.outputs.len().max(1),
-            None if input => n.inputs().len().max(1),
-            None => 1,
-        }
-    };
-    let mut segments: Vec<Segment> = Vec::new();
-    for w in &forward {
-        let out_dy = HEADER + (w.out_row as f64 + 0.5) * ROW;
-        let in_dy = HEADER + (w.in_row as f64 + 0.5) * ROW;
-        let out_frac = (w.out_row as f64 + 0.5) / rows(w.from, false) as f64;
-        let in_frac = (w.in_row as f64 + 0.5) / rows(w.to, true) as f64;
-        let mut left = w.from;
-        let (mut left_dy, mut left_frac) = (out_dy, out_frac);
-        for c in (column[w.to] + 1..column[w.from]).rev() {
-            let pass = items.len();
-            items.push(Item {
-                node: None,
-                size: [0.0, PASS_H],
-            });
-            item_column.push(c);
+/// The layered drawing: what each column holds (the nodes, then a passing point for each
+/// column a long wire crosses) and the wires' pieces between neighbouring columns.
+struct Layers {
+    items: Vec<Item>,
+    /// Each item's column.
+    column: Vec<usize>,
+    segments: Vec<Segment>,
+    /// Segments by the column of their right end (between column c + 1 and c).
+    between: Vec<Vec<usize>>,
+}
+
+impl Layers {
+    fn new(nodes: &[NodeView], size: &[[f64; 2]], column: &[usize], forward: &[Wire]) -> Layers {
+        let columns = column.iter().copied().max().unwrap_or(0) + 1;
+        let mut items: Vec<Item> = (0..nodes.len())
+            .map(|i| Item {
+                node: Some(i),
+                size: size[i],
+            })
+            .collect();
+        let mut item_column: Vec<usize> = column.to_vec();
+        let rows = |i: usize, input: bool| -> usize {
+            let n = &nodes[i];
+            match n.def() {
+                Some(d) if input => d.inputs.len().max(1),
+                Some(d) => d.outputs.len().max(1),
+                None if input => n.inputs().len().max(1),
+                None => 1,
+            }
+        };
+        let mut segments: Vec<Segment> = Vec::new();
+        for w in forward {
+            let out_dy = HEADER + (w.out_row as f64 + 0.5) * ROW;
+            let in_dy = HEADER + (w.in_row as f64 + 0.5) * ROW;
+            let out_frac = (w.out_row as f64 + 0.5) / rows(w.from, false) as f64;
+            let in_frac = (w.in_row as f64 + 0.5) / rows(w.to, true) as f64;
+            let mut left = w.from;
+            let (mut left_dy, mut left_frac) = (out_dy, out_frac);
+            for c in (column[w.to] + 1..column[w.from]).rev() {
+                let pass = items.len();
+                items.push(Item {
+                    node: None,
+                    size: [0.0, PASS_H],
+                });
+                item_column.push(c);
+                segments.push(Segment {
+                    left,
+                    left_dy,
+                    left_frac,
+                    right: pass,
+                    right_dy: PASS_H / 2.0,
+                    right_frac: in_frac,
+                });
+                left = pass;
+                left_dy = PASS_H / 2.0;
+                left_frac = in_frac;
+            }
             segments.push(Segment {
                 left,
                 left_dy,
                 left_frac,
-                right: pass,
-                right_dy: PASS_H / 2.0,
+                right: w.to,
+                right_dy: in_dy,
                 right_frac: in_frac,
             });
-            left = pass;
-            left_dy = PASS_H / 2.0;
-            left_frac = in_frac;
         }
-        segments.push(Segment {
-            left,
-            left_dy,
-            left_frac,
-            right: w.to,
-            right_dy: in_dy,
-            right_frac: in_frac,
-        });
-    }
-    // Segments by the column of their right end (between column c + 1 and c).
-    let mut between: Vec<Vec<usize>> = vec![Vec::new(); columns];
-    for (s, seg) in segments.iter().enumerate() {
-        between[item_column[seg.right]].push(s);
+        let mut between: Vec<Vec<usize>> = vec![Vec::new(); columns];
+        for (s, seg) in segments.iter().enumerate() {
+            between[item_column[seg.right]].push(s);
+        }
+        Layers {
+            items,
+            column: item_column,
+            segments,
+            between,
+        }
     }
 
-    // 3. Order inside the columns.
-    let mut ranks: Vec<Vec<usize>> = vec![Vec::new(); columns];
-    for (i, &c) in item_column.iter().enumerate() {
-        ranks[c].push(i);
+    fn columns(&self) -> usize {
+        self.between.len()
     }
-    let mut rank = vec![0usize; items.len()];
-    let set_ranks = |ranks: &Vec<Vec<usize>>, rank: &mut Vec<usize>| {
-        for col in ranks {
-            for (r, &i) in col.iter().enumerate() {
-                rank[i] = r;
+
+    /// Step 3: the order inside the columns (items by rank), the fewest crossings seen over
+    /// barycentre sweeps from the outputs leftwards and back.
+    fn order(&self) -> Vec<Vec<usize>> {
+        let mut ranks: Vec<Vec<usize>> = vec![Vec::new(); self.columns()];
+        for (i, &c) in self.column.iter().enumerate() {
+            ranks[c].push(i);
+        }
+        let mut rank = vec![0usize; self.items.len()];
+        set_ranks(&ranks, &mut rank);
+        let mut best = (self.crossings(&rank), ranks.clone());
+        for round in 0..12 {
+            self.sweep(&mut ranks, &mut rank, round % 2 == 0);
+            let n = self.crossings(&rank);
+            if n < best.0 {
+                best = (n, ranks.clone());
+            }
+            if best.0 == 0 {
+                break;
             }
         }
-    };
-    set_ranks(&ranks, &mut rank);
-    let crossings = |rank: &[usize]| -> usize {
-        between
+        best.1
+    }
+
+    /// Wire crossings between every two neighbouring columns, ports counted.
+    fn crossings(&self, rank: &[usize]) -> usize {
+        self.between
             .iter()
             .map(|segs| {
                 let mut ends: Vec<(f64, f64)> = segs
                     .iter()
                     .map(|&s| {
-                        let g = &segments[s];
+                        let g = &self.segments[s];
                         (
                             rank[g.left] as f64 + g.left_frac,
                             rank[g.right] as f64 + g.right_frac,
@@ -240,24 +296,26 @@ pub fn arrange(doc: &Doc, sizes: Option<&Sizes>) -> Vec<(String, [f64; 2])> {
                 inversions(&mut rights)
             })
             .sum()
-    };
-    // Sweep from the outputs leftwards (each column by the column on its right), then back.
-    let sweep = |ranks: &mut Vec<Vec<usize>>, rank: &mut Vec<usize>, leftwards: bool| {
+    }
+
+    /// One sweep: each column sorted by the barycentre of its items' ends in the column on its
+    /// right (`leftwards`) or on its left.
+    fn sweep(&self, ranks: &mut [Vec<usize>], rank: &mut [usize], leftwards: bool) {
+        let columns = self.columns();
         let cols: Vec<usize> = if leftwards {
             (1..columns).collect()
         } else {
             (0..columns.saturating_sub(1)).rev().collect()
         };
         for c in cols {
-            // Barycentre of each item's ends in the neighbouring column.
             let mut sum: HashMap<usize, (f64, f64)> = HashMap::new();
             let segs = if leftwards {
-                &between[c - 1]
+                &self.between[c - 1]
             } else {
-                &between[c]
+                &self.between[c]
             };
             for &s in segs {
-                let g = &segments[s];
+                let g = &self.segments[s];
                 let (own, other, frac) = if leftwards {
                     (g.left, g.right, g.right_frac)
                 } else {
@@ -283,84 +341,90 @@ pub fn arrange(doc: &Doc, sizes: Option<&Sizes>) -> Vec<(String, [f64; 2])> {
                 rank[i] = r;
             }
         }
-    };
-    let mut best = (crossings(&rank), ranks.clone());
-    for round in 0..12 {
-        sweep(&mut ranks, &mut rank, round % 2 == 0);
-        let n = crossings(&rank);
-        if n < best.0 {
-            best = (n, ranks.clone());
-        }
-        if best.0 == 0 {
-            break;
-        }
     }
-    let ranks = best.1;
-    set_ranks(&ranks, &mut rank);
 
-    // 4. Places. x: columns as wide as their widest node, the outputs' column on the right.
-    let mut width = vec![0f64; columns];
-    for (i, it) in items.iter().enumerate() {
-        width[item_column[i]] = width[item_column[i]].max(it.size[0]);
-    }
-    let mut col_x = vec![0f64; columns];
-    let mut x = 0.0;
-    for c in (0..columns).rev() {
-        col_x[c] = x;
-        x += width[c] + GAP_X;
-    }
-    // y: stacked first, then each column pulled towards what it is wired to.
-    let mut y = vec![0f64; items.len()];
-    let gap = |a: &Item, b: &Item| {
-        if a.node.is_some() && b.node.is_some() {
-            GAP_Y
-        } else {
-            PASS_GAP
+    /// Step 4, x: columns as wide as their widest node, the outputs' column on the right.
+    fn column_x(&self) -> Vec<f64> {
+        let columns = self.columns();
+        let mut width = vec![0f64; columns];
+        for (i, it) in self.items.iter().enumerate() {
+            width[self.column[i]] = width[self.column[i]].max(it.size[0]);
         }
-    };
-    for col in &ranks {
-        let mut at = 0.0;
-        for (k, &i) in col.iter().enumerate() {
-            if k > 0 {
-                at += gap(&items[col[k - 1]], &items[i]);
+        let mut col_x = vec![0f64; columns];
+        let mut x = 0.0;
+        for c in (0..columns).rev() {
+            col_x[c] = x;
+            x += width[c] + GAP_X;
+        }
+        col_x
+    }
+
+    /// Step 4, y: stacked first, then each column pulled towards what it is wired to, in
+    /// sweeps.
+    fn place_y(&self, ranks: &[Vec<usize>]) -> Vec<f64> {
+        let mut y = vec![0f64; self.items.len()];
+        for col in ranks {
+            let mut at = 0.0;
+            for (k, &i) in col.iter().enumerate() {
+                if k > 0 {
+                    at += gap(&self.items[col[k - 1]], &self.items[i]);
+                }
+                y[i] = at;
+                at += self.items[i].size[1];
             }
-            y[i] = at;
-            at += items[i].size[1];
         }
+        let columns = self.columns();
+        for c in 1..columns {
+            self.pull(ranks, &mut y, c, false);
+        }
+        for round in 0..4 {
+            if round % 2 == 0 {
+                for c in (0..columns).rev() {
+                    self.pull(ranks, &mut y, c, true);
+                }
+            } else {
+                for c in 0..columns {
+                    self.pull(ranks, &mut y, c, true);
+                }
+            }
+        }
+        y
     }
-    let place = |y: &mut Vec<f64>, c: usize, right: bool, left: bool| {
+
+    /// Column `c`'s items as near the ends they are wired to (in the column on the right, and
+    /// on the left too if `both`) as the order and the gaps allow: the least-squares answer.
+    fn pull(&self, ranks: &[Vec<usize>], y: &mut [f64], c: usize, both: bool) {
         let mut sum: HashMap<usize, (f64, f64)> = HashMap::new();
         let mut add = |own: usize, own_dy: f64, other_y: f64| {
             let e = sum.entry(own).or_insert((0.0, 0.0));
             e.0 += other_y - own_dy;
             e.1 += 1.0;
         };
-        if right && c > 0 {
-            for &s in &between[c - 1] {
-                let g = &segments[s];
+        if c > 0 {
+            for &s in &self.between[c - 1] {
+                let g = &self.segments[s];
                 add(g.left, g.left_dy, y[g.right] + g.right_dy);
             }
         }
-        if left {
-            for &s in &between[c] {
-                let g = &segments[s];
+        if both {
+            for &s in &self.between[c] {
+                let g = &self.segments[s];
                 add(g.right, g.right_dy, y[g.left] + g.left_dy);
             }
         }
         let col = &ranks[c];
-        let want: Vec<Option<f64>> = col.iter().map(|i| sum.get(i).map(|(s, n)| s / n)).collect();
-        // Least squares under the order and the gaps: shift out the gaps, pool adjacent
-        // violators, shift back. An item wired to nothing keeps its place.
+        // Shift out the gaps, pool adjacent violators, shift back. An item wired to nothing
+        // keeps its place.
         let mut offset = vec![0f64; col.len()];
         for k in 1..col.len() {
-            offset[k] =
-                offset[k - 1] + items[col[k - 1]].size[1] + gap(&items[col[k - 1]], &items[col[k]]);
+            let (a, b) = (&self.items[col[k - 1]], &self.items[col[k]]);
+            offset[k] = offset[k - 1] + a.size[1] + gap(a, b);
         }
         let target: Vec<(f64, f64)> = col
             .iter()
             .enumerate()
-            .map(|(k, &i)| match want[k] {
-                Some(w) => (w - offset[k], 1.0),
+            .map(|(k, &i)| match sum.get(&i) {
+                Some((s, n)) => (s / n - offset[k], 1.0),
                 None => (y[i] - offset[k], 0.25),
             })
             .collect();
@@ -368,32 +432,25 @@ pub fn arrange(doc: &Doc, sizes: Option<&Sizes>) -> Vec<(String, [f64; 2])> {
         for (k, &i) in col.iter().enumerate() {
             y[i] = z[k] + offset[k];
         }
-    };
-    for c in 1..columns {
-        place(&mut y, c, true, false);
     }
-    for round in 0..4 {
-        if round % 2 == 0 {
-            for c in (0..columns).rev() {
-                place(&mut y, c, true, true);
-            }
-        } else {
-            for c in 0..columns {
-                place(&mut y, c, true, true);
-            }
+}
+
+/// Each item's rank from the columns' orders.
+fn set_ranks(ranks: &[Vec<usize>], rank: &mut [usize]) {
+    for col in ranks {
+        for (r, &i) in col.iter().enumerate() {
+            rank[i] = r;
         }
     }
+}
 
-    // Whole numbers from (0, 0), in document order.
-    let top = (0..nodes.len()).map(|i| y[i]).fold(f64::INFINITY, f64::min);
-    (0..nodes.len())
-        .map(|i| {
-            (
-                nodes[i].id.to_owned(),
-                [col_x[column[i]].round(), (y[i] - top).round()],
-            )
-        })
-        .collect()
+/// The vertical gap between two neighbours of a column.
+fn gap(a: &Item, b: &Item) -> f64 {
+    if a.node.is_some() && b.node.is_some() {
+        GAP_Y
+    } else {
+        PASS_GAP
+    }
 }
 
 /// Every wire between laid-out nodes, in document order (reader, then its input rows).
