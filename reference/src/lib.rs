@@ -255,7 +255,8 @@ impl Env for Point<'_> {
     }
 }
 
-/// Renders the preview scene with the CPU reference evaluator.
+/// Renders the preview scene with the CPU reference evaluator, in a GPU's order: the vertex
+/// stage, rasterisation (which triangle each pixel centre sees), then shading in 2x2 quads.
 pub fn render(material: &Material, setup: &Setup) -> Image {
     // The strict mode's fixed quantisation is IR: quantised once here, not per quad.
     let quantized;
@@ -265,285 +266,479 @@ pub fn render(material: &Material, setup: &Setup) -> Image {
     } else {
         material
     };
-    let textures: Vec<Option<Texture>> = material
-        .properties()
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            setup
-                .textures
-                .get(i)
-                .cloned()
-                .flatten()
-                .or_else(|| Texture::default_for(p))
-        })
-        .collect();
-    let scene = setup.scene;
-    let view = Value::from_slice(&columns(&scene.view(), 4));
-    let normal_matrix = Value::from_slice(&columns(&scene.normal_matrix(), 3));
-    // The fragment stage reads vertex-evaluated terms interpolated; the vertex stage computes
-    // them at each vertex from the displaced data, as `vs_main` does.
-    let surface = material.roots().surface;
-    let flive = material
-        .module()
-        .reachable_per_fragment(surface.iter().flat_map(|s| [s.color, s.alpha]));
-    let terms = material.module().vertex_terms(&flive);
-    let term_args: Vec<Handle> = terms
-        .iter()
-        .flat_map(|t| material.module().expr(*t).op.args())
-        .collect();
-    let tlive = material.module().reachable(term_args.iter().copied());
-    let point = |raws: Raws| Point {
-        raws,
-        setup,
-        material,
-        textures: &textures,
-        view,
-        normal_matrix,
-        terms: &[],
-        term_values: Vec::new(),
-    };
-
-    // Vertex stage.
-    let vroots: Vec<_> = material
-        .roots()
-        .vertex_position
-        .iter()
-        .chain(material.roots().vertex_normal.iter())
-        .copied()
-        .collect();
-    let vlive = material.module().reachable(vroots.iter().copied());
-    let verts: Vec<(Raws, [f64; 4], Vec<Value>)> = setup
-        .mesh
-        .vertices
-        .iter()
-        .map(|v| {
-            let f = |a: &[f32]| a.iter().map(|x| *x as f64).collect::<Vec<f64>>();
-            let (p, n, t) = (f(&v.position), f(&v.normal), f(&v.tangent));
-            let uv = [v.uv0.map(f64::from), v.uv1.map(f64::from)];
-            let color = v.color.map(f64::from);
-            let tangent = [t[0], t[1], t[2], t[3]];
-            let attr = Raws::of_vertex(
-                scene,
-                [[p[0], p[1], p[2]], [n[0], n[1], n[2]]],
-                tangent,
-                uv,
-                color,
-            );
-            let mut out = attr;
-            if !vroots.is_empty() {
-                let env = point(attr);
-                let values = eval::evaluate_quad(
-                    material.module(),
-                    [&env; 4],
-                    setup.emulation,
-                    Some(&vlive),
-                    true,
-                );
-                let pos = material
-                    .roots()
-                    .vertex_position
-                    .map_or(attr.get3(Raw::ObjPos), |h| xyz4(values[h.index()][0]));
-                let normal = material
-                    .roots()
-                    .vertex_normal
-                    .map_or(attr.get3(Raw::ObjNormal), |h| xyz4(values[h.index()][0]));
-                out = Raws::of_vertex(scene, [pos, normal], tangent, uv, color);
-            }
-            let wp = out.get3(Raw::WorldPos);
-            let clip = transform(
-                &scene.view_proj(setup.width as f64 / setup.height as f64),
-                [wp[0], wp[1], wp[2], 1.0],
-            );
-            let term_values = if terms.is_empty() {
-                Vec::new()
-            } else {
-                let env = point(out);
-                let values = eval::evaluate_quad(
-                    material.module(),
-                    [&env; 4],
-                    setup.emulation,
-                    Some(&tlive),
-                    true,
-                );
-                // The varyings are f32, whatever the term's precision.
-                let f32s = Emulation {
-                    float: eval::Round::F32,
-                    ..Emulation::EXACT
-                };
-                term_args
-                    .iter()
-                    .map(|a| f32s.round(material.module().ty(*a), values[a.index()][0]))
-                    .collect()
-            };
-            (out, clip, term_values)
-        })
-        .collect();
-
-    // Rasterise: nearest front-facing triangle per pixel centre.
-    let (w, h) = (setup.width as usize, setup.height as usize);
-    let mut depth = vec![f64::INFINITY; w * h];
-    let mut tri_of = vec![u32::MAX; w * h];
-    let ndc = |c: [f64; 4]| [c[0] / c[3], c[1] / c[3], c[2] / c[3]];
-    let tris: Vec<[u32; 3]> = setup
+    let frame = Frame::new(material, setup);
+    let vertices = frame.vertex_stage();
+    let triangles: Vec<Triangle> = setup
         .mesh
         .indices
         .chunks_exact(3)
-        .map(|t| [t[0], t[1], t[2]])
+        .map(|t| Triangle::new([t[0], t[1], t[2]], &vertices))
         .collect();
-    let edge = |a: [f64; 3], b: [f64; 3], p: [f64; 2]| {
-        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
-    };
-    let pixel_ndc = |x: usize, y: usize| {
-        [
-            (x as f64 + 0.5) / w as f64 * 2.0 - 1.0,
-            1.0 - (y as f64 + 0.5) / h as f64 * 2.0,
-        ]
-    };
-    for (ti, t) in tris.iter().enumerate() {
-        let c = t.map(|i| verts[i as usize].1);
-        if c.iter().any(|c| c[3] <= 1e-6) {
-            continue;
-        }
-        let p = c.map(ndc);
-        let area = edge(p[0], p[1], [p[2][0], p[2][1]]);
-        if area <= 0.0 {
-            continue; // back face (clockwise in NDC)
-        }
-        let to_px = |x: f64, size: usize| ((x + 1.0) / 2.0 * size as f64).floor();
-        let xs = p.map(|q| to_px(q[0], w));
-        let ys = p.map(|q| to_px(-q[1], h));
-        let x0 = xs.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0) as usize;
-        let x1 = (xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0)
-            .min(w as f64 - 1.0)
-            .max(0.0) as usize;
-        let y0 = ys.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0) as usize;
-        let y1 = (ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0)
-            .min(h as f64 - 1.0)
-            .max(0.0) as usize;
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let q = pixel_ndc(x, y);
-                let b = [
-                    edge(p[1], p[2], q) / area,
-                    edge(p[2], p[0], q) / area,
-                    edge(p[0], p[1], q) / area,
-                ];
-                if b.iter().any(|v| *v < 0.0) {
-                    continue;
-                }
-                let z = b[0] * p[0][2] + b[1] * p[1][2] + b[2] * p[2][2];
-                if !(0.0..=1.0).contains(&z) || z >= depth[y * w + x] {
-                    continue;
-                }
-                depth[y * w + x] = z;
-                tri_of[y * w + x] = ti as u32;
-            }
+    let coverage = rasterise(&triangles, setup.width as usize, setup.height as usize);
+    frame.shade_quads(&Raster {
+        vertices,
+        triangles,
+        coverage,
+    })
+}
+
+/// What the phases of one render share: the material as evaluated (quantised in the strict
+/// mode), the setup, each property's texture, the scene matrices as the IR reads them, and
+/// which expressions the fragment stage and the vertex-evaluated terms need.
+struct Frame<'a> {
+    material: &'a Material,
+    setup: &'a Setup<'a>,
+    /// Per property: the setup's texture, else the property's default.
+    textures: Vec<Option<Texture>>,
+    /// [`Raw::View`] and [`Raw::NormalMatrix`] as the IR reads them.
+    view: Value,
+    normal_matrix: Value,
+    /// What the surface's colour and alpha reach per fragment (not through a vertex-evaluated
+    /// term).
+    fragment_live: Vec<bool>,
+    /// The vertex-evaluated terms the fragment stage reads, their arguments (computed per
+    /// vertex, then interpolated), and what those arguments reach.
+    terms: Vec<Handle>,
+    term_args: Vec<Handle>,
+    term_live: Vec<bool>,
+}
+
+/// One vertex as the vertex stage passes it on.
+struct VertexOut {
+    raws: Raws,
+    clip: [f64; 4],
+    /// The vertex-evaluated terms' arguments here, one per term.
+    terms: Vec<Value>,
+}
+
+/// A mesh vertex's attributes in f64, as `vs_main` receives them.
+struct Attributes {
+    position: Vec3,
+    normal: Vec3,
+    tangent: [f64; 4],
+    uv: [[f64; 2]; 2],
+    color: [f64; 4],
+}
+
+impl Attributes {
+    fn of(v: &scene::Vertex) -> Attributes {
+        let f = |a: &[f32]| a.iter().map(|x| *x as f64).collect::<Vec<f64>>();
+        let (p, n, t) = (f(&v.position), f(&v.normal), f(&v.tangent));
+        Attributes {
+            position: [p[0], p[1], p[2]],
+            normal: [n[0], n[1], n[2]],
+            tangent: [t[0], t[1], t[2], t[3]],
+            uv: [v.uv0.map(f64::from), v.uv1.map(f64::from)],
+            color: v.color.map(f64::from),
         }
     }
 
-    // Shade 2x2 quads: every triangle that covers a pixel of the quad shades the whole quad
-    // (uncovered lanes are helper lanes extrapolated on its plane), as a GPU does.
-    let bg = scene.background;
-    let mut pixels = vec![bg; w * h];
-    let mut drawn = vec![false; w * h];
-    for qy in (0..h).step_by(2) {
-        for qx in (0..w).step_by(2) {
-            let lanes = [(qx, qy), (qx + 1, qy), (qx, qy + 1), (qx + 1, qy + 1)];
-            let mut done: Vec<u32> = Vec::new();
-            for &(x, y) in &lanes {
-                if x >= w || y >= h {
-                    continue;
-                }
-                let ti = tri_of[y * w + x];
-                if ti == u32::MAX || done.contains(&ti) {
-                    continue;
-                }
-                done.push(ti);
-                let t = tris[ti as usize];
-                let c = t.map(|i| verts[i as usize].1);
-                let p = c.map(ndc);
-                let area = edge(p[0], p[1], [p[2][0], p[2][1]]);
-                let envs: Vec<Point> = lanes
-                    .iter()
-                    .map(|&(lx, ly)| {
-                        let q = pixel_ndc(lx, ly);
-                        let b = [
-                            edge(p[1], p[2], q) / area,
-                            edge(p[2], p[0], q) / area,
-                            edge(p[0], p[1], q) / area,
-                        ];
-                        // Perspective-correct weights.
-                        let bw = [b[0] / c[0][3], b[1] / c[1][3], b[2] / c[2][3]];
-                        let s = bw[0] + bw[1] + bw[2];
-                        let bp = bw.map(|v| v / s);
-                        let mut env = point(Raws::lerp3(t.map(|i| &verts[i as usize].0), bp));
-                        env.terms = &terms;
-                        env.term_values = (0..terms.len())
-                            .map(|k| {
-                                let at = t.map(|i| verts[i as usize].2[k].as_slice());
-                                let v: Vec<f64> = (0..at[0].len())
-                                    .map(|c| bp[0] * at[0][c] + bp[1] * at[1][c] + bp[2] * at[2][c])
-                                    .collect();
-                                Value::from_slice(&v)
-                            })
-                            .collect();
-                        env
-                    })
-                    .collect();
-                let Some(s) = surface else {
-                    for (k, &(lx, ly)) in lanes.iter().enumerate() {
-                        if lx < w && ly < h && tri_of[ly * w + lx] == ti {
-                            let _ = k;
-                            pixels[ly * w + lx] = [0.5, 0.5, 0.5, 1.0];
-                            drawn[ly * w + lx] = true;
-                        }
-                    }
-                    continue;
-                };
-                let values = eval::evaluate_quad(
-                    material.module(),
-                    [&envs[0], &envs[1], &envs[2], &envs[3]],
-                    setup.emulation,
-                    Some(&flive),
-                    false,
-                );
-                for (k, &(lx, ly)) in lanes.iter().enumerate() {
-                    if lx >= w || ly >= h || tri_of[ly * w + lx] != ti {
-                        continue;
-                    }
-                    let color = values[s.color.index()][k];
-                    let alpha = values[s.alpha.index()][k].as_slice()[0];
-                    if s.alpha_clip
-                        .is_some_and(|clip| (alpha as f32) < clip as f32)
-                    {
-                        continue;
-                    }
-                    let c = color.as_slice();
-                    let src = [c[0], c[1], c[2], alpha].map(|x| x.clamp(0.0, 1.0));
-                    let dst = pixels[ly * w + lx];
-                    drawn[ly * w + lx] = true;
-                    pixels[ly * w + lx] = match s.blend {
-                        Blend::Opaque => src,
-                        Blend::Alpha => std::array::from_fn(|i| {
-                            if i < 3 {
-                                src[i] * src[3] + dst[i] * (1.0 - src[3])
-                            } else {
-                                src[3] + dst[3] * (1.0 - src[3])
-                            }
-                        }),
-                        Blend::Additive => std::array::from_fn(|i| (src[i] + dst[i]).min(1.0)),
+    /// The varyings with the position and normal given (the mesh's own, or displaced).
+    fn raws(&self, scene: &Scene, position: Vec3, normal: Vec3) -> Raws {
+        Raws::of_vertex(scene, [position, normal], self.tangent, self.uv, self.color)
+    }
+}
+
+impl<'a> Frame<'a> {
+    fn new(material: &'a Material, setup: &'a Setup<'a>) -> Frame<'a> {
+        let textures = material
+            .properties()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                setup
+                    .textures
+                    .get(i)
+                    .cloned()
+                    .flatten()
+                    .or_else(|| Texture::default_for(p))
+            })
+            .collect();
+        // The fragment stage reads vertex-evaluated terms interpolated; the vertex stage
+        // computes them at each vertex from the displaced data, as `vs_main` does.
+        let module = material.module();
+        let fragment_live = module.reachable_per_fragment(
+            material
+                .roots()
+                .surface
+                .iter()
+                .flat_map(|s| [s.color, s.alpha]),
+        );
+        let terms = module.vertex_terms(&fragment_live);
+        let term_args: Vec<Handle> = terms
+            .iter()
+            .flat_map(|t| module.expr(*t).op.args())
+            .collect();
+        let term_live = module.reachable(term_args.iter().copied());
+        Frame {
+            material,
+            setup,
+            textures,
+            view: Value::from_slice(&columns(&setup.scene.view(), 4)),
+            normal_matrix: Value::from_slice(&columns(&setup.scene.normal_matrix(), 3)),
+            fragment_live,
+            terms,
+            term_args,
+            term_live,
+        }
+    }
+
+    /// An environment with these varyings and no interpolated terms (a term is evaluated in
+    /// place).
+    fn point(&self, raws: Raws) -> Point<'_> {
+        Point {
+            raws,
+            setup: self.setup,
+            material: self.material,
+            textures: &self.textures,
+            view: self.view,
+            normal_matrix: self.normal_matrix,
+            terms: &[],
+            term_values: Vec::new(),
+        }
+    }
+
+    /// Evaluates `live` at one vertex. The evaluator works on quads; the vertex stage has no
+    /// neighbours, so all four lanes are this vertex.
+    fn evaluate_vertex(&self, raws: Raws, live: &[bool]) -> Vec<[Value; 4]> {
+        let env = self.point(raws);
+        eval::evaluate_quad(
+            self.material.module(),
+            [&env; 4],
+            self.setup.emulation,
+            Some(live),
+            true,
+        )
+    }
+
+    /// The vertex stage, as `vs_main`: each mesh vertex displaced by the material's vertex
+    /// outputs (if it has any), moved to clip space, and its vertex-evaluated terms computed
+    /// from the displaced data.
+    fn vertex_stage(&self) -> Vec<VertexOut> {
+        let scene = self.setup.scene;
+        let roots = self.material.roots();
+        let outputs: Vec<Handle> = roots
+            .vertex_position
+            .iter()
+            .chain(roots.vertex_normal.iter())
+            .copied()
+            .collect();
+        let live = self.material.module().reachable(outputs.iter().copied());
+        let aspect = self.setup.width as f64 / self.setup.height as f64;
+        let view_proj = scene.view_proj(aspect);
+        self.setup
+            .mesh
+            .vertices
+            .iter()
+            .map(|v| {
+                let a = Attributes::of(v);
+                let mut raws = a.raws(scene, a.position, a.normal);
+                if !outputs.is_empty() {
+                    let values = self.evaluate_vertex(raws, &live);
+                    // An output the material lacks keeps the mesh's own value.
+                    let output = |root: Option<Handle>, own: Vec3| {
+                        root.map_or(own, |h| xyz4(values[h.index()][0]))
                     };
+                    let position = output(roots.vertex_position, raws.get3(Raw::ObjPos));
+                    let normal = output(roots.vertex_normal, raws.get3(Raw::ObjNormal));
+                    raws = a.raws(scene, position, normal);
+                }
+                let wp = raws.get3(Raw::WorldPos);
+                VertexOut {
+                    raws,
+                    clip: transform(&view_proj, [wp[0], wp[1], wp[2], 1.0]),
+                    terms: self.vertex_terms(raws),
+                }
+            })
+            .collect()
+    }
+
+    /// The vertex-evaluated terms' arguments at one vertex, rounded to f32 whatever the
+    /// term's precision: the varyings that carry them to the fragment stage are f32.
+    fn vertex_terms(&self, raws: Raws) -> Vec<Value> {
+        if self.terms.is_empty() {
+            return Vec::new();
+        }
+        let values = self.evaluate_vertex(raws, &self.term_live);
+        let f32s = Emulation {
+            float: eval::Round::F32,
+            ..Emulation::EXACT
+        };
+        let module = self.material.module();
+        self.term_args
+            .iter()
+            .map(|a| f32s.round(module.ty(*a), values[a.index()][0]))
+            .collect()
+    }
+
+    /// Shades the covered pixels in 2x2 quads over the background. Every triangle that covers
+    /// a pixel of a quad shades the whole quad once, as a GPU does: its lanes outside the
+    /// triangle are helper lanes, which only feed the derivatives (and so texture levels).
+    fn shade_quads(&self, raster: &Raster) -> Image {
+        let Coverage { width, height, .. } = raster.coverage;
+        let mut target = Target {
+            width,
+            pixels: vec![self.setup.scene.background; width * height],
+            drawn: vec![false; width * height],
+        };
+        for qy in (0..height).step_by(2) {
+            for qx in (0..width).step_by(2) {
+                let quad = [(qx, qy), (qx + 1, qy), (qx, qy + 1), (qx + 1, qy + 1)];
+                let mut shaded: Vec<usize> = Vec::new();
+                for &lane in &quad {
+                    let Some(t) = raster.coverage.at(lane) else {
+                        continue;
+                    };
+                    if !shaded.contains(&t) {
+                        shaded.push(t);
+                        self.shade_quad(raster, t, &quad, &mut target);
+                    }
                 }
             }
         }
+        Image {
+            width: self.setup.width,
+            height: self.setup.height,
+            pixels: target.pixels,
+            covered: raster
+                .coverage
+                .nearest
+                .iter()
+                .map(Option::is_some)
+                .collect(),
+            drawn: target.drawn,
+        }
     }
-    Image {
-        width: setup.width,
-        height: setup.height,
-        pixels,
-        covered: tri_of.iter().map(|t| *t != u32::MAX).collect(),
-        drawn,
+
+    /// Shades triangle `t` on one quad and writes the lanes whose pixel sees it: alpha clip,
+    /// then the surface's blend over what is there.
+    fn shade_quad(&self, raster: &Raster, t: usize, quad: &[(usize, usize); 4], out: &mut Target) {
+        let written = quad
+            .iter()
+            .enumerate()
+            .filter(|(_, lane)| raster.coverage.at(**lane) == Some(t));
+        let Some(s) = self.material.roots().surface else {
+            // No surface output: mid grey, as the generated `fs_main` returns.
+            for (_, &lane) in written {
+                out.write(lane, [0.5, 0.5, 0.5, 1.0]);
+            }
+            return;
+        };
+        let (w, h) = (raster.coverage.width, raster.coverage.height);
+        let triangle = &raster.triangles[t];
+        let points: Vec<Point> = quad
+            .iter()
+            .map(|&(x, y)| self.fragment(&raster.vertices, triangle, pixel_ndc(x, y, w, h)))
+            .collect();
+        let values = eval::evaluate_quad(
+            self.material.module(),
+            [&points[0], &points[1], &points[2], &points[3]],
+            self.setup.emulation,
+            Some(&self.fragment_live),
+            false,
+        );
+        for (k, &lane) in written {
+            let color = values[s.color.index()][k];
+            let alpha = values[s.alpha.index()][k].as_slice()[0];
+            // Compared in f32, as the generated shader does.
+            if s.alpha_clip
+                .is_some_and(|clip| (alpha as f32) < clip as f32)
+            {
+                continue;
+            }
+            let c = color.as_slice();
+            let src = [c[0], c[1], c[2], alpha].map(|x| x.clamp(0.0, 1.0));
+            out.write(lane, blend(s.blend, src, out.at(lane)));
+        }
+    }
+
+    /// One lane's environment: the triangle's vertex data interpolated perspective-correctly
+    /// at a point of its plane (NDC). A helper lane's point lies outside the triangle, where
+    /// the same weights extrapolate.
+    fn fragment(&self, vertices: &[VertexOut], triangle: &Triangle, q: [f64; 2]) -> Point<'_> {
+        let b = triangle.perspective_weights(q);
+        let v = triangle.index.map(|i| &vertices[i as usize]);
+        let mut env = self.point(Raws::lerp3(v.map(|v| &v.raws), b));
+        env.terms = &self.terms;
+        env.term_values = (0..self.terms.len())
+            .map(|k| {
+                let at = v.map(|v| v.terms[k].as_slice());
+                let mixed: Vec<f64> = (0..at[0].len())
+                    .map(|c| b[0] * at[0][c] + b[1] * at[1][c] + b[2] * at[2][c])
+                    .collect();
+                Value::from_slice(&mixed)
+            })
+            .collect();
+        env
+    }
+}
+
+/// A triangle as the rasteriser sees it.
+struct Triangle {
+    /// Its vertices (indices into the vertex stage's output).
+    index: [u32; 3],
+    clip: [[f64; 4]; 3],
+    ndc: [[f64; 3]; 3],
+    /// Twice its signed area in NDC: positive when counter-clockwise, that is front-facing.
+    area: f64,
+}
+
+impl Triangle {
+    fn new(index: [u32; 3], vertices: &[VertexOut]) -> Triangle {
+        let clip = index.map(|i| vertices[i as usize].clip);
+        let ndc = clip.map(|c| [c[0] / c[3], c[1] / c[3], c[2] / c[3]]);
+        Triangle {
+            index,
+            clip,
+            ndc,
+            area: edge(ndc[0], ndc[1], [ndc[2][0], ndc[2][1]]),
+        }
+    }
+
+    /// The screen-space barycentric weights of a point (all >= 0 inside the triangle).
+    fn barycentric(&self, q: [f64; 2]) -> [f64; 3] {
+        let p = self.ndc;
+        [
+            edge(p[1], p[2], q) / self.area,
+            edge(p[2], p[0], q) / self.area,
+            edge(p[0], p[1], q) / self.area,
+        ]
+    }
+
+    /// The weights that interpolate vertex data at a point as a GPU does: the screen-space
+    /// weights divided by each vertex's clip w and renormalised, which is linear in the
+    /// triangle's own space, not the screen's.
+    fn perspective_weights(&self, q: [f64; 2]) -> [f64; 3] {
+        let (b, c) = (self.barycentric(q), self.clip);
+        let bw = [b[0] / c[0][3], b[1] / c[1][3], b[2] / c[2][3]];
+        let s = bw[0] + bw[1] + bw[2];
+        bw.map(|v| v / s)
+    }
+
+    /// The pixels whose centres may lie inside: the NDC bounding box in pixels (one more on
+    /// the right and bottom), clamped to the image; inclusive ranges, empty when off-screen.
+    fn pixel_bounds(&self, w: usize, h: usize) -> [std::ops::RangeInclusive<usize>; 2] {
+        let to_px = |x: f64, size: usize| ((x + 1.0) / 2.0 * size as f64).floor();
+        let xs = self.ndc.map(|q| to_px(q[0], w));
+        let ys = self.ndc.map(|q| to_px(-q[1], h));
+        let lo = |v: [f64; 3]| v.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0) as usize;
+        let hi = |v: [f64; 3], size: usize| {
+            (v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 1.0)
+                .min(size as f64 - 1.0)
+                .max(0.0) as usize
+        };
+        [lo(xs)..=hi(xs, w), lo(ys)..=hi(ys, h)]
+    }
+}
+
+/// Twice the signed area of (a, b, p) in the xy plane: positive when p is left of a -> b.
+fn edge(a: [f64; 3], b: [f64; 3], p: [f64; 2]) -> f64 {
+    (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+}
+
+/// Pixel (x, y)'s centre in NDC (y up, the top row first).
+fn pixel_ndc(x: usize, y: usize, w: usize, h: usize) -> [f64; 2] {
+    [
+        (x as f64 + 0.5) / w as f64 * 2.0 - 1.0,
+        1.0 - (y as f64 + 0.5) / h as f64 * 2.0,
+    ]
+}
+
+/// Which triangle each pixel centre sees: the nearest front-facing one that covers it.
+struct Coverage {
+    width: usize,
+    height: usize,
+    nearest: Vec<Option<usize>>,
+}
+
+impl Coverage {
+    /// The triangle pixel (x, y) sees; none outside the image.
+    fn at(&self, (x, y): (usize, usize)) -> Option<usize> {
+        if x < self.width && y < self.height {
+            self.nearest[y * self.width + x]
+        } else {
+            None
+        }
+    }
+}
+
+/// The vertex stage's output, the triangles on screen, and which one each pixel sees.
+struct Raster {
+    vertices: Vec<VertexOut>,
+    triangles: Vec<Triangle>,
+    coverage: Coverage,
+}
+
+/// Rasterisation: for each pixel centre, the nearest front-facing triangle covering it (a
+/// depth test on NDC z in [0, 1]; on a tie the earlier triangle stays, as with a less-than
+/// depth test).
+fn rasterise(triangles: &[Triangle], w: usize, h: usize) -> Coverage {
+    let mut depth = vec![f64::INFINITY; w * h];
+    let mut nearest = vec![None; w * h];
+    for (t, tri) in triangles.iter().enumerate() {
+        // A vertex at or behind the eye drops the triangle (there is no clipping).
+        if tri.clip.iter().any(|c| c[3] <= 1e-6) {
+            continue;
+        }
+        if tri.area <= 0.0 {
+            continue; // back face (clockwise in NDC)
+        }
+        let [xs, ys] = tri.pixel_bounds(w, h);
+        for y in ys {
+            for x in xs.clone() {
+                let b = tri.barycentric(pixel_ndc(x, y, w, h));
+                if b.iter().any(|v| *v < 0.0) {
+                    continue;
+                }
+                let p = tri.ndc;
+                let z = b[0] * p[0][2] + b[1] * p[1][2] + b[2] * p[2][2];
+                let i = y * w + x;
+                if !(0.0..=1.0).contains(&z) || z >= depth[i] {
+                    continue;
+                }
+                depth[i] = z;
+                nearest[i] = Some(t);
+            }
+        }
+    }
+    Coverage {
+        width: w,
+        height: h,
+        nearest,
+    }
+}
+
+/// The colour target, and which of its pixels a fragment was written to.
+struct Target {
+    width: usize,
+    pixels: Vec<[f64; 4]>,
+    drawn: Vec<bool>,
+}
+
+impl Target {
+    fn at(&self, (x, y): (usize, usize)) -> [f64; 4] {
+        self.pixels[y * self.width + x]
+    }
+
+    fn write(&mut self, (x, y): (usize, usize), color: [f64; 4]) {
+        self.pixels[y * self.width + x] = color;
+        self.drawn[y * self.width + x] = true;
+    }
+}
+
+/// A fragment's colour `src` (clamped to [0, 1]) blended over `dst` as the surface's blend
+/// state says.
+fn blend(mode: Blend, src: [f64; 4], dst: [f64; 4]) -> [f64; 4] {
+    match mode {
+        Blend::Opaque => src,
+        Blend::Alpha => std::array::from_fn(|i| {
+            if i < 3 {
+                src[i] * src[3] + dst[i] * (1.0 - src[3])
+            } else {
+                src[3] + dst[3] * (1.0 - src[3])
+            }
+        }),
+        Blend::Additive => std::array::from_fn(|i| (src[i] + dst[i]).min(1.0)),
     }
 }
 
