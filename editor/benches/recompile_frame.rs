@@ -4,7 +4,10 @@
 //! Blinn-Phong material; "idle" frames are `Harness::step` with nothing changing, "compiling"
 //! frames are steps while the compile worker checks, generates and builds the pipeline of an
 //! edit (the method of the specular node flipped, which changes the WGSL). The edit itself is
-//! applied outside the timed frames. Prints medians and p90s and their ratio; run with
+//! applied outside the timed frames; the first frame after it (the edit's own frame: the canvas
+//! rebuilt from the document and the text handed to the worker, as after any edit) is counted
+//! apart from the frames that only run while the worker compiles. Prints medians and p90s and
+//! their ratios; run with
 //! `cargo bench -p matgraph-editor --bench recompile_frame`.
 
 use egui_kittest::Harness;
@@ -17,6 +20,9 @@ use std::time::{Duration, Instant};
 const SAMPLES: usize = 300;
 
 fn median_p90(mut v: Vec<Duration>) -> (Duration, Duration) {
+    if v.is_empty() {
+        return (Duration::ZERO, Duration::ZERO);
+    }
     v.sort();
     (v[v.len() / 2], v[v.len() * 9 / 10])
 }
@@ -55,9 +61,11 @@ fn main() {
     }
 
     let mut busy = Vec::new();
+    let mut edit_frames = Vec::new();
     let mut compile_times = Vec::new();
     let mut exact = false;
-    while busy.len() < SAMPLES {
+    // A compile that finishes within the edit's own frame adds no compiling frame: bounded.
+    while busy.len() < SAMPLES && compile_times.len() < 1000 {
         exact = !exact;
         let method = if exact { "exact" } else { "schlick" };
         h.state_mut()
@@ -71,6 +79,7 @@ fn main() {
         let built = h.state().panels.preview.pipelines_built();
         // Frames until the new pipeline is installed.
         let began = Instant::now();
+        let mut first = true;
         loop {
             let t = Instant::now();
             h.step();
@@ -79,7 +88,11 @@ fn main() {
             if p.pipelines_built() > built {
                 break;
             }
-            busy.push(took);
+            if std::mem::take(&mut first) {
+                edit_frames.push(took);
+            } else {
+                busy.push(took);
+            }
             assert!(
                 began.elapsed() < Duration::from_secs(60),
                 "the compile never finished"
@@ -89,6 +102,7 @@ fn main() {
     }
     let (im, ip) = median_p90(idle);
     let (bm, bp) = median_p90(busy.clone());
+    let (em, ep) = median_p90(edit_frames.clone());
     let (cm, _) = median_p90(compile_times.clone());
     println!(
         "frame idle: median {:.2} ms, p90 {:.2} ms ({SAMPLES} frames)",
@@ -102,6 +116,13 @@ fn main() {
         busy.len(),
         compile_times.len(),
         cm.as_secs_f64() * 1e3
+    );
+    println!(
+        "the edit's own frame: median {:.2} ms, p90 {:.2} ms ({} edits), {:.2}x idle",
+        em.as_secs_f64() * 1e3,
+        ep.as_secs_f64() * 1e3,
+        edit_frames.len(),
+        em.as_secs_f64() / im.as_secs_f64()
     );
     println!(
         "ratio compiling / idle: median {:.2}x, p90 {:.2}x (target: within 1.5x)",
