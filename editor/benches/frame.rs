@@ -62,5 +62,58 @@ fn frame(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, frame);
+/// Undo in a 500-node graph as the user sees it (issue 12: under 5 ms): `Session::undo` (the
+/// document step and the recheck that follows it) and the next UI frame, which rebuilds the
+/// canvas from the document. Each sample first makes the step (one node moved) untimed.
+fn undo(c: &mut Criterion) {
+    use matgraph_graph::edit::Command;
+    let mut group = c.benchmark_group("undo_500_nodes");
+    group.sample_size(20);
+    let session = Session::from_text(&material(500), None).expect("the bench material parses");
+    let mut app = EditorApp::new(session, None);
+    let ctx = egui::Context::default();
+    for _ in 0..3 {
+        let _ = ctx.run_ui(input(), |ui| app.show(ui));
+    }
+    group.bench_function("frame_alone", |b| {
+        b.iter(|| {
+            let out = ctx.run_ui(input(), |ui| app.show(ui));
+            black_box(ctx.tessellate(out.shapes, out.pixels_per_point).len())
+        })
+    });
+    group.bench_function("undo_alone", |b| {
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            for i in 0..iters {
+                let _ = app.session.apply(Command::MoveNodes {
+                    moves: vec![("n250".to_owned(), [i as f64, 40.0])],
+                });
+                let t = std::time::Instant::now();
+                app.session.undo();
+                total += t.elapsed();
+            }
+            total
+        })
+    });
+    group.bench_function("undo_and_frame", |b| {
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            for i in 0..iters {
+                let _ = app.session.apply(Command::MoveNodes {
+                    moves: vec![("n250".to_owned(), [i as f64, 40.0])],
+                });
+                let _ = ctx.run_ui(input(), |ui| app.show(ui));
+                let t = std::time::Instant::now();
+                app.session.undo();
+                let out = ctx.run_ui(input(), |ui| app.show(ui));
+                black_box(ctx.tessellate(out.shapes, out.pixels_per_point).len());
+                total += t.elapsed();
+            }
+            total
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, frame, undo);
 criterion_main!(benches);
