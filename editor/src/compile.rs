@@ -81,6 +81,7 @@ impl CompileWorker {
         let thread = std::thread::Builder::new()
             .name("matgraph compile".into())
             .spawn(move || {
+                background();
                 let mut builder = builder;
                 while let Some(job) = next_job(&job_rx, delay) {
                     let compiled = compile(&job, builder.as_mut());
@@ -219,5 +220,16 @@ pub fn compile(job: &Job, builder: Option<&mut MaterialBuilder>) -> Compiled {
         diagnostics,
         output,
         took: start.elapsed(),
+    }
+}
+
+/// Lowers the calling thread's scheduling priority (nice 10; on Linux nice is per thread), so
+/// that compiling, pipeline creation (on a software adapter: LLVM on the CPU) and thumbnails
+/// take what the UI thread leaves on a machine with few cores, and the frame stays smooth.
+pub(crate) fn background() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority reads only its arguments; `who = 0` is the calling thread.
+    unsafe {
+        let _ = libc::setpriority(libc::PRIO_PROCESS, 0, 10);
     }
 }

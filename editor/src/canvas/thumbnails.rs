@@ -347,6 +347,7 @@ fn start_worker() -> (mpsc::Sender<Job>, mpsc::Receiver<Built>) {
     let spawned = std::thread::Builder::new()
         .name("matgraph thumbnails".into())
         .spawn(move || {
+            crate::compile::background();
             for mut job in inbox {
                 let prepared = build(&mut job);
                 let done = Built {
