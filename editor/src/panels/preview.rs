@@ -532,6 +532,7 @@ impl Preview {
         let emulation = Emulation::of(self.precision, f16);
         let (tx, rx) = mpsc::channel();
         std::thread::spawn(move || {
+            crate::compile::background();
             let image = matgraph_reference::render(
                 &material,
                 &matgraph_reference::Setup {
