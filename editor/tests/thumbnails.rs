@@ -23,12 +23,30 @@ fn gpu_harness(name: &str) -> Option<Harness<'static, EditorApp>> {
     );
     let mut app = EditorApp::new(session, Some(gpu.clone()));
     app.canvas.identity_transform = true;
-    Some(
-        Harness::builder()
-            .with_size([1600.0, 1000.0])
-            .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
-            .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app),
-    )
+    let mut h = Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle(&mut h);
+    Some(h)
+}
+
+/// Steps until the first material's thumbnails are all built and drawn, ten checks in a row
+/// (the workers run below the UI thread, so on a loaded machine they take a while).
+fn settle(h: &mut Harness<'static, EditorApp>) {
+    let settled = |app: &EditorApp| {
+        let t = &app.canvas.thumbnails;
+        t.drawn > 0
+            && !t.building()
+            && app
+                .session
+                .doc()
+                .nodes()
+                .all(|n| t.shown(n.id).is_none_or(|s| !s.stale))
+    };
+    for _ in 0..10 {
+        step_until(h, "every thumbnail is built", settled);
+    }
 }
 
 /// Steps until `done` holds (the compile worker and the thumbnails take a few frames).
@@ -146,6 +164,7 @@ fn a_collapsed_node_is_not_redrawn_until_expanded() {
         .node_of("k_ambient")
         .expect("on the canvas");
     h.state_mut().canvas.set_open(n, false);
+    let built = h.state().panels.preview.pipelines_built();
     h.state_mut()
         .session
         .apply(Command::SetSetting {
@@ -154,6 +173,11 @@ fn a_collapsed_node_is_not_redrawn_until_expanded() {
             value: Some(serde_json::json!("lambert")),
         })
         .expect("lambert is a lighting model");
+    // The new material is the last good one once the master preview has its pipeline (until
+    // then every thumbnail is fresh for the old one).
+    step_until(&mut h, "the new material is built", |app| {
+        app.panels.preview.pipelines_built() > built
+    });
     // A new material, the same nodes live: the open nodes are redrawn from it; the collapsed
     // one is not on screen.
     step_until(&mut h, "k_diffuse is redrawn", fresh("k_diffuse"));
@@ -181,6 +205,7 @@ fn a_property_value_redraws_the_thumbnail_with_no_new_pipeline() {
             .is_some_and(|s| !s.stale)
     };
     step_until(&mut h, "the k_diffuse thumbnail is drawn", fresh);
+    // `gpu_harness` waited for every thumbnail's pipeline: only the value change is counted.
     let white = pixels(&mut h, "k_diffuse");
     let pipelines = h.state().canvas.thumbnails.pipelines_built();
     // k_diffuse is the texture times the tint: a red tint makes it red.
