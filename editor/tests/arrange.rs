@@ -117,19 +117,10 @@ fn arrange_is_in_the_edit_menu() {
     assert_eq!(overlaps(&node_rects(&h)), Vec::<(String, String)>::new());
 }
 
-/// The editor on the wgpu harness, so that nodes carry their thumbnails; stepped until the
-/// preview is drawn (the thumbnails' slots are known by then).
-fn gpu_harness(session: Session) -> Harness<'static, EditorApp> {
-    let gpu = egui_kittest::wgpu::create_render_state(
-        egui_kittest::wgpu::default_wgpu_setup(),
-        Default::default(),
-    );
-    let mut app = EditorApp::new(session, Some(gpu.clone()));
-    app.canvas.identity_transform = true;
-    let mut h = Harness::builder()
-        .with_size([1600.0, 1000.0])
-        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+/// The editor on the wgpu harness (common's), so that nodes carry their thumbnails; stepped
+/// until the preview is drawn (the thumbnails' slots are known by then).
+fn thumbnail_harness(session: Session) -> Harness<'static, EditorApp> {
+    let mut h = gpu_harness(session).expect("the caller checked for an adapter");
     let start = Instant::now();
     while h.state().panels.preview.image_rect.is_none() {
         assert!(
@@ -159,7 +150,7 @@ fn every_example_opens_with_no_two_nodes_overlapping_thumbnails_included() {
     names.sort();
     let mut failed = Vec::new();
     for path in names {
-        let mut h = gpu_harness(Session::open(&path).expect("opens"));
+        let mut h = thumbnail_harness(Session::open(&path).expect("opens"));
         if bless {
             h.key_press(Key::L);
             h.run_steps(3);

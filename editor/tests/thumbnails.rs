@@ -2,51 +2,22 @@
 //! drawn from the probe variant of its output, an edit makes it stale and dims it until it is
 //! redrawn, and redrawn it is the same image again when the node's value did not change.
 
+mod common;
+
 use egui_kittest::Harness;
 use matgraph_editor::{EditorApp, Session};
 use matgraph_graph::edit::{Command, InPort, OutPort};
-use std::path::Path;
 use std::time::{Duration, Instant};
 
-/// The editor on a wgpu harness sharing its device with the app, or `None` after the skip line.
+/// The editor on common's wgpu harness with `examples/NAME`, stepped until its first material's
+/// thumbnails are all built (the workers run below the UI thread, so on a loaded machine they
+/// take a while), or `None` after the skip line.
 fn gpu_harness(name: &str) -> Option<Harness<'static, EditorApp>> {
-    if !matgraph_preview::gpu_test::available() {
-        return None;
-    }
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples")
-        .join(name);
-    let session = Session::open(&path).expect("the example opens");
-    let gpu = egui_kittest::wgpu::create_render_state(
-        egui_kittest::wgpu::default_wgpu_setup(),
-        Default::default(),
-    );
-    let mut app = EditorApp::new(session, Some(gpu.clone()));
-    app.canvas.identity_transform = true;
-    let mut h = Harness::builder()
-        .with_size([1600.0, 1000.0])
-        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
-    settle(&mut h);
+    let session = Session::open(&common::example(name)).expect("the example opens");
+    let mut h = common::gpu_harness(session)?;
+    common::settle(&mut h);
+    common::settle_thumbnails(&mut h);
     Some(h)
-}
-
-/// Steps until the first material's thumbnails are all built and drawn, ten checks in a row
-/// (the workers run below the UI thread, so on a loaded machine they take a while).
-fn settle(h: &mut Harness<'static, EditorApp>) {
-    let settled = |app: &EditorApp| {
-        let t = &app.canvas.thumbnails;
-        t.drawn > 0
-            && !t.building()
-            && app
-                .session
-                .doc()
-                .nodes()
-                .all(|n| t.shown(n.id).is_none_or(|s| !s.stale))
-    };
-    for _ in 0..10 {
-        step_until(h, "every thumbnail is built", settled);
-    }
 }
 
 /// Steps until `done` holds (the compile worker and the thumbnails take a few frames).
