@@ -26,7 +26,7 @@ use super::doc::{InPort, Input, NodeView};
 use crate::catalog::Category;
 use petgraph::graph::{DiGraph, NodeIndex};
 use petgraph::visit::{DfsEvent, depth_first_search};
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 /// Horizontal gap between columns (room for the wires' curves).
 pub const GAP_X: f64 = 80.0;
@@ -47,11 +47,9 @@ pub type Sizes = BTreeMap<String, [f64; 2]>;
 /// for a thumbnail under the pins (every node but an output shows one in the editor).
 pub fn estimate_size(node: &NodeView) -> [f64; 2] {
     let def = node.def();
-    let (ins, outs, settings) = match def {
-        Some(d) => (d.inputs.len(), d.outputs.len(), d.settings.len()),
-        None => (node.inputs().len(), 1, 0),
-    };
-    let rows = ins.max(outs).max(1) as f64;
+    let (ins, outs) = pin_rows(node);
+    let settings = def.map_or(0, |d| d.settings.len());
+    let rows = ins.max(outs) as f64;
     let body = settings as f64 * 22.0;
     let thumbnail = if def.is_some_and(|d| d.category == Category::Output) {
         0.0
@@ -60,6 +58,15 @@ pub fn estimate_size(node: &NodeView) -> [f64; 2] {
     };
     let width = 200.0 + if settings > 0 { 140.0 } else { 0.0 };
     [width, HEADER + (rows * ROW).max(body) + 12.0 + thumbnail]
+}
+
+/// A node's input and output pin rows (at least one each): its catalog ports, or for a
+/// placeholder (an unknown op) the inputs its JSON names and one output.
+fn pin_rows(node: &NodeView) -> (usize, usize) {
+    match node.def() {
+        Some(d) => (d.inputs.len().max(1), d.outputs.len().max(1)),
+        None => (node.inputs().len().max(1), 1),
+    }
 }
 
 /// One wire between two nodes: source, its output row, reader, its input row.
@@ -137,10 +144,10 @@ fn acyclic(nodes: usize, wires: &[Wire]) -> (DiGraph<(), usize>, Vec<Wire>) {
     for (w, wire) in wires.iter().enumerate() {
         g.add_edge(ix[wire.from], ix[wire.to], w);
     }
-    let mut back: Vec<(NodeIndex, NodeIndex)> = Vec::new();
+    let mut back: HashSet<(NodeIndex, NodeIndex)> = HashSet::new();
     depth_first_search(&g, ix.iter().copied(), |e| {
         if let DfsEvent::BackEdge(a, b) = e {
-            back.push((a, b));
+            back.insert((a, b));
         }
     });
     let forward: Vec<Wire> = wires
@@ -193,13 +200,8 @@ impl Layers {
             .collect();
         let mut item_column: Vec<usize> = column.to_vec();
         let rows = |i: usize, input: bool| -> usize {
-            let n = &nodes[i];
-            match n.def() {
-                Some(d) if input => d.inputs.len().max(1),
-                Some(d) => d.outputs.len().max(1),
-                None if input => n.inputs().len().max(1),
-                None => 1,
-            }
+            let (ins, outs) = pin_rows(&nodes[i]);
+            if input { ins } else { outs }
         };
         let mut segments: Vec<Segment> = Vec::new();
         for w in forward {
