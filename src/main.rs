@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use matgraph_codegen::targets::{self, Stage, Target};
-use matgraph_codegen::{Options, Precision};
+use matgraph_codegen::{LightKind, Options, Precision};
 use matgraph_graph::Diagnostics;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
@@ -62,6 +62,28 @@ struct CodegenArgs {
     /// The target supports shader-f16: emit `enable f16;` and f16 for half and fixed.
     #[arg(long)]
     f16: bool,
+    /// The scene's light: `any` reads the kind from light_pos.w at run time; `directional`
+    /// promises w = 0 and a unit light_pos.xyz (normalised once by the engine), `point` w = 1,
+    /// so the module leaves out what the other kind needs.
+    #[arg(long, value_enum, default_value = "any")]
+    light: LightArg,
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum LightArg {
+    Any,
+    Directional,
+    Point,
+}
+
+impl LightArg {
+    fn kind(self) -> LightKind {
+        match self {
+            LightArg::Any => LightKind::Any,
+            LightArg::Directional => LightKind::Directional,
+            LightArg::Point => LightKind::Point,
+        }
+    }
 }
 
 impl CodegenArgs {
@@ -74,6 +96,7 @@ impl CodegenArgs {
         Options {
             shader_f16: self.f16,
             precision,
+            light: self.light.kind(),
         }
     }
 }
@@ -722,6 +745,7 @@ fn render(args: &RenderArgs) -> ExitCode {
             let options = Options {
                 shader_f16: false,
                 precision,
+                ..Default::default()
             };
             let (result, diags) = matgraph_codegen::build(&text, &options);
             print_diagnostics(&name, &text, &diags, args.format);
@@ -731,9 +755,11 @@ fn render(args: &RenderArgs) -> ExitCode {
             return io_error(&e.to_string());
         }
     };
+    // Built for the light the scene has (a directional light costs nothing per pixel).
     let options = Options {
         shader_f16: renderer.shader_f16(),
         precision,
+        light: LightKind::of_light_w(scene.light_pos()[3]),
     };
     let (result, diags) = matgraph_codegen::build(&text, &options);
     print_diagnostics(&name, &text, &diags, args.format);
@@ -773,6 +799,7 @@ fn render_reference(
     let options = Options {
         shader_f16: false,
         precision,
+        light: LightKind::of_light_w(scene.light_pos()[3]),
     };
     let (result, diags) = matgraph_codegen::build(text, &options);
     print_diagnostics(name, text, &diags, args.format);

@@ -52,6 +52,7 @@ pub fn run(args: &TestArgs) -> ExitCode {
     let mut options = Options {
         shader_f16: false,
         precision,
+        ..Default::default()
     };
     let (result, diags) = matgraph_codegen::build(&text, &options);
     print_diagnostics(&name, &text, &diags, Format::Human);

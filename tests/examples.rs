@@ -95,6 +95,7 @@ fn every_mode_validates_and_converts() {
                     &Options {
                         shader_f16,
                         precision,
+                        ..Default::default()
                     },
                 );
                 let spirv =
@@ -124,6 +125,7 @@ fn tint_accepts_every_example() {
             Options {
                 shader_f16: true,
                 precision: Precision::Strict,
+                ..Default::default()
             },
         ] {
             let shader = build(&path, &options);
@@ -150,6 +152,7 @@ fn split_stages_validate_and_tint_accepts_them() {
             Options {
                 shader_f16: true,
                 precision: Precision::Strict,
+                ..Default::default()
             },
         ] {
             let shader = matgraph_codegen::generate_split_at(&material, &options, 2)

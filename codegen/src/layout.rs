@@ -170,7 +170,9 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
             })
         }).collect::<Vec<_>>(),
         "dropped_properties": dropped,
-        "scene": { "group": 0, "binding": 0, "struct": "Scene" },
+        // The light kind the module was built for (`--light`): `directional` needs w = 0 and a
+        // unit light_pos.xyz, `point` w = 1 (spec section 6).
+        "scene": { "group": 0, "binding": 0, "struct": "Scene", "light": m.settings().light.name() },
         "object": { "group": 0, "binding": 1, "struct": "Object" },
         "vertex_attributes": interface.attributes.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
         "varyings": interface.varyings.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),

@@ -15,6 +15,7 @@ pub mod schema;
 pub mod targets;
 pub mod wgsl;
 
+pub use matgraph_graph::LightKind;
 use matgraph_graph::diag::{Diagnostic, Diagnostics, codes};
 pub use matgraph_graph::eval::Precision;
 use matgraph_graph::{Blend, Lighting, Material};
@@ -25,6 +26,10 @@ pub struct Options {
     /// The target has `shader-f16`: half (and fixed) become f16 with `enable f16;`.
     pub shader_f16: bool,
     pub precision: Precision,
+    /// The scene's light kind (spec section 6). Read where material text is compiled
+    /// ([`build`], the folder builds of [`build::compile_dir_with`]); [`generate`] takes a
+    /// material already compiled for its light (`Material::settings`).
+    pub light: LightKind,
 }
 
 /// What the generated module binds and reads, for the layout report and renderers.
@@ -205,7 +210,10 @@ pub fn validate(
 /// The whole pipeline from material text: parse, check, emit, validate. Diagnostics (warnings
 /// included) come back either way.
 pub fn build(text: &str, options: &Options) -> (Option<(Material, Shader)>, Diagnostics) {
-    let (material, mut diags) = matgraph_graph::compile(text);
+    let settings = matgraph_graph::Settings {
+        light: options.light,
+    };
+    let (material, mut diags) = matgraph_graph::compile_with(text, &settings);
     let Some(material) = material else {
         return (None, diags);
     };

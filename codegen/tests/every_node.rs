@@ -34,6 +34,7 @@ fn every_case_of_the_oracle_emits_valid_wgsl_in_every_mode() {
                 let options = Options {
                     shader_f16,
                     precision,
+                    ..Default::default()
                 };
                 for split in [false, true] {
                     let r = if split {

@@ -96,6 +96,7 @@ fn the_terms_are_computed_in_vs_main_and_read_in_fs_main() {
                 let options = Options {
                     shader_f16,
                     precision,
+                    ..Default::default()
                 };
                 for split in [usize::MAX, 1] {
                     generate_split_at(&m, &options, split).unwrap_or_else(|d| {

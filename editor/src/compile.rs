@@ -190,6 +190,7 @@ pub fn compile(job: &Job, builder: Option<&mut MaterialBuilder>) -> Compiled {
         let options = Options {
             shader_f16: builder.as_ref().is_some_and(|b| b.shader_f16()),
             precision: job.precision,
+            ..Default::default()
         };
         let shader = match matgraph_codegen::generate(&material, &options) {
             Ok(s) => s,

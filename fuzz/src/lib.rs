@@ -27,14 +27,17 @@ pub const OPTIONS: [Options; 3] = [
     Options {
         shader_f16: false,
         precision: Precision::Declared,
+        light: matgraph_codegen::LightKind::Any,
     },
     Options {
         shader_f16: true,
         precision: Precision::Declared,
+        light: matgraph_codegen::LightKind::Any,
     },
     Options {
         shader_f16: true,
         precision: Precision::Strict,
+        light: matgraph_codegen::LightKind::Any,
     },
 ];
 

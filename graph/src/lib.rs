@@ -40,6 +40,55 @@ pub enum Lighting {
     BlinnPhong,
 }
 
+/// The kind of light a module is built for (spec section 6, `--light`): `Any` reads the kind
+/// from `light_pos.w` at run time; `Directional` promises w = 0 and a unit `light_pos.xyz`
+/// (normalised once, on the CPU), so the light direction costs nothing per pixel; `Point`
+/// promises w = 1.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default, Hash)]
+pub enum LightKind {
+    #[default]
+    Any,
+    Directional,
+    Point,
+}
+
+impl LightKind {
+    pub const NAMES: &'static [&'static str] = &["any", "directional", "point"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            LightKind::Any => "any",
+            LightKind::Directional => "directional",
+            LightKind::Point => "point",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<LightKind> {
+        Some(match s {
+            "any" => LightKind::Any,
+            "directional" => LightKind::Directional,
+            "point" => LightKind::Point,
+            _ => return None,
+        })
+    }
+
+    /// The kind of a scene's light as the shader reads it (`light_pos.w`: 0 directional, 1 point).
+    pub fn of_light_w(w: f64) -> LightKind {
+        if w == 0.0 {
+            LightKind::Directional
+        } else {
+            LightKind::Point
+        }
+    }
+}
+
+/// What a material is compiled for beside its document: the scene's promises that let the
+/// compiler leave out code (spec section 6).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default, Hash)]
+pub struct Settings {
+    pub light: LightKind,
+}
+
 /// surface_output's blend mode (a pipeline setting; the layout report carries it to engines).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
 pub enum Blend {
@@ -144,12 +193,17 @@ pub struct AutoChoice {
     pub candidates: Vec<Candidate>,
 }
 
-/// Parses and checks material text. Diagnostics carry spans into `text`.
+/// Parses and checks material text for any light. Diagnostics carry spans into `text`.
 pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
+    compile_with(text, &Settings::default())
+}
+
+/// [`compile`] for the scene that `settings` describe.
+pub fn compile_with(text: &str, settings: &Settings) -> (Option<Material>, Diagnostics) {
     let (doc, mut diags) = format::parse(text);
     let material = match doc {
         Some(doc) if !diags.has_errors() => {
-            let (m, mut d) = check::check(&doc);
+            let (m, mut d) = check::check_with(&doc, settings);
             d.locate(&doc.spans);
             diags.extend(d);
             m

@@ -12,6 +12,11 @@ fn auto_choice(text: &str) -> matgraph_graph::auto::AutoChoice {
 
 /// A pow of a clamped N.V whose exponent property ranges over `min..max`.
 fn pow_material(min: f64, max: f64, tolerance: Option<f64>) -> String {
+    pow_of(min, max, tolerance, "x")
+}
+
+/// A pow of `base` (`x`, the clamped N.V, or `d`, N.V itself, which can be negative).
+fn pow_of(min: f64, max: f64, tolerance: Option<f64>, base: &str) -> String {
     let tolerance = tolerance
         .map(|t| format!(r#", "tolerance": {t}"#))
         .unwrap_or_default();
@@ -24,7 +29,7 @@ fn pow_material(min: f64, max: f64, tolerance: Option<f64>) -> String {
     "v": {{ "op": "view_dir", "space": "world" }},
     "d": {{ "op": "dot", "in": {{ "a": "n", "b": "v" }} }},
     "x": {{ "op": "saturate", "in": {{ "in": "d" }} }},
-    "p": {{ "op": "pow", "method": "auto"{tolerance}, "in": {{ "a": "x", "b": "@_N" }} }},
+    "p": {{ "op": "pow", "method": "auto"{tolerance}, "in": {{ "a": "{base}", "b": "@_N" }} }},
     "c": {{ "op": "combine", "in": {{ "x": "p", "y": "p", "z": "p" }} }},
     "out": {{ "op": "surface_output", "lighting": "unlit", "in": {{ "albedo": "c" }} }}
   }}
@@ -33,10 +38,12 @@ fn pow_material(min: f64, max: f64, tolerance: Option<f64>) -> String {
 }
 
 /// x^n for n in 1..1.01: Schlick's x / (n - n x + x) is x^n to within 1/255 (at n = 1 both are
-/// x), and it is the cheaper one (a division against log2 + exp2 and pow's guard).
+/// x), and it is the cheaper one (a division against log2 + exp2 and pow's guard, which stays:
+/// the base, N.V itself, can be negative; of a clamped base the exact pow needs no guard and is
+/// the cheaper, `exact_of_a_clamped_base_has_no_guard`).
 #[test]
 fn auto_picks_the_cheap_method_where_it_is_accurate_enough() {
-    let c = auto_choice(&pow_material(1.0, 1.01, None));
+    let c = auto_choice(&pow_of(1.0, 1.01, None, "d"));
     assert_eq!(c.picked, "schlick", "{c:?}");
     assert!(c.error <= 1.0 / 255.0, "{c:?}");
     assert_eq!(c.tolerance, 1.0 / 255.0);
@@ -48,6 +55,23 @@ fn auto_picks_the_cheap_method_where_it_is_accurate_enough() {
         schlick.error > 0.0,
         "the approximation is measured, not assumed exact"
     );
+}
+
+/// Of a base >= 0 and an exponent > 0 the exact pow has no guard (the value facts show it cannot
+/// fire): it costs the pow alone (log2, mul, exp2: 9), less than where the base may be negative.
+#[test]
+fn exact_of_a_clamped_base_has_no_guard() {
+    let c = auto_choice(&pow_material(1.0, 1.01, None));
+    let guarded = auto_choice(&pow_of(1.0, 1.01, None, "d"));
+    let cost = |c: &matgraph_graph::auto::AutoChoice| {
+        c.candidates
+            .iter()
+            .find(|k| k.method == "exact")
+            .unwrap()
+            .cost
+    };
+    assert_eq!(cost(&c), 9.0, "{c:?}");
+    assert!(cost(&c) < cost(&guarded), "{c:?} {guarded:?}");
 }
 
 /// The seed's shininess range: Schlick's long tail is far over 1/255 there, so auto keeps the

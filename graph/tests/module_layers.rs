@@ -21,6 +21,8 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("format", &["document/format/"]),
     ("files", &["document/files.rs"]),
     ("ir", &["ir/mod.rs"]),
+    // What is known of IR values (ranges, unit length): the builder's side table.
+    ("facts", &["ir/facts.rs"]),
     // The crate root's plain data about the IR (`Roots`, `SurfaceRoots`, `Lighting`, `Blend`,
     // `Narrowing`): handles and types only.
     ("roots", &[]),
@@ -36,7 +38,7 @@ const LAYERS: &[(&str, &[&str])] = &[
 fn module_of(name: &str) -> Option<&'static str> {
     Some(match name {
         "Roots" | "SurfaceRoots" | "Lighting" | "Blend" | "Narrowing" | "AutoChoice"
-        | "Candidate" => "roots",
+        | "Candidate" | "LightKind" | "Settings" => "roots",
         "Document" | "PropertyDecl" | "PropertyType" => "format",
         "Handle" => "ir",
         "Elem" | "Type" => "types",

@@ -122,6 +122,7 @@ fn random_graphs_on_the_gpu_agree_with_the_reference() {
     let options = Options {
         shader_f16: false,
         precision: Precision::AllFloat,
+        ..Default::default()
     };
     let emulation = Emulation::of(Precision::AllFloat, false);
     let mut runner = TestRunner::deterministic();
@@ -208,6 +209,7 @@ fn the_gpu_probe_comparison_catches_a_semantic_difference() {
     let options = Options {
         shader_f16: false,
         precision: Precision::AllFloat,
+        ..Default::default()
     };
     let doc = r#"{"matgraph":1,"properties":{"k":{"type":"fixed","default":1.5}},"nodes":{
         "m":{"op":"multiply","in":{"a":"@k","b":3}},

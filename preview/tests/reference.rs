@@ -420,6 +420,7 @@ fn gpu_and_reference_agree_on_every_example() {
     let options = Options {
         shader_f16: renderer.shader_f16(),
         precision: Precision::Declared,
+        ..Default::default()
     };
     let emulation = Emulation::of(options.precision, options.shader_f16);
     let out_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/image-failures");
@@ -522,6 +523,7 @@ fn cube_reflections_agree_at_every_size() {
     let options = Options {
         shader_f16: renderer.shader_f16(),
         precision: Precision::Declared,
+        ..Default::default()
     };
     let emulation = Emulation::of(options.precision, options.shader_f16);
     let (mut failures, mut compared_cases) = (Vec::new(), 0);
@@ -572,6 +574,7 @@ fn one_case(stem: &str, mesh: MeshKind) -> Case {
     let options = Options {
         shader_f16: false,
         precision: Precision::Declared,
+        ..Default::default()
     };
     cases(&options)
         .into_iter()

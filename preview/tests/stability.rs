@@ -38,6 +38,7 @@ fn gpu_sweeps_are_finite_and_within_each_methods_error() {
         let options = Options {
             shader_f16: sweep.f16 && f16_here,
             precision: sweep.precision,
+            ..Default::default()
         };
         let emu = Emulation::of(options.precision, options.shader_f16);
         let target = match sweep.target {

@@ -11,8 +11,9 @@
 
 mod chart;
 pub mod spirv;
+pub mod spirv_opt;
 
-use matgraph_codegen::{Options, Precision, Shader};
+use matgraph_codegen::{LightKind, Options, Precision, Shader};
 use matgraph_graph::Material;
 use matgraph_graph::catalog::{self, SettingKind};
 use matgraph_graph::eval::Emulation;
@@ -115,6 +116,18 @@ fn shader_clone(s: &Shader) -> Result<Shader, String> {
     })
 }
 
+/// The light kind every scene has (`Any` if they differ).
+fn scenes_light(scenes: &[(&str, MeshKind, Scene)]) -> LightKind {
+    let kinds: Vec<LightKind> = scenes
+        .iter()
+        .map(|(_, _, s)| LightKind::of_light_w(s.light_pos()[3]))
+        .collect();
+    match kinds.first() {
+        Some(k) if kinds.iter().all(|x| x == k) => *k,
+        _ => LightKind::Any,
+    }
+}
+
 /// The preview scenes: the sphere filling the frame under the default light, and the plane
 /// filling the frame under a grazing light (L.N = 0.27).
 fn scenes() -> Vec<(&'static str, MeshKind, Scene)> {
@@ -154,6 +167,10 @@ pub struct Row {
     pub instructions_vs: u32,
     pub weighted_cost_fs: f64,
     pub weighted_cost_vs: f64,
+    /// The fragment stage after `spirv-opt -O` (`spirv_opt`): every instruction, and ALU
+    /// operations; `None` where spirv-opt is not installed.
+    pub opt_instructions_fs: Option<u32>,
+    pub opt_alu_fs: Option<u32>,
     pub error: Error,
     /// Where the error comes from: `gpu` (the GPU's image against the reference) or
     /// `reference` (the reference evaluator with the row's method and precision emulated).
@@ -453,6 +470,15 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         .unwrap_or_else(|| "none".into());
     let f16 = renderer.as_ref().is_none_or(|r| r.shader_f16());
     let scenes = scenes();
+    // Every module is built for the light its scenes have (all of them directional), as an
+    // engine that knows its sun builds it (`--light directional`).
+    let light = scenes_light(&scenes);
+    let spirv_opt = spirv_opt::available();
+    if !spirv_opt {
+        eprintln!(
+            "note: spirv-opt not found (apt-get install spirv-tools): the counts after spirv-opt -O are left empty"
+        );
+    }
 
     // Plan every case first, so that the progress bar knows its length.
     struct Case<'m> {
@@ -528,6 +554,7 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         let options = Options {
             shader_f16: case.f16,
             precision: case.precision,
+            light,
         };
         let (text, method, evaluate) = match &case.variant {
             Some(v) => (v.text.as_str(), v.method.clone(), v.evaluate.clone()),
@@ -565,6 +592,10 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         }
         seen_code.push(code);
         let (vs, fs) = spirv::stage_counts(&shader)?;
+        let opt = match spirv_opt {
+            true => Some(spirv_opt::fragment_counts(&shader.module, &shader.info)?),
+            false => None,
+        };
         let tex = textures(&material)?;
         if case.model.baseline.is_some() {
             let exact_float = case.precision == Precision::AllFloat
@@ -653,6 +684,8 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                 instructions_vs: vs.instructions,
                 weighted_cost_fs: fs.weighted,
                 weighted_cost_vs: vs.weighted,
+                opt_instructions_fs: opt.map(|c| c.total),
+                opt_alu_fs: opt.map(|c| c.alu),
                 error,
                 error_source: source,
             });
@@ -742,6 +775,8 @@ pub const COLUMNS: &[&str] = &[
     "instructions_vs",
     "weighted_cost_fs",
     "weighted_cost_vs",
+    "opt_instructions_fs",
+    "opt_alu_fs",
     "max_abs_err",
     "mean_abs_err",
     "psnr_db",
@@ -776,6 +811,10 @@ fn to_csv(rows: &[Row]) -> String {
             r.instructions_vs.to_string(),
             format!("{:.0}", r.weighted_cost_fs),
             format!("{:.0}", r.weighted_cost_vs),
+            r.opt_instructions_fs
+                .map(|n| n.to_string())
+                .unwrap_or_default(),
+            r.opt_alu_fs.map(|n| n.to_string()).unwrap_or_default(),
             format!("{:.6}", r.error.max_abs),
             format!("{:.6}", r.error.mean_abs),
             if r.error.psnr_db.is_finite() {
@@ -797,7 +836,7 @@ fn to_csv(rows: &[Row]) -> String {
 /// model and scene, and the cheapest accurate method per model.
 fn summary(rows: &[Row], ratios: &[(&str, &str, f64, f64)]) -> String {
     let mut out = String::from(
-        "generated / hand-written (exact methods, all-float; frame times measured in alternation):\n  material               scene          instr_fs  weighted_fs  frame_ms (generated, hand-written)\n",
+        "generated / hand-written (exact methods, all-float; frame times measured in alternation):\n  material               scene          instr_fs  opt_fs  opt_alu_fs  weighted_fs  frame_ms (generated, hand-written)\n",
     );
     for hand in rows.iter().filter(|r| r.method == HAND_WRITTEN) {
         let Some(generated) = rows.iter().find(|r| {
@@ -817,14 +856,20 @@ fn summary(rows: &[Row], ratios: &[(&str, &str, f64, f64)]) -> String {
                 "-".into()
             }
         };
+        let opt_ratio = |g: Option<u32>, h: Option<u32>| match (g, h) {
+            (Some(g), Some(h)) => ratio(g as f64, h as f64),
+            _ => "-".into(),
+        };
         out.push_str(&format!(
-            "  {:<22} {:<14} {:>8}  {:>11}  {:>8}\n",
+            "  {:<22} {:<14} {:>8}  {:>6}  {:>10}  {:>11}  {:>8}\n",
             hand.material,
             hand.scene,
             ratio(
                 generated.instructions_fs as f64,
                 hand.instructions_fs as f64
             ),
+            opt_ratio(generated.opt_instructions_fs, hand.opt_instructions_fs),
+            opt_ratio(generated.opt_alu_fs, hand.opt_alu_fs),
             ratio(generated.weighted_cost_fs, hand.weighted_cost_fs),
             match ratios
                 .iter()

@@ -22,14 +22,22 @@ pub struct Counts {
 
 /// Counts for the vertex and fragment stage of `shader`.
 pub fn stage_counts(shader: &Shader) -> Result<(Counts, Counts), String> {
+    module_stage_counts(&shader.module, &shader.info)
+}
+
+/// Counts for the vertex and fragment stage of a validated module.
+pub fn module_stage_counts(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+) -> Result<(Counts, Counts), String> {
     let count = |stage, entry: &str| -> Result<Counts, String> {
         let pipeline = naga::back::spv::PipelineOptions {
             shader_stage: stage,
             entry_point: entry.into(),
         };
         let words = naga::back::spv::write_vec(
-            &shader.module,
-            &shader.info,
+            module,
+            info,
             &naga::back::spv::Options::default(),
             Some(&pipeline),
         )

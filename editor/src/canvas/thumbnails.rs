@@ -372,6 +372,7 @@ fn build(job: &mut Job) -> Result<PreparedMaterial, String> {
     let options = Options {
         shader_f16: job.builder.shader_f16(),
         precision: job.precision,
+        ..Default::default()
     };
     let shader = matgraph_codegen::generate(&variant, &options).map_err(|d| {
         d.iter()

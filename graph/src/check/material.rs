@@ -23,6 +23,7 @@ pub struct Material {
     narrowings: Vec<Narrowing>,
     auto_methods: Vec<AutoChoice>,
     spans: Arc<Spans>,
+    settings: crate::Settings,
 }
 
 /// What a probe variant shows as its pixel.
@@ -60,12 +61,18 @@ pub(super) fn from(cx: &mut Context) -> Material {
         module: std::mem::take(&mut cx.b.module),
         roots: std::mem::take(&mut cx.roots),
         spans: doc.spans.clone(),
+        settings: cx.settings,
     }
 }
 
 impl Material {
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// What the material was compiled for (the light kind; the layout report records it).
+    pub fn settings(&self) -> crate::Settings {
+        self.settings
     }
 
     pub fn properties(&self) -> &[PropertyDecl] {

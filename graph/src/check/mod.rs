@@ -27,19 +27,24 @@ mod validate;
 pub use material::{Material, ProbeVariant};
 pub use validate::validate;
 
-use crate::Roots;
 use crate::catalog::NodeDef;
 use crate::diag::Diagnostics;
 use crate::format::{Document, NodeDecl, SettingValue};
 use crate::ir::Handle;
 use crate::lower::Builder;
+use crate::{Roots, Settings};
 use petgraph::graph::DiGraph;
 use sources::Source;
 use std::collections::HashMap;
 
-/// Checks a document: the material, when it has no errors, and every diagnostic.
+/// Checks a document for any light: the material, when it has no errors, and every diagnostic.
 pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
-    let mut cx = Context::new(doc);
+    check_with(doc, &Settings::default())
+}
+
+/// [`check`] for the scene that `settings` describe (the light kind is lowered into the IR).
+pub fn check_with(doc: &Document, settings: &Settings) -> (Option<Material>, Diagnostics) {
+    let mut cx = Context::new(doc, settings);
     nodes::read(&mut cx);
     sources::resolve(&mut cx);
     cycles::report(&mut cx);
@@ -77,6 +82,7 @@ struct Context<'d> {
     /// Reaches an output.
     live: Vec<bool>,
     b: Builder,
+    settings: Settings,
     roots: Roots,
     /// Per node, its output values once lowered (`None`: not lowered, or failed).
     values: Vec<Option<Vec<Option<Handle>>>>,
@@ -95,7 +101,7 @@ struct Node<'d> {
 }
 
 impl<'d> Context<'d> {
-    fn new(doc: &'d Document) -> Self {
+    fn new(doc: &'d Document, settings: &Settings) -> Self {
         Context {
             doc,
             diags: Diagnostics::default(),
@@ -112,7 +118,8 @@ impl<'d> Context<'d> {
             on_cycle: Vec::new(),
             outputs: Vec::new(),
             live: Vec::new(),
-            b: Builder::default(),
+            b: Builder::new(settings.light, &doc.properties),
+            settings: *settings,
             roots: Roots::default(),
             values: Vec::new(),
             used_properties: vec![false; doc.properties.len()],

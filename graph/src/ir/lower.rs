@@ -2,19 +2,32 @@
 //! node's `lower` function sees around it is the catalog's `NodeCtx`: the builder knows no
 //! documents and no node kinds.
 
+use crate::LightKind;
 use crate::eval;
+use crate::format::{PropertyDecl, PropertyType};
+use crate::ir::facts::{self, Facts};
 use crate::ir::{
     BinaryOp, Expr, FastMap, Handle, Input, Literal, Module, Op, Origin, Raw, Space, TernaryOp,
     UnaryOp,
 };
 use crate::types::{Elem, Type};
 
-/// Appends expressions to a [`Module`], sharing equal ones (common subexpressions) and folding
-/// those whose arguments are all constant.
+/// Appends expressions to a [`Module`], sharing equal ones (common subexpressions), folding
+/// those whose arguments are all constant, and leaving out guards that the values' facts
+/// ([`facts`]) show cannot fire.
 #[derive(Default)]
 pub struct Builder {
     pub module: Module,
     dedup: FastMap<(Op, Type), Handle>,
+    /// Per expression, what is known of its value.
+    facts: Vec<Facts>,
+    /// Per property, what its declaration promises (a `range` is within its bounds).
+    property_facts: Vec<Facts>,
+    /// The light kind the module is built for.
+    light: LightKind,
+    /// A normalised vector -> the vector it normalised, for callers whose result does not
+    /// depend on their argument's length (they use the unnormalised one).
+    normalized_from: FastMap<Handle, Handle>,
     /// Each geometric input's lowered value, built on first use.
     inputs: FastMap<Input, Handle>,
     origin: Option<Origin>,
@@ -33,6 +46,27 @@ pub enum Problem {
 }
 
 impl Builder {
+    /// A builder for a document's properties and a scene with `light`.
+    pub fn new(light: LightKind, properties: &[PropertyDecl]) -> Builder {
+        let property_facts = properties
+            .iter()
+            .map(|p| match p.ty {
+                PropertyType::Range { min, max } => Facts::range(min, max),
+                _ => Facts::UNKNOWN,
+            })
+            .collect();
+        Builder {
+            light,
+            property_facts,
+            ..Builder::default()
+        }
+    }
+
+    /// What is known of `h`'s value.
+    pub fn facts(&self, h: Handle) -> Facts {
+        self.facts[h.index()]
+    }
+
     /// The node that new expressions are attributed to (0 before any).
     pub fn current_node(&self) -> u32 {
         self.origin.map(|o| o.node).unwrap_or(0)
@@ -65,11 +99,27 @@ impl Builder {
         if let Some(same) = self.identity(&op, ty) {
             return same;
         }
+        if let Some(v) = self.decided(&op) {
+            return self.lit(ty, &[if v { 1.0 } else { 0.0 }]);
+        }
         let op = self.fold(op, ty);
         let key = (op, ty);
         if let Some(h) = self.dedup.get(&key) {
             return *h;
         }
+        let fact = match &key.0 {
+            Op::Property(i) => self
+                .property_facts
+                .get(*i as usize)
+                .copied()
+                .unwrap_or(Facts::UNKNOWN),
+            op => {
+                let mut args = Vec::with_capacity(3);
+                op.for_each_arg(|a| args.push(self.facts[a.index()]));
+                facts::of(op, &args, &arg_types)
+            }
+        };
+        self.facts.push(fact);
         let h = Handle(self.module.exprs.len() as u32);
         let origin = self.origin.unwrap_or(Origin {
             node: 0,
@@ -85,7 +135,19 @@ impl Builder {
         h
     }
 
-    /// Algebraic identities: x + 0, 0 + x, x - 0, x * 1, 1 * x and x / 1 are x.
+    /// A comparison that the operands' facts decide (every component the same way).
+    fn decided(&self, op: &Op) -> Option<bool> {
+        match *op {
+            Op::Binary(c, a, b) if c.is_comparison() => {
+                facts::decide(c, self.facts[a.index()], self.facts[b.index()])
+            }
+            _ => None,
+        }
+    }
+
+    /// Algebraic identities: x + 0, 0 + x, x - 0, x * 1, 1 * x and x / 1 are x; a max, min or
+    /// saturate that the facts show changes nothing is its argument (`max(x, 0)` of x >= 0);
+    /// a swizzle of a swizzle is one swizzle.
     fn identity(&self, op: &Op, ty: Type) -> Option<Handle> {
         let is = |h: Handle, k: f64| {
             self.module
@@ -100,6 +162,11 @@ impl Builder {
             Op::Binary(BinaryOp::Multiply, a, b) if is(b, 1.0) => keep(a),
             Op::Binary(BinaryOp::Multiply, a, b) if is(a, 1.0) => keep(b),
             Op::Binary(BinaryOp::Divide, a, b) if is(b, 1.0) => keep(a),
+            Op::Binary(BinaryOp::Max, a, b) if self.at_least(a, b) => keep(a),
+            Op::Binary(BinaryOp::Max, a, b) if self.at_least(b, a) => keep(b),
+            Op::Binary(BinaryOp::Min, a, b) if self.at_least(b, a) => keep(a),
+            Op::Binary(BinaryOp::Min, a, b) if self.at_least(a, b) => keep(b),
+            Op::Unary(UnaryOp::Saturate, a) if self.facts[a.index()].within(0.0, 1.0) => keep(a),
             // A select whose condition is known picks its branch (so a guard against a constant
             // that cannot occur costs nothing).
             Op::Ternary(TernaryOp::Select, reject, accept, cond) => {
@@ -114,6 +181,17 @@ impl Builder {
             }
             _ => None,
         }
+    }
+
+    /// `a >= b` wherever the shader runs: exactly for a non-negative `a` against a zero
+    /// constant, else with the facts' margin.
+    fn at_least(&self, a: Handle, b: Handle) -> bool {
+        let (fa, fb) = (self.facts[a.index()], self.facts[b.index()]);
+        let zero = self
+            .module
+            .literal(b)
+            .is_some_and(|v| v.iter().all(|c| *c == 0.0));
+        (zero && fa.non_negative()) || facts::decide(BinaryOp::Greater, fa, fb) == Some(true)
     }
 
     fn fold(&mut self, op: Op, ty: Type) -> Op {
@@ -289,13 +367,26 @@ impl Builder {
                 // w == 0: xyz is the direction towards the light; w == 1: the light's position.
                 let l = self.raw(Raw::LightPos);
                 let xyz = self.swizzle(l, &[0, 1, 2]);
-                let w = self.component(l, 3);
                 let p = self.raw(Raw::WorldPos);
-                let to_point = self.sub(xyz, p);
-                let zero = self.lit(Type::FLOAT, &[0.0]);
-                let directional = self.binary(BinaryOp::Equal, w, zero);
-                let l = self.select(to_point, xyz, directional);
-                self.normalize(l)
+                match self.light {
+                    // The engine normalised it once, on the CPU (spec section 6).
+                    LightKind::Directional => {
+                        self.facts[xyz.index()] = Facts::UNIT;
+                        xyz
+                    }
+                    LightKind::Point => {
+                        let to_point = self.sub(xyz, p);
+                        self.normalize(to_point)
+                    }
+                    LightKind::Any => {
+                        let w = self.component(l, 3);
+                        let to_point = self.sub(xyz, p);
+                        let zero = self.lit(Type::FLOAT, &[0.0]);
+                        let directional = self.binary(BinaryOp::Equal, w, zero);
+                        let l = self.select(to_point, xyz, directional);
+                        self.normalize(l)
+                    }
+                }
             }
         }
     }
@@ -330,7 +421,8 @@ impl Builder {
 
     /// Element-wise ops, with the guards that make every op total (documented with each op in
     /// `ir`): sqrt of a negative is 0, rsqrt and log2 floor their argument at the smallest
-    /// normal number of its type. Both backends then compute the plain op.
+    /// normal number of its type. Both backends then compute the plain op. A guard the
+    /// argument's facts make unnecessary is left out (`max(x, 0)` is x for x >= 0).
     pub fn unary(&mut self, op: UnaryOp, a: Handle) -> Handle {
         let floor = match op {
             UnaryOp::Sqrt => Some(0.0),
@@ -338,11 +430,11 @@ impl Builder {
             _ => None,
         };
         let a = match floor {
-            Some(k) => {
+            Some(k) if self.facts(a).lo < k => {
                 let k = self.splat_const(a, k);
                 self.binary(BinaryOp::Max, a, k)
             }
-            None => a,
+            _ => a,
         };
         self.add(Op::Unary(op, a), None)
     }
@@ -373,8 +465,13 @@ impl Builder {
     }
 
     /// Guarded pow: a base <= 0 gives 0 for exponents > 0 and 1 otherwise (WGSL's pow is
-    /// undefined there), never NaN.
+    /// undefined there), never NaN. Without a guard where the facts allow: a base > 0, or a
+    /// base >= 0 with an exponent > 0 (pow(0, e > 0) = 0 is defined).
     pub fn pow(&mut self, x: Handle, e: Handle) -> Handle {
+        let (fx, fe) = (self.facts(x), self.facts(e));
+        if fx.positive() || fx.non_negative() && fe.positive() {
+            return self.add(Op::Binary(BinaryOp::Pow, x, e), None);
+        }
         let zero = self.splat_const(x, 0.0);
         let one = self.splat_const(x, 1.0);
         let positive = self.binary(BinaryOp::Greater, x, zero);
@@ -404,6 +501,10 @@ impl Builder {
         let rest = self.sub(one, x);
         let d = self.mul(n, rest);
         let d = self.add2(d, x);
+        // On the domain d = n + x (1 - n) lies between n and 1: with n > 0 it cannot be zero.
+        if self.facts(n).positive() {
+            return self.binary(BinaryOp::Divide, x, d);
+        }
         let is_zero = self.binary(BinaryOp::Equal, d, zero);
         // A constant denominator is made nonzero where the guard discards the quotient, so
         // that folding never divides by zero (as for the constant base of [`Builder::pow`]).
@@ -442,11 +543,52 @@ impl Builder {
         {
             return a;
         }
+        // A swizzle of a vector swizzle picks from the original.
+        if let Op::Swizzle(inner, first) = &self.module.expr(a).op
+            && t.is_vector_or_scalar()
+        {
+            let (inner, picked) = (
+                *inner,
+                idx.iter().map(|&i| first[i as usize]).collect::<Vec<_>>(),
+            );
+            return self.swizzle(inner, &picked);
+        }
         self.add(Op::Swizzle(a, idx.to_vec()), None)
     }
 
+    /// A vector of `parts` in order; parts that are, in order, the components of one vector
+    /// (`compose(v.xy, v.z)`) are that vector, or one swizzle of it.
     pub fn compose(&mut self, parts: &[Handle]) -> Handle {
+        if let Some((source, idx)) = self.one_source(parts) {
+            return self.swizzle(source, &idx);
+        }
         self.add(Op::Compose(parts.to_vec()), None)
+    }
+
+    /// The vector that all of `parts` are swizzles of (or are), with the components picked.
+    fn one_source(&self, parts: &[Handle]) -> Option<(Handle, Vec<u8>)> {
+        let mut source = None;
+        let mut idx = Vec::new();
+        for &p in parts {
+            let (s, picked): (Handle, Vec<u8>) = match &self.module.expr(p).op {
+                Op::Swizzle(s, i) => (*s, i.clone()),
+                _ if self.ty(p).width().is_some_and(|w| w > 1) => {
+                    (p, (0..self.ty(p).components() as u8).collect())
+                }
+                _ => return None,
+            };
+            let st = self.ty(s);
+            // WGSL swizzles vectors only.
+            let vector = st.is_vector_or_scalar() && st.width().is_some_and(|w| w > 1);
+            if !vector || st.elem() != self.ty(p).elem() {
+                return None;
+            }
+            if *source.get_or_insert(s) != s {
+                return None;
+            }
+            idx.extend(picked);
+        }
+        (idx.len() <= 4).then(|| source.map(|s| (s, idx))).flatten()
     }
 
     pub fn ty(&self, h: Handle) -> Type {
@@ -494,11 +636,16 @@ impl Builder {
         self.swizzle(a, &[i])
     }
 
-    /// Guarded normalize: v * inverseSqrt(v . v), and the zero vector (v . v at most the
-    /// smallest normal number of v's precision) stays zero instead of becoming NaN. A half or
-    /// fixed vector's length is taken in f32: f16's v . v overflows from |v| = 256, and the
-    /// inverse square root of infinity would turn a long vector into zero.
+    /// Guarded normalize: v * inverseSqrt(max(v . v, tiny)), tiny the smallest normal f32. The
+    /// floor is the whole guard: the zero vector stays zero (0 * rsqrt(tiny)), never NaN, and
+    /// a vector shorter than sqrt(tiny) (1e-19) comes out shorter than 1. A half or fixed
+    /// vector's length is taken in f32: f16's v . v overflows from |v| = 256, and the inverse
+    /// square root of infinity would turn a long vector into zero (and every nonzero half
+    /// vector is far above the f32 floor). A vector the facts know to be unit is itself.
     pub fn normalize(&mut self, v: Handle) -> Handle {
+        if self.facts(v).unit {
+            return v;
+        }
         let elem = self.ty(v).elem();
         let narrow = matches!(elem, Some(Elem::Half | Elem::Fixed));
         let w = if narrow {
@@ -507,16 +654,22 @@ impl Builder {
             v
         };
         let d = self.dot(w, w);
-        let tiny = self.splat_const(d, eval::tiny(elem));
         let r = self.unary(UnaryOp::Rsqrt, d);
         let unit = self.mul(w, r);
-        let zero = self.splat_const(w, 0.0);
-        let degenerate = self.binary(BinaryOp::LessEqual, d, tiny);
-        let n = self.select(unit, zero, degenerate);
-        match elem {
-            Some(e) if narrow => self.convert(n, e),
-            _ => n,
-        }
+        let n = match elem {
+            Some(e) if narrow => self.convert(unit, e),
+            _ => unit,
+        };
+        self.facts[n.index()] = Facts::SHORT;
+        self.normalized_from.entry(n).or_insert(v);
+        n
+    }
+
+    /// The vector that `h` normalised, where `h` is a [`Builder::normalize`] result; else `h`.
+    /// For a caller whose result does not depend on its argument's length (a direction it
+    /// normalises again), so that it normalises once.
+    pub fn before_normalize(&self, h: Handle) -> Handle {
+        self.normalized_from.get(&h).copied().unwrap_or(h)
     }
 
     pub fn dot(&mut self, a: Handle, b: Handle) -> Handle {

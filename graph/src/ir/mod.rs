@@ -11,6 +11,7 @@
 //! Beside it: [`lower`] builds it (hash-consing, constant folding), [`eval`] evaluates it in f64.
 
 pub mod eval;
+pub mod facts;
 pub mod lower;
 
 use crate::types::{Elem, Type};

@@ -9,8 +9,11 @@ use crate::lower::Builder;
 use crate::types::{Elem, Type};
 
 /// A tangent-space vector to world space through the TBN basis (B = cross(N, T) * tangent.w),
-/// normalised by `normalize` (a [`methods::NORMALIZE`] choice).
+/// normalised by `normalize` (a [`methods::NORMALIZE`] choice). The result does not depend on
+/// the length of `n_ts` (T x + B y + N z is linear in it), so a normalised `n_ts` (normal
+/// unpack's) is read before its normalisation: one normalisation instead of two.
 pub(crate) fn tangent_to_world(b: &mut Builder, normalize: Option<&str>, n_ts: Handle) -> Handle {
+    let n_ts = b.before_normalize(n_ts);
     let n_ts = b.convert(n_ts, Elem::Float);
     let t = b.input(Input::Tangent(Space::World));
     let n = b.input(Input::Normal(Space::World));

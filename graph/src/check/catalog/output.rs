@@ -119,8 +119,10 @@ pub const DEFS: &[&NodeDef] = &[
                 if per_vertex {
                     diff = b.interpolated(diff, "diffuse");
                 }
-                let lit = b.mul(albedo, i_in);
-                let mut c = b.mul(lit, diff);
+                // albedo * I_in * diff + I_a * albedo, factored: albedo * (I_in * diff + I_a).
+                let incoming = b.mul(i_in, diff);
+                let incoming = b.add2(incoming, i_a);
+                let mut c = b.mul(albedo, incoming);
                 if lighting != Lighting::Lambert {
                     let v = b.input(Input::ViewDir(Space::World));
                     let x = if lighting == Lighting::Phong {
@@ -141,8 +143,6 @@ pub const DEFS: &[&NodeDef] = &[
                     let highlight = b.mul(highlight, spec);
                     c = b.add2(c, highlight);
                 }
-                let ambient = b.mul(i_a, albedo);
-                let c = b.add2(c, ambient);
                 b.add2(c, emission)
             };
             let alpha = b.convert(alpha, Elem::Float);
