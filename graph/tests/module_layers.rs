@@ -28,6 +28,8 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("roots", &[]),
     ("eval", &["ir/eval.rs"]),
     ("lower", &["ir/lower.rs"]),
+    // A pass over a finished module, replayed through the builder.
+    ("factor", &["ir/factor.rs"]),
     ("catalog", &["check/catalog/"]),
     ("check", &["check/"]),
     // The editing model reads the document, the catalog and the checker; nothing reads it.

@@ -54,11 +54,38 @@ pub fn check_with(doc: &Document, settings: &Settings) -> (Option<Material>, Dia
     stage::vertex_rule(&mut cx);
     stage::vertex_terms(&mut cx);
     stage::used_properties(&mut cx);
+    if !cx.diags.has_errors() {
+        factor_sums(&mut cx);
+    }
     let material = (!cx.diags.has_errors()).then(|| material::from(&mut cx));
     if let Some(m) = &material {
         debug_assert_eq!(validate(m), Ok(()), "check made an invalid IR");
     }
     (material, cx.diags)
+}
+
+/// Sums of products factored over the finished IR (`ir::factor`): the module is replayed into
+/// a new builder, and the roots and node outputs follow their values.
+fn factor_sums(cx: &mut Context) {
+    let mut b = Builder::new(cx.settings.light, &cx.doc.properties);
+    let old = std::mem::take(&mut cx.b);
+    b.module.nodes = old.module.nodes.clone();
+    let map = crate::ir::factor::factor_sums(&old.module, &cx.roots.handles(), &mut b);
+    let at = |h: Handle| map[h.index()];
+    b.narrowings = old.narrowings;
+    b.auto_methods = old.auto_methods;
+    if let Some(s) = &mut cx.roots.surface {
+        s.color = at(s.color);
+        s.alpha = at(s.alpha);
+    }
+    cx.roots.vertex_position = cx.roots.vertex_position.map(at);
+    cx.roots.vertex_normal = cx.roots.vertex_normal.map(at);
+    for outs in cx.values.iter_mut().flatten() {
+        for h in outs.iter_mut().flatten() {
+            *h = at(*h);
+        }
+    }
+    cx.b = b;
 }
 
 /// What the passes share: the document, what each pass found, and the diagnostics.

@@ -96,6 +96,12 @@ impl Builder {
                 );
             }
         };
+        // Commutative ops with their arguments in one order, so that a . b and b . a (the
+        // Lambert node's L.N and Phong's N.L) are one expression.
+        let op = match op {
+            Op::Binary(o, a, b) if o.is_commutative() && b < a => Op::Binary(o, b, a),
+            op => op,
+        };
         if let Some(same) = self.identity(&op, ty) {
             return same;
         }
@@ -237,6 +243,20 @@ impl Builder {
             };
             self.problems.push(Problem::NotFinite(what.to_owned()));
             op
+        }
+    }
+
+    /// Sets the origin of new expressions as it is (a replay of another module keeps names).
+    pub fn set_origin(&mut self, origin: Origin) {
+        self.origin = Some(origin);
+    }
+
+    /// Gives `h` the port name of `origin` where `h` is an unnamed intermediate of that node.
+    pub fn name_like(&mut self, h: Handle, origin: Origin) {
+        let e = &mut self.module.exprs[h.index()];
+        if e.origin.node == origin.node && e.origin.input == origin.input && e.origin.port.is_none()
+        {
+            e.origin.port = origin.port;
         }
     }
 

@@ -11,6 +11,7 @@
 //! Beside it: [`lower`] builds it (hash-consing, constant folding), [`eval`] evaluates it in f64.
 
 pub mod eval;
+pub mod factor;
 pub mod facts;
 pub mod lower;
 
@@ -288,6 +289,20 @@ pub enum BinaryOp {
 }
 
 impl BinaryOp {
+    /// a op b = b op a (for the component-wise ops on operands of one type, which the builder
+    /// makes them).
+    pub fn is_commutative(self) -> bool {
+        matches!(
+            self,
+            BinaryOp::Add
+                | BinaryOp::Multiply
+                | BinaryOp::Min
+                | BinaryOp::Max
+                | BinaryOp::Dot
+                | BinaryOp::Equal
+        )
+    }
+
     pub fn is_comparison(self) -> bool {
         matches!(
             self,

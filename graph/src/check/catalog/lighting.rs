@@ -4,7 +4,7 @@
 use super::dsl::*;
 use super::methods;
 use super::*;
-use crate::ir::{BinaryOp, Handle, Input, Space, UnaryOp};
+use crate::ir::{Handle, Input, Space};
 use crate::lower::Builder;
 use crate::types::{Elem, Type};
 
@@ -51,10 +51,14 @@ pub(crate) fn blinn_term(
     clamped_dot(b, n, h)
 }
 
-/// Phong's max(0, R.V), R = reflect(-L, N).
+/// Phong's max(0, R.V), R = reflect(-L, N) = 2 (N.L) N - L: written out, it shares N.L with
+/// the diffuse term (one dot instead of a negate and a reflect's own dot).
 pub(crate) fn phong_term(b: &mut Builder, n: Handle, l: Handle, v: Handle) -> Handle {
-    let minus_l = b.unary(UnaryOp::Negate, l);
-    let r = b.binary(BinaryOp::Reflect, minus_l, n);
+    let n_dot_l = b.dot(n, l);
+    let two = b.lit(Type::FLOAT, &[2.0]);
+    let twice = b.mul(n_dot_l, two);
+    let along_n = b.mul(n, twice);
+    let r = b.sub(along_n, l);
     clamped_dot(b, r, v)
 }
 
