@@ -148,6 +148,13 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
                     "offset": x.offset,
                     "size": x.size,
                     "default": p.default,
+                    // A `range` property's value is assumed within its bounds: the module may
+                    // leave out guards that the bounds make unnecessary (issue 23), so an engine
+                    // clamps what it writes.
+                    "range": match p.ty {
+                        PropertyType::Range { min, max } => json!([min, max]),
+                        _ => Value::Null,
+                    },
                 })
             }).collect::<Vec<_>>(),
         },

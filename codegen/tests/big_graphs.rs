@@ -33,3 +33,17 @@ fn serial_chain_of_100k_nodes() {
 fn balanced_tree_of_100k_nodes() {
     assert_builds(&big_graph::tree(100_000), 100_000);
 }
+
+/// The same tree of products time * k: every term shares the factor `time`, so the factoring
+/// pass (`ir::factor`) makes the 50,000-term sum one product of time and a folded constant, in
+/// linear time and without recursion per term.
+#[test]
+fn a_tree_of_100k_products_factors_to_one_product() {
+    let text = big_graph::tree_of(100_000, "multiply");
+    let (built, diags) = matgraph_codegen::build(&text, &Options::default());
+    assert!(!diags.has_errors(), "{:?}", diags.0.first());
+    let (_, shader) = built.expect("a shader");
+    let locals = shader.wgsl.matches("let ").count();
+    assert!(locals < 10, "{locals} locals:\n{}", shader.wgsl);
+    matgraph_codegen::validate(&shader.wgsl, false).expect("valid WGSL");
+}

@@ -34,32 +34,32 @@ const ALL_OPTIONS: [Options; 6] = [
     Options {
         shader_f16: false,
         precision: Precision::Declared,
-        ..Default::default()
+        light: matgraph_codegen::LightKind::Any,
     },
     Options {
         shader_f16: true,
         precision: Precision::Declared,
-        ..Default::default()
+        light: matgraph_codegen::LightKind::Any,
     },
     Options {
         shader_f16: false,
         precision: Precision::AllFloat,
-        ..Default::default()
+        light: matgraph_codegen::LightKind::Any,
     },
     Options {
         shader_f16: true,
         precision: Precision::AllFloat,
-        ..Default::default()
+        light: matgraph_codegen::LightKind::Any,
     },
     Options {
         shader_f16: false,
         precision: Precision::Strict,
-        ..Default::default()
+        light: matgraph_codegen::LightKind::Any,
     },
     Options {
         shader_f16: true,
         precision: Precision::Strict,
-        ..Default::default()
+        light: matgraph_codegen::LightKind::Any,
     },
 ];
 

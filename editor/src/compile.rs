@@ -185,7 +185,12 @@ fn next_job(jobs: &mpsc::Receiver<Job>, delay: Duration) -> Option<Job> {
 /// Check, codegen, texture loading and pipeline creation of one job.
 pub fn compile(job: &Job, builder: Option<&mut MaterialBuilder>) -> Compiled {
     let start = Instant::now();
-    let (material, mut diagnostics) = matgraph_graph::compile(&job.text);
+    // The preview's light is directional (`panels/preview.rs`): the module is built for it, as
+    // `matgraph render` builds for its scene's light.
+    let settings = matgraph_graph::Settings {
+        light: matgraph_graph::LightKind::Directional,
+    };
+    let (material, mut diagnostics) = matgraph_graph::compile_with(&job.text, &settings);
     let output = material.and_then(|material| {
         let options = Options {
             shader_f16: builder.as_ref().is_some_and(|b| b.shader_f16()),

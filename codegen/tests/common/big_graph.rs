@@ -42,9 +42,15 @@ pub fn chain(n: usize) -> String {
     s
 }
 
-/// A balanced binary tree of about `n` nodes: `time`, n/2 distinct leaves multiply(time, k),
-/// and the add nodes that sum them pairwise, level by level.
+/// A balanced binary tree of about `n` nodes: `time`, n/2 distinct leaves add(time, k), and
+/// the add nodes that sum them pairwise, level by level.
 pub fn tree(n: usize) -> String {
+    tree_of(n, "add")
+}
+
+/// [`tree`] with leaves `leaf`(time, k): with `multiply` every leaf shares the factor `time`, and
+/// the sum folds to one product (`ir::factor`).
+pub fn tree_of(n: usize, leaf: &str) -> String {
     assert!(n >= 4);
     let leaves = n / 2;
     let mut s = String::with_capacity(n * 64);
@@ -55,7 +61,7 @@ pub fn tree(n: usize) -> String {
         let k = 1.5 + i as f64 * 0.25;
         let _ = write!(
             s,
-            ",\n\"l{i}\": {{\"op\": \"multiply\", \"in\": {{\"a\": \"t\", \"b\": {k}}}}}"
+            ",\n\"l{i}\": {{\"op\": \"{leaf}\", \"in\": {{\"a\": \"t\", \"b\": {k}}}}}"
         );
         level.push(format!("l{i}"));
     }

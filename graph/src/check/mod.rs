@@ -67,10 +67,15 @@ pub fn check_with(doc: &Document, settings: &Settings) -> (Option<Material>, Dia
 /// Sums of products factored over the finished IR (`ir::factor`): the module is replayed into
 /// a new builder, and the roots and node outputs follow their values.
 fn factor_sums(cx: &mut Context) {
-    let mut b = Builder::new(cx.settings.light, &cx.doc.properties);
+    let (light, properties) = (cx.settings.light, &cx.doc.properties);
+    let Some((mut b, map)) =
+        crate::ir::factor::factor_sums(&cx.b.module, &cx.roots.handles(), || {
+            Builder::new(light, properties)
+        })
+    else {
+        return;
+    };
     let old = std::mem::take(&mut cx.b);
-    b.module.nodes = old.module.nodes.clone();
-    let map = crate::ir::factor::factor_sums(&old.module, &cx.roots.handles(), &mut b);
     let at = |h: Handle| map[h.index()];
     b.narrowings = old.narrowings;
     b.auto_methods = old.auto_methods;

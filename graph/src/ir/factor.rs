@@ -14,9 +14,14 @@ use crate::ir::lower::Builder;
 use crate::ir::{BinaryOp, Handle, Module, Op, Origin};
 use crate::types::Elem;
 
-/// Replays `module` into `b` with its root-reachable sums of products factored. Returns the
-/// handle map old -> new.
-pub fn factor_sums(module: &Module, roots: &[Handle], b: &mut Builder) -> Vec<Handle> {
+/// Replays `module` into the builder that `new_builder` makes, with its root-reachable sums of
+/// products factored. Returns the builder and the handle map old -> new, or `None` when no sum
+/// has a factor to pull out (the common case, which then costs one scan, not a replay).
+pub fn factor_sums(
+    module: &Module,
+    roots: &[Handle],
+    new_builder: impl FnOnce() -> Builder,
+) -> Option<(Builder, Vec<Handle>)> {
     let live = module.reachable(roots.iter().copied());
     // Uses by live expressions (a root counts as a use too, so a root is never folded away).
     let mut uses = vec![0u32; module.exprs.len()];
@@ -32,10 +37,33 @@ pub fn factor_sums(module: &Module, roots: &[Handle], b: &mut Builder) -> Vec<Ha
         module,
         uses: &uses,
     };
+    // A partial sum or product that a bigger sum takes apart is no candidate of its own: only
+    // the top of each sum is (so a chain of n additions is walked once, not n times).
+    let mut inner = vec![false; module.exprs.len()];
+    for (i, e) in module.exprs.iter().enumerate() {
+        if live[i] && cx.is_float_sum(Handle(i as u32)) {
+            let top = Handle(i as u32);
+            e.op.for_each_arg(|a| {
+                let sum = matches!(module.expr(a).op, Op::Binary(BinaryOp::Add, ..));
+                if sum && cx.inner(a, top) {
+                    inner[a.index()] = true;
+                }
+            });
+        }
+    }
+    let candidate = |i: usize| live[i] && !inner[i] && cx.is_float_sum(Handle(i as u32));
+    let any = (0..module.exprs.len())
+        .any(|i| candidate(i) && worth_factoring(&cx.terms(Handle(i as u32))));
+    if !any {
+        return None;
+    }
+    let mut b = new_builder();
+    b.module.nodes = module.nodes.clone();
+    let b = &mut b;
     let mut map: Vec<Handle> = Vec::with_capacity(module.exprs.len());
     for (i, e) in module.exprs.iter().enumerate() {
         let h = Handle(i as u32);
-        let factored = (live[i] && cx.is_float_sum(h))
+        let factored = candidate(i)
             .then(|| cx.terms(h))
             .filter(|terms| worth_factoring(terms));
         let new = match factored {
@@ -49,7 +77,7 @@ pub fn factor_sums(module: &Module, roots: &[Handle], b: &mut Builder) -> Vec<Ha
                     .iter()
                     .map(|t| t.iter().map(|f| map[f.index()]).collect())
                     .collect();
-                let sum = build_sum(b, terms);
+                let sum = build_sum(b, terms, 0);
                 b.name_like(sum, e.origin);
                 sum
             }
@@ -62,7 +90,7 @@ pub fn factor_sums(module: &Module, roots: &[Handle], b: &mut Builder) -> Vec<Ha
         };
         map.push(new);
     }
-    map
+    Some((std::mem::take(b), map))
 }
 
 struct Sums<'m> {
@@ -115,59 +143,68 @@ impl Sums<'_> {
     }
 }
 
-/// The factor in most terms (in two at least, and never a whole term: `a + a b` stays), and
-/// the terms it is in; ties go to the first factor met.
+/// The factor in most terms (in two at least, and never a whole term: `a + a b` stays); ties
+/// go to the first factor met. Linear in the factors.
 fn common_factor(terms: &[Vec<Handle>]) -> Option<Handle> {
-    let mut best: Option<(Handle, usize)> = None;
-    for t in terms {
-        for &f in t {
-            let n = terms
-                .iter()
-                .filter(|u| u.len() > 1 && u.contains(&f))
-                .count();
-            if n >= 2 && best.is_none_or(|(_, m)| n > m) {
-                best = Some((f, n));
-            }
+    let mut count: crate::ir::FastMap<Handle, (usize, usize)> = Default::default();
+    let mut order = 0;
+    for t in terms.iter().filter(|t| t.len() > 1) {
+        let mut seen: crate::ir::FastSet<Handle> = Default::default();
+        // Once per term.
+        for &f in t.iter().filter(|f| seen.insert(**f)) {
+            let e = count.entry(f).or_insert((0, order));
+            e.0 += 1;
+            order += 1;
         }
     }
-    best.map(|(f, _)| f)
+    count
+        .into_iter()
+        .filter(|(_, (n, _))| *n >= 2)
+        .min_by_key(|(_, (n, first))| (std::cmp::Reverse(*n), *first))
+        .map(|(f, _)| f)
 }
 
 fn worth_factoring(terms: &[Vec<Handle>]) -> bool {
     terms.len() >= 2 && common_factor(terms).is_some()
 }
 
-/// The sum of `terms` (each a product of its factors), with common factors pulled out.
-fn build_sum(b: &mut Builder, terms: Vec<Vec<Handle>>) -> Handle {
-    let Some(f) = common_factor(&terms) else {
-        let products: Vec<Handle> = terms.into_iter().map(|t| product(b, &t)).collect();
-        return products
+/// How deep factors are pulled out of factors (`a (b (c x + c y) + b z)`), and how many from
+/// one sum: beyond that the rest is summed as it is, so no material can make this recurse
+/// without bound or take quadratic time (each pull scans the terms).
+const MAX_DEPTH: usize = 8;
+
+/// The sum of `terms` (each a product of its factors), with common factors pulled out: the
+/// factor in most terms first, then again in what is left.
+fn build_sum(b: &mut Builder, terms: Vec<Vec<Handle>>, depth: usize) -> Handle {
+    let mut parts = Vec::new();
+    let mut rest = terms;
+    while depth < MAX_DEPTH
+        && parts.len() < MAX_DEPTH
+        && let Some(f) = common_factor(&rest)
+    {
+        let (with, without): (Vec<_>, Vec<_>) = rest
             .into_iter()
-            .reduce(|x, y| b.binary(BinaryOp::Add, x, y))
-            .expect("a sum has terms");
-    };
-    let (with, without): (Vec<_>, Vec<_>) = terms
-        .into_iter()
-        .partition(|t| t.len() > 1 && t.contains(&f));
-    let rest: Vec<Vec<Handle>> = with
-        .into_iter()
-        .map(|mut t| {
-            let at = t
-                .iter()
-                .position(|x| *x == f)
-                .expect("the factor is in the term");
-            t.remove(at);
-            t
-        })
-        .collect();
-    let inner = build_sum(b, rest);
-    let factored = b.binary(BinaryOp::Multiply, f, inner);
-    if without.is_empty() {
-        factored
-    } else {
-        let others = build_sum(b, without);
-        b.binary(BinaryOp::Add, factored, others)
+            .partition(|t| t.len() > 1 && t.contains(&f));
+        let reduced: Vec<Vec<Handle>> = with
+            .into_iter()
+            .map(|mut t| {
+                let at = t
+                    .iter()
+                    .position(|x| *x == f)
+                    .expect("the factor is in the term");
+                t.remove(at);
+                t
+            })
+            .collect();
+        let inner = build_sum(b, reduced, depth + 1);
+        parts.push(b.binary(BinaryOp::Multiply, f, inner));
+        rest = without;
     }
+    parts.extend(rest.into_iter().map(|t| product(b, &t)));
+    parts
+        .into_iter()
+        .reduce(|x, y| b.binary(BinaryOp::Add, x, y))
+        .expect("a sum has terms")
 }
 
 fn product(b: &mut Builder, factors: &[Handle]) -> Handle {

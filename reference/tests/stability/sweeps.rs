@@ -80,15 +80,17 @@ pub fn pow_bound(method: &str, n: f64) -> f64 {
     }
 }
 
-/// Normalize by method: `exact` gives 0 where |v|^2 <= tiny, `rsqrt` divides by
-/// sqrt(max(|v|^2, tiny)).
+/// Normalize by method: both divide by sqrt(max(|v|^2, floor)) (the zero vector stays 0, a
+/// vector below the floor comes out shorter than 1); `exact` takes the length in f32 whatever
+/// the vector's precision, so its floor is f32's, `rsqrt` uses `tiny`, its precision's.
 pub fn normalize_method(method: &str, v: V3, tiny: f64) -> V3 {
     let d = dot(v, v);
-    match method {
-        "rsqrt" => scale(v, 1.0 / d.max(tiny).sqrt()),
-        _ if d <= tiny => [0.0; 3],
-        _ => scale(v, 1.0 / d.sqrt()),
-    }
+    scale(v, 1.0 / d.max(normalize_floor(method, tiny)).sqrt())
+}
+
+/// The floor of `normalize_method`.
+pub fn normalize_floor(method: &str, tiny: f64) -> f64 {
+    if method == "rsqrt" { tiny } else { TINY_F32 }
 }
 
 /// The dielectric Fresnel equations by Snell's law (unpolarised), N.V clamped to [0, 1].
@@ -445,8 +447,8 @@ fn normalize_sweeps() -> Vec<Sweep> {
                 let d = dot(v, v);
                 let value = normalize_method(method, v, tiny);
                 let exact = if d == 0.0 { [0.0; 3] } else { unit(v) };
-                // Below the floor both methods leave the unit circle: exact gives 0, rsqrt a
-                // shorter vector. In half, rsqrt's dot(v, v) overflows from |v| = 256 and
+                // Below the floor both methods give a vector shorter than 1 (exact's floor is
+                // f32's, so no nonzero half vector is below it). In half, rsqrt's dot(v, v) overflows from |v| = 256 and
                 // gives 0 (exact takes the length in f32). Documented, not bounded.
                 let overflows = f16_on && d >= 65520.0;
                 let value = if method == "rsqrt" && overflows {
@@ -454,11 +456,12 @@ fn normalize_sweeps() -> Vec<Sweep> {
                 } else {
                     value
                 };
-                let bound = if d > tiny && !(method == "rsqrt" && overflows) {
-                    Some(0.0)
-                } else {
-                    None
-                };
+                let bound =
+                    if d > normalize_floor(method, tiny) && !(method == "rsqrt" && overflows) {
+                        Some(0.0)
+                    } else {
+                        None
+                    };
                 points.push(point(
                     format!("|v| = {len}"),
                     probe_with(&[("_V", v.to_vec())]),

@@ -48,14 +48,13 @@ pub(crate) fn pow_chosen(b: &mut Builder, choice: &MethodChoice, x: Handle, n: H
         });
         handles.push(h);
     }
-    // The cheapest within the tolerance; exact (error 0) always qualifies; ties keep the
-    // catalog's order.
+    // The cheapest within the tolerance; exact (error 0) always qualifies; of two as cheap the
+    // more accurate, then the catalog's order.
     let mut best = 0;
     for (i, c) in candidates.iter().enumerate() {
         let current = &candidates[best];
-        if c.error <= choice.tolerance
-            && (current.error > choice.tolerance || c.cost < current.cost)
-        {
+        let better = c.cost < current.cost || c.cost == current.cost && c.error < current.error;
+        if c.error <= choice.tolerance && (current.error > choice.tolerance || better) {
             best = i;
         }
     }
