@@ -61,7 +61,7 @@ fn vs_main(in: VertexIn) -> Varyings {
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_tex_rgba = textureSample(t__MainTex, s__MainTex, v.uv0);
-    let n_tint_out = (material._Color * v.color);
+    let n_tint_out = (v.color * material._Color);
     let n_texel_out = (n_tex_rgba * n_tint_out);
     let n_alpha_0 = n_texel_out.w;
     let n_out_0 = n_texel_out.xyz;
@@ -69,9 +69,7 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
     let in_normal_world_2 = inverseSqrt(in_normal_world_1);
     let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
+    let in_normal_world = (v.world_normal * in_normal_world_3);
     let in_light_dir_0 = scene.light_pos.xyz;
     let in_light_dir_1 = scene.light_pos.w;
     let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
@@ -81,18 +79,15 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
     let in_light_dir_7 = inverseSqrt(in_light_dir_6);
     let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
+    let in_light_dir = (in_light_dir_4 * in_light_dir_8);
     let n_out_1 = dot(in_normal_world, in_light_dir);
     let n_out_2 = max(n_out_1, 0.0f);
-    let n_out_3 = (n_out_0 * scene.light_color.xyz);
-    let n_out_4 = vec3<f32>(n_out_2);
-    let n_out_5 = (n_out_3 * n_out_4);
-    let n_out_6 = (scene.ambient.xyz * n_out_0);
-    let n_out_7 = (n_out_5 + n_out_6);
+    let n_out_3 = vec3<f32>(n_out_2);
+    let n_out_4 = (scene.light_color.xyz * n_out_3);
+    let n_out_5 = (scene.ambient.xyz + n_out_4);
+    let n_out_6 = (n_out_0 * n_out_5);
     if (n_alpha_0 < 0.3f) {
         discard;
     }
-    return vec4<f32>(n_out_7, n_alpha_0);
+    return vec4<f32>(n_out_6, n_alpha_0);
 }

@@ -50,7 +50,6 @@ fn vs_main(in: VertexIn) -> Varyings {
 @fragment
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_amb_0 = material._Color.xyz;
-    let n_amb_out = (scene.ambient.xyz * n_amb_0);
     let n_dp_dy_out = dpdy(v.world_pos);
     let n_dp_dx_out = dpdx(v.world_pos);
     let n_face_out = cross(n_dp_dy_out, n_dp_dx_out);
@@ -58,9 +57,7 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_face_n_1 = max(n_face_n_0, 1.1754944e-38f);
     let n_face_n_2 = inverseSqrt(n_face_n_1);
     let n_face_n_3 = vec3<f32>(n_face_n_2);
-    let n_face_n_4 = (n_face_out * n_face_n_3);
-    let n_face_n_5 = (n_face_n_0 <= 1.1754944e-38f);
-    let n_face_n_out = select(n_face_n_4, vec3<f32>(0.0f), n_face_n_5);
+    let n_face_n_out = (n_face_out * n_face_n_3);
     let in_light_dir_0 = scene.light_pos.xyz;
     let in_light_dir_1 = scene.light_pos.w;
     let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
@@ -70,14 +67,12 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
     let in_light_dir_7 = inverseSqrt(in_light_dir_6);
     let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_diffuse_0 = dot(in_light_dir, n_face_n_out);
+    let in_light_dir = (in_light_dir_4 * in_light_dir_8);
+    let n_diffuse_0 = dot(n_face_n_out, in_light_dir);
     let n_diffuse_1 = max(n_diffuse_0, 0.0f);
-    let n_diffuse_2 = (scene.light_color.xyz * n_amb_0);
-    let n_diffuse_3 = vec3<f32>(n_diffuse_1);
-    let n_diffuse_out = (n_diffuse_2 * n_diffuse_3);
-    let n_lit_out = (n_diffuse_out + n_amb_out);
+    let n_diffuse_2 = vec3<f32>(n_diffuse_1);
+    let n_lit_0 = (scene.light_color.xyz * n_diffuse_2);
+    let n_lit_1 = (scene.ambient.xyz + n_lit_0);
+    let n_lit_out = (n_amb_0 * n_lit_1);
     return vec4<f32>(n_lit_out, 1.0f);
 }

@@ -97,9 +97,11 @@ impl Builder {
             }
         };
         // Commutative ops with their arguments in one order, so that a . b and b . a (the
-        // Lambert node's L.N and Phong's N.L) are one expression.
+        // Lambert node's L.N and Phong's N.L) are one expression: by handle, constants last
+        // (`max(x, 0.0)` reads as written).
+        let key = |h: Handle| (self.module.literal(h).is_some(), h);
         let op = match op {
-            Op::Binary(o, a, b) if o.is_commutative() && b < a => Op::Binary(o, b, a),
+            Op::Binary(o, a, b) if o.is_commutative() && key(b) < key(a) => Op::Binary(o, b, a),
             op => op,
         };
         if let Some(same) = self.identity(&op, ty) {
