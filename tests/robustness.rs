@@ -25,12 +25,12 @@ const OPTION_SETS: [Options; 2] = [
     Options {
         shader_f16: false,
         precision: Precision::Declared,
-        ..Default::default()
+        light: matgraph_codegen::LightKind::Any,
     },
     Options {
         shader_f16: true,
         precision: Precision::Strict,
-        ..Default::default()
+        light: matgraph_codegen::LightKind::Any,
     },
 ];
 

@@ -36,6 +36,21 @@ const PAIRS: &[(&str, &str, &str)] = &[
     ),
 ];
 
+/// More materials with hand-written shaders (`tests/shader_cost/`), beyond the bench's three:
+/// the goal there is the held-out set's, at most 1.10 in total and 1.25 for any one.
+const MORE: &[(&str, &str, &str)] = &[
+    (
+        "blinn_phong_by_hand",
+        include_str!("../examples/blinn_phong_by_hand.json"),
+        include_str!("shader_cost/blinn_phong_by_hand.wgsl"),
+    ),
+    (
+        "cubemap_fresnel",
+        include_str!("../examples/cubemap_fresnel.json"),
+        include_str!("shader_cost/cubemap_fresnel.wgsl"),
+    ),
+];
+
 /// Whether the test can run; prints the skip line (or panics when the tool is required).
 fn spirv_opt_or_skip(test: &str) -> bool {
     if spirv_opt::available() {
@@ -104,6 +119,30 @@ fn generated_fragment_stages_are_no_larger_than_hand_written_for_a_directional_l
         }
     }
     assert!(over.is_empty(), "larger than hand-written: {over:?}");
+}
+
+#[test]
+fn every_material_with_a_hand_written_shader_is_within_the_held_out_goal() {
+    if !spirv_opt_or_skip("every_material_with_a_hand_written_shader_is_within_the_held_out_goal") {
+        return;
+    }
+    let (mut generated_total, mut hand_total) = (0, 0);
+    for (name, text, baseline) in PAIRS.iter().chain(MORE) {
+        let (g, h) = (generated(text, LightKind::Directional), hand_written(baseline));
+        eprintln!("{name}: alu {} / {}", g.opt.alu, h.opt.alu);
+        assert!(
+            g.opt.alu as f64 <= 1.25 * h.opt.alu as f64,
+            "{name}: {} against {} hand-written",
+            g.opt.alu,
+            h.opt.alu
+        );
+        generated_total += g.opt.alu;
+        hand_total += h.opt.alu;
+    }
+    assert!(
+        generated_total as f64 <= 1.10 * hand_total as f64,
+        "{generated_total} against {hand_total} hand-written in total"
+    );
 }
 
 #[test]
