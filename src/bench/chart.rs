@@ -15,15 +15,17 @@ const HEIGHT: u32 = 1400;
 /// Errors below this (in 1/255 steps) sit on the axis floor.
 const ERROR_FLOOR: f64 = 0.01;
 
+/// One point of a panel: the rows of one (method, stage, precision) of a model, one per scene.
 struct Point {
     label: String,
     method: String,
     cost: f64,
     error: f64,
+    /// Indices in the rows of the bench.
+    rows: Vec<usize>,
 }
 
 fn points(rows: &[Row], lighting: &str, by_time: bool) -> Vec<Point> {
-    let mut out: Vec<Point> = Vec::new();
     let key = |r: &Row| {
         (
             r.method.clone(),
@@ -32,28 +34,17 @@ fn points(rows: &[Row], lighting: &str, by_time: bool) -> Vec<Point> {
             r.f16,
         )
     };
-    let mut seen = Vec::new();
-    for r in rows.iter().filter(|r| r.lighting == lighting) {
+    let mut out: Vec<(_, Point)> = Vec::new();
+    for (i, r) in rows
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.lighting == lighting)
+    {
         let k = key(r);
-        if seen.contains(&k) {
+        if let Some((_, p)) = out.iter_mut().find(|(pk, _)| *pk == k) {
+            p.rows.push(i);
             continue;
         }
-        seen.push(k.clone());
-        let same: Vec<&Row> = rows
-            .iter()
-            .filter(|s| s.lighting == lighting && key(s) == k)
-            .collect();
-        let cost = same
-            .iter()
-            .map(|s| {
-                if by_time {
-                    s.frame_ms.unwrap_or(0.0)
-                } else {
-                    s.weighted_cost_fs
-                }
-            })
-            .sum::<f64>();
-        let error = same.iter().map(|s| s.error.mean_abs).sum::<f64>() / same.len() as f64;
         let precision = if r.method == HAND_WRITTEN {
             String::new()
         } else {
@@ -64,29 +55,99 @@ fn points(rows: &[Row], lighting: &str, by_time: bool) -> Vec<Point> {
         } else {
             format!(" @{}", r.evaluate)
         };
-        out.push(Point {
+        let point = Point {
             label: format!("{}{stage}{precision}", r.method),
             method: r.method.clone(),
-            cost: cost / same.len() as f64,
-            error: (error * 255.0).max(ERROR_FLOOR),
-        });
+            cost: 0.0,
+            error: 0.0,
+            rows: vec![i],
+        };
+        out.push((k, point));
+    }
+    // Cost and error are the means over the point's scenes.
+    for (_, p) in &mut out {
+        let n = p.rows.len() as f64;
+        let cost = |r: &Row| {
+            if by_time {
+                r.frame_ms.unwrap_or(0.0)
+            } else {
+                r.weighted_cost_fs
+            }
+        };
+        p.cost = p.rows.iter().map(|&i| cost(&rows[i])).sum::<f64>() / n;
+        let error = p.rows.iter().map(|&i| rows[i].error.mean_abs).sum::<f64>() / n;
+        p.error = (error * 255.0).max(ERROR_FLOOR);
+    }
+    out.into_iter().map(|(_, p)| p).collect()
+}
+
+/// The Pareto front: the indices of the points that every point at most as costly is less
+/// accurate than (of equal points, one), by increasing cost.
+fn pareto(points: &[Point]) -> Vec<usize> {
+    let mut sorted: Vec<usize> = (0..points.len()).collect();
+    sorted.sort_by(|&a, &b| {
+        let (a, b) = (&points[a], &points[b]);
+        a.cost.total_cmp(&b.cost).then(a.error.total_cmp(&b.error))
+    });
+    let mut front = Vec::new();
+    let mut best = f64::INFINITY;
+    for i in sorted {
+        if points[i].error < best {
+            best = points[i].error;
+            front.push(i);
+        }
+    }
+    front
+}
+
+/// For each row, whether its point is on its model's Pareto front in the chart (the CSV's
+/// `on_front` column).
+pub fn on_front(rows: &[Row]) -> Vec<bool> {
+    let mut out = vec![false; rows.len()];
+    let mut lightings: Vec<&str> = Vec::new();
+    for r in rows {
+        if !lightings.contains(&r.lighting.as_str()) {
+            lightings.push(&r.lighting);
+        }
+    }
+    for lighting in lightings {
+        let pts = points(rows, lighting, false);
+        for i in pareto(&pts) {
+            for &r in &pts[i].rows {
+                out[r] = true;
+            }
+        }
     }
     out
 }
 
-/// Points no cheaper (or equally cheap) point beats in error, by cost.
-fn pareto(points: &[Point]) -> Vec<(f64, f64)> {
-    let mut sorted: Vec<&Point> = points.iter().collect();
-    sorted.sort_by(|a, b| a.cost.total_cmp(&b.cost).then(a.error.total_cmp(&b.error)));
-    let mut front = Vec::new();
-    let mut best = f64::INFINITY;
-    for p in sorted {
-        if p.error < best {
-            best = p.error;
-            front.push((p.cost, p.error));
+/// The labels of a panel: points at the same place (within 1% of the largest cost `hi` and 5% in
+/// error) with the same method and stage share one label, the method then its precisions.
+fn labels(pts: &[Point], hi: f64) -> Vec<(f64, f64, String)> {
+    let mut merged: Vec<(f64, f64, String, Vec<String>)> = Vec::new();
+    for p in pts {
+        let (head, tail) = p.label.rsplit_once(' ').unwrap_or((p.label.as_str(), ""));
+        match merged.iter_mut().find(|(c, r, h, _)| {
+            h == head
+                && (c - p.cost).abs() <= 0.01 * hi.max(1e-9)
+                && (r / p.error - 1.0).abs() < 0.05
+        }) {
+            Some(l) => l.3.push(tail.to_owned()),
+            None => merged.push((p.cost, p.error, head.to_owned(), vec![tail.to_owned()])),
         }
     }
-    front
+    merged
+        .into_iter()
+        .map(|(c, r, head, tails)| {
+            let label = match tails.len() {
+                1 if tails[0].is_empty() => head,
+                1 => format!("{head} {}", tails[0]),
+                n if n >= 4 => format!("{head} ({n} precision modes)"),
+                _ => format!("{head} {}", tails.join(", ")),
+            };
+            (c, r, label)
+        })
+        .collect()
 }
 
 fn color_of(method: &str, methods: &[String]) -> RGBColor {
@@ -179,7 +240,9 @@ pub fn draw(rows: &[Row], adapter: &str) -> Result<Vec<u8>, String> {
                 .map_err(e)?;
             chart
                 .draw_series(LineSeries::new(
-                    pareto(&pts),
+                    pareto(&pts)
+                        .into_iter()
+                        .map(|i| (pts[i].cost, pts[i].error)),
                     ShapeStyle::from(&RGBColor(120, 120, 120)).stroke_width(2),
                 ))
                 .map_err(e)?
@@ -187,32 +250,7 @@ pub fn draw(rows: &[Row], adapter: &str) -> Result<Vec<u8>, String> {
                 .legend(|(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(120, 120, 120))
                 });
-            // Points at the same place share one label: the method, then its precisions.
-            let mut labelled: Vec<(f64, f64, String, Vec<String>)> = Vec::new();
-            for p in &pts {
-                let (head, tail) = p.label.rsplit_once(' ').unwrap_or((p.label.as_str(), ""));
-                match labelled.iter_mut().find(|(c, r, h, _)| {
-                    h == head
-                        && (c - p.cost).abs() <= 0.01 * hi.max(1e-9)
-                        && (r / p.error - 1.0).abs() < 0.05
-                }) {
-                    Some(l) => l.3.push(tail.to_owned()),
-                    None => {
-                        labelled.push((p.cost, p.error, head.to_owned(), vec![tail.to_owned()]))
-                    }
-                }
-            }
-            let labelled: Vec<(f64, f64, String)> = labelled
-                .into_iter()
-                .map(|(c, r, head, tails)| {
-                    let label = match tails.len() {
-                        1 => format!("{head} {}", tails[0]),
-                        n if n >= 4 => format!("{head} ({n} precision modes)"),
-                        _ => format!("{head} {}", tails.join(", ")),
-                    };
-                    (c, r, label)
-                })
-                .collect();
+            let labelled = labels(&pts, hi);
             chart
                 .draw_series(pts.iter().map(|p| {
                     Circle::new((p.cost, p.error), 6, color_of(&p.method, &methods).filled())
@@ -242,3 +280,204 @@ pub fn draw(rows: &[Row], adapter: &str) -> Result<Vec<u8>, String> {
 }
 
 use image::ImageEncoder;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::Error;
+
+    fn row(method: &str, precision: &str, scene: &str, cost: f64, mean_abs: f64) -> Row {
+        Row {
+            material: "m".into(),
+            lighting: "phong".into(),
+            method: method.into(),
+            evaluate: "fragment".into(),
+            precision: precision.into(),
+            f16: false,
+            scene: scene.into(),
+            adapter: "none".into(),
+            clock: "none".into(),
+            frame_ms: None,
+            instructions_fs: 1,
+            instructions_vs: 1,
+            weighted_cost_fs: cost,
+            weighted_cost_vs: 1.0,
+            error: Error {
+                mean_abs,
+                ..Error::default()
+            },
+            error_source: "reference",
+        }
+    }
+
+    fn point(label: &str, cost: f64, error: f64) -> Point {
+        Point {
+            label: label.into(),
+            method: label.split(' ').next().unwrap_or("").into(),
+            cost,
+            error,
+            rows: vec![],
+        }
+    }
+
+    fn front_of(pts: &[Point]) -> Vec<(f64, f64)> {
+        pareto(pts)
+            .into_iter()
+            .map(|i| (pts[i].cost, pts[i].error))
+            .collect()
+    }
+
+    #[test]
+    fn the_front_keeps_the_points_no_cheaper_point_beats() {
+        let pts = [
+            point("a", 10.0, 5.0),
+            point("b", 12.0, 1.0),
+            point("dominated", 13.0, 2.0), // b is cheaper and more accurate
+            point("c", 20.0, 0.5),
+            point("cheap", 5.0, 9.0),
+            point("worse", 20.0, 0.7), // as costly as c, less accurate
+        ];
+        assert_eq!(
+            front_of(&pts),
+            [(5.0, 9.0), (10.0, 5.0), (12.0, 1.0), (20.0, 0.5)]
+        );
+    }
+
+    #[test]
+    fn of_equal_points_the_front_takes_one_and_a_tie_in_error_goes_to_the_cheaper() {
+        let pts = [
+            point("a", 10.0, 1.0),
+            point("a again", 10.0, 1.0),
+            point("as accurate, dearer", 11.0, 1.0),
+        ];
+        assert_eq!(front_of(&pts), [(10.0, 1.0)]);
+        assert!(front_of(&[]).is_empty());
+    }
+
+    /// Over a spread of points, the front is exactly the points that no other point is at most
+    /// as costly and strictly more accurate than, less repeats.
+    #[test]
+    fn the_front_matches_its_definition_on_many_points() {
+        let pts: Vec<Point> = (0..60u32)
+            .map(|k| {
+                let cost = f64::from((k * 37) % 23);
+                let error = f64::from((k * 53) % 17) + 0.5;
+                point(&format!("p{k}"), cost, error)
+            })
+            .collect();
+        let front = pareto(&pts);
+        for (i, p) in pts.iter().enumerate() {
+            let beaten = pts.iter().any(|q| {
+                q.cost <= p.cost && q.error < p.error || q.cost < p.cost && q.error <= p.error
+            });
+            let twin_on_front = front
+                .iter()
+                .any(|&j| j != i && pts[j].cost == p.cost && pts[j].error == p.error);
+            assert_eq!(
+                front.contains(&i),
+                !beaten && !twin_on_front,
+                "{} ({}, {})",
+                p.label,
+                p.cost,
+                p.error
+            );
+        }
+        for w in front.windows(2) {
+            assert!(pts[w[0]].cost < pts[w[1]].cost && pts[w[0]].error > pts[w[1]].error);
+        }
+    }
+
+    #[test]
+    fn a_point_is_the_mean_of_its_scenes_and_each_row_knows_its_point_is_on_the_front() {
+        let rows = [
+            row("exact", "all-float", "sphere", 100.0, 1.0 / 255.0),
+            row("exact", "all-float", "plane", 100.0, 3.0 / 255.0),
+            row("schlick", "all-float", "sphere", 90.0, 9.0 / 255.0),
+            row("schlick", "all-float", "plane", 90.0, 11.0 / 255.0),
+            // Dearer and less accurate than exact: off the front.
+            row("slow", "all-float", "sphere", 120.0, 4.0 / 255.0),
+            row("slow", "all-float", "plane", 120.0, 4.0 / 255.0),
+            // Exact to the floor: below 0.01/255 counts as 0.01/255.
+            row("exact", "strict", "sphere", 130.0, 0.0),
+            row("exact", "strict", "plane", 130.0, 0.0),
+        ];
+        let pts = points(&rows, "phong", false);
+        let got: Vec<(&str, f64, f64, &[usize])> = pts
+            .iter()
+            .map(|p| {
+                (
+                    p.label.as_str(),
+                    p.cost,
+                    (p.error * 1e9).round() / 1e9,
+                    &p.rows[..],
+                )
+            })
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("exact all-float", 100.0, 2.0, &[0, 1][..]),
+                ("schlick all-float", 90.0, 10.0, &[2, 3][..]),
+                ("slow all-float", 120.0, 4.0, &[4, 5][..]),
+                ("exact strict", 130.0, ERROR_FLOOR, &[6, 7][..]),
+            ]
+        );
+        assert_eq!(
+            on_front(&rows),
+            [true, true, true, true, false, false, true, true]
+        );
+        // Another model's points are another front.
+        let mut two = rows.to_vec();
+        two.push(Row {
+            lighting: "lambert".into(),
+            ..row("exact", "declared", "sphere", 500.0, 0.5)
+        });
+        assert_eq!(on_front(&two).last(), Some(&true));
+        assert_eq!(points(&two, "lambert", false).len(), 1);
+    }
+
+    #[test]
+    fn points_at_one_place_share_a_label_and_many_precisions_are_counted() {
+        let pts = [
+            point("exact declared", 100.0, 1.0),
+            point("exact all-float", 100.5, 1.02),
+            point("schlick declared", 100.0, 1.0), // same place, other method: its own label
+            point("exact strict", 100.0, 2.0),     // same method, another error
+            point("exact @vertex declared", 10.0, 8.0),
+            point("hand-written", 60.0, 1.0),
+            point("pow declared", 200.0, 3.0),
+            point("pow all-float", 200.0, 3.0),
+            point("pow strict", 200.0, 3.0),
+            point("pow declared+f16", 200.0, 3.0),
+        ];
+        let got: Vec<String> = labels(&pts, 200.0).into_iter().map(|l| l.2).collect();
+        assert_eq!(
+            got,
+            [
+                "exact declared, all-float",
+                "schlick declared",
+                "exact strict",
+                "exact @vertex declared",
+                "hand-written",
+                "pow (4 precision modes)",
+            ]
+        );
+        // Apart by more than 1% of the widest cost: two labels.
+        let apart = [
+            point("exact declared", 100.0, 1.0),
+            point("exact strict", 103.0, 1.0),
+        ];
+        assert_eq!(labels(&apart, 200.0).len(), 2);
+    }
+
+    #[test]
+    fn the_chart_draws_a_png_of_its_size() {
+        let rows = [
+            row("exact", "all-float", "sphere", 100.0, 1.0 / 255.0),
+            row("schlick", "all-float", "sphere", 90.0, 9.0 / 255.0),
+        ];
+        let png = draw(&rows, "test adapter").expect("the chart draws");
+        let image = image::load_from_memory(&png).expect("a PNG");
+        assert_eq!((image.width(), image.height()), (WIDTH, HEIGHT));
+    }
+}

@@ -748,6 +748,7 @@ pub const COLUMNS: &[&str] = &[
     "share_over_1_255",
     "pixels",
     "error_source",
+    "on_front",
 ];
 
 fn to_csv(rows: &[Row]) -> String {
@@ -760,7 +761,8 @@ fn to_csv(rows: &[Row]) -> String {
             s.to_owned()
         }
     };
-    for r in rows {
+    let front = chart::on_front(rows);
+    for (r, on_front) in rows.iter().zip(front) {
         let fields = [
             quote(&r.material),
             quote(&r.lighting),
@@ -786,6 +788,7 @@ fn to_csv(rows: &[Row]) -> String {
             format!("{:.6}", r.error.share_over_1_255),
             r.error.pixels.to_string(),
             r.error_source.to_owned(),
+            on_front.to_string(),
         ];
         out.push_str(&fields.join(","));
         out.push('\n');
