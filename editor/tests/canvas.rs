@@ -1,5 +1,5 @@
 //! The canvas driven like a user drives it, in an egui_kittest harness: pointer and key events
-//! only (the canvas transform is the identity so that positions are screen positions).
+//! only (the canvas view is fixed and unscaled, so that positions are predictable).
 
 mod common;
 

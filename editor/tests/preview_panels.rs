@@ -30,7 +30,7 @@ fn gpu_harness(name: &str) -> Option<Harness<'static, EditorApp>> {
         Default::default(),
     );
     let mut app = EditorApp::new(session, Some(gpu.clone()));
-    app.canvas.identity_transform = true;
+    app.canvas.fixed_view = Some(matgraph_editor::canvas::FixedView::UNSCALED);
     let mut h = Harness::builder()
         .with_size([1600.0, 1000.0])
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))

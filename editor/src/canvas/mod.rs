@@ -33,6 +33,27 @@ struct Popup {
     graph: Pos2,
 }
 
+/// A view of the graph: graph (0, 0) at `offset` from the canvas's top-left corner, graph
+/// units drawn `zoom` points wide.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct FixedView {
+    pub offset: Vec2,
+    pub zoom: f32,
+}
+
+impl FixedView {
+    /// Unscaled, with a margin so that a node at (0, 0) has its input pins inside the canvas.
+    pub const UNSCALED: FixedView = FixedView {
+        offset: Vec2::splat(40.0),
+        zoom: 1.0,
+    };
+
+    /// Graph to screen, for a canvas at `viewport`.
+    pub fn transform(self, viewport: Rect) -> TSTransform {
+        TSTransform::new(viewport.min.to_vec2() + self.offset, self.zoom)
+    }
+}
+
 /// The canvas's state between frames.
 pub struct Canvas {
     snarl: Snarl<NodeView>,
@@ -51,9 +72,9 @@ pub struct Canvas {
     transform: TSTransform,
     /// A transform to impose on the next frame (frame all / frame selected).
     impose: Option<TSTransform>,
-    /// Forces a transform without scale, graph (0, 0) near the canvas's top-left corner (tests:
-    /// positions are predictable and widgets keep their size).
-    pub identity_transform: bool,
+    /// Forces the view every frame (tests: positions are predictable); `None`: the user's pan
+    /// and zoom, and the whole graph framed on open.
+    pub fixed_view: Option<FixedView>,
     /// The canvas's screen rectangle in the last frame.
     viewport: Rect,
     pub search: search::Search,
@@ -83,7 +104,7 @@ impl Canvas {
             rows: HashMap::new(),
             transform: TSTransform::IDENTITY,
             impose: None,
-            identity_transform: false,
+            fixed_view: None,
             viewport: Rect::NOTHING,
             search: search::Search::default(),
             popup: None,
@@ -106,13 +127,22 @@ impl Canvas {
 
     /// The rectangle (screen space) of document node `id` in the last frame.
     pub fn screen_rect(&self, id: &str) -> Option<Rect> {
-        let r = self.rects.get(&self.node_of(id)?)?;
-        Some(self.transform.mul_rect(*r))
+        Some(self.transform.mul_rect(self.graph_rect(id)?))
+    }
+
+    /// The rectangle (graph space) of document node `id` in the last frame.
+    pub fn graph_rect(&self, id: &str) -> Option<Rect> {
+        self.rects.get(&self.node_of(id)?).copied()
     }
 
     /// Where the pin of document node `id`'s port is on screen (last frame): inputs on the
     /// node's left edge, outputs on its right, at their row's height.
     pub fn pin_pos(&self, id: &str, input: bool, port: &str) -> Option<Pos2> {
+        Some(self.transform * self.pin_graph_pos(id, input, port)?)
+    }
+
+    /// [`pin_pos`](Self::pin_pos) in graph space.
+    pub fn pin_graph_pos(&self, id: &str, input: bool, port: &str) -> Option<Pos2> {
         let n = self.node_of(id)?;
         let view = self.snarl.get_node(n)?;
         let index = if input {
@@ -123,7 +153,7 @@ impl Canvas {
         let rect = self.rects.get(&n)?;
         let row = self.rows.get(&(n, input, index))?;
         let x = if input { rect.left() } else { rect.right() };
-        Some(self.transform * Pos2::new(x, row.center().y))
+        Some(Pos2::new(x, row.center().y))
     }
 
     /// The pin (node, port, is input) within a few points of `screen`.
@@ -430,13 +460,9 @@ impl Canvas {
         self.viewport = ui.available_rect_before_wrap();
         let mut intents = Vec::new();
         let now = ui.input(|i| i.time);
-        let impose = if self.identity_transform {
-            // A margin, so that a node at (0, 0) has its input pins inside the canvas.
-            Some(TSTransform::from_translation(
-                self.viewport.min.to_vec2() + Vec2::splat(40.0),
-            ))
-        } else {
-            self.impose.take()
+        let impose = match self.fixed_view {
+            Some(v) => Some(v.transform(self.viewport)),
+            None => self.impose.take(),
         };
         {
             let doc = session.doc();
@@ -463,7 +489,7 @@ impl Canvas {
         // Framed once the nodes' sizes have settled: a node's first frame is laid out before
         // its contents are measured (framing that would cut the widest nodes off).
         let bounds = self.rects.values().fold(Rect::NOTHING, |a, r| a.union(*r));
-        if self.frame_on_open && !self.rects.is_empty() && !self.identity_transform {
+        if self.frame_on_open && !self.rects.is_empty() && self.fixed_view.is_none() {
             self.framing_frames += 1;
             if self.framed_bounds == Some(bounds) || self.framing_frames > 30 {
                 self.frame_on_open = false;

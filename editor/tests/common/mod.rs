@@ -1,9 +1,10 @@
-//! The editor in an egui_kittest harness: the whole window, with the canvas's transform forced
-//! to the identity so that a click lands where a widget's rectangle says.
+//! The editor in an egui_kittest harness: the whole window, with the canvas's view fixed (unscaled
+//! unless a test picks another), so that a click lands where a widget's rectangle says.
 
 #![allow(dead_code)]
 
 use egui_kittest::Harness;
+use matgraph_editor::canvas::FixedView;
 use matgraph_editor::{EditorApp, Session};
 use std::path::{Path, PathBuf};
 
@@ -14,8 +15,13 @@ pub fn example(name: &str) -> PathBuf {
 }
 
 pub fn harness(session: Session) -> Harness<'static, EditorApp> {
+    harness_at(session, FixedView::UNSCALED)
+}
+
+/// The editor with the canvas held at `view`.
+pub fn harness_at(session: Session, view: FixedView) -> Harness<'static, EditorApp> {
     let mut app = EditorApp::new(session, None);
-    app.canvas.identity_transform = true;
+    app.canvas.fixed_view = Some(view);
     let mut h = Harness::builder()
         .with_size([1600.0, 1000.0])
         .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
@@ -112,7 +118,7 @@ pub fn gpu_harness(session: Session) -> Option<Harness<'static, EditorApp>> {
         Default::default(),
     );
     let mut app = EditorApp::new(session, Some(gpu.clone()));
-    app.canvas.identity_transform = true;
+    app.canvas.fixed_view = Some(FixedView::UNSCALED);
     let h = Harness::builder()
         .with_size([1600.0, 1000.0])
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
