@@ -783,6 +783,7 @@ pub const COLUMNS: &[&str] = &[
     "share_over_1_255",
     "pixels",
     "error_source",
+    "on_front",
 ];
 
 fn to_csv(rows: &[Row]) -> String {
@@ -795,7 +796,8 @@ fn to_csv(rows: &[Row]) -> String {
             s.to_owned()
         }
     };
-    for r in rows {
+    let front = chart::on_front(rows);
+    for (r, on_front) in rows.iter().zip(front) {
         let fields = [
             quote(&r.material),
             quote(&r.lighting),
@@ -825,6 +827,7 @@ fn to_csv(rows: &[Row]) -> String {
             format!("{:.6}", r.error.share_over_1_255),
             r.error.pixels.to_string(),
             r.error_source.to_owned(),
+            on_front.to_string(),
         ];
         out.push_str(&fields.join(","));
         out.push('\n');
