@@ -592,10 +592,21 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         }
         seen_code.push(code);
         let (vs, fs) = spirv::stage_counts(&shader)?;
-        let opt = match spirv_opt {
-            true => Some(spirv_opt::fragment_counts(&shader.module, &shader.info)?),
-            false => None,
-        };
+        // spirv-opt's validator refuses some of naga's f16 modules (a 16-bit storage
+        // capability without its extension): such a row has no count, and a note says why.
+        let opt = spirv_opt
+            .then(|| spirv_opt::fragment_counts(&shader.module, &shader.info))
+            .and_then(|r| {
+                r.map_err(|e| {
+                    notes.push(format!(
+                        "{} method {method}, {}{}: no count after spirv-opt ({e})",
+                        case.model.material,
+                        precision_name(case.precision),
+                        if case.f16 { "+f16" } else { "" }
+                    ))
+                })
+                .ok()
+            });
         let tex = textures(&material)?;
         if case.model.baseline.is_some() {
             let exact_float = case.precision == Precision::AllFloat
