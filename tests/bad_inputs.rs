@@ -8,9 +8,10 @@
 //! its test is `#[ignore = "compiler bug: ..."]`; such cases are left out of the catalogue.
 
 use matgraph_codegen::{Options, build};
-use matgraph_graph::json::line_col;
-use matgraph_graph::{Code, Diagnostic, Severity};
-use std::collections::BTreeSet;
+use matgraph_graph::diag::{QUOTED_WIDTH, SHOWN_PER_CODE};
+use matgraph_graph::json::{line_col, line_cols};
+use matgraph_graph::{Code, Diagnostic, Diagnostics, Severity};
+use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -943,6 +944,25 @@ fn cases() -> Vec<Case> {
                     .never_says("internal"),
             ],
         ),
+        // --- minified files: one long line -----------------------------------------------------
+        case(
+            "minified_dead_nodes",
+            "A minified file (one 100 KB line) whose 2,000 nodes all reach no output: ten quoted, the rest counted",
+            dead_nodes_on_one_line(),
+        )
+        .compiles(),
+        case(
+            "one_megabyte_line",
+            "A 1 MB single-line file (a 20,000-node chain) with two mistakes: the line is quoted cut around each",
+            vec![
+                err(UNKNOWN_OP, "/nodes/typo/op", 1, 510_108)
+                    .node("typo")
+                    .says("did you mean `time`?"),
+                err(UNKNOWN_INPUT, "/nodes/n20000/in/c", 1, 1_020_114)
+                    .node("n20000")
+                    .port("c"),
+            ],
+        ),
         // --- several at once ------------------------------------------------------------------
         case(
             "multiple_errors",
@@ -972,6 +992,20 @@ fn cases() -> Vec<Case> {
             ],
         ),
     ]
+}
+
+/// `minified_dead_nodes`: `{"matgraph":1,"nodes":{` then 2,000 nodes `"n0000":{...},` of 50
+/// characters each, none read by the output: a W0001 at each key, at its column on line 1.
+fn dead_nodes_on_one_line() -> Vec<Expect> {
+    const PREFIX: usize = r#"{"matgraph":1,"nodes":{"#.len();
+    const NODE: usize = r#""n0000":{"op":"constant","value":[0.25,0.5,0.75]},"#.len();
+    (0..2_000)
+        .map(|i| {
+            let id: &'static str = Box::leak(format!("n{i:04}").into_boxed_str());
+            let pointer: &'static str = Box::leak(format!("/nodes/{id}").into_boxed_str());
+            warn(DEAD_NODE, pointer, 1, PREFIX + i * NODE + 1).node(id)
+        })
+        .collect()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1068,13 +1102,18 @@ fn compare(case: &Case, strict: bool) -> Result<(), String> {
     }
     let file = format!("{}.json", case.name);
     let rendered = diags.render(&file, &text);
-    let mut unmatched: Vec<&Diagnostic> = diags.iter().collect();
+    problems.extend(rendering_problems(&diags, &rendered));
+    let shown = shown_in_rendering(&diags);
+    // Every line and column in one pass: a long line scanned once per diagnostic is slow.
+    let starts: Vec<usize> = diags.iter().map(|d| d.span.map_or(0, |(s, _)| s)).collect();
+    let positions = line_cols(&text, &starts);
+    let mut unmatched: Vec<(usize, &Diagnostic)> = diags.iter().enumerate().collect();
     for e in &case.expect {
-        let Some(i) = unmatched.iter().position(|d| {
+        let Some(i) = unmatched.iter().position(|&(i, d)| {
             d.code == e.code
                 && d.severity == e.severity
                 && d.pointer == e.pointer
-                && d.span.map(|(s, _)| line_col(&text, s)) == Some((e.line, e.column))
+                && d.span.map(|_| positions[i]) == Some((e.line, e.column))
         }) else {
             problems.push(format!(
                 "missing: {} {} at {:?} {}:{}",
@@ -1086,7 +1125,7 @@ fn compare(case: &Case, strict: bool) -> Result<(), String> {
             ));
             continue;
         };
-        let d = unmatched.remove(i);
+        let (index, d) = unmatched.remove(i);
         let lenient = case.node_port_gap && !strict;
         let field_ok = |got: &Option<String>, want: Option<&str>| {
             got.as_deref() == want || (lenient && got.is_none())
@@ -1120,17 +1159,32 @@ fn compare(case: &Case, strict: bool) -> Result<(), String> {
                 ));
             }
         }
-        // Rendered rustc-style: the code, file:line:col and the source line.
+        // Rendered rustc-style: the code, file:line:col and the source line (a long one cut to
+        // a window that starts at most 40 characters before the span), unless it is one of
+        // those the rendering counts instead of showing.
+        if !shown[index] {
+            continue;
+        }
         let header = format!("{}[{}]", severity_name(d.severity), d.code);
         let location = format!("{file}:{}:{}", e.line, e.column);
-        let source_line = text.lines().nth(e.line - 1).unwrap_or("").trim();
-        for needle in [header.as_str(), location.as_str(), source_line] {
+        let line = text.lines().nth(e.line - 1).unwrap_or("");
+        let source_line = if line.chars().count() <= QUOTED_WIDTH {
+            line.trim().to_owned()
+        } else {
+            let start = d.span.map_or(0, |(s, _)| s);
+            text[start..]
+                .chars()
+                .take(60)
+                .take_while(|&c| c != '\n')
+                .collect()
+        };
+        for needle in [header.as_str(), location.as_str(), source_line.as_str()] {
             if !rendered.contains(needle) {
                 problems.push(format!("the rendered text lacks {needle:?}"));
             }
         }
     }
-    for d in unmatched {
+    for (_, d) in unmatched {
         problems.push(format!("unexpected: {}", describe(d, &text)));
     }
     if problems.is_empty() {
@@ -1147,6 +1201,62 @@ fn compare(case: &Case, strict: bool) -> Result<(), String> {
             problems.join("\n  ")
         ))
     }
+}
+
+/// Whether each diagnostic is among the first `SHOWN_PER_CODE` of its code: those the
+/// rendering shows; the others it counts.
+fn shown_in_rendering(diags: &Diagnostics) -> Vec<bool> {
+    let mut seen: HashMap<Code, usize> = HashMap::new();
+    diags
+        .iter()
+        .map(|d| {
+            let n = seen.entry(d.code).or_default();
+            *n += 1;
+            *n <= SHOWN_PER_CODE
+        })
+        .collect()
+}
+
+/// What every rendering must be: no quoted source line wider than the window (with its two
+/// ellipses and the gutter of a multi-line span), and for each code with more diagnostics than
+/// are shown, one line that counts the rest.
+fn rendering_problems(diags: &Diagnostics, rendered: &str) -> Vec<String> {
+    let mut problems = Vec::new();
+    for line in rendered.lines() {
+        let quoted = line
+            .split_once(" │ ")
+            .filter(|(gutter, _)| gutter.trim().parse::<usize>().is_ok());
+        if let Some((_, source)) = quoted
+            && source.chars().count() > QUOTED_WIDTH + 2 + 4
+        {
+            problems.push(format!(
+                "a quoted line of {} characters: {:?}…",
+                source.chars().count(),
+                source.chars().take(80).collect::<String>()
+            ));
+        }
+    }
+    let mut counts: Vec<(Code, Severity, usize)> = Vec::new();
+    for d in diags.iter() {
+        match counts.iter_mut().find(|c| c.0 == d.code) {
+            Some(c) => c.2 += 1,
+            None => counts.push((d.code, d.severity, 1)),
+        }
+    }
+    for (code, severity, n) in counts {
+        let summary = format!("{}[{code}]: ... and ", severity_name(severity));
+        if (n > SHOWN_PER_CODE) != rendered.contains(&summary) {
+            problems.push(format!(
+                "{n} diagnostics of {code}: the rendering {} {summary:?}",
+                if n > SHOWN_PER_CODE {
+                    "lacks"
+                } else {
+                    "should not have"
+                }
+            ));
+        }
+    }
+    problems
 }
 
 fn check_case(name: &str) {
@@ -1271,6 +1381,8 @@ case_tests! {
     divide_by_zero,
     divide_by_zero_literals,
     fold_overflow,
+    minified_dead_nodes,
+    one_megabyte_line,
     multiple_errors,
     independent_port_errors,
 }

@@ -155,6 +155,27 @@ fn check_format_json_prints_an_array() {
     assert!(d["message"].as_str().is_some_and(|m| !m.is_empty()));
 }
 
+/// A minified file (one 100 KB line) with 2,000 dead nodes: `check` quotes ten windows of the
+/// line and counts the rest in one line; `--format json` lists all 2,000.
+#[test]
+fn check_of_a_minified_file_with_2000_dead_nodes_prints_a_few_kilobytes() {
+    let bad = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad/minified_dead_nodes.json");
+    let text = std::fs::read_to_string(&bad).expect("tests/bad/minified_dead_nodes.json");
+    let dir = dir_with(&[("min.json", &text)]);
+    let out = matgraph(dir.path(), &["check", "min.json"]);
+    assert_eq!(code(&out), 0, "{}", show(&out));
+    let err = stderr(&out);
+    assert!(err.len() < 10_000, "{} bytes of diagnostics", err.len());
+    assert_eq!(err.matches("warning[W0001]").count(), 11, "{err}");
+    assert!(
+        err.contains("warning[W0001]: ... and 1,990 more nodes do not reach an output"),
+        "{err}"
+    );
+    let out = matgraph(dir.path(), &["check", "--format", "json", "min.json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v.as_array().map(Vec::len), Some(2_000), "{}", stderr(&out));
+}
+
 #[test]
 fn check_format_json_of_a_clean_file_is_an_empty_array() {
     let dir = dir_with(&[("good.json", GOOD)]);

@@ -1,11 +1,25 @@
 //! Diagnostics: data first (code, severity, node, port, JSON pointer, span), rendered in one place
 //! (rustc-style through codespan-reporting, or JSON for tools).
 
+mod excerpt;
+#[cfg(test)]
+mod tests;
+
 use crate::json::{self, Span, Spans};
 use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity as CsSeverity};
 use codespan_reporting::files::SimpleFile;
 use codespan_reporting::term::{self, termcolor::Buffer};
+use excerpt::Excerpt;
 use serde_json::json;
+use std::collections::HashMap;
+use std::ops::Range;
+
+pub use excerpt::WIDTH as QUOTED_WIDTH;
+
+/// How many diagnostics of one code the rustc-style rendering shows; the others of that code
+/// are counted in one line at the end (the JSON form lists every one). A minified file with
+/// 2,000 dead nodes would otherwise print 2,000 warnings that say the same thing.
+pub const SHOWN_PER_CODE: usize = 10;
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Severity {
@@ -321,17 +335,72 @@ impl Diagnostics {
         self.render_with(file_name, text, false)
     }
 
-    /// Renders rustc-style; `color` adds ANSI colours for terminals.
+    /// Renders rustc-style; `color` adds ANSI colours for terminals. Each diagnostic quotes the
+    /// lines of its span, a long line cut to [`QUOTED_WIDTH`] characters around the span; after
+    /// [`SHOWN_PER_CODE`] diagnostics of one code the rest of that code are counted, one line
+    /// per code at the end.
     pub fn render_with(&self, file_name: &str, text: &str, color: bool) -> String {
-        let file = SimpleFile::new(file_name, text);
+        let mut seen: HashMap<Code, usize> = HashMap::new();
+        let mut shown = Vec::new();
+        let mut hidden: Vec<(Code, Severity, usize)> = Vec::new();
+        for d in &self.0 {
+            let n = seen.entry(d.code).or_default();
+            *n += 1;
+            if *n <= SHOWN_PER_CODE {
+                shown.push(d);
+            } else if let Some(h) = hidden.iter_mut().find(|h| h.0 == d.code) {
+                h.2 += 1;
+            } else {
+                hidden.push((d.code, d.severity, 1));
+            }
+        }
+        // Every quoted span's line and column in one pass over the text, and its line starts
+        // once: per diagnostic, either would scan a 100 KB line again.
+        let starts: Vec<usize> = shown.iter().map(|d| d.span.map_or(0, |s| s.0)).collect();
+        let positions = json::line_cols(text, &starts);
+        let line_starts = if shown.iter().any(|d| d.span.is_some()) {
+            excerpt::line_starts(text)
+        } else {
+            Vec::new()
+        };
         let config = term::Config::default();
         let mut buffer = if color {
             Buffer::ansi()
         } else {
             Buffer::no_color()
         };
-        for d in &self.0 {
-            let _ = term::emit_to_write_style(&mut buffer, &config, &file, &to_codespan(d));
+        for (d, at) in shown.into_iter().zip(positions) {
+            let _ = match d.span {
+                Some(span) => {
+                    let file = Excerpt::new(file_name, text, &line_starts, span, at);
+                    let label = file.label();
+                    term::emit_to_write_style(
+                        &mut buffer,
+                        &config,
+                        &file,
+                        &to_codespan(d, Some(label)),
+                    )
+                }
+                None => {
+                    let file = SimpleFile::new(file_name, "");
+                    term::emit_to_write_style(&mut buffer, &config, &file, &to_codespan(d, None))
+                }
+            };
+        }
+        let none = SimpleFile::new(file_name, "");
+        for (code, severity, n) in hidden {
+            let summary = CsDiagnostic::new(cs_severity(severity))
+                .with_code(code.as_str())
+                .with_message(format!(
+                    "... and {} more {}",
+                    grouped(n),
+                    more_of(code, severity, n)
+                ))
+                .with_notes(vec![format!(
+                    "`--format json` lists all {}",
+                    grouped(n + SHOWN_PER_CODE)
+                )]);
+            let _ = term::emit_to_write_style(&mut buffer, &config, &none, &summary);
         }
         String::from_utf8_lossy(buffer.as_slice()).into_owned()
     }
@@ -371,11 +440,47 @@ fn diagnostic_json(
     })
 }
 
-fn to_codespan(d: &Diagnostic) -> CsDiagnostic<()> {
-    let severity = match d.severity {
+/// What `n` more diagnostics of `code` are, for the summary line.
+fn more_of(code: Code, severity: Severity, n: usize) -> String {
+    let one = n == 1;
+    match code {
+        Code::DeadNode if one => "node does not reach an output".to_owned(),
+        Code::DeadNode => "nodes do not reach an output".to_owned(),
+        Code::UnusedProperty if one => "property is unused".to_owned(),
+        Code::UnusedProperty => "properties are unused".to_owned(),
+        _ => {
+            let kind = match severity {
+                Severity::Error => "error",
+                Severity::Warning => "warning",
+            };
+            format!("{code} {kind}{}", if one { "" } else { "s" })
+        }
+    }
+}
+
+/// `n` with its thousands grouped: `1,870`.
+fn grouped(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn cs_severity(severity: Severity) -> CsSeverity {
+    match severity {
         Severity::Error => CsSeverity::Error,
         Severity::Warning => CsSeverity::Warning,
-    };
+    }
+}
+
+/// `d` for codespan, underlining `label` (its span in the quoted excerpt) when it has one.
+fn to_codespan(d: &Diagnostic, label: Option<Range<usize>>) -> CsDiagnostic<()> {
+    let severity = cs_severity(d.severity);
     let mut where_ = Vec::new();
     if let Some(node) = &d.node {
         where_.push(format!("node `{node}`"));
@@ -393,10 +498,8 @@ fn to_codespan(d: &Diagnostic) -> CsDiagnostic<()> {
     let mut out = CsDiagnostic::new(severity)
         .with_code(d.code.as_str())
         .with_message(&d.message);
-    if let Some((s, e)) = d.span {
-        out = out.with_labels(vec![
-            Label::primary((), s..e.max(s)).with_message(label_text),
-        ]);
+    if let Some(range) = label {
+        out = out.with_labels(vec![Label::primary((), range).with_message(label_text)]);
     } else if !label_text.is_empty() {
         out = out.with_notes(vec![format!("at {label_text}")]);
     }

@@ -15,7 +15,7 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("types", &["types.rs"]),
     ("limits", &["document/limits.rs"]),
     ("json", &["document/json.rs"]),
-    ("diag", &["diag.rs"]),
+    ("diag", &["diag.rs", "diag/"]),
     ("ident", &["document/ident.rs"]),
     ("source", &["document/source.rs"]),
     ("format", &["document/format/"]),
