@@ -58,10 +58,13 @@ fn spirv_opt_or_skip(test: &str) -> bool {
     }
     let why = "`spirv-opt` is not on PATH: install spirv-tools (`apt-get install spirv-tools` \
                on Debian/Ubuntu)";
-    if std::env::var_os("MATGRAPH_REQUIRE_TOOLS").is_some_and(|v| v == "1") {
+    if std::env::var_os("MATGRAPH_REQUIRE_TOOLS").is_some_and(|v| !v.is_empty() && v != "0") {
         panic!("{test}: {why}; MATGRAPH_REQUIRE_TOOLS=1 makes this a failure");
     }
-    eprintln!(
+    // Past libtest's capture (which takes `eprintln!`), so that the line shows on a pass.
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
         "skipped tool test `{test}`: {why}; set MATGRAPH_REQUIRE_TOOLS=1 to make this a failure"
     );
     false
@@ -128,7 +131,10 @@ fn every_material_with_a_hand_written_shader_is_within_the_held_out_goal() {
     }
     let (mut generated_total, mut hand_total) = (0, 0);
     for (name, text, baseline) in PAIRS.iter().chain(MORE) {
-        let (g, h) = (generated(text, LightKind::Directional), hand_written(baseline));
+        let (g, h) = (
+            generated(text, LightKind::Directional),
+            hand_written(baseline),
+        );
         eprintln!("{name}: alu {} / {}", g.opt.alu, h.opt.alu);
         assert!(
             g.opt.alu as f64 <= 1.25 * h.opt.alu as f64,
