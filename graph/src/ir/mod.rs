@@ -332,7 +332,8 @@ pub enum Op {
     Splat(Handle),
     /// Picks components by index: vector components, or row-major matrix elements.
     Swizzle(Handle, Vec<u8>),
-    /// Builds a vector from scalars and vectors, in order.
+    /// Builds a vector from scalars and vectors, in order, or a matrix from its rows (the
+    /// strict mode's fixed matrices).
     Compose(Vec<Handle>),
     Unary(UnaryOp, Handle),
     Binary(BinaryOp, Handle, Handle),
@@ -476,12 +477,14 @@ impl Module {
     }
 
     /// The strict precision mode's `fixed` (spec section 7), lowered into the IR: every fixed
-    /// scalar or vector value (constants included) is followed by round(clamp(x, -2, 2) * 256)
-    /// / 256, which takes its place for its users, so the evaluator and the WGSL writer compute
-    /// the quantisation as ordinary ops and neither defines it. The last expression of each
-    /// chain keeps the value's origin (its port's name); the others are intermediates. Fixed
-    /// matrices are stored, not quantised. Returns the new module and, per expression of this
-    /// one, the expression that stands for its value there (its quantised value).
+    /// value (constants included) is followed by round(clamp(x, -2, 2) * 256) / 256, which
+    /// takes its place for its users, so the evaluator and the WGSL writer compute the
+    /// quantisation as ordinary ops and neither defines it. A fixed matrix is fixed element by
+    /// element: each row is taken out (a swizzle), quantised as a vector, and the rows composed
+    /// back into the matrix (WGSL has no clamp or round of a matrix). The last expression of
+    /// each chain keeps the value's origin (its port's name); the others are intermediates.
+    /// Returns the new module and, per expression of this one, the expression that stands for
+    /// its value there (its quantised value).
     pub fn with_fixed_quantized(&self) -> (Module, Vec<Handle>) {
         let mut out = Module {
             exprs: Vec::with_capacity(self.exprs.len()),
@@ -489,16 +492,34 @@ impl Module {
             fixed_quantized: true,
         };
         let mut map: Vec<Handle> = Vec::with_capacity(self.exprs.len());
-        let push = |out: &mut Module, op: Op, ty: Type, origin: Origin| {
+        fn push(out: &mut Module, op: Op, ty: Type, origin: Origin) -> Handle {
             out.exprs.push(Expr { op, ty, origin });
             Handle(out.exprs.len() as u32 - 1)
-        };
+        }
+        // round(clamp(x, -2, 2) * 256) / 256 of a scalar or vector `x`, the last expression
+        // with `origin`.
+        fn quantise(
+            out: &mut Module,
+            x: Handle,
+            ty: Type,
+            inner: Origin,
+            origin: Origin,
+        ) -> Handle {
+            let k = |out: &mut Module, v: f64| {
+                let c = vec![v; ty.components()];
+                push(out, Op::Literal(Literal(c)), ty, inner)
+            };
+            let (lo, hi, steps) = (k(out, -2.0), k(out, 2.0), k(out, 256.0));
+            let c = push(out, Op::Ternary(TernaryOp::Clamp, x, lo, hi), ty, inner);
+            let s = push(out, Op::Binary(BinaryOp::Multiply, c, steps), ty, inner);
+            let r = push(out, Op::Unary(UnaryOp::Round, s), ty, inner);
+            push(out, Op::Binary(BinaryOp::Divide, r, steps), ty, origin)
+        }
         for e in &self.exprs {
             let mut op = e.op.clone();
             op.map_args(|a| map[a.index()]);
             let ty = e.ty;
-            if self.fixed_quantized || !(ty.is_vector_or_scalar() && ty.elem() == Some(Elem::Fixed))
-            {
+            if self.fixed_quantized || ty.elem() != Some(Elem::Fixed) {
                 map.push(push(&mut out, op, ty, e.origin));
                 continue;
             }
@@ -506,31 +527,24 @@ impl Module {
                 port: None,
                 ..e.origin
             };
-            let x = push(&mut out, op, ty, inner);
-            let k = |out: &mut Module, v: f64| {
-                let c = vec![v; ty.components()];
-                push(out, Op::Literal(Literal(c)), ty, inner)
-            };
-            let (lo, hi, steps) = (k(&mut out, -2.0), k(&mut out, 2.0), k(&mut out, 256.0));
-            let c = push(
-                &mut out,
-                Op::Ternary(TernaryOp::Clamp, x, lo, hi),
-                ty,
-                inner,
-            );
-            let s = push(
-                &mut out,
-                Op::Binary(BinaryOp::Multiply, c, steps),
-                ty,
-                inner,
-            );
-            let r = push(&mut out, Op::Unary(UnaryOp::Round, s), ty, inner);
-            map.push(push(
-                &mut out,
-                Op::Binary(BinaryOp::Divide, r, steps),
-                ty,
-                e.origin,
-            ));
+            match ty {
+                Type::Matrix { elem, rows, cols } => {
+                    let m = push(&mut out, op, ty, inner);
+                    let row_ty = Type::vector(elem, cols);
+                    let rows: Vec<Handle> = (0..rows)
+                        .map(|r| {
+                            let idx = (0..cols).map(|c| r * cols + c).collect();
+                            let row = push(&mut out, Op::Swizzle(m, idx), row_ty, inner);
+                            quantise(&mut out, row, row_ty, inner, inner)
+                        })
+                        .collect();
+                    map.push(push(&mut out, Op::Compose(rows), ty, e.origin));
+                }
+                _ => {
+                    let x = push(&mut out, op, ty, inner);
+                    map.push(quantise(&mut out, x, ty, inner, e.origin));
+                }
+            }
         }
         (out, map)
     }
@@ -651,6 +665,17 @@ pub fn infer(op: &Op, args: &[Type], hint: Option<Type>) -> Result<Type, String>
             ))
         }
         Op::Compose(_) => {
+            // A matrix from its rows (the strict mode's fixed matrices, `with_fixed_quantized`).
+            if let Some(m @ Type::Matrix { elem, rows, cols }) = hint {
+                let row = Type::vector(elem, cols);
+                return if args.len() == rows as usize && args.iter().all(|&t| t == row) {
+                    Ok(m)
+                } else {
+                    Err(format!(
+                        "compose of {m} from other than {rows} rows of {row}"
+                    ))
+                };
+            }
             let elem = args.first().and_then(|t| t.elem()).ok_or("empty compose")?;
             let mut width = 0;
             for t in args {

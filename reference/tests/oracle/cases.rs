@@ -222,18 +222,20 @@ const C: [f64; 4] = [0.25, 0.6, 0.1, 0.9];
 const P: [f64; 4] = [0.3, 0.7, 1.9, 5.5];
 /// Exponents.
 const E: [f64; 4] = [2.5, 0.5, 7.0, 1.3];
-/// A row-major float4x4.
+/// A row-major float4x4, with entries that f16 cannot hold (0.1, 3.3, -0.35, 0.7).
 const M: [f64; 16] = [
-    1.0, 2.0, 0.5, -1.0, //
-    0.0, 3.0, -2.0, 0.25, //
-    4.0, -0.5, 1.5, 2.0, //
-    -3.0, 1.0, 0.75, 0.5,
+    1.0, 2.0, 0.1, -1.0, //
+    0.0, 3.3, -2.0, 0.25, //
+    4.0, -0.35, 1.5, 2.0, //
+    -3.0, 1.0, 0.7, 0.5,
 ];
+/// Entries outside fixed's [-2, 2] (3, 2.5) and off its 1/256 grid (0.3, 0.1, -1.37, 0.126),
+/// each rounding to the same step from its f32 and its f16 value.
 const M2: [f64; 16] = [
     0.5, -1.0, 2.0, 0.0, //
-    1.5, 0.25, -0.75, 3.0, //
-    -2.0, 1.0, 0.5, 1.0, //
-    0.0, 2.5, -1.5, 0.125,
+    1.5, 0.3, -0.75, 3.0, //
+    -2.0, 1.0, 0.1, 1.0, //
+    0.0, 2.5, -1.37, 0.126,
 ];
 /// A normal-map texel with four different channels.
 const PACKED: [f64; 4] = [0.62, 0.35, 0.91, 0.78];
@@ -344,6 +346,12 @@ pub enum Target {
     /// The centre pixel of a 4x4 reference render of the default scene's sphere: rgba after
     /// alpha clipping and blending over the background.
     Render,
+    /// The same pixel with the camera at `eye` (looking at the sphere's centre), for node `t`,
+    /// which the case's own `out` reads: what a probe cannot show (per-vertex terms inside a
+    /// triangle, view space away from the probe's own camera).
+    RenderOf {
+        eye: V3,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -477,8 +485,14 @@ impl Case {
                 );
                 Ok(q[h.index()][*lane].as_slice().to_vec())
             }
-            Target::Render => {
-                let scene = Scene::default();
+            Target::Render | Target::RenderOf { .. } => {
+                let scene = match self.target {
+                    Target::RenderOf { eye } => Scene {
+                        eye,
+                        ..Scene::default()
+                    },
+                    _ => Scene::default(),
+                };
                 let mesh = scene::sphere(32, 16);
                 let values = self.probe.values(&m)?;
                 let image = reference::render(
@@ -619,6 +633,13 @@ fn math_cases() -> Vec<Case> {
             r#""t": { "op": "pow", "method": "auto", "tolerance": 1, "in": { "a": "@_C", "b": "@_E" } }"#,
             &v4(|i| (E[i] * (C[i] - 1.0)).exp()),
         ),
+        // Between the two: at C^E (no ranges declared: the defaults) Schlick is at most 0.086
+        // off (at 0.25^2.5), exp2 0.122, so at 0.1 Schlick, cheaper than exact, is taken.
+        case(
+            "pow auto, tolerance 0.1",
+            r#""t": { "op": "pow", "method": "auto", "tolerance": 0.1, "in": { "a": "@_C", "b": "@_E" } }"#,
+            &v4(|i| pow_schlick(C[i], E[i])),
+        ),
         case(
             "pow exp2",
             r#""t": { "op": "pow", "method": "exp2", "in": { "a": "@_C", "b": "@_E" } }"#,
@@ -629,6 +650,14 @@ fn math_cases() -> Vec<Case> {
             r#""t": { "op": "normalize", "method": "rsqrt", "in": { "in": "@_A" } }"#,
             &v4(|i| A[i] / (A.iter().map(|x| x * x).sum::<f64>()).sqrt()),
         ),
+        // Below the floor (|v|^2 < the smallest normal f32) the methods part: rsqrt divides by
+        // sqrt(floor) = 2^63 and gives a short vector where exact's guard takes over.
+        case(
+            "normalize rsqrt below the floor",
+            r#""t": { "op": "normalize", "method": "rsqrt", "in": { "in": [1e-20, 2e-20, -2e-20] } }"#,
+            &[1e-20, 2e-20, -2e-20].map(|x| x * 2f64.powi(63)),
+        )
+        .tolerance(1e-9),
         case(
             "normalize exact",
             r#""t": { "op": "normalize", "method": "exact", "in": { "in": "@_B" } }"#,
@@ -782,14 +811,17 @@ fn conversion_cases() -> Vec<Case> {
                 .to_owned();
             c
         },
-        // In the strict mode, half rounds to f16 and fixed to 1/256 steps within [-2, 2].
-        cast("half", "@_C.x", &[f16(0.25)]),
+        // In the strict mode, half rounds to f16 and fixed to 1/256 steps within [-2, 2] (spec
+        // section 7), element by element in a matrix; every input here is off both grids.
+        cast("half", "@_A.x", &[f16(A[0] as f32 as f64)]).strict(),
         cast("half4", "@_A", &A.map(|x| f16(x as f32 as f64))).strict(),
         cast("fixed", "@_A.x", &[fixed(A[0])]).strict(),
         cast("fixed4", "@_B", &B.map(fixed)).strict(),
         cast("float4x4", "@_M", &M).target(Target::Matrix),
-        cast("half4x4", "@_M", &M).target(Target::Matrix).strict(),
-        cast("fixed4x4", "@_M2", &M2.map(|x| f16(x as f32 as f64)))
+        cast("half4x4", "@_M", &M.map(|x| f16(x as f32 as f64)))
+            .target(Target::Matrix)
+            .strict(),
+        cast("fixed4x4", "@_M2", &M2.map(fixed))
             .target(Target::Matrix)
             .strict(),
         constant("number", "0.35", None, &[0.35]),
@@ -831,9 +863,22 @@ fn conversion_cases() -> Vec<Case> {
         constant("of type half2x2", "0.1", Some("half2x2"), &[f16(0.1); 4])
             .target(Target::Matrix)
             .strict(),
-        constant("of type fixed2x2", "0.3", Some("fixed2x2"), &[f16(0.3); 4])
-            .target(Target::Matrix)
-            .strict(),
+        constant(
+            "of type fixed2x2",
+            "0.3",
+            Some("fixed2x2"),
+            &[fixed(0.3); 4],
+        )
+        .target(Target::Matrix)
+        .strict(),
+        constant(
+            "of type fixed2x2, clamped",
+            "2.5",
+            Some("fixed2x2"),
+            &[2.0; 4],
+        )
+        .target(Target::Matrix)
+        .strict(),
         case("property", r#""t": { "op": "property", "name": "_B" }"#, &B),
     ]
 }
@@ -909,6 +954,37 @@ fn geometry_cases() -> Vec<Case> {
     let spaced =
         |op: &str, space: &str, expect: V3| input(op, &format!(r#", "space": "{space}""#), &expect);
     let pos = p.position;
+    // At a probe the camera sits one unit along view_dir: view-space position and view
+    // direction are (0, 0, -1) and (0, 0, 1) whatever the point. On a render from a camera off
+    // every axis they vary per pixel: node `t` minus the view rotation (gluLookAt's rows, as
+    // constants) of the world-space vector, plus 1/2, is 1/2 where `t` is right.
+    let render_eye = [1.5, 1.0, 2.5];
+    let in_view = |op: &str, world: &str| {
+        let rows = view_rows(render_eye, [0.0; 3]);
+        let row = |i: usize| format!("[{}, {}, {}]", rows[i][0], rows[i][1], rows[i][2]);
+        case(
+            &format!("{op} view on a render, camera off the axes"),
+            &format!(
+                r#""t": {{ "op": "{op}", "space": "view" }},
+                "pw": {{ "op": "position", "space": "world" }},
+                "eye": {{ "op": "camera_pos" }},
+                {world},
+                "rx": {{ "op": "dot", "in": {{ "a": {}, "b": "d" }} }},
+                "ry": {{ "op": "dot", "in": {{ "a": {}, "b": "d" }} }},
+                "rz": {{ "op": "dot", "in": {{ "a": {}, "b": "d" }} }},
+                "r": {{ "op": "combine", "in": {{ "x": "rx", "y": "ry", "z": "rz" }} }},
+                "e": {{ "op": "subtract", "in": {{ "a": "t", "b": "r" }} }},
+                "c": {{ "op": "add", "in": {{ "a": "e", "b": 0.5 }} }},
+                "out": {{ "op": "surface_output", "lighting": "unlit", "in": {{ "albedo": "c" }} }}"#,
+                row(0),
+                row(1),
+                row(2)
+            ),
+            &[0.5, 0.5, 0.5, 1.0],
+        )
+        .target(Target::RenderOf { eye: render_eye })
+        .tolerance(1e-9)
+    };
     let view_pos = rotate(view, sub(pos, eye));
     vec![
         input("uv", "", &p.uv0),
@@ -919,6 +995,10 @@ fn geometry_cases() -> Vec<Case> {
         spaced("position", "world", pos),
         input("position", "", &pos),
         spaced("position", "view", view_pos),
+        in_view(
+            "position",
+            r#""d": { "op": "subtract", "in": { "a": "pw", "b": "eye" } }"#,
+        ),
         spaced("position", "tangent", world_to_tangent(pos, n, t, w)),
         spaced("normal", "object", n),
         spaced("normal", "world", n),
@@ -931,6 +1011,11 @@ fn geometry_cases() -> Vec<Case> {
         spaced("view_dir", "object", v),
         spaced("view_dir", "world", v),
         spaced("view_dir", "view", rotate(view, v)),
+        in_view(
+            "view_dir",
+            r#""towards": { "op": "subtract", "in": { "a": "eye", "b": "pw" } },
+            "d": { "op": "normalize", "in": { "in": "towards" } }"#,
+        ),
         spaced(
             "view_dir",
             "tangent",
@@ -1127,6 +1212,41 @@ fn lighting_cases() -> Vec<Case> {
             &scale(cmul(p.light_color, ks), s),
         )
     };
+    let unit_lv = r#""k_specular": "k.xxx", "normal": [0, 0, 1], "light_dir": [0, 0, 1],
+        "view_dir": [0, 0, 1], "light_color": [1, 1, 1], "shininess": 17.5"#;
+    let per_vertex = |op: &str, settings: &str, inputs: &str| {
+        case(
+            &format!("{op}{settings} evaluated per vertex, inside a triangle"),
+            &format!(
+                r#""p": {{ "op": "position", "space": "object" }},
+                "len": {{ "op": "length", "in": {{ "in": "p" }} }},
+                "k": {{ "op": "multiply", "in": {{ "a": "len", "b": 0.5 }} }},
+                "t": {{ "op": "{op}", "evaluate": "vertex"{settings}, "in": {{ {inputs} }} }},
+                "out": {{ "op": "surface_output", "lighting": "unlit", "in": {{ "albedo": "t" }} }}"#
+            ),
+            &[0.5, 0.5, 0.5, 1.0],
+        )
+        .target(Target::RenderOf {
+            eye: Scene::default().eye,
+        })
+        .tolerance(1e-6)
+    };
+    // L + V = (1e-20, 0, 0), below the floor: rsqrt's H is (1e-20 * 2^63, 0, 0), neither unit
+    // nor the zero vector of exact's guard; at an exponent of 1 (Phong's `blinn` takes 4n)
+    // the term is N.H itself.
+    let below_floor = |op: &str, method: &str, shininess: f64| {
+        let nh = dot(n, [1e-20 * 2f64.powi(63), 0.0, 0.0]);
+        assert!(nh > 0.01, "N.H = {nh}");
+        case(
+            &format!("{op}{method} normalize rsqrt, H below the floor"),
+            &format!(
+                r#""t": {{ "op": "{op}"{method}, "normalize": "rsqrt", "in": {{ "light_dir": [0, 0, 1],
+                  "view_dir": [1e-20, 0, -1], "light_color": [1, 1, 1], "shininess": {shininess} }} }}"#
+            ),
+            &[nh; 3],
+        )
+        .tolerance(1e-9)
+    };
     // `auto` at tolerance 0 keeps exact, at 1 takes the cheapest method, exp2.
     let spec_auto = |op: &str, tolerance: u8, term: f64, shininess: f64| {
         let picks = if tolerance == 0 { "exact" } else { "exp2" };
@@ -1168,6 +1288,16 @@ fn lighting_cases() -> Vec<Case> {
         spec_auto("phong", 1, phong(n, l, v), 17.5),
         spec_auto("blinn_phong", 0, blinn_phong(n, l, v), 17.5),
         spec_auto("blinn_phong", 1, blinn_phong(n, l, v), 17.5),
+        // Between the two: at n = 17.5 exp2 is 0.27 / n = 0.015 off (docs/methods.md), Schlick
+        // 0.2, so 0.005 keeps exact where any tolerance read as "some" would take exp2.
+        {
+            let s = phong(n, l, v).powf(17.5);
+            case(
+                "phong auto, tolerance 0.005",
+                r#""t": { "op": "phong", "method": "auto", "tolerance": 0.005, "in": { "shininess": 17.5, "k_specular": [0.8, 0.5, 0.3] } }"#,
+                &scale(cmul(p.light_color, ks), s),
+            )
+        },
         spec("phong", None, phong(n, l, v), 17.5),
         spec("phong", Some("exact"), phong(n, l, v), 6.0),
         spec("phong", Some("schlick"), phong(n, l, v), 17.5),
@@ -1195,29 +1325,19 @@ fn lighting_cases() -> Vec<Case> {
             r#""t": { "op": "blinn_phong", "normalize": "rsqrt", "in": { "shininess": 17.5 } }"#,
             &scale(p.light_color, blinn_phong(n, l, v).powf(17.5)),
         ),
-        // Per vertex (Gouraud): at one point the term equals its per-fragment value.
-        {
-            let mut c = spec("phong", None, phong(n, l, v), 17.5);
-            c.nodes = c
-                .nodes
-                .replace(r#""op": "phong""#, r#""op": "phong", "evaluate": "vertex""#);
-            c.name = "phong evaluated per vertex, at one point".to_owned();
-            c
-        },
-        {
-            let mut c = spec("blinn_phong", Some("schlick"), blinn_phong(n, l, v), 17.5);
-            c.nodes = c.nodes.replace(
-                r#""op": "blinn_phong""#,
-                r#""op": "blinn_phong", "evaluate": "vertex""#,
-            );
-            c.name = "blinn_phong schlick evaluated per vertex, at one point".to_owned();
-            c
-        },
-        case(
-            "lambert evaluated per vertex, at one point",
-            r#""t": { "op": "lambert", "evaluate": "vertex", "in": { "albedo": "@_C.xyz" } }"#,
-            &scale(cmul(p.light_color, xyz(C)), lambert(n, l)),
+        below_floor("blinn_phong", "", 1.0),
+        below_floor("phong", r#", "method": "blinn""#, 0.25),
+        // Per vertex (Gouraud) on a render, where the methods part: k = |p| / 2 of the
+        // object-space position is 1/2 at every vertex of the unit sphere, so the per-vertex
+        // term interpolates to 1/2 everywhere; per fragment |p| < 1 inside each flat triangle
+        // (the pixel sees 0.4977). Unit N, L and V make the light term 1.
+        per_vertex(
+            "lambert",
+            "",
+            r#""albedo": "k.xxx", "normal": [0, 0, 1], "light_dir": [0, 0, 1], "light_color": [1, 1, 1]"#,
         ),
+        per_vertex("phong", "", unit_lv),
+        per_vertex("blinn_phong", r#", "method": "schlick""#, unit_lv),
         case(
             "lambert evaluated per fragment (the default), said",
             r#""t": { "op": "lambert", "evaluate": "fragment", "in": { "albedo": "@_C.xyz" } }"#,
@@ -1275,9 +1395,10 @@ fn output_cases() -> Vec<Case> {
         )
         .target(Target::Surface)
     };
-    // `auto` at tolerance 0 keeps exact, at 1 takes the cheapest method, exp2.
-    let lit_auto = |tolerance: u8| {
-        let picks = if tolerance == 0 { "exact" } else { "exp2" };
+    // `auto` at tolerance 0 keeps exact, at 1 takes the cheapest method, exp2; at 0.003 exact
+    // again: at n = 0.3 * 128 = 38.4 exp2 is 0.27 / n = 0.007 off (docs/methods.md).
+    let lit_auto = |tolerance: f64| {
+        let picks = if tolerance < 0.007 { "exact" } else { "exp2" };
         let s = surface(n);
         let mut c = shade("blinn_phong", picks, &s, &p).to_vec();
         c.push(0.45);
@@ -1319,8 +1440,9 @@ fn output_cases() -> Vec<Case> {
     let opaque = |a: f64| [src[0], src[1], src[2], a];
     let displaced = add(p.position, scale(n, 0.25 * p.time.sin()));
     vec![
-        lit_auto(0),
-        lit_auto(1),
+        lit_auto(0.0),
+        lit_auto(1.0),
+        lit_auto(0.003),
         lit("unlit", None, false),
         // The default lighting is Blinn-Phong.
         {

@@ -67,6 +67,17 @@ pub fn pow_method(method: &str, x: f64, n: f64) -> f64 {
     }
 }
 
+/// How much a pow method amplifies the relative rounding of its exponential's argument: |y|
+/// for the y of exp2(y) (exact: n log2 x, exp2: n (x - 1) log2 e); Schlick has none.
+pub fn pow_amp(method: &str, x: f64, n: f64) -> f64 {
+    match method {
+        "schlick" => 0.0,
+        "exp2" => ((n * (x - 1.0)).min(0.0) * std::f64::consts::LOG2_E).abs(),
+        _ if x > 0.0 => (n * x.log2()).abs(),
+        _ => 0.0,
+    }
+}
+
 /// The documented error bound of a pow method against x^n on its domain (x in [0, 1], n >= 0):
 /// Schlick 0.21 for n >= 1 (its lobe is wider: 0.204 as n grows), the exp2 form 0.37 / n for
 /// n >= 1 (tending to 0.271 / n); below n = 1 both approach 1 (at bases near 0).
@@ -125,28 +136,140 @@ pub fn fresnel_bound(f0: f64) -> Option<f64> {
     }
 }
 
+/// What a point's value must be, besides finite.
+#[derive(Clone, Debug)]
+pub enum Check {
+    /// The method's value by its definition (guards included), within the point's tolerance.
+    Value(Vec<f64>),
+    /// Each component within its [lo, hi], widened by the tolerance: where the method's value
+    /// is not pinned here (an ill-conditioned term, a guard whose output may change within its
+    /// documented range), only the value's own range is.
+    Within(Vec<(f64, f64)>),
+    /// A normalize guard below its floor: zero, or a vector along this unit direction no
+    /// longer than 1 (what `exact` and `rsqrt` document there).
+    ZeroOrAlong(Vec<f64>),
+}
+
 /// One point of a sweep.
 #[derive(Clone, Debug)]
 pub struct Point {
     pub label: String,
     /// Property values (and, for surface sweeps, the shading point).
     pub probe: Probe,
-    /// What the method computes here by its definition.
-    pub method: Vec<f64>,
+    pub check: Check,
     /// The exact value.
     pub exact: Vec<f64>,
-    /// The method's documented error against `exact` here; None off the method's domain (the
-    /// point only has to stay finite and follow the method's definition).
+    /// The method's documented error against `exact` here; None off the method's domain.
     pub bound: Option<f64>,
-    /// How far an evaluator may be from `method` here by rounding alone (the precision's
-    /// rounding, amplified by the exponent where a rounded base is raised to it).
+    /// How far an evaluator may be from the method's value by the precision's rounding alone,
+    /// relative where values are small (see [`rounding`]); never above a fiftieth of the
+    /// value's range (`every_tolerance_is_small_against_its_value`).
     pub tolerance: f64,
 }
 
-/// Rounding tolerance: relative `rel` of the value (at least of 1), amplified by `amp`.
+/// Unit roundoffs: f32 2^-24, f16 2^-11.
+pub const U32: f64 = 1.0 / 16_777_216.0;
+pub const U16: f64 = 1.0 / 2048.0;
+
+/// The smallest normal number of the precision: below it rounding is absolute (and a GPU may
+/// flush to zero), so every tolerance keeps it as a floor.
+pub fn floor_of(f16_on: bool) -> f64 {
+    if f16_on { TINY_F16 } else { TINY_F32 }
+}
+
+/// Rounding tolerance of a value computed by a method: relative to the value, a few roundings
+/// (f32 16 u, half 4 u) and, where the method raises to a power, `amp` = |n log2 x| times the
+/// rounding of log2 x (exp2(n log2 x) is off by ln 2 |n log2 x| times log2's relative error:
+/// 4 u in f32, 2 u in half), plus the precision's smallest normal number.
 pub fn rounding(f16_on: bool, value: f64, amp: f64) -> f64 {
-    let rel = if f16_on { 4e-3 } else { 2e-5 };
-    rel * value.abs().max(1.0) * (1.0 + amp)
+    let (base, per_amp) = if f16_on {
+        (4.0 * U16, 2.0 * U16)
+    } else {
+        (16.0 * U32, 4.0 * U32)
+    };
+    value.abs() * (base + per_amp * amp) + floor_of(f16_on)
+}
+
+/// How far `f(x)` moves when its argument (a dot product of rounded unit vectors, in [0, 1])
+/// is off by `dx`: the input's rounding propagated through the method.
+pub fn propagated(f: impl Fn(f64) -> f64, x: f64, dx: f64) -> f64 {
+    let fx = f(x);
+    [x - dx, x + dx]
+        .map(|y| (f(y.clamp(0.0, 1.0)) - fx).abs())
+        .into_iter()
+        .fold(0.0, f64::max)
+}
+
+fn length(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The checks of one point on a value: finite, the point's `check`, and within the documented
+/// bound of the exact value. Both evaluators (the reference and the GPU) use this, and the
+/// can-fail controls run deliberately wrong methods through it.
+pub fn check(p: &Point, v: &[f64]) -> Result<(), String> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(format!("not finite: {v:?}"));
+    }
+    let tol = p.tolerance;
+    match &p.check {
+        Check::Value(want) => {
+            let err = worst(v, want);
+            if err > tol {
+                return Err(format!(
+                    "{v:?}, but the method gives {want:?}: {err:e} off (tolerance {tol:e})"
+                ));
+            }
+        }
+        Check::Within(ranges) => {
+            let outside = v.len() != ranges.len()
+                || v.iter()
+                    .zip(ranges)
+                    .any(|(x, (lo, hi))| *x < lo - tol || *x > hi + tol);
+            if outside {
+                return Err(format!("{v:?} leaves the value's range {ranges:?}"));
+            }
+        }
+        Check::ZeroOrAlong(dir) => {
+            let along: f64 = v.iter().zip(dir).map(|(a, b)| a * b).sum();
+            let off = v
+                .iter()
+                .zip(dir)
+                .map(|(a, b)| (a - along * b).abs())
+                .fold(0.0, f64::max);
+            if v.len() != dir.len() || along < -tol || off > tol || length(v) > 1.0 + tol {
+                return Err(format!(
+                    "{v:?} is neither zero nor along {dir:?} with length <= 1"
+                ));
+            }
+        }
+    }
+    if let Some(b) = p.bound {
+        let err = worst(v, &p.exact);
+        if err > b + tol {
+            return Err(format!(
+                "{v:?} is {err:e} from the exact {:?}, the documented bound is {b}",
+                p.exact
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The largest `tolerance` / range over a sweep's points: how much of each value's own range
+/// the sweep allows (`every_tolerance_is_small_against_its_value` keeps it below 1/50). The
+/// range of a value is 1 for terms in [0, 1] (every method's value on its domain), else the
+/// value's magnitude (pow off its domain).
+pub fn tolerance_share(p: &Point) -> f64 {
+    let values: Vec<f64> = match &p.check {
+        Check::Value(v) => v.clone(),
+        _ => p.exact.clone(),
+    };
+    let range = values
+        .iter()
+        .chain(&p.exact)
+        .fold(1.0f64, |m, x| m.max(x.abs()));
+    p.tolerance / range
 }
 
 /// Round to what the uniform holds: f32, or f16 for a half property.
@@ -199,7 +322,7 @@ fn probe_with(props: &[(&str, Vec<f64>)]) -> Probe {
 fn point(
     label: String,
     probe: Probe,
-    method: Vec<f64>,
+    check: Check,
     exact: Vec<f64>,
     bound: Option<f64>,
     tolerance: f64,
@@ -207,7 +330,7 @@ fn point(
     Point {
         label,
         probe,
-        method,
+        check,
         exact,
         bound,
         tolerance,
@@ -255,12 +378,11 @@ fn pow_sweeps() -> Vec<Sweep> {
                         continue;
                     }
                     let value = pow_method(method, x, n);
-                    // pow's exp2(n log2 x): the rounding of log2 x is amplified by |n log2 x|.
-                    let amp = if x > 0.0 { (n * x.log2()).abs() } else { 0.0 };
+                    let amp = pow_amp(method, x, n);
                     points.push(point(
                         format!("pow({x}, {n})"),
                         probe_with(&[("_X", vec![x]), ("_N", vec![n])]),
-                        vec![value],
+                        Check::Value(vec![value]),
                         vec![exact],
                         bound,
                         rounding(f16_on, value, amp),
@@ -349,6 +471,16 @@ fn specular_sweeps() -> Vec<Sweep> {
                 let mut points = Vec::new();
                 for (label, n, l, v) in &geometry {
                     let (n, l, v) = (&n.map(f32r), &l.map(f32r), &v.map(f32r));
+                    // The term's argument is a dot product of unit vectors computed in f32 (a
+                    // dozen roundings: 16 u); H's direction amplifies the rounding of L and V by
+                    // 2 / |L + V|. L + V exactly zero stays zero (normalize(-L) is -normalize(L)).
+                    let sum = length(&add(*l, *v));
+                    let dx_blinn = if sum == 0.0 {
+                        0.0
+                    } else {
+                        16.0 * U32 * (1.0 + 2.0 / sum)
+                    };
+                    let below_floor = sum > 0.0 && sum * sum <= TINY_F32;
                     for &s in &shininess {
                         let blinn_x = |norm: &str| {
                             let h = normalize_method(norm, add(*l, *v), TINY_F32);
@@ -358,33 +490,47 @@ fn specular_sweeps() -> Vec<Sweep> {
                             let r = add(scale(*l, -1.0), scale(*n, 2.0 * dot(*n, *l)));
                             dot(r, *v).max(0.0)
                         };
-                        let (exact, value, bound) = match (op, method) {
-                            ("phong", "blinn") => (
-                                pow_exact(phong_x, s),
-                                pow_exact(blinn_x(normalize), 4.0 * s),
-                                // A different lobe: equal at the peak only; no bound.
-                                None,
-                            ),
+                        let term = |x: f64| match (op, method) {
+                            ("phong", "blinn") => pow_exact(x, 4.0 * s),
+                            (_, m) => pow_method(m, x, s),
+                        };
+                        // The term's argument here, how far rounding may move it, the exact
+                        // value and the documented bound.
+                        let (x, dx, exact, bound) = match (op, method) {
+                            // A different lobe: equal at the peak only; no bound.
+                            ("phong", "blinn") => {
+                                (blinn_x(normalize), dx_blinn, pow_exact(phong_x, s), None)
+                            }
                             ("phong", m) => (
+                                phong_x,
+                                16.0 * U32,
                                 pow_exact(phong_x, s),
-                                pow_method(m, phong_x, s),
                                 Some(pow_bound(m, s)),
                             ),
-                            (_, m) => {
-                                let x_exact = blinn_x("exact");
-                                let x = blinn_x(normalize);
-                                // rsqrt shortens H only below the f32 floor (|H| < 1.1e-19).
-                                let b = if x == x_exact {
-                                    Some(pow_bound(m, s))
-                                } else {
-                                    None
-                                };
-                                (pow_exact(x_exact, s), pow_method(m, x, s), b)
-                            }
+                            (_, m) => (
+                                blinn_x(normalize),
+                                dx_blinn,
+                                pow_exact(blinn_x("exact"), s),
+                                Some(pow_bound(m, s)),
+                            ),
                         };
-                        // The term is computed in f32 (dot, reflect, normalize): its rounding
-                        // is amplified by the exponent.
-                        let tol = rounding(false, value, 4.0 * s * 8.0);
+                        let value = term(x);
+                        let amp = match method {
+                            "blinn" => pow_amp("exact", x, 4.0 * s),
+                            m => pow_amp(m, x, s),
+                        };
+                        let tol = rounding(false, value, amp) + propagated(term, x, dx);
+                        // Where rounding alone could move the term by a fiftieth of its range
+                        // (H from an L + V of 1e-4), or where exact's guard takes over below
+                        // the floor (its output may change within [0, 1]), only the range holds.
+                        let guarded = below_floor
+                            && normalize == "exact"
+                            && (op == "blinn_phong" || method == "blinn");
+                        let (check, bound, tol) = if tol > 0.02 || guarded {
+                            (Check::Within(vec![(0.0, 1.0); 3]), None, floor_of(false))
+                        } else {
+                            (Check::Value(vec![value; 3]), bound, tol)
+                        };
                         points.push(point(
                             format!("{label}, n = {s}"),
                             probe_with(&[
@@ -393,7 +539,7 @@ fn specular_sweeps() -> Vec<Sweep> {
                                 ("_V", v.to_vec()),
                                 ("_S", vec![s]),
                             ]),
-                            vec![value; 3],
+                            check,
                             vec![exact; 3],
                             bound,
                             tol,
@@ -445,27 +591,32 @@ fn normalize_sweeps() -> Vec<Sweep> {
                 let d = dot(v, v);
                 let value = normalize_method(method, v, tiny);
                 let exact = if d == 0.0 { [0.0; 3] } else { unit(v) };
-                // Below the floor both methods leave the unit circle: exact gives 0, rsqrt a
-                // shorter vector. In half, rsqrt's dot(v, v) overflows from |v| = 256 and
-                // gives 0 (exact takes the length in f32). Documented, not bounded.
+                // Below the floor both methods leave the unit circle: exact's guard gives zero
+                // or a vector along v no longer than 1 (not pinned further), rsqrt v /
+                // sqrt(floor). In half, rsqrt's dot(v, v) overflows from |v| = 256 and gives
+                // 0 (exact takes the length in f32). Documented, not bounded.
                 let overflows = f16_on && d >= 65520.0;
-                let value = if method == "rsqrt" && overflows {
-                    [0.0; 3]
+                let check = if method == "rsqrt" && overflows {
+                    Check::Value(vec![0.0; 3])
+                } else if method == "exact" && d > 0.0 && d <= tiny {
+                    Check::ZeroOrAlong(unit(v).to_vec())
                 } else {
-                    value
+                    Check::Value(value.to_vec())
                 };
                 let bound = if d > tiny && !(method == "rsqrt" && overflows) {
                     Some(0.0)
                 } else {
                     None
                 };
+                // A unit vector's components to a few roundings: dot, rsqrt, multiply.
+                let tol = if f16_on { 2.0 * U16 } else { 16.0 * U32 };
                 points.push(point(
                     format!("|v| = {len}"),
                     probe_with(&[("_V", v.to_vec())]),
-                    value.to_vec(),
+                    check,
                     exact.to_vec(),
                     bound,
-                    rounding(f16_on, 1.0, 2.0),
+                    tol,
                 ));
             }
             out.push(Sweep {
@@ -512,17 +663,25 @@ fn fresnel_sweeps() -> Vec<Sweep> {
                     } else {
                         fresnel_bound(f0)
                     };
-                    let value = if half_floor { Vec::new() } else { vec![value] };
-                    // The view direction at angle acos(c) to N = +z.
+                    let check = if half_floor {
+                        Check::Within(vec![(0.0, 1.0)])
+                    } else {
+                        Check::Value(vec![value])
+                    };
+                    // The view vector at angle acos(c) to N = +z.
                     let v = [(1.0 - c * c).sqrt(), 0.0, c];
+                    // Some twenty roundings (exact: 8 u of f16, 64 u of f32), relative to the
+                    // value and to the reflectances it is the mean square of (d(r^2) = 2 r dr),
+                    // plus the precision's floor.
+                    let k = if f16_on { 8.0 * U16 } else { 64.0 * U32 };
+                    let tol = k * (value.abs() + 3.0 * value.abs().sqrt()) + floor_of(f16_on);
                     points.push(point(
                         format!("F0 = {f0}, N.V = {c}"),
                         probe_with(&[("_F0", vec![f0]), ("_V", v.to_vec())]),
-                        value,
+                        check,
                         vec![exact],
                         bound,
-                        // Some twenty operations (exact), the view vector in f32.
-                        rounding(f16_on, 1.0, 8.0),
+                        tol,
                     ));
                 }
             }
@@ -580,15 +739,26 @@ fn unpack_sweeps() -> Vec<Sweep> {
                     let d = dot(raw, raw);
                     let exact = if d <= TINY_F32 { [0.0; 3] } else { unit(raw) };
                     let value = if method == "exact" { exact } else { raw };
+                    // A few roundings of each component (relative to the vector's length), and
+                    // for two channels z = sqrt(1 - x^2 - y^2), whose argument's rounding (4 u)
+                    // the square root amplifies near 0: sqrt(4 u) = 4.9e-4 at x^2 + y^2 = 1.
+                    let z_err = if encoding == "rgb" {
+                        0.0
+                    } else {
+                        let z = |s: f64| s.max(0.0).sqrt();
+                        let s = 1.0 - raw[0] * raw[0] - raw[1] * raw[1];
+                        (z(s + 4.0 * U32) - z(s)).max(z(s) - z(s - 4.0 * U32))
+                    };
+                    let len = length(&raw).max(1.0);
+                    let tol = 16.0 * U32 * len + z_err;
                     points.push(point(
                         format!("texel {t:?} scale {k}"),
                         probe_with(&[("_Packed", t.to_vec()), ("_K", vec![k])]),
-                        value.to_vec(),
+                        Check::Value(value.to_vec()),
                         exact.to_vec(),
                         // Unnormalized is off by |raw| - 1: documented, not bounded.
                         if method == "exact" { Some(0.0) } else { None },
-                        // z = sqrt(1 - x^2 - y^2) at x^2 + y^2 = 1: sqrt of the f32 rounding.
-                        if encoding == "rgb" { 1e-4 } else { 5e-4 },
+                        tol,
                     ));
                 }
             }
@@ -612,10 +782,82 @@ fn unpack_sweeps() -> Vec<Sweep> {
     out
 }
 
-/// The seed's normal-mapped Blinn-Phong (`surface_output`, every method) with the zero normal
-/// of the all-0.5 texel, texels with x^2 + y^2 > 1, grazing light and back faces. The colour is
-/// only required to be finite and to agree between the evaluators; the unnormalized unpack must
-/// give the same colour as the exact one here (surface_output normalises after the transform).
+fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// A texel to a tangent-space normal, unnormalised: rgb * 2 - 1, or for `ag` x from alpha and
+/// y from green, z = sqrt(saturate(1 - x^2 - y^2)).
+fn unpack_raw(t: &[f64; 4], encoding: &str) -> V3 {
+    let e = |c: f64| c * 2.0 - 1.0;
+    match encoding {
+        "ag" => {
+            let (x, y) = (e(t[3]), e(t[1]));
+            [x, y, (1.0 - x * x - y * y).clamp(0.0, 1.0).sqrt()]
+        }
+        _ => [e(t[0]), e(t[1]), e(t[2])],
+    }
+}
+
+/// The surface inputs of the surface sweeps' documents.
+const ALBEDO: V3 = [0.6, 0.5, 0.4];
+
+/// Unity's Lighting.cginc with a normal map, in f64 (the seed's formulas; the oracle's
+/// `shade`): N = normalize(T x + B y + N z), B = cross(N, T) w, the zero vector where that is
+/// zero; c = albedo I max(0, N.L) + I specular_color x^(specular 128) gloss + I_a albedo, x =
+/// max(0, R.V) or max(0, N.H), the power by `pow` (a pow method's definition). Gloss and the
+/// specular colour are 1. Returns the colour without and with the specular term, and x.
+fn shade(
+    lighting: &str,
+    pow: &dyn Fn(f64, f64) -> f64,
+    p: &Probe,
+    n_ts: V3,
+    spec: f64,
+) -> (V3, V3, f64) {
+    let (n0, t) = (
+        unit(p.normal),
+        unit([p.tangent[0], p.tangent[1], p.tangent[2]]),
+    );
+    let b = scale(cross(n0, t), p.tangent[3]);
+    let m = add(
+        add(scale(t, n_ts[0]), scale(b, n_ts[1])),
+        scale(n0, n_ts[2]),
+    );
+    let n = if dot(m, m) <= TINY_F32 {
+        [0.0; 3]
+    } else {
+        unit(m)
+    };
+    let (l, v) = (unit(p.light_dir), unit(p.view_dir));
+    let x = if lighting == "phong" {
+        let r = add(scale(l, -1.0), scale(n, 2.0 * dot(n, l)));
+        dot(r, v).max(0.0)
+    } else {
+        let h = add(l, v);
+        if dot(h, h) <= TINY_F32 {
+            0.0
+        } else {
+            dot(n, unit(h)).max(0.0)
+        }
+    };
+    let diffuse = dot(n, l).max(0.0);
+    let base: V3 =
+        std::array::from_fn(|i| ALBEDO[i] * p.light_color[i] * diffuse + p.ambient[i] * ALBEDO[i]);
+    let s = pow(x, spec * 128.0);
+    (base, add(base, scale(p.light_color, s)), x)
+}
+
+/// The seed's normal-mapped Blinn-Phong and Phong (`surface_output`, every method) with the
+/// zero normal of the all-0.5 texel, texels with x^2 + y^2 > 1, grazing light, back faces and
+/// L = -V, against the shading formulas in f64 (`shade`): the method's value within rounding
+/// and the exact value within the method's documented bound; where L = -V makes Blinn-Phong's
+/// H ill-conditioned (the GPU's L + V is rounding), the colour within its range. The
+/// unnormalized unpack must give the same colour as the exact one (surface_output normalises
+/// after the transform).
 pub fn surface_sweeps() -> Vec<Sweep> {
     let mut geometry: Vec<(&str, Probe)> = Vec::new();
     let base = Probe {
@@ -677,13 +919,38 @@ pub fn surface_sweeps() -> Vec<Sweep> {
                     let mut probe = g.clone();
                     probe.properties =
                         vec![("_Packed".into(), t.to_vec()), ("_Spec".into(), vec![spec])];
+                    let n_ts = unpack_raw(t, encoding);
+                    let by = |m: &'static str| move |x: f64, n: f64| pow_method(m, x, n);
+                    let (_, exact, _) = shade(lighting, &by("exact"), &probe, n_ts, spec);
+                    let (base, value, x) = shade(lighting, &by(method), &probe, n_ts, spec);
+                    let n = spec * 128.0;
+                    // f32 shading (about 40 roundings of values up to 2: 64 u), the power's
+                    // own rounding and that of its argument (16 u) through the power.
+                    let term = |x: f64| pow_method(method, x, n);
+                    let tol = 64.0 * U32 * 2.0
+                        + rounding(false, term(x), pow_amp(method, x, n))
+                        + propagated(term, x, 16.0 * U32);
+                    let sum = length(&add(unit(probe.light_dir), unit(probe.view_dir)));
+                    let mut c = value.to_vec();
+                    c.push(1.0);
+                    let mut e = exact.to_vec();
+                    e.push(1.0);
+                    let (check, bound) = if lighting == "blinn_phong" && sum < 1e-3 {
+                        let mut range: Vec<(f64, f64)> = (0..3)
+                            .map(|i| (base[i], base[i] + probe.light_color[i]))
+                            .collect();
+                        range.push((1.0, 1.0));
+                        (Check::Within(range), None)
+                    } else {
+                        (Check::Value(c), Some(pow_bound(method, n)))
+                    };
                     points.push(point(
                         format!("{label}, texel {t:?}, specular {spec}"),
                         probe,
-                        Vec::new(),
-                        Vec::new(),
-                        None,
-                        rounding(true, 2.0, 32.0),
+                        check,
+                        e,
+                        bound,
+                        tol,
                     ));
                 }
             }
@@ -715,11 +982,16 @@ pub fn surface_sweeps() -> Vec<Sweep> {
     out
 }
 
+/// The strict mode's fixed (spec section 7): clamped to [-2, 2], in steps of 1/256.
+pub fn fixed(x: f64) -> f64 {
+    (x.clamp(-2.0, 2.0) * 256.0).round() / 256.0
+}
+
 /// Strict mode with fixed values above 2: HDR light colours through fixed properties and fixed
-/// arithmetic that leaves [-2, 2]. Expected: the strict fixed of spec section 7 (clamped to
-/// [-2, 2], steps of 1/256) at every fixed value, float arithmetic unclamped.
+/// arithmetic that leaves [-2, 2], and a fixed matrix. Expected: the strict fixed of spec
+/// section 7 (clamped to [-2, 2], steps of 1/256) at every fixed value and matrix element,
+/// float arithmetic unclamped.
 fn strict_sweeps() -> Vec<Sweep> {
-    let fixed = |x: f64| (x.clamp(-2.0, 2.0) * 256.0).round() / 256.0;
     let mut points = Vec::new();
     for tint in [0.5, 1.9, 2.0, 2.5, 3.0, 100.0, -3.0] {
         for light in [1.0, 4.0, 16.0] {
@@ -729,28 +1001,143 @@ fn strict_sweeps() -> Vec<Sweep> {
             points.push(point(
                 format!("tint {tint}, light {light}"),
                 probe_with(&[("_Tint", vec![tint]), ("_Light", vec![light])]),
-                vec![v; 3],
+                Check::Value(vec![v; 3]),
                 vec![v; 3],
                 Some(0.0),
-                1e-6,
+                // Exact in f32: steps of 1/256 times small integers.
+                v.abs() * U32 + floor_of(false),
             ));
         }
     }
-    vec![Sweep {
-        name: "strict fixed above 2 times an HDR light".into(),
+    // A fixed matrix is fixed element by element (spec section 7): each entry of a float4x4
+    // cast to fixed4x4 is clamped and rounded, and the product with a float vector is float.
+    let mut matrix_points = Vec::new();
+    let rows: [[f64; 4]; 3] = [
+        [0.3, -2.5, 1.7, 0.01],
+        [3.0, 0.126, -1.37, 2.0],
+        [100.0, -100.0, 0.5, -0.1],
+    ];
+    for shift in 0..3 {
+        // Four rows, each a rotation of the three above.
+        let m: Vec<f64> = (0..4).flat_map(|r| rows[(r + shift) % 3]).collect();
+        for w in [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.5, -4.0, 1.0, 2.0],
+            [16.0, 3.0, -8.0, 0.25],
+        ] {
+            let v: Vec<f64> = (0..4)
+                .map(|r| (0..4).map(|k| fixed(m[4 * r + k]) * w[k]).sum())
+                .collect();
+            let tol = v.iter().fold(0.0f64, |a, x| a.max(x.abs())) * 4.0 * U32 + floor_of(false);
+            matrix_points.push(point(
+                format!("M rows shifted by {shift}, v {w:?}"),
+                probe_with(&[("_M", m.clone()), ("_W", w.to_vec())]),
+                Check::Value(v.clone()),
+                v,
+                Some(0.0),
+                tol,
+            ));
+        }
+    }
+    let matrix = Sweep {
+        name: "strict fixed4x4 entries outside [-2, 2] and off 1/256 times a float vector".into(),
         document: document(
-            r#""_Tint": { "type": "fixed3", "default": [1, 1, 1] }, "_Light": { "type": "float3", "default": [1, 1, 1] }"#,
-            r#""sq": { "op": "multiply", "in": { "a": "@_Tint", "b": "@_Tint" } },
-               "wide": { "op": "cast", "to": "float3", "in": { "in": "sq" } },
-               "t": { "op": "multiply", "in": { "a": "wide", "b": "@_Light" } }"#,
+            r#""_M": { "type": "float4x4", "default": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1] },
+               "_W": { "type": "float4", "default": [1, 1, 1, 1] }"#,
+            r#""q": { "op": "cast", "to": "fixed4x4", "in": { "in": "@_M" } },
+               "wide": { "op": "cast", "to": "float4x4", "in": { "in": "q" } },
+               "t": { "op": "mul", "in": { "a": "wide", "b": "@_W" } }"#,
             Target::Node,
         ),
         target: Target::Node,
         precision: Precision::Strict,
         f16: true,
-        points,
+        points: matrix_points,
         same_as: None,
-    }]
+    };
+    vec![
+        matrix,
+        Sweep {
+            name: "strict fixed above 2 times an HDR light".into(),
+            document: document(
+                r#""_Tint": { "type": "fixed3", "default": [1, 1, 1] }, "_Light": { "type": "float3", "default": [1, 1, 1] }"#,
+                r#""sq": { "op": "multiply", "in": { "a": "@_Tint", "b": "@_Tint" } },
+               "wide": { "op": "cast", "to": "float3", "in": { "in": "sq" } },
+               "t": { "op": "multiply", "in": { "a": "wide", "b": "@_Light" } }"#,
+                Target::Node,
+            ),
+            target: Target::Node,
+            precision: Precision::Strict,
+            f16: true,
+            points,
+            same_as: None,
+        },
+    ]
+}
+
+/// A deliberately wrong version of a sweep's method, which `check` must fail somewhere (the
+/// can-fail controls): pow with its exponent off by one, the specular lobe with its shininess
+/// off by one, a normalize without its guard, Schlick's Fresnel with a fourth power, a
+/// normal_unpack that skips the x 2 - 1, a surface with another pow method, and the strict
+/// mode without its clamp. The document and the precision to run it in.
+pub fn wrong(sweep: &Sweep) -> (String, Precision) {
+    let name = sweep.name.as_str();
+    let doc = &sweep.document;
+    let add_one = |port: &str, prop: &str| {
+        doc.replace(
+            &format!(r#""{port}": "@{prop}""#),
+            &format!(r#""{port}": "plus1""#),
+        )
+        .replace(
+            r#""t": {"#,
+            &format!(r#""plus1": {{ "op": "add", "in": {{ "a": "@{prop}", "b": 1 }} }}, "t": {{"#),
+        )
+    };
+    let replace_t = |nodes: &str| {
+        let start = doc.find(r#""t": {"#).expect("a node t");
+        let end = doc[start..].find(r#", "sink""#).expect("a sink") + start;
+        format!("{}{nodes}{}", &doc[..start], &doc[end..])
+    };
+    let wrong = if name.starts_with("pow ") {
+        add_one("b", "_N")
+    } else if name.starts_with("phong") || name.starts_with("blinn_phong") {
+        add_one("shininess", "_S")
+    } else if name.starts_with("normalize") {
+        replace_t(
+            r#""len": { "op": "length", "in": { "in": "@_V" } },
+               "t": { "op": "divide", "in": { "a": "@_V", "b": "len.xxx" } }"#,
+        )
+    } else if name.starts_with("fresnel") {
+        replace_t(
+            r#""c": { "op": "dot", "in": { "a": [0, 0, 1], "b": "@_V" } },
+               "cc": { "op": "clamp", "in": { "in": "c", "min": 0, "max": 1 } },
+               "om": { "op": "one_minus", "in": { "in": "cc" } },
+               "p4": { "op": "pow", "in": { "a": "om", "b": 4 } },
+               "k": { "op": "one_minus", "in": { "in": "@_F0" } },
+               "m": { "op": "multiply", "in": { "a": "k", "b": "p4" } },
+               "t": { "op": "add", "in": { "a": "@_F0", "b": "m" } }"#,
+        )
+    } else if name.starts_with("normal_unpack") {
+        replace_t(r#""t": { "op": "normalize", "in": { "in": "@_Packed.xyz" } }"#)
+    } else if name.starts_with("surface_output") {
+        let method = ["exact", "schlick", "exp2"]
+            .into_iter()
+            .find(|m| {
+                doc.contains(&format!(r#""lighting": "phong", "method": "{m}""#))
+                    || doc.contains(&format!(r#""lighting": "blinn_phong", "method": "{m}""#))
+            })
+            .expect("a surface method");
+        let other = if method == "exp2" { "exact" } else { "exp2" };
+        doc.replace(
+            &format!(r#", "method": "{method}", "normalize""#),
+            &format!(r#", "method": "{other}", "normalize""#),
+        )
+    } else {
+        // The strict mode without its clamp: fixed as declared (f16 rounding only).
+        return (doc.clone(), Precision::Declared);
+    };
+    assert_ne!(&wrong, doc, "{name}: the wrong method changed nothing");
+    (wrong, sweep.precision)
 }
 
 pub fn sweeps() -> Vec<Sweep> {
