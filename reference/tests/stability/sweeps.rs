@@ -78,6 +78,17 @@ pub fn pow_amp(method: &str, x: f64, n: f64) -> f64 {
     }
 }
 
+/// The exact pow's further rounding in f32 near x = 1: Vulkan bounds log2 on [0.5, 2] by an
+/// absolute 2^-21 only (lavapipe is 2^-25 off at 1 - 2^-11), which exp2(n log2 x) turns into a
+/// relative ln 2 |n| 2^-21 of the value. f16's own unit covers it in half.
+pub fn log2_near_one(f16_on: bool, method: &str, x: f64, n: f64, value: f64) -> f64 {
+    if !f16_on && matches!(method, "exact" | "blinn") && (0.5..=2.0).contains(&x) {
+        value.abs() * std::f64::consts::LN_2 * n.abs() * 2f64.powi(-21)
+    } else {
+        0.0
+    }
+}
+
 /// The documented error bound of a pow method against x^n on its domain (x in [0, 1], n >= 0):
 /// Schlick 0.21 for n >= 1 (its lobe is wider: 0.204 as n grows), the exp2 form 0.37 / n for
 /// n >= 1 (tending to 0.271 / n); below n = 1 both approach 1 (at bases near 0).
@@ -385,7 +396,7 @@ fn pow_sweeps() -> Vec<Sweep> {
                         Check::Value(vec![value]),
                         vec![exact],
                         bound,
-                        rounding(f16_on, value, amp),
+                        rounding(f16_on, value, amp) + log2_near_one(f16_on, method, x, n, value),
                     ));
                 }
             }
@@ -519,7 +530,10 @@ fn specular_sweeps() -> Vec<Sweep> {
                             "blinn" => pow_amp("exact", x, 4.0 * s),
                             m => pow_amp(m, x, s),
                         };
-                        let tol = rounding(false, value, amp) + propagated(term, x, dx);
+                        let exponent = if method == "blinn" { 4.0 * s } else { s };
+                        let tol = rounding(false, value, amp)
+                            + log2_near_one(false, method, x, exponent, value)
+                            + propagated(term, x, dx);
                         // Where rounding alone could move the term by a fiftieth of its range
                         // (H from an L + V of 1e-4), or where exact's guard takes over below
                         // the floor (its output may change within [0, 1]), only the range holds.
@@ -929,6 +943,7 @@ pub fn surface_sweeps() -> Vec<Sweep> {
                     let term = |x: f64| pow_method(method, x, n);
                     let tol = 64.0 * U32 * 2.0
                         + rounding(false, term(x), pow_amp(method, x, n))
+                        + log2_near_one(false, method, x, n, term(x))
                         + propagated(term, x, 16.0 * U32);
                     let sum = length(&add(unit(probe.light_dir), unit(probe.view_dir)));
                     let mut c = value.to_vec();
