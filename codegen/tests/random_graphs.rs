@@ -16,11 +16,9 @@
 
 mod generator;
 
-use generator::{U16, document, oracle_probes, perturbed, plan};
+use generator::{document, oracle_probes, plan};
 use matgraph_codegen::{Options, Precision};
-use matgraph_graph::eval::{Emulation, Value as Ev};
-use matgraph_graph::{Elem, Handle, Material};
-use matgraph_reference::Probe;
+use matgraph_graph::eval::Emulation;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, TestRunner};
@@ -325,41 +323,30 @@ fn success_rate() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// A semantic oracle: the same graph evaluated as declared (half and fixed in f16, what a target
-// with shader-f16 computes) and all-float (everything f32) on the reference evaluator agrees
-// within f16 error.
-//
-// The bound, per output component: each live half or fixed expression rounds once to f16 (unit
-// roundoff u = 2^-11), so to first order the declared value is off by at most
-// u * (rounding points + 1) * max(1, |value|, the largest half intermediate) for well-conditioned
-// operations, plus what the graph's conditioning amplifies. The amplification is measured, not
-// guessed: the all-float graph is evaluated again with every leaf (inputs, property values and
-// float literals) perturbed by +u, -u and alternating +-u, and 4x the largest change is added.
-// Points where f16-sized input perturbations move the output by more than 1% are ill-conditioned
-// (a discontinuity such as step, floor or an int conversion right at its threshold, or
-// catastrophic cancellation) and are skipped, counted by reason; so are points beyond f16's range
-// (65504), below its normal range (a nonzero half value under 2^-14, where rounding is absolute,
-// not relative, and can cross a discontinuity at 0 that relative perturbations never reach) or
-// non-finite. The test bounds the skips and needs a minimum number of checked points.
-
-/// f16's smallest normal number, 2^-14: below it f16 keeps fewer than 11 significant bits.
-const F16_MIN_NORMAL: f64 = 6.103515625e-5;
+// A semantic oracle: the reference evaluator emulating each precision mode (declared, all-float,
+// strict; with and without shader-f16) against the exact (f64) value of the same graph, within
+// the mode's bound (`generator::expected`: each rounding point's unit, f32 2^-24, f16 2^-11,
+// fixed 1/512, times the largest magnitude, plus four times what perturbing every leaf by that
+// unit changes). `preview/tests/random_probes.rs` holds the generated WGSL to the same bounds on
+// the GPU.
 
 #[derive(Default, Debug)]
 struct OracleTally {
-    /// Points (graph x probe) compared.
+    /// Points (graph x probe x mode) compared.
     checked: usize,
-    /// Of those, graphs without half or fixed values, which must agree exactly.
-    exact: usize,
     skipped: BTreeMap<&'static str, usize>,
     failures: Vec<String>,
-    /// The largest |declared - all-float| / bound seen (how much of the bound is used).
-    worst_ratio: f64,
+    /// The largest |mode - exact| / bound seen (how much of the bound is used), per mode.
+    worst_ratio: BTreeMap<String, f64>,
 }
 
-/// Checks one document at every probe; `declared` is what is compared with all-float (the
-/// declared mode on a target with shader-f16, except in the test that the oracle can fail).
-fn oracle(text: &str, declared: Emulation, tally: &mut OracleTally) {
+fn mode_name((precision, f16): (Precision, bool)) -> String {
+    format!("{precision:?}{}", if f16 { " f16" } else { "" })
+}
+
+/// Checks one document at every probe in `mode`, the mode's values taken from `material`
+/// (the document's own, or a deliberately wrong one for the can-fail control).
+fn oracle_mode(text: &str, wrong: Option<f64>, mode: (Precision, bool), tally: &mut OracleTally) {
     let (Some(material), _) = matgraph_graph::compile(text) else {
         return;
     };
@@ -367,176 +354,102 @@ fn oracle(text: &str, declared: Emulation, tally: &mut OracleTally) {
     if roots.is_empty() {
         return;
     }
-    let live = material.module().reachable(roots.iter().copied());
-    let module = &material.module();
-    let is_half = |i: usize| {
-        module.exprs[i]
-            .ty
-            .elem()
-            .is_some_and(|e| matches!(e, Elem::Half | Elem::Fixed))
-    };
-    let rounding_points = (0..module.exprs.len())
-        .filter(|&i| live[i] && is_half(i))
-        .count();
-    let all_float = Emulation::of(Precision::AllFloat, false);
     for probe in oracle_probes() {
-        let eval = |m: &Material, p: &Probe, e| {
-            matgraph_reference::probe_values(m, p, &[], e).expect("probe")
+        let want = match generator::expected(&material, &probe, &roots, mode, false) {
+            Ok(w) => w,
+            Err(why) => {
+                *tally.skipped.entry(why).or_default() += 1;
+                continue;
+            }
         };
-        let f = eval(&material, &probe, all_float);
-        let d = eval(&material, &probe, declared);
-        let comps = |v: &[Ev], h: Handle| v[h.index()].as_slice().to_vec();
-        if rounding_points == 0 {
-            tally.checked += 1;
-            tally.exact += 1;
-            for &h in &roots {
-                if comps(&f, h) != comps(&d, h) && !comps(&f, h).iter().any(|x| x.is_nan()) {
-                    tally.failures.push(format!(
-                        "no half values, yet declared {:?} != all-float {:?}\n{text}",
-                        comps(&d, h),
-                        comps(&f, h)
-                    ));
-                }
-            }
-            continue;
-        }
-        let half_values: Vec<f64> = (0..module.exprs.len())
-            .filter(|&i| live[i] && is_half(i))
-            .flat_map(|i| f[i].as_slice().to_vec())
+        let (m, p) = match wrong {
+            Some(k) => generator::scaled_constants(&material, &probe, k),
+            None => (material.clone(), probe.clone()),
+        };
+        let emulation = Emulation::of(mode.0, mode.1);
+        let values = matgraph_reference::probe_values(&m, &p, &[], emulation).expect("probe");
+        let got: Vec<f64> = roots
+            .iter()
+            .flat_map(|h| values[h.index()].as_slice().to_vec())
             .collect();
-        if half_values
-            .iter()
-            .any(|x| !x.is_finite() || x.abs() > 65504.0)
-        {
-            *tally.skipped.entry("beyond f16 range").or_default() += 1;
-            continue;
-        }
-        // Below f16's smallest normal number the rounding error is absolute (up to 2^-25, a
-        // subnormal or zero), not u relative, and the relative leaf perturbations cannot
-        // measure what that does downstream: a value of 1e-10 that becomes 0 in half can cross
-        // a discontinuity at 0, such as 0^n (0 for n > 0, 1 at n = 0).
-        if half_values
-            .iter()
-            .any(|x| *x != 0.0 && x.abs() < F16_MIN_NORMAL)
-        {
-            *tally.skipped.entry("below f16 normal range").or_default() += 1;
-            continue;
-        }
-        let m_half = half_values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        let perturbations: Vec<Vec<Ev>> = [&(|_| 1.0) as &dyn Fn(usize) -> f64, &|_| -1.0, &|k| {
-            if k % 2 == 0 { 1.0 } else { -1.0 }
-        }]
-        .iter()
-        .map(|s| {
-            let (m, p) = perturbed(&material, &probe, *s);
-            eval(&m, &p, all_float)
-        })
-        .collect();
-        let mut skip = None;
-        let mut worst: Option<String> = None;
-        'roots: for &h in &roots {
-            let (fv, dv) = (comps(&f, h), comps(&d, h));
-            for c in 0..fv.len() {
-                let (x, y) = (fv[c], dv[c]);
-                if !x.is_finite() || !y.is_finite() {
-                    skip = Some("non-finite");
-                    break 'roots;
-                }
-                let delta = perturbations
-                    .iter()
-                    .map(|p| (p[h.index()].as_slice()[c] - x).abs())
-                    .fold(0.0f64, f64::max);
-                let scale = x.abs().max(1.0);
-                if delta.is_nan() || delta > 0.01 * scale {
-                    skip = Some("ill-conditioned");
-                    break 'roots;
-                }
-                let tol = U16 * (rounding_points + 1) as f64 * scale.max(m_half) + 4.0 * delta;
-                tally.worst_ratio = tally.worst_ratio.max((y - x).abs() / tol);
-                if (y - x).abs() > tol && worst.is_none() {
-                    worst = Some(format!(
-                        "root {h:?}[{c}]: declared {y}, all-float {x}, |diff| {:e} > bound {tol:e} \
-                         ({rounding_points} rounding points, largest half value {m_half}, \
-                         perturbation change {delta:e}); probe {probe:?}",
-                        (y - x).abs()
-                    ));
-                }
-            }
-        }
-        match skip {
-            Some(reason) => *tally.skipped.entry(reason).or_default() += 1,
-            None => {
-                tally.checked += 1;
-                if let Some(w) = worst {
-                    tally.failures.push(format!("{w}\n{text}"));
-                }
-            }
+        tally.checked += 1;
+        let ratio = tally.worst_ratio.entry(mode_name(mode)).or_default();
+        *ratio = ratio.max(want.share(&got));
+        if let Some(miss) = want.first_miss(&got) {
+            tally.failures.push(format!(
+                "{}: {miss}; probe {probe:?}\n{text}",
+                mode_name(mode)
+            ));
         }
     }
 }
 
 #[test]
-fn declared_and_all_float_agree_within_f16_error() {
-    let n = cases().min(300);
+fn every_mode_agrees_with_the_exact_reference_within_its_bound() {
+    let n = cases().min(200);
     let mut runner = TestRunner::deterministic();
     let strategy = plan();
     let mut tally = OracleTally::default();
     for _ in 0..n {
-        let plan = strategy.new_tree(&mut runner).unwrap().current();
-        oracle(
-            &document(&plan),
-            Emulation::of(Precision::Declared, true),
-            &mut tally,
-        );
+        let text = document(&strategy.new_tree(&mut runner).unwrap().current());
+        for mode in generator::MODES {
+            oracle_mode(&text, None, mode, &mut tally);
+        }
     }
     let skipped: usize = tally.skipped.values().sum();
     println!(
-        "oracle: {} points checked ({} exact, without half values), {skipped} skipped {:?}, {} \
-         failures; the largest difference used {:.1}% of its bound",
+        "oracle: {} points checked, {skipped} skipped {:?}, {} failures; the largest \
+         difference used of its bound, per mode: {:?}",
         tally.checked,
-        tally.exact,
         tally.skipped,
         tally.failures.len(),
-        tally.worst_ratio * 100.0
+        tally.worst_ratio
     );
     assert!(
         tally.failures.is_empty(),
-        "{} points disagree beyond f16 error; the first:\n{}",
+        "{} points disagree with the exact value beyond their mode's bound; the first:\n{}",
         tally.failures.len(),
         tally.failures[0]
     );
     assert!(
-        tally.checked - tally.exact >= n as usize / 2,
-        "too few points with half values checked: {tally:?}"
+        tally.checked >= n as usize * 4,
+        "too few points checked: {tally:?}"
     );
     assert!(
-        skipped * 2 <= tally.checked,
-        "too many points skipped: {:?} for {} checked",
+        skipped <= tally.checked,
+        "more points skipped than checked: {:?} for {} checked",
         tally.skipped,
         tally.checked
     );
 }
 
-/// The oracle can fail: strict mode clamps fixed values to [-2, 2], which is no rounding error.
+/// The oracle can fail: the same graphs with every float constant 5% off fail in every mode.
 #[test]
-fn the_oracle_catches_a_semantic_difference() {
-    let doc = r#"{"matgraph":1,"properties":{"k":{"type":"fixed","default":1.5}},"nodes":{
-        "m":{"op":"multiply","in":{"a":"@k","b":3}},
-        "out":{"op":"surface_output","lighting":"unlit","in":{"albedo":"m"}}}}"#;
-    let mut strict = OracleTally::default();
-    oracle(doc, Emulation::of(Precision::Strict, true), &mut strict);
-    assert_eq!(strict.checked, 2, "{strict:?}");
-    assert_eq!(strict.failures.len(), 2, "{strict:?}");
-    let mut declared = OracleTally::default();
-    oracle(doc, Emulation::of(Precision::Declared, true), &mut declared);
-    assert_eq!(declared.checked, 2, "{declared:?}");
-    assert!(declared.failures.is_empty(), "{declared:?}");
+fn the_oracle_catches_a_perturbed_value_in_every_mode() {
+    let mut runner = TestRunner::deterministic();
+    let strategy = plan();
+    let texts: Vec<String> = (0..40)
+        .map(|_| document(&strategy.new_tree(&mut runner).unwrap().current()))
+        .collect();
+    for mode in generator::MODES {
+        let mut tally = OracleTally::default();
+        for text in &texts {
+            oracle_mode(text, Some(0.05), mode, &mut tally);
+        }
+        assert!(
+            tally.failures.len() * 4 >= tally.checked,
+            "{}: only {} of {} points with 5% wrong constants fail",
+            mode_name(mode),
+            tally.failures.len(),
+            tally.checked
+        );
+    }
 }
 
 /// Found by the oracle ("random 877": a blinn_phong specular term of 1e-10 in half, made the
-/// exponent of phong's schlick pow): 1e-10 is 0 in f16, and 0^0 is 1 where all-float's
-/// 0^1.3e-8 is 0. Both evaluations are right for their values; the point is not one that f16
-/// error bounds can describe (f16 underflows below 2^-14), so the oracle skips it, and only it.
+/// exponent of phong's schlick pow): 1e-10 is 0 in f16, and 0^0 is 1 where the exact 0^1e-10 is
+/// 0. The point is not one that f16 error bounds can describe (f16 underflows below 2^-14), so
+/// the oracle skips it in the f16 modes, and only there.
 #[test]
 fn the_oracle_skips_values_below_f16_normal_range() {
     let doc = |h: &str| {
@@ -546,12 +459,9 @@ fn the_oracle_skips_values_below_f16_normal_range() {
             "out":{{"op":"surface_output","lighting":"unlit","in":{{"albedo":"p"}}}}}}}}"#
         )
     };
+    let f16_mode = (Precision::Declared, true);
     let mut tiny = OracleTally::default();
-    oracle(
-        &doc("1e-10"),
-        Emulation::of(Precision::Declared, true),
-        &mut tiny,
-    );
+    oracle_mode(&doc("1e-10"), None, f16_mode, &mut tiny);
     assert!(tiny.failures.is_empty(), "{tiny:?}");
     assert_eq!(tiny.checked, 0, "{tiny:?}");
     assert_eq!(
@@ -559,15 +469,37 @@ fn the_oracle_skips_values_below_f16_normal_range() {
         Some(&2),
         "{tiny:?}"
     );
-    // At a normal half exponent the same graph is checked (and agrees).
-    let mut normal = OracleTally::default();
-    oracle(
-        &doc("0.5"),
-        Emulation::of(Precision::Declared, true),
-        &mut normal,
+    // In f32 the same point is checked (and agrees), and so is a normal half exponent.
+    let mut f32_mode = OracleTally::default();
+    oracle_mode(
+        &doc("1e-10"),
+        None,
+        (Precision::AllFloat, false),
+        &mut f32_mode,
     );
+    assert_eq!(f32_mode.checked, 2, "{f32_mode:?}");
+    assert!(f32_mode.failures.is_empty(), "{f32_mode:?}");
+    let mut normal = OracleTally::default();
+    oracle_mode(&doc("0.5"), None, f16_mode, &mut normal);
     assert_eq!(normal.checked, 2, "{normal:?}");
     assert!(normal.failures.is_empty(), "{normal:?}");
+}
+
+/// The strict mode's clamp is no rounding: a fixed value outside [-2, 2] is skipped there, not
+/// held to fixed's steps; in the other modes it is checked.
+#[test]
+fn the_oracle_skips_fixed_values_the_strict_mode_clamps() {
+    let doc = r#"{"matgraph":1,"properties":{"k":{"type":"fixed","default":1.5}},"nodes":{
+        "m":{"op":"multiply","in":{"a":"@k","b":3}},
+        "out":{"op":"surface_output","lighting":"unlit","in":{"albedo":"m"}}}}"#;
+    let mut strict = OracleTally::default();
+    oracle_mode(doc, None, (Precision::Strict, true), &mut strict);
+    assert_eq!(strict.checked, 0, "{strict:?}");
+    assert_eq!(strict.skipped.get("fixed outside [-2, 2]"), Some(&2));
+    let mut declared = OracleTally::default();
+    oracle_mode(doc, None, (Precision::Declared, true), &mut declared);
+    assert_eq!(declared.checked, 2, "{declared:?}");
+    assert!(declared.failures.is_empty(), "{declared:?}");
 }
 
 // ---------------------------------------------------------------------------------------------

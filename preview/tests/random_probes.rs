@@ -1,17 +1,17 @@
 //! A sample of the random well-typed graphs of `codegen/tests/random_graphs.rs` (its generator,
 //! included with `#[path]`) runs as GPU probes: the surface colour and alpha of the generated
-//! WGSL in a one-pixel render (`Renderer::probe_color`), all-float, against the reference
-//! evaluator emulating f32 at the same point.
+//! WGSL in a one-pixel render (`Renderer::probe_points`), in every precision mode (declared,
+//! all-float, strict; with shader-f16 where the adapter has it), against the exact (f64) value
+//! of the graph at the same point, within the mode's bound (`generator::expected`: per live
+//! expression its precision's unit, f32 2^-24, f16 2^-11, fixed's half step 1/512, four units for
+//! the GPU's built-ins and 2^-11 absolute for sin and cos, which is what Vulkan allows; plus four
+//! times what perturbing every leaf by the mode's unit changes in the reference).
 //!
-//! The bound per component is 2e-3 * max(1, |value|) (about four f16 units: Vulkan allows sin
-//! and cos an absolute error of 2^-11 and other built-ins a few ulp, which lavapipe's
-//! approximations use), plus 4x the change that f16-sized perturbations of every leaf (inputs,
-//! property values, float literals) make in the reference. Points where those perturbations
-//! move the colour by more than 1% are ill-conditioned and skipped, as are non-finite points,
-//! points where a sin or cos argument lies beyond 1e4 (`huge_trig_argument`),
-//! graphs that take derivatives (zero at a reference point, real on the probe's triangle) and
-//! graphs without a surface output; skipped points are counted and may not outnumber the checked
-//! ones.
+//! Skipped, counted per mode, and never more than the checked points: graphs that take
+//! derivatives (zero at a reference point, real on the probe's triangle), graphs without a
+//! surface output, points where a sin or cos argument lies beyond 1e4 (`huge_trig_argument`),
+//! and the points the bound cannot describe (`generator::expected`: out of range, below a
+//! precision's normal range, a fixed value the strict mode clamps, ill-conditioned).
 //!
 //! Needs a GPU adapter (lavapipe: `apt-get install mesa-vulkan-drivers`).
 
@@ -19,19 +19,19 @@ mod common;
 #[path = "../../codegen/tests/generator/mod.rs"]
 mod generator;
 
-use generator::{document, oracle_probes, perturbed, plan};
+use generator::{document, oracle_probes, plan};
 use matgraph_codegen::{Options, Precision};
 use matgraph_graph::Material;
 use matgraph_graph::eval::Emulation;
 use matgraph_graph::ir::{Op, UnaryOp};
-use matgraph_preview::Renderer;
-use matgraph_reference::{Probe, probe_color, probe_values};
+use matgraph_preview::{Renderer, probe};
+use matgraph_reference::{Probe, probe_values};
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::TestRunner;
 use std::collections::BTreeMap;
 
-/// Graphs drawn (each at two probe points; one pipeline per point).
-const GRAPHS: usize = 64;
+/// Graphs drawn per mode (each at two probe points; one pipeline per graph and mode).
+const GRAPHS: usize = 48;
 
 fn uses_derivatives(m: &Material) -> bool {
     m.module().exprs.iter().any(|e| {
@@ -56,175 +56,200 @@ fn huge_trig_argument(m: &Material, probe: &Probe, emulation: Emulation) -> bool
     })
 }
 
-/// One probe point of one material: checked (the share of its bound the largest difference
-/// used, and the failure if any), or skipped with a reason.
-enum Point {
-    Checked(f64, Option<String>),
-    Skipped(&'static str),
+/// How the graphs fared in one mode.
+#[derive(Default, Debug)]
+struct Tally {
+    checked: usize,
+    varying: usize,
+    skipped: BTreeMap<&'static str, usize>,
+    failures: Vec<String>,
+    /// The largest share of its bound a difference used.
+    worst: f64,
 }
 
-/// The GPU (compiled with `options`) against the reference emulating `reference` at `probe`.
-fn check_point(
+/// The generated WGSL of `m` in `mode` on the GPU at every probe point against the exact value
+/// within the mode's bound (`generator::expected`); `wrong`: the GPU renders the material with
+/// every float constant off by that factor instead (the can-fail control).
+fn check_mode(
     r: &mut Renderer,
+    text: &str,
     m: &Material,
-    options: &Options,
-    probe: &Probe,
-    reference: Emulation,
-) -> Point {
-    let want = probe_color(m, probe, reference).expect("reference probe");
-    if want.iter().any(|x| !x.is_finite() || x.abs() > 1e30) {
-        return Point::Skipped("non-finite");
+    mode: (Precision, bool),
+    wrong: Option<f64>,
+    tally: &mut Tally,
+) {
+    let Some(surface) = m.roots().surface else {
+        *tally.skipped.entry("no surface output").or_default() += oracle_probes().len();
+        return;
+    };
+    if uses_derivatives(m) {
+        *tally.skipped.entry("derivatives").or_default() += oracle_probes().len();
+        return;
     }
-    let signs: [&dyn Fn(usize) -> f64; 3] = [&|_| 1.0, &|_| -1.0, &|k| {
-        if k % 2 == 0 { 1.0 } else { -1.0 }
-    }];
-    let mut delta = [0.0f64; 4];
-    for s in signs {
-        let (pm, pp) = perturbed(m, probe, s);
-        let v = probe_color(&pm, &pp, reference).expect("reference probe");
-        for c in 0..4 {
-            delta[c] = delta[c].max((v[c] - want[c]).abs());
+    let options = Options {
+        shader_f16: mode.1,
+        precision: mode.0,
+    };
+    let outputs = [surface.color, surface.alpha];
+    let mut points: Vec<(Probe, generator::Expected)> = Vec::new();
+    for probe in oracle_probes() {
+        if huge_trig_argument(m, &probe, Emulation::EXACT) {
+            *tally
+                .skipped
+                .entry("sin or cos of a huge argument")
+                .or_default() += 1;
+            continue;
+        }
+        match generator::expected(m, &probe, &outputs, mode, true) {
+            Ok(want) => points.push((probe, want)),
+            Err(why) => *tally.skipped.entry(why).or_default() += 1,
         }
     }
-    let scale = |x: f64| x.abs().max(1.0);
-    if (0..4).any(|c| delta[c].is_nan() || delta[c] > 0.01 * scale(want[c])) {
-        return Point::Skipped("ill-conditioned");
+    if points.is_empty() {
+        return;
     }
-    if huge_trig_argument(m, probe, reference) {
-        return Point::Skipped("sin or cos of a huge argument");
-    }
-    let got = r
-        .probe_color(m, options, probe)
-        .unwrap_or_else(|e| panic!("{e}"));
-    let mut worst = 0.0f64;
-    for c in 0..4 {
-        let tol = 2e-3 * scale(want[c]) + 4.0 * delta[c];
-        let d = (got[c] - want[c]).abs();
-        worst = worst.max(d / tol);
-        if d.is_nan() || d > tol {
-            return Point::Checked(
-                worst,
-                Some(format!(
-                    "component {c}: gpu {got:?}, reference {want:?} (bound {tol:e}); probe \
-                     {probe:?}"
-                )),
-            );
+    let (rendered, probes): (Material, Vec<Probe>) = match wrong {
+        Some(k) => {
+            let probes = points
+                .iter()
+                .map(|(p, _)| generator::scaled_constants(m, p, k).1)
+                .collect();
+            (generator::scaled_constants(m, &points[0].0, k).0, probes)
+        }
+        None => (m.clone(), points.iter().map(|(p, _)| p.clone()).collect()),
+    };
+    let gpu = r
+        .probe_points(&rendered, &options, &probes, probe::Target::Color)
+        .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    for ((probe, want), got) in points.iter().zip(&gpu) {
+        tally.checked += 1;
+        if m.module().literal(surface.color).is_none() {
+            tally.varying += 1;
+        }
+        tally.worst = tally.worst.max(want.share(got));
+        if let Some(miss) = want.first_miss(got) {
+            tally
+                .failures
+                .push(format!("{miss}; probe {probe:?}\n{text}"));
         }
     }
-    Point::Checked(worst, None)
+}
+
+fn mode_name((precision, f16): (Precision, bool)) -> String {
+    format!("{precision:?}{}", if f16 { " f16" } else { "" })
+}
+
+/// The modes this adapter runs: the shader-f16 ones only where it has shader-f16.
+fn modes(r: &Renderer) -> Vec<(Precision, bool)> {
+    let f16 = r.shader_f16();
+    generator::MODES
+        .into_iter()
+        .filter(|m| f16 || !m.1)
+        .collect()
 }
 
 #[test]
-fn random_graphs_on_the_gpu_agree_with_the_reference() {
+fn random_graphs_on_the_gpu_agree_with_the_exact_value_in_every_mode() {
     let Some(mut r) = common::renderer() else {
         return;
     };
-    let options = Options {
-        shader_f16: false,
-        precision: Precision::AllFloat,
-    };
-    let emulation = Emulation::of(Precision::AllFloat, false);
+    let modes = modes(&r);
     let mut runner = TestRunner::deterministic();
     let strategy = plan();
-    let (mut checked, mut varying) = (0, 0);
-    let mut skipped: BTreeMap<&str, usize> = BTreeMap::new();
-    let mut failures = Vec::new();
-    let mut worst = 0.0f64;
-    let points = oracle_probes().len();
-    // GRAPHS graphs, and more (up to twice as many) while fewer than GRAPHS points were checked:
-    // the catalog's settings shape the deterministic stream, so a catalog change (a new setting
-    // value) can leave a fixed number of graphs a few points short.
-    let mut drawn = 0;
-    // Graphs the compiler rejects (the generator draws settings blindly: a textured term with
-    // `"evaluate": "vertex"` is E0206) have no points to probe: counted apart from the skips.
-    let mut rejected = 0;
-    while drawn < GRAPHS || (checked < GRAPHS && drawn < 2 * GRAPHS) {
+    let mut tallies: BTreeMap<String, Tally> = BTreeMap::new();
+    // GRAPHS graphs, and more (up to twice as many) while fewer than GRAPHS points were checked
+    // in a mode: the catalog's settings shape the deterministic stream, so a catalog change (a
+    // new setting value) can leave a fixed number of graphs a few points short.
+    let (mut drawn, mut rejected) = (0, 0);
+    let fewest = |t: &BTreeMap<String, Tally>| {
+        modes
+            .iter()
+            .map(|m| t.get(&mode_name(*m)).map_or(0, |t| t.checked))
+            .min()
+            .unwrap_or(0)
+    };
+    while drawn < GRAPHS || (fewest(&tallies) < GRAPHS && drawn < 2 * GRAPHS) {
         drawn += 1;
         let text = document(&strategy.new_tree(&mut runner).unwrap().current());
-        let (built, _) = matgraph_codegen::build(&text, &options);
-        let Some((m, _)) = built else {
+        // Graphs the compiler rejects (the generator draws settings blindly: a textured term
+        // with `"evaluate": "vertex"` is E0206) have no points to probe.
+        let (Some(m), _) = matgraph_graph::compile(&text) else {
             rejected += 1;
             continue;
         };
-        let Some(surface) = m.roots().surface else {
-            *skipped.entry("no surface output").or_default() += points;
-            continue;
-        };
-        if uses_derivatives(&m) {
-            *skipped.entry("derivatives").or_default() += points;
-            continue;
-        }
-        for probe in oracle_probes() {
-            match check_point(&mut r, &m, &options, &probe, emulation) {
-                Point::Skipped(why) => *skipped.entry(why).or_default() += 1,
-                Point::Checked(ratio, failure) => {
-                    checked += 1;
-                    // Not a folded constant: the colour depends on the point.
-                    if m.module().literal(surface.color).is_none() {
-                        varying += 1;
-                    }
-                    worst = worst.max(ratio);
-                    if let Some(f) = failure {
-                        failures.push(format!("{f}\n{text}"));
-                    }
-                }
-            }
+        for &mode in &modes {
+            let tally = tallies.entry(mode_name(mode)).or_default();
+            check_mode(&mut r, &text, &m, mode, None, tally);
         }
     }
-    let skips: usize = skipped.values().sum();
-    eprintln!(
-        "{checked} GPU probe points checked ({varying} with a colour that is no constant), \
-         {skips} skipped {skipped:?}, {rejected} of {drawn} graphs rejected; the largest \
-         difference used {:.3}% of its bound",
-        worst * 100.0
-    );
+    for (mode, t) in &tallies {
+        eprintln!(
+            "{mode}: {} GPU probe points checked ({} with a colour that is no constant), \
+             skipped {:?}; the largest difference used {:.1}% of its bound",
+            t.checked,
+            t.varying,
+            t.skipped,
+            t.worst * 100.0
+        );
+    }
+    eprintln!("{rejected} of {drawn} graphs rejected");
     assert!(
         rejected * 3 <= drawn,
         "{rejected} of {drawn} graphs rejected: the generator has drifted from the catalog"
     );
-    assert!(
-        failures.is_empty(),
-        "{} probes disagree; the first:\n{}",
-        failures.len(),
-        failures[0]
-    );
-    assert!(checked >= GRAPHS, "only {checked} probes checked");
-    assert!(
-        varying * 2 >= checked,
-        "too few non-constant colours: {varying}"
-    );
-    assert!(
-        skips <= checked,
-        "more points skipped than checked: {skipped:?}"
-    );
+    for (mode, t) in &tallies {
+        assert!(
+            t.failures.is_empty(),
+            "{mode}: {} probes disagree with the exact value; the first:\n{}",
+            t.failures.len(),
+            t.failures[0]
+        );
+        assert!(
+            t.checked >= GRAPHS,
+            "{mode}: only {} probes checked",
+            t.checked
+        );
+        assert!(
+            t.varying * 2 >= t.checked,
+            "{mode}: too few non-constant colours: {}",
+            t.varying
+        );
+        let skips: usize = t.skipped.values().sum();
+        assert!(
+            skips <= t.checked,
+            "{mode}: more points skipped than checked: {:?}",
+            t.skipped
+        );
+    }
 }
 
-/// The comparison can fail: strict mode clamps fixed values to [-2, 2], the all-float GPU does not.
+/// The comparison can fail: the GPU rendering the graphs with every float constant 5% off is
+/// caught in every mode, against the exact value of the graphs as written.
 #[test]
-fn the_gpu_probe_comparison_catches_a_semantic_difference() {
+fn the_gpu_comparison_catches_a_perturbed_value_in_every_mode() {
     let Some(mut r) = common::renderer() else {
         return;
     };
-    let options = Options {
-        shader_f16: false,
-        precision: Precision::AllFloat,
-    };
-    let doc = r#"{"matgraph":1,"properties":{"k":{"type":"fixed","default":1.5}},"nodes":{
-        "m":{"op":"multiply","in":{"a":"@k","b":3}},
-        "out":{"op":"surface_output","lighting":"unlit","in":{"albedo":"m"}}}}"#;
-    let (built, d) = matgraph_codegen::build(doc, &options);
-    let m = built
-        .unwrap_or_else(|| panic!("{}", d.render("test.json", doc)))
-        .0;
-    let probe = &oracle_probes()[0];
-    let strict = Emulation::of(Precision::Strict, false);
-    assert!(matches!(
-        check_point(&mut r, &m, &options, probe, strict),
-        Point::Checked(_, Some(_))
-    ));
-    let all_float = Emulation::of(Precision::AllFloat, false);
-    assert!(matches!(
-        check_point(&mut r, &m, &options, probe, all_float),
-        Point::Checked(_, None)
-    ));
+    let mut runner = TestRunner::deterministic();
+    let strategy = plan();
+    let materials: Vec<(String, Material)> = (0..16)
+        .filter_map(|_| {
+            let text = document(&strategy.new_tree(&mut runner).unwrap().current());
+            let (m, _) = matgraph_graph::compile(&text);
+            m.map(|m| (text, m))
+        })
+        .collect();
+    for mode in modes(&r) {
+        let mut tally = Tally::default();
+        for (text, m) in &materials {
+            check_mode(&mut r, text, m, mode, Some(0.05), &mut tally);
+        }
+        assert!(
+            tally.failures.len() * 4 >= tally.checked && tally.checked > 0,
+            "{}: only {} of {} points with 5% wrong constants fail",
+            mode_name(mode),
+            tally.failures.len(),
+            tally.checked
+        );
+    }
 }

@@ -12,7 +12,8 @@
 use matgraph_graph::catalog::{
     self, NodeDef, OutputKind, OutputType, PortDefault, PortType, SettingKind,
 };
-use matgraph_graph::{Elem, Material, Type};
+use matgraph_graph::eval::{Emulation, Precision};
+use matgraph_graph::{Elem, Handle, Material, Type};
 use matgraph_reference::Probe;
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -1344,9 +1345,19 @@ pub fn perturbed(
     probe: &Probe,
     sign: &dyn Fn(usize) -> f64,
 ) -> (Material, Probe) {
+    perturbed_by(material, probe, sign, U16)
+}
+
+/// The material and probe with every leaf scaled by 1 + sign(k) * `eps`.
+pub fn perturbed_by(
+    material: &Material,
+    probe: &Probe,
+    sign: &dyn Fn(usize) -> f64,
+    eps: f64,
+) -> (Material, Probe) {
     let mut k = 0;
     let mut f = |x: &mut f64| {
-        *x *= 1.0 + sign(k) * U16;
+        *x *= 1.0 + sign(k) * eps;
         k += 1;
     };
     let m = material.with_constants(|ty, v| {
@@ -1379,6 +1390,232 @@ pub fn perturbed(
             let mut v = prop.default.clone();
             v.iter_mut().for_each(&mut f);
             p.properties.push((prop.name.clone(), v));
+        }
+    }
+    (m, p)
+}
+
+// ---------------------------------------------------------------------------------------------
+// What a value computed in a precision mode may be off by, against the exact (f64) value.
+//
+// Per mode each live expression rounds in its precision: f32 (unit roundoff 2^-24) for float,
+// and for half and fixed as declared with shader-f16 f16 (2^-11), without it f32; all-float
+// makes everything f32; strict rounds fixed to steps of 1/256 (half a step, 1/512, absolute:
+// fixed values are within [-2, 2]). To first order the output is off by at most the sum of
+// those units times the largest magnitude among the rounded values (and the output's), for
+// well-conditioned operations, plus what the graph's conditioning amplifies: measured, not
+// guessed, as the change of the exact output when every leaf (inputs, property values, float
+// literals) is perturbed by the mode's largest unit (+, -, alternating), four times over. On
+// the GPU every built-in may be a few ulps off (4 units per operation) and Vulkan bounds sin
+// and cos by 2^-11 absolute only. Points the first-order bound cannot describe are skipped with
+// a reason: a non-finite or out-of-range value, a value below its precision's normal range
+// (f16 2^-14, f32 2^-126) or under fixed's step, a fixed value outside [-2, 2] (the strict
+// clamp is a semantic change, not rounding), or an output that the leaf perturbations move by
+// more than 1% (a discontinuity at its threshold, catastrophic cancellation).
+
+/// The precision modes (precision, shader-f16); all-float ignores shader-f16.
+pub const MODES: [(Precision, bool); 5] = [
+    (Precision::Declared, false),
+    (Precision::Declared, true),
+    (Precision::AllFloat, false),
+    (Precision::Strict, false),
+    (Precision::Strict, true),
+];
+
+/// The unit roundoff of f32 (2^-24).
+pub const U32: f64 = 1.0 / 16_777_216.0;
+/// Half a step of the strict mode's fixed (steps of 1/256).
+pub const FIXED_HALF_STEP: f64 = 1.0 / 512.0;
+const F32_MIN_NORMAL: f64 = f32::MIN_POSITIVE as f64;
+const F16_NORMAL: f64 = 6.103515625e-5;
+
+/// How one element kind rounds in a mode.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Rounding {
+    Exact,
+    F32,
+    F16,
+    Fixed,
+}
+
+pub fn rounding_of(elem: Elem, precision: Precision, f16: bool) -> Rounding {
+    let half = if f16 && precision != Precision::AllFloat {
+        Rounding::F16
+    } else {
+        Rounding::F32
+    };
+    match elem {
+        Elem::Int | Elem::Bool => Rounding::Exact,
+        Elem::Float => Rounding::F32,
+        Elem::Half => half,
+        Elem::Fixed if precision == Precision::Strict => Rounding::Fixed,
+        Elem::Fixed => half,
+    }
+}
+
+/// The exact value of each compared component and how far a value of the mode may be from it.
+#[derive(Clone, Debug)]
+pub struct Expected {
+    pub exact: Vec<f64>,
+    pub tolerance: Vec<f64>,
+}
+
+impl Expected {
+    /// The first component of `got` beyond its tolerance (a NaN is beyond every tolerance).
+    pub fn first_miss(&self, got: &[f64]) -> Option<String> {
+        if got.len() != self.exact.len() {
+            return Some(format!(
+                "{} components, expected {}",
+                got.len(),
+                self.exact.len()
+            ));
+        }
+        (0..got.len()).find_map(|c| {
+            let d = (got[c] - self.exact[c]).abs();
+            (d.is_nan() || d > self.tolerance[c]).then(|| {
+                format!(
+                    "component {c}: {} against the exact {}, {d:e} off (bound {:e})",
+                    got[c], self.exact[c], self.tolerance[c]
+                )
+            })
+        })
+    }
+
+    /// The largest share of its tolerance that `got` uses.
+    pub fn share(&self, got: &[f64]) -> f64 {
+        (0..got.len().min(self.exact.len()))
+            .map(|c| (got[c] - self.exact[c]).abs() / self.tolerance[c])
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The values of `outputs` (the components of these expressions, concatenated) at `probe`.
+fn components(values: &[matgraph_graph::eval::Value], outputs: &[Handle]) -> Vec<f64> {
+    outputs
+        .iter()
+        .flat_map(|h| values[h.index()].as_slice().to_vec())
+        .collect()
+}
+
+/// The exact value of `outputs` at `probe` and the bound of the mode (`gpu`: the GPU's
+/// built-ins are a few ulps off and its sin and cos 2^-11), or why the point is skipped.
+pub fn expected(
+    material: &Material,
+    probe: &Probe,
+    outputs: &[Handle],
+    (precision, f16): (Precision, bool),
+    gpu: bool,
+) -> Result<Expected, &'static str> {
+    let eval = |m: &Material, p: &Probe| {
+        matgraph_reference::probe_values(m, p, &[], Emulation::EXACT).expect("probe")
+    };
+    let values = eval(material, probe);
+    let module = material.module();
+    let live = module.reachable(outputs.iter().copied());
+    let exact = components(&values, outputs);
+    if exact.iter().any(|x| !x.is_finite()) {
+        return Err("non-finite");
+    }
+    // A guard's floor (rsqrt of the smallest normal f32 is 9.2e18) makes such values: how the
+    // floor's argument rounds is no leaf's relative perturbation.
+    if exact.iter().any(|x| x.abs() > 1e15) {
+        return Err("beyond 1e15 (a guard's floor)");
+    }
+    let ops = if gpu { 4.0 } else { 1.0 };
+    let (mut units, mut largest, mut leaf) = (0.0f64, 0.0f64, 0.0f64);
+    for (i, e) in module.exprs.iter().enumerate() {
+        let Some(elem) = e.ty.elem() else { continue };
+        if !live[i] {
+            continue;
+        }
+        let v = values[i].as_slice();
+        let magnitude = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let unit = match rounding_of(elem, precision, f16) {
+            Rounding::Exact => continue,
+            Rounding::F32 => {
+                if v.iter().any(|x| *x != 0.0 && x.abs() < F32_MIN_NORMAL) {
+                    return Err("below f32 normal range");
+                }
+                if !magnitude.is_finite() || magnitude > 1e30 {
+                    return Err("beyond f32 range");
+                }
+                ops * U32
+            }
+            Rounding::F16 => {
+                // Below 2^-14 f16 rounds absolutely and can cross a discontinuity at 0 (0^n),
+                // which relative leaf perturbations never reach.
+                if v.iter().any(|x| *x != 0.0 && x.abs() < F16_NORMAL) {
+                    return Err("below f16 normal range");
+                }
+                if !magnitude.is_finite() || magnitude > 65504.0 {
+                    return Err("beyond f16 range");
+                }
+                ops * U16
+            }
+            Rounding::Fixed => {
+                if magnitude > 2.0 {
+                    return Err("fixed outside [-2, 2]");
+                }
+                if v.iter().any(|x| *x != 0.0 && x.abs() < 1.0 / 256.0) {
+                    return Err("below fixed's step");
+                }
+                FIXED_HALF_STEP
+            }
+        };
+        let trig = matches!(
+            e.op,
+            matgraph_graph::ir::Op::Unary(
+                matgraph_graph::ir::UnaryOp::Sin | matgraph_graph::ir::UnaryOp::Cos,
+                _
+            )
+        );
+        let unit = if gpu && trig {
+            unit.max(1.0 / 2048.0)
+        } else {
+            unit
+        };
+        units += unit;
+        largest = largest.max(magnitude);
+        leaf = leaf.max(unit);
+    }
+    let signs: [&dyn Fn(usize) -> f64; 3] = [&|_| 1.0, &|_| -1.0, &|k| {
+        if k % 2 == 0 { 1.0 } else { -1.0 }
+    }];
+    let mut delta = vec![0.0f64; exact.len()];
+    for s in signs {
+        let (pm, pp) = perturbed_by(material, probe, s, leaf);
+        let v = components(&eval(&pm, &pp), outputs);
+        for c in 0..exact.len() {
+            delta[c] = delta[c].max((v[c] - exact[c]).abs());
+        }
+    }
+    let mut tolerance = Vec::with_capacity(exact.len());
+    for c in 0..exact.len() {
+        let scale = exact[c].abs().max(1.0);
+        if delta[c].is_nan() || delta[c] > 0.01 * scale {
+            return Err("ill-conditioned");
+        }
+        // The output's own rounding counts once more.
+        tolerance.push((units + leaf) * scale.max(largest) + 4.0 * delta[c]);
+    }
+    Ok(Expected { exact, tolerance })
+}
+
+/// The material with every float literal and property default scaled by `1 + k` (a wrong
+/// value for the can-fail controls), the probe's property values following.
+pub fn scaled_constants(material: &Material, probe: &Probe, k: f64) -> (Material, Probe) {
+    let m = material.with_constants(|ty, v| {
+        if ty.elem().is_some_and(Elem::is_float) {
+            v.iter_mut().for_each(|x| *x *= 1.0 + k);
+        }
+    });
+    let mut p = probe.clone();
+    for prop in material.properties() {
+        if prop.value_type().elem().is_some_and(Elem::is_float) {
+            p.properties.push((
+                prop.name.clone(),
+                prop.default.iter().map(|x| x * (1.0 + k)).collect(),
+            ));
         }
     }
     (m, p)
