@@ -157,8 +157,8 @@ fn random_graphs_on_the_gpu_agree_with_the_exact_value_in_every_mode() {
     let mut runner = TestRunner::deterministic();
     let strategy = plan();
     let mut tallies: BTreeMap<String, Tally> = BTreeMap::new();
-    // GRAPHS graphs, and more (up to twice as many) while fewer than GRAPHS points were checked
-    // in a mode: the catalog's settings shape the deterministic stream, so a catalog change (a
+    // GRAPHS graphs, and more (up to twice as many) while fewer than 40 points were checked in
+    // a mode: the catalog's settings shape the deterministic stream, so a catalog change (a
     // new setting value) can leave a fixed number of graphs a few points short.
     let (mut drawn, mut rejected) = (0, 0);
     let fewest = |t: &BTreeMap<String, Tally>| {
@@ -168,7 +168,7 @@ fn random_graphs_on_the_gpu_agree_with_the_exact_value_in_every_mode() {
             .min()
             .unwrap_or(0)
     };
-    while drawn < GRAPHS || (fewest(&tallies) < GRAPHS && drawn < 2 * GRAPHS) {
+    while drawn < GRAPHS || (fewest(&tallies) < 40 && drawn < 2 * GRAPHS) {
         drawn += 1;
         let text = document(&strategy.new_tree(&mut runner).unwrap().current());
         // Graphs the compiler rejects (the generator draws settings blindly: a textured term
@@ -204,17 +204,26 @@ fn random_graphs_on_the_gpu_agree_with_the_exact_value_in_every_mode() {
             t.failures.len(),
             t.failures[0]
         );
-        assert!(
-            t.checked >= GRAPHS,
-            "{mode}: only {} probes checked",
-            t.checked
-        );
+        // The strict modes skip the graphs whose fixed values leave [-2, 2].
+        assert!(t.checked >= 40, "{mode}: only {} probes checked", t.checked);
         assert!(
             t.varying * 2 >= t.checked,
             "{mode}: too few non-constant colours: {}",
             t.varying
         );
-        let skips: usize = t.skipped.values().sum();
+        // Points the bound cannot describe; whole graphs (derivatives, no surface) and the
+        // strict clamp (a change of value by design, not rounding) apart.
+        let skips: usize = t
+            .skipped
+            .iter()
+            .filter(|(why, _)| {
+                !matches!(
+                    **why,
+                    "derivatives" | "no surface output" | "fixed outside [-2, 2]"
+                )
+            })
+            .map(|(_, n)| n)
+            .sum();
         assert!(
             skips <= t.checked,
             "{mode}: more points skipped than checked: {:?}",

@@ -1212,11 +1212,13 @@ fn lighting_cases() -> Vec<Case> {
             &scale(cmul(p.light_color, ks), s),
         )
     };
+    // `, "method": "blinn"` as a name's `, method blinn`.
+    let label = |settings: &str| settings.replace(['"', ':'], "");
     let unit_lv = r#""k_specular": "k.xxx", "normal": [0, 0, 1], "light_dir": [0, 0, 1],
         "view_dir": [0, 0, 1], "light_color": [1, 1, 1], "shininess": 17.5"#;
     let per_vertex = |op: &str, settings: &str, inputs: &str| {
         case(
-            &format!("{op}{settings} evaluated per vertex, inside a triangle"),
+            &format!("{op}{} evaluated per vertex, inside a triangle", label(settings)),
             &format!(
                 r#""p": {{ "op": "position", "space": "object" }},
                 "len": {{ "op": "length", "in": {{ "in": "p" }} }},
@@ -1238,7 +1240,7 @@ fn lighting_cases() -> Vec<Case> {
         let nh = dot(n, [1e-20 * 2f64.powi(63), 0.0, 0.0]);
         assert!(nh > 0.01, "N.H = {nh}");
         case(
-            &format!("{op}{method} normalize rsqrt, H below the floor"),
+            &format!("{op}{} normalize rsqrt, H below the floor", label(method)),
             &format!(
                 r#""t": {{ "op": "{op}"{method}, "normalize": "rsqrt", "in": {{ "light_dir": [0, 0, 1],
                   "view_dir": [1e-20, 0, -1], "light_color": [1, 1, 1], "shininess": {shininess} }} }}"#
