@@ -22,7 +22,8 @@ fn codegen(text: &str, opts: &Options) -> String {
     let Some(m) = material else {
         panic!("the material does not compile: {:?}", diags.0.first());
     };
-    match matgraph_codegen::wgsl::Writer::new(&m, opts).write() {
+    let plan = matgraph_codegen::plan::plan(&m, opts);
+    match matgraph_codegen::wgsl::Writer::new(&m, opts, &plan).write() {
         Ok(e) => e.wgsl,
         Err(e) => panic!("emission failed: {}", e.message),
     }
@@ -30,11 +31,8 @@ fn codegen(text: &str, opts: &Options) -> String {
 
 /// What `generate` validates: the module built from the IR.
 fn validate(m: &matgraph_graph::Material, opts: &Options) {
-    let e = matgraph_codegen::wgsl::Writer::new(m, opts)
-        .write()
-        .ok()
-        .expect("emission");
-    let module = matgraph_codegen::naga_module::build(m, opts, &e.layout, &e.interface);
+    let plan = matgraph_codegen::plan::plan(m, opts);
+    let module = matgraph_codegen::naga_module::build(m, opts, &plan);
     if let Err(e) = matgraph_codegen::validate_module(&module, false) {
         panic!("invalid module: {e:?}");
     }
@@ -126,12 +124,12 @@ fn bench_stages(c: &mut Criterion) {
             let doc = doc.expect("a document");
             let (material, _) = matgraph_graph::check::check(&doc);
             let material = material.expect("a material");
-            let e = matgraph_codegen::wgsl::Writer::new(&material, &opts)
+            let plan = matgraph_codegen::plan::plan(&material, &opts);
+            let e = matgraph_codegen::wgsl::Writer::new(&material, &opts, &plan)
                 .write()
                 .ok()
                 .expect("emission");
-            let module =
-                matgraph_codegen::naga_module::build(&material, &opts, &e.layout, &e.interface);
+            let module = matgraph_codegen::naga_module::build(&material, &opts, &plan);
             let parsed = naga::front::wgsl::parse_str(&e.wgsl).expect("WGSL parses");
             g.bench_function(id("format_parse"), |b| {
                 b.iter(|| matgraph_graph::format::parse(black_box(&text)))
@@ -141,21 +139,14 @@ fn bench_stages(c: &mut Criterion) {
             });
             g.bench_function(id("write"), |b| {
                 b.iter(|| {
-                    matgraph_codegen::wgsl::Writer::new(black_box(&material), &opts)
+                    matgraph_codegen::wgsl::Writer::new(black_box(&material), &opts, &plan)
                         .write()
                         .ok()
                         .unwrap()
                 })
             });
             g.bench_function(id("naga_build"), |b| {
-                b.iter(|| {
-                    matgraph_codegen::naga_module::build(
-                        black_box(&material),
-                        &opts,
-                        &e.layout,
-                        &e.interface,
-                    )
-                })
+                b.iter(|| matgraph_codegen::naga_module::build(black_box(&material), &opts, &plan))
             });
             g.bench_function(id("naga_validate"), |b| {
                 b.iter(|| matgraph_codegen::validate_module(black_box(&module), false).unwrap())

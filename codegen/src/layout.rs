@@ -2,6 +2,7 @@
 //! report (spec sections 4 and 8).
 
 use crate::names;
+use crate::plan::wgsl_type;
 use matgraph_graph::{Elem, Material, PropertyType, Type};
 use serde_json::{Value, json};
 
@@ -11,8 +12,8 @@ pub struct Member {
     /// Index into `Material::properties`.
     pub property: usize,
     pub name: String,
-    /// The WGSL type stored (half and fixed are stored as f32).
-    pub wgsl: String,
+    /// The type stored: f32 or i32 elements (half and fixed are stored as f32).
+    pub ty: Type,
     pub offset: u32,
     pub size: u32,
     pub align: u32,
@@ -46,20 +47,23 @@ pub fn stored_type(p: &matgraph_graph::PropertyDecl) -> Type {
     }
 }
 
-fn size_align(t: Type) -> (u32, u32, String) {
-    let s = if t.elem() == Some(Elem::Int) {
-        "i32"
-    } else {
-        "f32"
-    };
+/// Size and alignment by WGSL's uniform rules.
+fn size_align(t: Type) -> (u32, u32) {
     match t {
-        Type::Vector { width: 1, .. } => (4, 4, s.to_owned()),
-        Type::Vector { width: 2, .. } => (8, 8, format!("vec2<{s}>")),
-        Type::Vector { width: 3, .. } => (12, 16, format!("vec3<{s}>")),
-        Type::Vector { .. } => (16, 16, format!("vec4<{s}>")),
+        Type::Vector { width: 1, .. } => (4, 4),
+        Type::Vector { width: 2, .. } => (8, 8),
+        Type::Vector { width: 3, .. } => (12, 16),
+        Type::Vector { .. } => (16, 16),
         // float4x4 is the only matrix property type: four vec4 columns.
-        Type::Matrix { .. } => (64, 16, "mat4x4<f32>".to_owned()),
-        _ => (0, 1, String::new()),
+        Type::Matrix { .. } => (64, 16),
+        Type::Texture2d | Type::TextureCube => (0, 1),
+    }
+}
+
+impl Member {
+    /// The stored type's WGSL spelling (the report's `wgsl`).
+    pub fn wgsl(&self) -> String {
+        crate::plan::wgsl_type(self.ty, false)
     }
 }
 
@@ -86,12 +90,13 @@ pub fn compute(m: &Material, used: &[bool]) -> Layout {
                 binding += 2;
             }
             _ => {
-                let (size, align, wgsl) = size_align(stored_type(p));
+                let ty = stored_type(p);
+                let (size, align) = size_align(ty);
                 offset = offset.div_ceil(align) * align;
                 layout.members.push(Member {
                     property: i,
                     name: names::member(p),
-                    wgsl,
+                    ty,
                     offset,
                     size,
                     align,
@@ -144,7 +149,7 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
                     "property": p.name,
                     "name": x.name,
                     "type": type_name(p),
-                    "wgsl": x.wgsl,
+                    "wgsl": x.wgsl(),
                     "offset": x.offset,
                     "size": x.size,
                     "default": p.default,
@@ -172,12 +177,14 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
         "dropped_properties": dropped,
         "scene": { "group": 0, "binding": 0, "struct": "Scene" },
         "object": { "group": 0, "binding": 1, "struct": "Object" },
-        "vertex_attributes": interface.attributes.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
-        "varyings": interface.varyings.iter().map(|(loc, name, ty)| json!({"location": loc, "name": name, "type": ty})).collect::<Vec<_>>(),
-        "helpers": interface.helpers,
+        "vertex_attributes": interface.attributes.iter().map(|a| json!({"location": a.location, "name": a.name(), "type": wgsl_type(a.ty(), false)})).collect::<Vec<_>>(),
+        "varyings": interface.varyings.iter().map(|v| json!({"location": v.location, "name": v.name, "type": wgsl_type(v.ty, false)})).collect::<Vec<_>>(),
+        // Helper functions the module declares: none since the guards, the derived inputs and
+        // the strict mode's quantisation are IR; the key stays, empty, in the report's format.
+        "helpers": [],
         // Terms evaluated per vertex and interpolated (`"evaluate": "vertex"`); every other
         // term is per fragment.
-        "vertex_terms": interface.vertex_terms.iter().map(|t| json!({"node": t.node, "term": t.term, "varying": t.varying, "location": t.location, "type": t.wgsl})).collect::<Vec<_>>(),
+        "vertex_terms": interface.vertex_terms.iter().map(|t| json!({"node": t.node, "term": t.term, "varying": t.varying, "location": t.location, "type": wgsl_type(t.ty, false)})).collect::<Vec<_>>(),
         // Implicit float -> half / fixed conversions: silent in the diagnostics, as in Cg, and
         // listed here so that they can be audited.
         // `"method": "auto"` nodes: the method each compiled to and the error measured.

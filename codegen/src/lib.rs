@@ -10,14 +10,16 @@ pub mod fs;
 pub mod layout;
 pub mod naga_module;
 pub mod names;
+pub mod plan;
 pub mod rust;
 pub mod schema;
 pub mod targets;
 pub mod wgsl;
 
+use matgraph_graph::Material;
 use matgraph_graph::diag::{Diagnostic, Diagnostics, codes};
 pub use matgraph_graph::eval::Precision;
-use matgraph_graph::{Blend, Lighting, Material};
+pub use plan::{Interface, VertexTerm};
 
 /// Code generation settings.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
@@ -25,42 +27,6 @@ pub struct Options {
     /// The target has `shader-f16`: half (and fixed) become f16 with `enable f16;`.
     pub shader_f16: bool,
     pub precision: Precision,
-}
-
-/// What the generated module binds and reads, for the layout report and renderers.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Interface {
-    /// (location, name, WGSL type) of each vertex attribute declared.
-    pub attributes: Vec<(u32, String, String)>,
-    /// (location, name, WGSL type) of each varying.
-    pub varyings: Vec<(u32, String, String)>,
-    /// Helper functions the module declares: none now that the guards, the derived inputs and
-    /// the strict mode's fixed quantisation are IR (kept for the layout report's format).
-    pub helpers: Vec<String>,
-    /// Texture properties sampled in the vertex stage too.
-    pub vertex_textures: Vec<usize>,
-    pub blend: Blend,
-    pub alpha_clip: Option<f64>,
-    pub lighting: Lighting,
-    pub uses_f16: bool,
-    /// The terms evaluated per vertex (`"evaluate": "vertex"`), each a varying written in
-    /// `vs_main` (also listed in `varyings`, after the mesh data).
-    pub vertex_terms: Vec<VertexTerm>,
-}
-
-/// One vertex-evaluated term: computed in `vs_main`, interpolated, read by `fs_main`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct VertexTerm {
-    pub location: u32,
-    /// `vt_{node}_{term}`.
-    pub varying: String,
-    /// The node that asked for it.
-    pub node: String,
-    /// Which of the node's terms: `out` (a lighting node's output), `diffuse` or `specular`
-    /// (`surface_output`'s lighting factors).
-    pub term: &'static str,
-    /// The varying's WGSL type.
-    pub wgsl: String,
 }
 
 /// A validated shader module.
@@ -100,7 +66,9 @@ pub fn generate_split_at(
     } else {
         material
     };
-    let emitted = wgsl::Writer::new(material, options)
+    // What the module declares, worked out once; every emitter reads it.
+    let plan = plan::plan(material, options);
+    let emitted = wgsl::Writer::new(material, options, &plan)
         .split_at(locals)
         .write()
         .map_err(|e| {
@@ -114,7 +82,7 @@ pub fn generate_split_at(
             d
         })?;
     // The module comes from the IR, not from parsing the text (docs/compile_time.md).
-    let module = naga_module::build(material, options, &emitted.layout, &emitted.interface);
+    let module = naga_module::build(material, options, &plan);
     let info = validate_module(&module, options.shader_f16).map_err(|e| {
         let node = e
             .spans()
@@ -133,8 +101,8 @@ pub fn generate_split_at(
         wgsl: emitted.wgsl,
         module,
         info,
-        layout: emitted.layout,
-        interface: emitted.interface,
+        layout: plan.layout,
+        interface: plan.interface,
     })
 }
 

@@ -2,8 +2,8 @@
 //! other targets) never re-parse the WGSL text we wrote: naga's WGSL front end is the slow part
 //! of a large compile (docs/compile_time.md).
 //!
-//! It declares exactly what the WGSL writer declared (the interface and layout it returns) and
-//! computes each stage's live expressions the way the writer's text does, op by op. The text
+//! It declares what the [`Plan`] says (attributes, varyings, bindings, the uniform layout) and
+//! builds each stage's live expressions (the plan's `Stages`) op by op. The text
 //! itself is still checked by naga's and tint's WGSL front ends in the tests (`tests/examples.rs`,
 //! `codegen/tests/every_node.rs`, the random graphs), so the two cannot drift apart unnoticed.
 //!
@@ -14,9 +14,10 @@
 //! Every function expression's span is its IR index (`Span::new(i, i + 1)`), so a validation
 //! error names the node behind it ([`node_of_span`]).
 
+use crate::Options;
 use crate::layout::{self, Layout};
-use crate::{Interface, Options};
-use matgraph_graph::eval::{self, Emulation, Precision};
+use crate::plan::{self, Attribute, Carries, Plan};
+use matgraph_graph::eval::{self, Emulation};
 use matgraph_graph::ir::{
     BinaryOp, Handle, Module as Ir, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM, TernaryOp, UnaryOp,
     UniformMember, uniform_offsets,
@@ -34,6 +35,36 @@ type Ty = naga::Handle<naga::Type>;
 
 /// No expression: spans of expressions that no IR expression stands behind.
 const NO_SPAN: Span = Span::UNDEFINED;
+
+/// The index of the shared uniform member `name`; evaluated in constants, so a name missing
+/// from `ir::SCENE_UNIFORM` / `OBJECT_UNIFORM` fails the build.
+const fn member(members: &[UniformMember], name: &str) -> u32 {
+    let mut i = 0;
+    while i < members.len() {
+        let (a, b) = (members[i].name.as_bytes(), name.as_bytes());
+        if a.len() == b.len() {
+            let mut k = 0;
+            while k < a.len() && a[k] == b[k] {
+                k += 1;
+            }
+            if k == a.len() {
+                return i as u32;
+            }
+        }
+        i += 1;
+    }
+    panic!("no such uniform member")
+}
+
+const VIEW_PROJ: u32 = member(SCENE_UNIFORM, "view_proj");
+const VIEW: u32 = member(SCENE_UNIFORM, "view");
+const CAMERA_POS: u32 = member(SCENE_UNIFORM, "camera_pos");
+const LIGHT_POS: u32 = member(SCENE_UNIFORM, "light_pos");
+const LIGHT_COLOR: u32 = member(SCENE_UNIFORM, "light_color");
+const AMBIENT: u32 = member(SCENE_UNIFORM, "ambient");
+const TIME: u32 = member(SCENE_UNIFORM, "time");
+const MODEL: u32 = member(OBJECT_UNIFORM, "model");
+const NORMAL_MATRIX: u32 = member(OBJECT_UNIFORM, "normal_matrix");
 
 /// The IR index behind a function expression's span, if any.
 pub fn node_of_span(span: Span, ir: &Ir) -> Option<u32> {
@@ -60,13 +91,21 @@ struct Globals {
 struct Builder<'m> {
     m: &'m Material,
     ir: &'m Ir,
+    plan: &'m Plan,
     module: naga::Module,
     types: HashMap<Type, Ty>,
-    use_f16: bool,
     emu: Emulation,
-    /// The vertex-evaluated terms the fragment stage reads, in arena order, with their
-    /// varyings (the interface's `vertex_terms`, in the same order).
-    terms: Vec<(Handle, String)>,
+}
+
+/// The members of an entry point's argument struct, by what they hold.
+#[derive(Default)]
+struct Fields {
+    /// `VertexIn`'s member per attribute location.
+    attributes: HashMap<Attribute, u32>,
+    /// `Varyings`' member per raw value.
+    raws: HashMap<Raw, u32>,
+    /// `Varyings`' member per vertex-evaluated term.
+    terms: HashMap<Handle, u32>,
 }
 
 /// One function under construction: its expressions, the statements so far and the
@@ -79,8 +118,8 @@ struct Body {
     values: Vec<Option<Ex>>,
     /// The span new expressions get (the IR expression being built).
     span: Span,
-    /// Varying or attribute struct members by name.
-    fields: HashMap<String, u32>,
+    /// The argument struct's members (`VertexIn` or `Varyings`).
+    fields: Fields,
     /// In the vertex stage after `vertex_output`: the displaced data, from which the raw
     /// values that the vertex-evaluated terms read are computed.
     displaced: Option<Displaced>,
@@ -92,7 +131,9 @@ struct Displaced {
     obj_pos: Ex,
     /// `object.model * vec4<f32>(obj_pos, 1.0)`.
     world: Ex,
-    obj_normal: Ex,
+    /// vertex_output's normal or the mesh's (`None` when the terms read no normal, so that the
+    /// plan declared no normal attribute for them).
+    obj_normal: Option<Ex>,
 }
 
 impl Body {
@@ -103,7 +144,7 @@ impl Body {
             emit_from: None,
             values: vec![None; n],
             span: NO_SPAN,
-            fields: HashMap::new(),
+            fields: Fields::default(),
             displaced: None,
         }
     }
@@ -158,34 +199,18 @@ fn size(n: u8) -> VectorSize {
     }
 }
 
-/// Builds the module for a material whose WGSL the writer produced with this `layout` and
-/// `interface`.
-pub fn build(
-    m: &Material,
-    options: &Options,
-    layout: &Layout,
-    interface: &Interface,
-) -> naga::Module {
-    let ir = m.module();
-    let surface = m.roots().surface;
-    let flive = ir.reachable_per_fragment(surface.iter().flat_map(|s| [s.color, s.alpha]));
-    let terms = ir
-        .vertex_terms(&flive)
-        .into_iter()
-        .zip(&interface.vertex_terms)
-        .map(|(h, t)| (h, t.varying.clone()))
-        .collect();
+/// Builds the module of a material from its IR and its [`Plan`].
+pub fn build(m: &Material, options: &Options, plan: &Plan) -> naga::Module {
     let mut b = Builder {
         m,
-        ir,
+        ir: m.module(),
+        plan,
         module: naga::Module::default(),
         types: HashMap::new(),
-        use_f16: options.shader_f16 && options.precision != Precision::AllFloat,
         emu: Emulation::of(options.precision, options.shader_f16),
-        terms,
     };
-    let globals = b.globals(layout);
-    let varyings = b.vertex(&globals, interface);
+    let globals = b.globals(&plan.layout);
+    let varyings = b.vertex(&globals);
     b.fragment(&globals, varyings);
     b.module
 }
@@ -194,12 +219,11 @@ impl Builder<'_> {
     // ---- types ----
 
     fn scalar(&self, elem: Elem) -> naga::Scalar {
-        match elem {
-            Elem::Float => naga::Scalar::F32,
-            Elem::Half | Elem::Fixed if self.use_f16 => naga::Scalar::F16,
-            Elem::Half | Elem::Fixed => naga::Scalar::F32,
-            Elem::Int => naga::Scalar::I32,
-            Elem::Bool => naga::Scalar::BOOL,
+        match plan::scalar(elem, self.plan.use_f16) {
+            plan::Scalar::F32 => naga::Scalar::F32,
+            plan::Scalar::F16 => naga::Scalar::F16,
+            plan::Scalar::I32 => naga::Scalar::I32,
+            plan::Scalar::Bool => naga::Scalar::BOOL,
         }
     }
 
@@ -321,30 +345,8 @@ impl Builder<'_> {
                 .enumerate()
                 .map(|(i, mem)| {
                     members.insert(mem.property, i as u32);
-                    let stored = layout::stored_type(&self.m.properties()[mem.property]);
                     // Stored types are f32 / i32 whatever the precision.
-                    let inner = match stored {
-                        Type::Matrix { .. } => TypeInner::Matrix {
-                            columns: VectorSize::Quad,
-                            rows: VectorSize::Quad,
-                            scalar: naga::Scalar::F32,
-                        },
-                        t => {
-                            let scalar = if t.elem() == Some(Elem::Int) {
-                                naga::Scalar::I32
-                            } else {
-                                naga::Scalar::F32
-                            };
-                            match t.width() {
-                                Some(1) | None => TypeInner::Scalar(scalar),
-                                Some(w) => TypeInner::Vector {
-                                    size: size(w),
-                                    scalar,
-                                },
-                            }
-                        }
-                    };
-                    let ty = self.add_type(None, inner);
+                    let ty = self.ty(mem.ty);
                     (mem.name.clone(), ty, mem.offset)
                 })
                 .collect();
@@ -467,33 +469,38 @@ impl Builder<'_> {
 
     // ---- raw values ----
 
-    fn field(&self, body: &mut Body, name: &str) -> Ex {
-        let index = body.fields[name];
+    /// A member of the entry point's argument struct.
+    fn field(&self, body: &mut Body, index: u32) -> Ex {
         let arg = body.push(E::FunctionArgument(0));
         body.index(arg, index)
     }
 
+    /// A vertex attribute (the plan declares every one the vertex stage reads).
+    fn attribute(&self, body: &mut Body, a: Attribute) -> Ex {
+        let index = body.fields.attributes[&a];
+        self.field(body, index)
+    }
+
     fn raw(&mut self, body: &mut Body, g: &Globals, r: Raw) -> Ex {
-        let scene = |w: &Self, body: &mut Body, name: &str| {
-            let i = SCENE_UNIFORM
-                .iter()
-                .position(|m| m.name == name)
-                .unwrap_or(0);
-            w.uniform(body, g.scene, i as u32)
-        };
+        let scene = |w: &Self, body: &mut Body, member: u32| w.uniform(body, g.scene, member);
         match r {
             Raw::Time => {
-                let t = scene(self, body, "time");
+                let t = scene(self, body, TIME);
                 return body.index(t, 0);
             }
-            Raw::LightPos => return scene(self, body, "light_pos"),
+            Raw::LightPos => return scene(self, body, LIGHT_POS),
             Raw::LightColor | Raw::Ambient | Raw::CameraPos => {
-                let v = scene(self, body, r.name());
+                let member = match r {
+                    Raw::LightColor => LIGHT_COLOR,
+                    Raw::Ambient => AMBIENT,
+                    _ => CAMERA_POS,
+                };
+                let v = scene(self, body, member);
                 return self.xyz(body, v);
             }
-            Raw::View => return scene(self, body, "view"),
+            Raw::View => return scene(self, body, VIEW),
             Raw::NormalMatrix => {
-                let nm = self.uniform(body, g.object, 1);
+                let nm = self.uniform(body, g.object, NORMAL_MATRIX);
                 let cols = (0..3)
                     .map(|i| {
                         let c = body.index(nm, i);
@@ -513,49 +520,50 @@ impl Builder<'_> {
             _ => {}
         }
         if body.stage == Stage::Fragment {
-            return self.field(body, r.name());
+            let index = body.fields.raws[&r];
+            return self.field(body, index);
         }
         if let Some(d) = body.displaced {
             match r {
                 Raw::WorldPos => return self.xyz(body, d.world),
                 Raw::ObjPos => return d.obj_pos,
-                Raw::WorldNormal => {
-                    let nm = self.uniform(body, g.object, 1);
-                    return self.transform(body, nm, d.obj_normal, 0.0);
+                Raw::WorldNormal | Raw::ObjNormal => {
+                    let n = d
+                        .obj_normal
+                        .expect("the plan declares the normal the terms read");
+                    if r == Raw::ObjNormal {
+                        return n;
+                    }
+                    let nm = self.uniform(body, g.object, NORMAL_MATRIX);
+                    return self.transform(body, nm, n, 0.0);
                 }
-                Raw::ObjNormal => return d.obj_normal,
                 _ => {}
             }
         }
-        let model = |w: &Self, body: &mut Body| w.uniform(body, g.object, 0);
+        // Spec section 6: the model and normal-matrix products of the mesh data.
+        let model = |w: &Self, body: &mut Body| w.uniform(body, g.object, MODEL);
+        let Some(a) = Attribute::of(r) else {
+            unreachable!("the scene's uniforms are read above")
+        };
+        let x = self.attribute(body, a);
         match r {
             Raw::WorldPos => {
-                let p = self.field(body, "position");
                 let m = model(self, body);
-                self.transform(body, m, p, 1.0)
+                self.transform(body, m, x, 1.0)
             }
             Raw::WorldNormal => {
-                let n = self.field(body, "normal");
-                let nm = self.uniform(body, g.object, 1);
-                self.transform(body, nm, n, 0.0)
+                let nm = self.uniform(body, g.object, NORMAL_MATRIX);
+                self.transform(body, nm, x, 0.0)
             }
             Raw::WorldTangent => {
-                let t = self.field(body, "tangent");
-                let t3 = self.xyz(body, t);
+                let t3 = self.xyz(body, x);
                 let m = model(self, body);
                 let wt = self.transform(body, m, t3, 0.0);
-                let w = body.index(t, 3);
+                let w = body.index(x, 3);
                 self.compose_f32(body, 4, vec![wt, w])
             }
-            Raw::ObjPos => self.field(body, "position"),
-            Raw::ObjNormal => self.field(body, "normal"),
-            Raw::ObjTangent => {
-                let t = self.field(body, "tangent");
-                self.xyz(body, t)
-            }
-            Raw::Uv0 => self.field(body, "uv0"),
-            Raw::Uv1 => self.field(body, "uv1"),
-            _ => self.field(body, "color"),
+            Raw::ObjTangent => self.xyz(body, x),
+            _ => x,
         }
     }
 
@@ -575,13 +583,8 @@ impl Builder<'_> {
             // (f32, whatever the term's precision).
             Op::Interpolated { value, .. } if body.stage == Stage::Vertex => arg(body, value),
             Op::Interpolated { .. } => {
-                let name = self
-                    .terms
-                    .iter()
-                    .find(|(k, _)| *k == h)
-                    .map(|(_, n)| n.as_str())
-                    .unwrap_or("");
-                let x = self.field(body, name);
+                let index = body.fields.terms[&h];
+                let x = self.field(body, index);
                 let wide = t.with_elem(Elem::Float);
                 if same(self, wide, t) {
                     x
@@ -817,13 +820,8 @@ impl Builder<'_> {
         }
     }
 
-    /// Builds every expression that `roots` reach, in arena order.
-    fn stage(&mut self, body: &mut Body, g: &Globals, roots: &[Handle]) {
-        // The fragment stage stops at vertex-evaluated terms: their varyings carry them.
-        let live = match body.stage {
-            Stage::Fragment => self.ir.reachable_per_fragment(roots.iter().copied()),
-            Stage::Vertex => self.ir.reachable(roots.iter().copied()),
-        };
+    /// Builds every expression of a stage's live set, in arena order.
+    fn stage(&mut self, body: &mut Body, g: &Globals, live: &[bool]) {
         for (i, is_live) in live.iter().enumerate() {
             if !is_live {
                 continue;
@@ -835,13 +833,9 @@ impl Builder<'_> {
         body.span = NO_SPAN;
     }
 
-    fn io_struct(
-        &mut self,
-        name: &str,
-        clip: bool,
-        fields: &[(u32, String, String)],
-        body: &mut Body,
-    ) -> Ty {
+    /// An entry point's argument or result struct: the clip position first where `clip`, then
+    /// one f32 member per location.
+    fn io_struct(&mut self, name: &str, clip: bool, fields: &[(u32, String, Type)]) -> Ty {
         let mut members = Vec::new();
         let mut offset = 0;
         if clip {
@@ -854,15 +848,8 @@ impl Builder<'_> {
             });
             offset += 16;
         }
-        for (location, name, wgsl) in fields {
-            let width = match wgsl.as_str() {
-                "f32" => 1,
-                "vec2<f32>" => 2,
-                "vec4<f32>" => 4,
-                _ => 3,
-            };
-            let ty = self.f32_ty(width);
-            body.fields.insert(name.clone(), members.len() as u32);
+        for (location, name, t) in fields {
+            let ty = self.ty(*t);
             members.push(StructMember {
                 name: Some(name.clone()),
                 ty,
@@ -901,53 +888,69 @@ impl Builder<'_> {
     }
 
     /// `vs_main`; returns the `Varyings` type and its fields for the fragment stage.
-    fn vertex(&mut self, g: &Globals, interface: &Interface) -> (Ty, HashMap<String, u32>) {
+    fn vertex(&mut self, g: &Globals) -> (Ty, Fields) {
+        let plan = self.plan;
+        let interface = &plan.interface;
         let n = self.ir.exprs.len();
         let mut body = Body::new(Stage::Vertex, n);
-        let in_ty = self.io_struct("VertexIn", false, &interface.attributes, &mut body);
-        let mut fbody = Body::new(Stage::Fragment, 0);
-        let out_ty = self.io_struct("Varyings", true, &interface.varyings, &mut fbody);
-        let roots = self.m.roots();
-        let vroots: Vec<Handle> = roots
-            .vertex_position
+        let attributes: Vec<(u32, String, Type)> = interface
+            .attributes
             .iter()
-            .chain(roots.vertex_normal.iter())
-            .copied()
+            .map(|a| (a.location, a.name().to_owned(), a.ty()))
             .collect();
-        self.stage(&mut body, g, &vroots);
+        let in_ty = self.io_struct("VertexIn", false, &attributes);
+        for (i, a) in interface.attributes.iter().enumerate() {
+            body.fields.attributes.insert(*a, i as u32);
+        }
+        let varyings: Vec<(u32, String, Type)> = interface
+            .varyings
+            .iter()
+            .map(|v| (v.location, v.name.clone(), v.ty))
+            .collect();
+        let out_ty = self.io_struct("Varyings", true, &varyings);
+        // Member 0 is the clip position.
+        let mut out_fields = Fields::default();
+        for (i, v) in interface.varyings.iter().enumerate() {
+            let member = i as u32 + 1;
+            match v.carries {
+                Carries::Raw(r) => out_fields.raws.insert(r, member),
+                Carries::Term(h) => out_fields.terms.insert(h, member),
+            };
+        }
+        let roots = self.m.roots();
+        self.stage(&mut body, g, &plan.stages.vertex);
         let value = |body: &Body, h: Option<Handle>| h.and_then(|h| body.values[h.index()]);
         let obj_pos = match value(&body, roots.vertex_position) {
             Some(p) => p,
-            None => self.field(&mut body, "position"),
+            None => self.attribute(&mut body, Attribute::POSITION),
         };
-        let model = self.uniform(&mut body, g.object, 0);
+        let model = self.uniform(&mut body, g.object, MODEL);
         let one = self.f32(&mut body, 1.0);
         let p4 = self.compose_f32(&mut body, 4, vec![obj_pos, one]);
         let world = body.binary(naga::BinaryOperator::Multiply, model, p4);
-        let view_proj = self.uniform(&mut body, g.scene, 0);
+        let view_proj = self.uniform(&mut body, g.scene, VIEW_PROJ);
         let clip = body.binary(naga::BinaryOperator::Multiply, view_proj, world);
         let term_values = self.vertex_terms(&mut body, g, obj_pos, world);
         let mut components = vec![clip];
-        for (_, name, _) in &interface.varyings {
-            if let Some(v) = term_values.get(name.as_str()) {
-                components.push(*v);
-                continue;
-            }
-            let r = Raw::VARYINGS
-                .iter()
-                .copied()
-                .find(|r| r.name() == name)
-                .unwrap_or(Raw::Uv0);
-            let v = match r {
+        for v in &interface.varyings {
+            let r = match v.carries {
+                Carries::Term(h) => {
+                    components.push(term_values[&h]);
+                    continue;
+                }
+                Carries::Raw(r) => r,
+            };
+            // The pass-through of spec section 6, from the displaced position and normal.
+            let value = match r {
                 Raw::WorldPos => self.xyz(&mut body, world),
                 Raw::ObjPos => obj_pos,
                 Raw::WorldNormal | Raw::ObjNormal => {
                     let n = match value(&body, roots.vertex_normal) {
                         Some(n) => n,
-                        None => self.field(&mut body, "normal"),
+                        None => self.attribute(&mut body, Attribute::NORMAL),
                     };
                     if r == Raw::WorldNormal {
-                        let nm = self.uniform(&mut body, g.object, 1);
+                        let nm = self.uniform(&mut body, g.object, NORMAL_MATRIX);
                         self.transform(&mut body, nm, n, 0.0)
                     } else {
                         n
@@ -955,7 +958,7 @@ impl Builder<'_> {
                 }
                 other => self.raw(&mut body, g, other),
             };
-            components.push(v);
+            components.push(value);
         }
         let out = body.push(E::Compose {
             ty: out_ty,
@@ -973,10 +976,10 @@ impl Builder<'_> {
             binding: None,
         });
         self.entry("vs_main", naga::ShaderStage::Vertex, body.f);
-        (out_ty, fbody.fields)
+        (out_ty, out_fields)
     }
 
-    /// The vertex-evaluated terms' values, by varying: a second pass over the IR in `vs_main`,
+    /// The vertex-evaluated terms' values, by term: a second pass over the IR in `vs_main`,
     /// reading the displaced position and normal (what the fragment stage sees at the vertex),
     /// each value as f32 (varyings are f32 whatever the term's precision).
     fn vertex_terms(
@@ -985,14 +988,18 @@ impl Builder<'_> {
         g: &Globals,
         obj_pos: Ex,
         world: Ex,
-    ) -> HashMap<String, Ex> {
+    ) -> HashMap<Handle, Ex> {
         let mut out = HashMap::new();
-        if self.terms.is_empty() {
+        let plan = self.plan;
+        if plan.interface.vertex_terms.is_empty() {
             return out;
         }
         let obj_normal = match self.m.roots().vertex_normal {
-            Some(h) => body.values[h.index()].expect("a live root"),
-            None => self.field(body, "normal"),
+            Some(h) => body.values[h.index()],
+            None => {
+                let index = body.fields.attributes.get(&Attribute::NORMAL).copied();
+                index.map(|i| self.field(body, i))
+            }
         };
         let vertex_output = std::mem::replace(&mut body.values, vec![None; self.ir.exprs.len()]);
         body.displaced = Some(Displaced {
@@ -1000,19 +1007,14 @@ impl Builder<'_> {
             world,
             obj_normal,
         });
-        let terms = self.terms.clone();
-        let values: Vec<Handle> = terms
-            .iter()
-            .filter_map(|(h, _)| match self.ir.expr(*h).op {
-                Op::Interpolated { value, .. } => Some(value),
-                _ => None,
-            })
-            .collect();
-        self.stage(body, g, &values);
-        for (value, (_, name)) in values.iter().zip(&terms) {
-            let t = self.ir.ty(*value);
+        self.stage(body, g, &plan.stages.terms);
+        for t in &plan.interface.vertex_terms {
+            let Op::Interpolated { value, .. } = self.ir.expr(t.expr).op else {
+                unreachable!("a vertex term is an Interpolated expression")
+            };
+            let ty = self.ir.ty(value);
             let v = body.values[value.index()].expect("a live term");
-            let v = if self.inner(t) == self.inner(t.with_elem(Elem::Float)) {
+            let v = if self.inner(ty) == self.inner(t.ty) {
                 v
             } else {
                 body.push(E::As {
@@ -1021,19 +1023,18 @@ impl Builder<'_> {
                     convert: Some(4),
                 })
             };
-            out.insert(name.clone(), v);
+            out.insert(t.expr, v);
         }
         body.displaced = None;
         body.values = vertex_output;
         out
     }
 
-    fn fragment(&mut self, g: &Globals, (in_ty, fields): (Ty, HashMap<String, u32>)) {
+    fn fragment(&mut self, g: &Globals, (in_ty, fields): (Ty, Fields)) {
         let mut body = Body::new(Stage::Fragment, self.ir.exprs.len());
         body.fields = fields;
         let surface = self.m.roots().surface;
-        let roots: Vec<Handle> = surface.iter().flat_map(|s| [s.color, s.alpha]).collect();
-        self.stage(&mut body, g, &roots);
+        self.stage(&mut body, g, &self.plan.stages.fragment);
         let out = match surface {
             Some(s) => {
                 let c = body.values[s.color.index()].expect("a live root");

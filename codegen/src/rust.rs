@@ -24,21 +24,27 @@
 use crate::Shader;
 use crate::layout::Member;
 use crate::layout::type_name;
-use matgraph_graph::{Elem, Material};
+use matgraph_graph::{Elem, Material, Type};
 use std::fmt::Write;
 
-/// The Rust type of a uniform member, from its WGSL type.
-pub fn field_type(wgsl: &str) -> Option<&'static str> {
-    Some(match wgsl {
-        "f32" => "f32",
-        "i32" => "i32",
-        "vec2<f32>" => "[f32; 2]",
-        "vec3<f32>" => "[f32; 3]",
-        "vec4<f32>" => "[f32; 4]",
-        "vec2<i32>" => "[i32; 2]",
-        "vec3<i32>" => "[i32; 3]",
-        "vec4<i32>" => "[i32; 4]",
-        "mat4x4<f32>" => "[[f32; 4]; 4]",
+/// The Rust type of a uniform member, from its stored type (f32 or i32 elements).
+pub fn field_type(t: Type) -> Option<&'static str> {
+    let int = t.elem() == Some(Elem::Int);
+    Some(match (t, int) {
+        (Type::Vector { width: 1, .. }, false) => "f32",
+        (Type::Vector { width: 1, .. }, true) => "i32",
+        (Type::Vector { width: 2, .. }, false) => "[f32; 2]",
+        (Type::Vector { width: 3, .. }, false) => "[f32; 3]",
+        (Type::Vector { width: 4, .. }, false) => "[f32; 4]",
+        (Type::Vector { width: 2, .. }, true) => "[i32; 2]",
+        (Type::Vector { width: 3, .. }, true) => "[i32; 3]",
+        (Type::Vector { width: 4, .. }, true) => "[i32; 4]",
+        (
+            Type::Matrix {
+                rows: 4, cols: 4, ..
+            },
+            false,
+        ) => "[[f32; 4]; 4]",
         _ => return None,
     })
 }
@@ -65,9 +71,9 @@ fn default_value(m: &Material, mem: &Member) -> String {
         }
     };
     let v: Vec<String> = p.default.iter().take(n).map(|x| lit(*x)).collect();
-    match mem.wgsl.as_str() {
-        "f32" | "i32" => v[0].clone(),
-        "mat4x4<f32>" => {
+    match mem.ty {
+        Type::Vector { width: 1, .. } => v[0].clone(),
+        Type::Matrix { .. } => {
             let rows: Vec<String> = v.chunks(4).map(|r| format!("[{}]", r.join(", "))).collect();
             format!("[{}]", rows.join(", "))
         }
@@ -141,7 +147,7 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
     for mem in &layout.members {
         pad(&mut out, &mut fields, offset, mem.offset);
         let p = &material.properties()[mem.property];
-        let ty = field_type(&mem.wgsl).unwrap_or("[u8; 0]");
+        let ty = field_type(mem.ty).unwrap_or("[u8; 0]");
         let mut doc = format!(
             "`{}` ({}), offset {}, size {}",
             p.name,
@@ -155,7 +161,7 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
         if let Some(d) = &p.display {
             let _ = write!(doc, ": {d}");
         }
-        if mem.wgsl.starts_with("mat") {
+        if matches!(mem.ty, Type::Matrix { .. }) {
             doc.push_str(" (rows of the document's row-major matrix)");
         }
         let _ = writeln!(out, "    #[doc = {doc:?}]\n    pub {}: {ty},", mem.name);
@@ -232,7 +238,7 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
         .interface
         .attributes
         .iter()
-        .map(|(loc, _, _)| loc.to_string())
+        .map(|a| a.location.to_string())
         .collect();
     let _ = writeln!(
         out,

@@ -7,15 +7,16 @@
 //! the output is byte-deterministic. It writes no formula of its own: guards, derived inputs and
 //! the strict mode's fixed quantisation are IR, and each op is one WGSL expression.
 
-use crate::layout::{self, Layout};
-use crate::{Interface, Options};
-use matgraph_graph::eval::{self, Emulation, Precision};
+use crate::Options;
+use crate::layout;
+use crate::plan::{self, Attribute, Carries, Plan, Scalar};
+use matgraph_graph::eval::{self, Emulation};
 use matgraph_graph::ir::{
     BinaryOp, FastMap, FastSet, Handle, Input, Module, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM,
     TernaryOp, UnaryOp,
 };
-use matgraph_graph::{Elem, Lighting, Material, Type};
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use matgraph_graph::{Elem, Material, Type};
+use std::collections::HashMap;
 use std::fmt::Write;
 
 mod split;
@@ -27,45 +28,13 @@ enum Stage {
     Fragment,
 }
 
-/// Vertex attributes (spec section 6).
-#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
-enum Attr {
-    Position = 0,
-    Normal = 1,
-    Tangent = 2,
-    Uv0 = 3,
-    Uv1 = 4,
-    Color = 5,
-}
-
-impl Attr {
-    /// Name and WGSL type, from the one list of attributes (`ir::VERTEX_ATTRIBUTES`).
-    fn decl(self) -> (&'static str, &'static str) {
-        let a = matgraph_graph::ir::VERTEX_ATTRIBUTES[self as usize];
-        let ty = match a.width {
-            2 => "vec2<f32>",
-            3 => "vec3<f32>",
-            _ => "vec4<f32>",
-        };
-        (a.name, ty)
-    }
-}
-
 pub struct Writer<'m> {
     m: &'m Material,
     module: &'m Module,
-    use_f16: bool,
+    plan: &'m Plan,
     emu: Emulation,
-    uses_f16: bool,
-    /// Properties read, by index (textures included).
-    pub used_props: BTreeSet<usize>,
-    vertex_textures: BTreeSet<usize>,
-    varyings: BTreeSet<Raw>,
-    /// The vertex-evaluated terms the fragment stage reads, with their varyings.
-    terms: BTreeMap<Handle, String>,
     /// The object-space normal after `vertex_output`, for the terms' vertex stage.
     displaced_normal: String,
-    attrs: BTreeSet<Attr>,
     /// Generated local name -> node index, to name the node behind a validation error.
     pub local_nodes: HashMap<String, u32>,
     errors: Vec<(u32, String)>,
@@ -111,8 +80,6 @@ impl Body {
 
 pub struct Emitted {
     pub wgsl: String,
-    pub layout: Layout,
-    pub interface: Interface,
     pub local_nodes: HashMap<String, u32>,
 }
 
@@ -123,19 +90,13 @@ pub struct EmitError {
 }
 
 impl<'m> Writer<'m> {
-    pub fn new(m: &'m Material, opts: &Options) -> Self {
+    pub fn new(m: &'m Material, opts: &Options, plan: &'m Plan) -> Self {
         Writer {
             m,
             module: m.module(),
-            use_f16: opts.shader_f16 && opts.precision != Precision::AllFloat,
+            plan,
             emu: Emulation::of(opts.precision, opts.shader_f16),
-            uses_f16: false,
-            used_props: BTreeSet::new(),
-            vertex_textures: BTreeSet::new(),
-            varyings: BTreeSet::new(),
-            terms: BTreeMap::new(),
             displaced_normal: String::new(),
-            attrs: BTreeSet::new(),
             local_nodes: HashMap::new(),
             errors: Vec::new(),
             split_at: SPLIT_LOCALS,
@@ -151,36 +112,17 @@ impl<'m> Writer<'m> {
 
     // ---- types and literals ----
 
-    fn scalar(&mut self, elem: Elem) -> &'static str {
-        match elem {
-            Elem::Float => "f32",
-            Elem::Half | Elem::Fixed if self.use_f16 => {
-                self.uses_f16 = true;
-                "f16"
-            }
-            Elem::Half | Elem::Fixed => "f32",
-            Elem::Int => "i32",
-            Elem::Bool => "bool",
-        }
-    }
-
     fn ty(&mut self, t: Type) -> String {
-        match t {
-            Type::Vector { elem, width: 1 } => self.scalar(elem).to_owned(),
-            Type::Vector { elem, width } => format!("vec{width}<{}>", self.scalar(elem)),
-            Type::Matrix { elem, rows, cols } => format!("mat{rows}x{cols}<{}>", self.scalar(elem)),
-            Type::Texture2d => "texture_2d<f32>".into(),
-            Type::TextureCube => "texture_cube<f32>".into(),
-        }
+        plan::wgsl_type(t, self.plan.use_f16)
     }
 
     fn scalar_lit(&mut self, elem: Elem, x: f64) -> Result<String, String> {
-        Ok(match self.scalar(elem) {
-            "f32" if !(x as f32).is_finite() => {
+        Ok(match plan::scalar(elem, self.plan.use_f16) {
+            Scalar::F32 if !(x as f32).is_finite() => {
                 return Err(format!("the constant {x} does not fit a float (f32)"));
             }
-            "f32" => format!("{:?}f", x as f32),
-            "f16" => {
+            Scalar::F32 => format!("{:?}f", x as f32),
+            Scalar::F16 => {
                 let h = half::f16::from_f64(x);
                 if !h.is_finite() {
                     return Err(format!(
@@ -190,9 +132,9 @@ impl<'m> Writer<'m> {
                 format!("{:?}h", h.to_f32())
             }
             // -2147483648i would negate an out-of-range literal.
-            "i32" if x == i32::MIN as f64 => "(-2147483647i - 1i)".to_owned(),
-            "i32" => format!("{}i", x as i64),
-            _ => (x != 0.0).to_string(),
+            Scalar::I32 if x == i32::MIN as f64 => "(-2147483647i - 1i)".to_owned(),
+            Scalar::I32 => format!("{}i", x as i64),
+            Scalar::Bool => (x != 0.0).to_string(),
         })
     }
 
@@ -236,10 +178,7 @@ impl<'m> Writer<'m> {
             _ => {}
         }
         match body.stage {
-            Stage::Fragment => {
-                self.varyings.insert(r);
-                format!("v.{}", r.name())
-            }
+            Stage::Fragment => format!("v.{}", r.name()),
             Stage::Vertex if body.displaced && matches!(r, Raw::WorldPos | Raw::ObjPos) => {
                 if r == Raw::WorldPos {
                     "world.xyz".into()
@@ -256,29 +195,18 @@ impl<'m> Writer<'m> {
                 }
             }
             Stage::Vertex => {
-                let attr = |w: &mut Self, a: Attr| {
-                    w.attrs.insert(a);
-                    format!("in.{}", a.decl().0)
-                };
+                let a = Attribute::of(r).map(|a| format!("in.{}", a.name()));
+                let a = a.unwrap_or_default();
                 match r {
-                    Raw::WorldPos => format!(
-                        "(object.model * vec4<f32>({}, 1.0)).xyz",
-                        attr(self, Attr::Position)
-                    ),
-                    Raw::WorldNormal => format!(
-                        "(object.normal_matrix * vec4<f32>({}, 0.0)).xyz",
-                        attr(self, Attr::Normal)
-                    ),
-                    Raw::WorldTangent => {
-                        let t = attr(self, Attr::Tangent);
-                        format!("vec4<f32>((object.model * vec4<f32>({t}.xyz, 0.0)).xyz, {t}.w)")
+                    Raw::WorldPos => format!("(object.model * vec4<f32>({a}, 1.0)).xyz"),
+                    Raw::WorldNormal => {
+                        format!("(object.normal_matrix * vec4<f32>({a}, 0.0)).xyz")
                     }
-                    Raw::ObjPos => attr(self, Attr::Position),
-                    Raw::ObjNormal => attr(self, Attr::Normal),
-                    Raw::ObjTangent => format!("{}.xyz", attr(self, Attr::Tangent)),
-                    Raw::Uv0 => attr(self, Attr::Uv0),
-                    Raw::Uv1 => attr(self, Attr::Uv1),
-                    _ => attr(self, Attr::Color),
+                    Raw::WorldTangent => {
+                        format!("vec4<f32>((object.model * vec4<f32>({a}.xyz, 0.0)).xyz, {a}.w)")
+                    }
+                    Raw::ObjTangent => format!("{a}.xyz"),
+                    _ => a,
                 }
             }
         }
@@ -292,7 +220,6 @@ impl<'m> Writer<'m> {
 
     fn property(&mut self, body: &Body, index: u32, t: Type) -> String {
         let p = &self.m.properties()[index as usize];
-        self.used_props.insert(index as usize);
         let stored = layout::stored_type(p);
         let access = format!("material.{}", crate::names::member(p));
         let _ = body;
@@ -311,10 +238,6 @@ impl<'m> Writer<'m> {
         lod: Option<Handle>,
     ) -> String {
         let p = &self.m.properties()[texture as usize];
-        self.used_props.insert(texture as usize);
-        if body.stage == Stage::Vertex {
-            self.vertex_textures.insert(texture as usize);
-        }
         let (t, s) = (crate::names::texture(p), crate::names::sampler(p));
         let c = self.arg(body, coord);
         match (lod, body.stage) {
@@ -339,19 +262,15 @@ impl<'m> Writer<'m> {
             } => self.sample(body, *texture, *coord, *lod),
             // In the vertex stage the term is its value; the fragment stage reads its varying.
             Op::Interpolated { value, .. } if body.stage == Stage::Vertex => self.arg(body, *value),
-            Op::Interpolated { term, .. } => {
-                let node = self.module.node_id(e.origin);
-                let name = match self.terms.get(&h) {
-                    Some(n) => n.clone(),
-                    None => {
-                        let mut n = crate::names::vertex_term(node, term);
-                        while self.terms.values().any(|t| *t == n) {
-                            n.push('_');
-                        }
-                        self.terms.insert(h, n.clone());
-                        n
-                    }
-                };
+            Op::Interpolated { .. } => {
+                let name = &self
+                    .plan
+                    .interface
+                    .vertex_terms
+                    .iter()
+                    .find(|t| t.expr == h)
+                    .expect("the plan has a varying for every term the fragment stage reads")
+                    .varying;
                 let wide = self.ty(t.with_elem(Elem::Float));
                 let ty = self.ty(t);
                 if ty == wide {
@@ -508,12 +427,7 @@ impl<'m> Writer<'m> {
     }
 
     /// Emits the live expressions for `roots` into `body`.
-    fn emit_stage(&mut self, body: &mut Body, roots: &[Handle]) {
-        // The fragment stage stops at vertex-evaluated terms: their varyings carry them.
-        let live = match body.stage {
-            Stage::Fragment => self.module.reachable_per_fragment(roots.iter().copied()),
-            Stage::Vertex => self.module.reachable(roots.iter().copied()),
-        };
+    fn emit_stage(&mut self, body: &mut Body, live: &[bool]) {
         for (i, is_live) in live.iter().enumerate() {
             if !is_live {
                 continue;
@@ -554,9 +468,9 @@ impl<'m> Writer<'m> {
         let surface = m.roots().surface;
 
         // Fragment stage.
+        let plan = self.plan;
         let mut frag = Body::new(Stage::Fragment);
-        let frag_roots: Vec<Handle> = surface.iter().flat_map(|s| [s.color, s.alpha]).collect();
-        self.emit_stage(&mut frag, &frag_roots);
+        self.emit_stage(&mut frag, &plan.stages.fragment);
         let mut frag_tail = String::new();
         match surface {
             Some(s) => {
@@ -576,15 +490,7 @@ impl<'m> Writer<'m> {
         // Vertex stage: vertex_output's expressions, then the pass-through of what the fragment
         // stage reads.
         let mut vert = Body::new(Stage::Vertex);
-        let vroots: Vec<Handle> = m
-            .roots()
-            .vertex_position
-            .iter()
-            .chain(m.roots().vertex_normal.iter())
-            .copied()
-            .collect();
-        self.emit_stage(&mut vert, &vroots);
-        self.attrs.insert(Attr::Position);
+        self.emit_stage(&mut vert, &plan.stages.vertex);
         let obj_pos = match m.roots().vertex_position {
             Some(h) => self.arg(&vert, h),
             None => "in.position".into(),
@@ -594,8 +500,7 @@ impl<'m> Writer<'m> {
         let world = "object.model * vec4<f32>(obj_pos, 1.0)";
         // Vertex-evaluated terms: computed after vertex_output from the displaced data (what
         // the fragment stage would see at the vertex), written to their varyings below.
-        let terms: Vec<(Handle, String)> =
-            self.terms.iter().map(|(h, n)| (*h, n.clone())).collect();
+        let terms = &plan.interface.vertex_terms;
         let mut term_values = Vec::new();
         if terms.is_empty() {
             let _ = writeln!(vtail, "    let obj_pos = {obj_pos};");
@@ -614,25 +519,20 @@ impl<'m> Writer<'m> {
             }
             self.displaced_normal = match &obj_normal {
                 Some(n) => n.clone(),
-                None => {
-                    self.attrs.insert(Attr::Normal);
-                    "in.normal".into()
-                }
+                None => "in.normal".into(),
             };
             let mut tv = Body::new(Stage::Vertex);
             tv.displaced = true;
             tv.taken = std::mem::take(&mut vert.taken);
             tv.per_node = std::mem::take(&mut vert.per_node);
-            let values: Vec<Handle> = terms
-                .iter()
-                .filter_map(|(h, _)| match self.module.expr(*h).op {
-                    Op::Interpolated { value, .. } => Some(value),
-                    _ => None,
-                })
-                .collect();
-            self.emit_stage(&mut tv, &values);
-            for (value, (h, name)) in values.iter().zip(&terms) {
-                let t = self.module.ty(*h);
+            self.emit_stage(&mut tv, &plan.stages.terms);
+            for term in terms {
+                let Op::Interpolated { value, .. } = self.module.expr(term.expr).op else {
+                    unreachable!("a vertex term is an Interpolated expression")
+                };
+                let (h, name) = (term.expr, &term.varying);
+                let value = &value;
+                let t = self.module.ty(h);
                 let (ty, wide) = (self.ty(t), self.ty(t.with_elem(Elem::Float)));
                 let v = self.arg(&tv, *value);
                 let v = if ty == wide {
@@ -646,7 +546,15 @@ impl<'m> Writer<'m> {
         }
         let _ = writeln!(vtail, "    var out: Varyings;");
         let _ = writeln!(vtail, "    out.clip = scene.view_proj * world;");
-        let varyings: Vec<Raw> = self.varyings.iter().copied().collect();
+        let varyings: Vec<Raw> = plan
+            .interface
+            .varyings
+            .iter()
+            .filter_map(|v| match v.carries {
+                Carries::Raw(r) => Some(r),
+                Carries::Term(_) => None,
+            })
+            .collect();
         for r in &varyings {
             let name = r.name();
             let value = match r {
@@ -655,10 +563,7 @@ impl<'m> Writer<'m> {
                 Raw::WorldNormal | Raw::ObjNormal => {
                     let n = match &obj_normal {
                         Some(n) => n.clone(),
-                        None => {
-                            self.attrs.insert(Attr::Normal);
-                            "in.normal".into()
-                        }
+                        None => "in.normal".into(),
                     };
                     if *r == Raw::WorldNormal {
                         format!("(object.normal_matrix * vec4<f32>({n}, 0.0)).xyz")
@@ -680,12 +585,9 @@ impl<'m> Writer<'m> {
         }
 
         // Assemble.
-        let used: Vec<bool> = (0..m.properties().len())
-            .map(|i| self.used_props.contains(&i))
-            .collect();
-        let layout = layout::compute(m, &used);
+        let layout = &plan.layout;
         let mut out = String::new();
-        if self.uses_f16 {
+        if plan.interface.uses_f16 {
             out.push_str("enable f16;\n\n");
         }
         let _ = writeln!(
@@ -700,7 +602,10 @@ impl<'m> Writer<'m> {
                 let _ = writeln!(
                     out,
                     "    {}: {}, // offset {}, size {}",
-                    mem.name, mem.wgsl, mem.offset, mem.size
+                    mem.name,
+                    mem.wgsl(),
+                    mem.offset,
+                    mem.size
                 );
             }
             out.push_str("}\n@group(1) @binding(0) var<uniform> material: MaterialUniforms;\n");
@@ -723,23 +628,14 @@ impl<'m> Writer<'m> {
             );
         }
         out.push_str("\nstruct VertexIn {\n");
-        let attrs: Vec<Attr> = self.attrs.iter().copied().collect();
-        for a in &attrs {
-            let (name, ty) = a.decl();
-            let _ = writeln!(out, "    @location({}) {name}: {ty},", *a as u32);
+        for a in &plan.interface.attributes {
+            let ty = self.ty(a.ty());
+            let _ = writeln!(out, "    @location({}) {}: {ty},", a.location, a.name());
         }
         out.push_str("}\n\nstruct Varyings {\n    @builtin(position) clip: vec4<f32>,\n");
-        for (loc, r) in varyings.iter().enumerate() {
-            let _ = writeln!(
-                out,
-                "    @location({loc}) {}: {},",
-                r.name(),
-                varying_type(*r)
-            );
-        }
-        for (k, (name, ty, _)) in term_values.iter().enumerate() {
-            let loc = varyings.len() + k;
-            let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
+        for v in &plan.interface.varyings {
+            let ty = self.ty(v.ty);
+            let _ = writeln!(out, "    @location({}) {}: {ty},", v.location, v.name);
         }
         out.push_str("}\n");
         let vs = split::stage_body(
@@ -774,48 +670,8 @@ impl<'m> Writer<'m> {
             fs.entry
         );
 
-        let interface = Interface {
-            attributes: attrs
-                .iter()
-                .map(|a| (*a as u32, a.decl().0.to_owned(), a.decl().1.to_owned()))
-                .collect(),
-            varyings: varyings
-                .iter()
-                .map(|r| (r.name().to_owned(), varying_type(*r).to_owned()))
-                .chain(term_values.iter().map(|(n, ty, _)| (n.clone(), ty.clone())))
-                .enumerate()
-                .map(|(i, (name, ty))| (i as u32, name, ty))
-                .collect(),
-            vertex_terms: terms
-                .iter()
-                .zip(&term_values)
-                .enumerate()
-                .map(|(k, ((h, name), (_, ty, _)))| {
-                    let e = self.module.expr(*h);
-                    let term = match e.op {
-                        Op::Interpolated { term, .. } => term,
-                        _ => "out",
-                    };
-                    crate::VertexTerm {
-                        location: (varyings.len() + k) as u32,
-                        varying: name.clone(),
-                        node: self.module.node_id(e.origin).to_owned(),
-                        term,
-                        wgsl: ty.clone(),
-                    }
-                })
-                .collect(),
-            helpers: Vec::new(),
-            vertex_textures: self.vertex_textures.iter().copied().collect(),
-            blend: surface.map(|s| s.blend).unwrap_or_default(),
-            alpha_clip: surface.and_then(|s| s.alpha_clip),
-            lighting: surface.map(|s| s.lighting).unwrap_or(Lighting::Unlit),
-            uses_f16: self.uses_f16,
-        };
         Ok(Emitted {
             wgsl: out,
-            layout,
-            interface,
             local_nodes: self.local_nodes,
         })
     }
@@ -830,15 +686,6 @@ fn is_access(s: &str) -> bool {
 fn is_plain_name(s: &str) -> bool {
     s.bytes().all(|c| c.is_ascii_alphanumeric() || c == b'_')
         && s.starts_with(|c: char| c.is_ascii_alphabetic())
-}
-
-/// Varyings are f32 whatever the precision (they are the raw per-vertex data).
-fn varying_type(r: Raw) -> &'static str {
-    match r.ty().width() {
-        Some(2) => "vec2<f32>",
-        Some(4) => "vec4<f32>",
-        _ => "vec3<f32>",
-    }
 }
 
 fn escape_comment(s: &str) -> String {
