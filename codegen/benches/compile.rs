@@ -16,23 +16,24 @@ use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
 
+const SPLIT: usize = matgraph_codegen::naga_module::SPLIT_LOCALS;
+
 /// parse -> check -> optimise -> emit; returns the WGSL.
 fn codegen(text: &str, opts: &Options) -> String {
     let (material, diags) = matgraph_graph::compile(text);
     let Some(m) = material else {
         panic!("the material does not compile: {:?}", diags.0.first());
     };
-    let plan = matgraph_codegen::plan::plan(&m, opts);
-    match matgraph_codegen::wgsl::Writer::new(&m, opts, &plan).write() {
-        Ok(e) => e.wgsl,
-        Err(e) => panic!("emission failed: {}", e.message),
+    match matgraph_codegen::generate(&m, opts) {
+        Ok(s) => s.wgsl,
+        Err(e) => panic!("generation failed: {:?}", e.0.first()),
     }
 }
 
 /// What `generate` validates: the module built from the IR.
 fn validate(m: &matgraph_graph::Material, opts: &Options) {
     let plan = matgraph_codegen::plan::plan(m, opts);
-    let module = matgraph_codegen::naga_module::build(m, opts, &plan);
+    let module = matgraph_codegen::naga_module::build(m, opts, &plan, SPLIT).expect("emission");
     if let Err(e) = matgraph_codegen::validate_module(&module, false) {
         panic!("invalid module: {e:?}");
     }
@@ -125,23 +126,24 @@ fn bench_stages(c: &mut Criterion) {
             let (material, _) = matgraph_graph::check::check(&doc);
             let material = material.expect("a material");
             let plan = matgraph_codegen::plan::plan(&material, &opts);
-            let e = matgraph_codegen::wgsl::Writer::new(&material, &opts, &plan)
-                .write()
-                .ok()
-                .expect("emission");
-            let module = matgraph_codegen::naga_module::build(&material, &opts, &plan);
-            let parsed = naga::front::wgsl::parse_str(&e.wgsl).expect("WGSL parses");
+            let module =
+                matgraph_codegen::naga_module::build(&material, &opts, &plan, SPLIT).expect("emission");
+            let info = matgraph_codegen::validate_module(&module, false).expect("valid");
+            let wgsl_text = matgraph_codegen::wgsl::write(&material, &plan.layout, &module, &info)
+                .expect("written");
+            let parsed = naga::front::wgsl::parse_str(&wgsl_text).expect("WGSL parses");
             g.bench_function(id("format_parse"), |b| {
                 b.iter(|| matgraph_graph::format::parse(black_box(&text)))
             });
             g.bench_function(id("check"), |b| {
                 b.iter(|| matgraph_graph::check::check(black_box(&doc)))
             });
+            g.bench_function(id("plan"), |b| {
+                b.iter(|| matgraph_codegen::plan::plan(black_box(&material), &opts))
+            });
             g.bench_function(id("write"), |b| {
                 b.iter(|| {
-                    matgraph_codegen::wgsl::Writer::new(black_box(&material), &opts, &plan)
-                        .write()
-                        .ok()
+                    matgraph_codegen::wgsl::write(black_box(&material), &plan.layout, &module, &info)
                         .unwrap()
                 })
             });
@@ -152,7 +154,7 @@ fn bench_stages(c: &mut Criterion) {
                 b.iter(|| matgraph_codegen::validate_module(black_box(&module), false).unwrap())
             });
             g.bench_function(id("old_wgsl_parse"), |b| {
-                b.iter(|| naga::front::wgsl::parse_str(black_box(&e.wgsl)).unwrap())
+                b.iter(|| naga::front::wgsl::parse_str(black_box(&wgsl_text)).unwrap())
             });
             g.bench_function(id("old_validate"), |b| {
                 b.iter(|| matgraph_codegen::validate_module(black_box(&parsed), false).unwrap())

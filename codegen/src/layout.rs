@@ -120,7 +120,15 @@ pub(crate) fn type_name(p: &matgraph_graph::PropertyDecl) -> String {
     }
 }
 
-/// The JSON layout report.
+/// The JSON layout report (`--layout`, `<stem>.layout.json`). Its keys: `name`; `uniform` (group,
+/// binding, struct, size, present, members: property, name, type as the document spells it,
+/// `wgsl` the stored type, offset, size, default); `textures` (property, kind, group, texture
+/// and sampler names and bindings, default, srgb, stages); `dropped_properties`; `scene` and
+/// `object` (group, binding, struct); `vertex_attributes` and `varyings` (location, name, WGSL
+/// type); `helpers` (always `[]` since the guards and derived inputs are IR; kept so that readers
+/// of the format need no change); `vertex_terms` (node, term, varying, location, type);
+/// `auto_methods`; `narrowing`; `entry_points`; `blend`; `alpha_clip`; `f16`. Names are the
+/// plan's (`Interface`); naga's WGSL writer appends `_` to one that ends in a digit (`uv0_`).
 pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Value {
     let kept: Vec<usize> = layout
         .members

@@ -1,5 +1,6 @@
-//! matgraph code generation: checked [`Material`] -> WGSL, validated by naga, plus naga's other
-//! targets and the uniform layout report.
+//! matgraph code generation: checked [`Material`] -> a naga module built from the IR and
+//! validated, the WGSL text written from it by naga, naga's other targets from the same module,
+//! and the uniform layout report.
 //!
 //! [`build`] is the whole pipeline from text; [`generate`] starts from a checked material. Every
 //! module is validated by naga before it is returned: a material that type-checked but fails
@@ -30,6 +31,7 @@ pub struct Options {
 }
 
 /// A validated shader module.
+#[derive(Clone)]
 pub struct Shader {
     pub wgsl: String,
     pub module: naga::Module,
@@ -47,11 +49,11 @@ impl Shader {
 
 /// Emits and validates WGSL for a checked material.
 pub fn generate(material: &Material, options: &Options) -> Result<Shader, Diagnostics> {
-    generate_split_at(material, options, wgsl::SPLIT_LOCALS)
+    generate_split_at(material, options, naga_module::SPLIT_LOCALS)
 }
 
-/// [`generate`], splitting each stage with more than `locals` locals into functions (see
-/// `wgsl::split`); `usize::MAX` never splits. For tests and benchmarks of the split.
+/// [`generate`], splitting each stage with more than `locals` locals into part functions (see
+/// `naga_module`); `usize::MAX` never splits. For tests and benchmarks of the split.
 pub fn generate_split_at(
     material: &Material,
     options: &Options,
@@ -66,23 +68,18 @@ pub fn generate_split_at(
     } else {
         material
     };
-    // What the module declares, worked out once; every emitter reads it.
+    // What the module declares, worked out once; the module is built from it and the IR.
     let plan = plan::plan(material, options);
-    let emitted = wgsl::Writer::new(material, options, &plan)
-        .split_at(locals)
-        .write()
-        .map_err(|e| {
-            let node = &material.module().nodes[e.node as usize];
-            let mut d = Diagnostics::default();
-            d.push(
-                Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
-                    .node(node)
-                    .at(format!("/nodes/{node}")),
-            );
-            d
-        })?;
-    // The module comes from the IR, not from parsing the text (docs/compile_time.md).
-    let module = naga_module::build(material, options, &plan);
+    let module = naga_module::build(material, options, &plan, locals).map_err(|e| {
+        let node = &material.module().nodes[e.node as usize];
+        let mut d = Diagnostics::default();
+        d.push(
+            Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
+                .node(node)
+                .at(format!("/nodes/{node}")),
+        );
+        d
+    })?;
     let info = validate_module(&module, options.shader_f16).map_err(|e| {
         let node = e
             .spans()
@@ -97,8 +94,11 @@ pub fn generate_split_at(
         }
         internal_error(&msg, node)
     })?;
+    // The text is written from the validated module: what is shipped is what was validated.
+    let wgsl = wgsl::write(material, &plan.layout, &module, &info)
+        .map_err(|e| internal_error(&format!("naga's WGSL writer: {e}"), None))?;
     Ok(Shader {
-        wgsl: emitted.wgsl,
+        wgsl,
         module,
         info,
         layout: plan.layout,

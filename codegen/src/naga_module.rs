@@ -1,15 +1,19 @@
-//! The naga `Module` of a material, built from the IR directly, so that validation (and naga's
-//! other targets) never re-parse the WGSL text we wrote: naga's WGSL front end is the slow part
-//! of a large compile (docs/compile_time.md).
+//! The naga `Module` of a material, built from the IR and its [`Plan`]: the one backend. It
+//! is what naga validates, what the WGSL text is written from (naga's WGSL writer, `wgsl.rs`),
+//! what naga's other targets write and what the renderers hand wgpu, so no compile parses our
+//! own text (naga's WGSL front end was most of a big compile: docs/compile_time.md).
 //!
-//! It declares what the [`Plan`] says (attributes, varyings, bindings, the uniform layout) and
-//! builds each stage's live expressions (the plan's `Stages`) op by op. The text
-//! itself is still checked by naga's and tint's WGSL front ends in the tests (`tests/examples.rs`,
-//! `codegen/tests/every_node.rs`, the random graphs), so the two cannot drift apart unnoticed.
+//! It declares what the plan says (attributes, varyings, bindings, the uniform layout) and
+//! builds each stage's live expressions (the plan's `Stages`) op by op. Each expression that
+//! becomes a local is named after its node or input (`n_tint_out`, `in_light_dir`), each
+//! uniform read after its member (`scene_light_pos`, loaded once per function), so the text
+//! traces to the graph. A stage of more than [`SPLIT_LOCALS`] locals is built as part functions
+//! (`fs_part_0`, ...) called in order by the entry point; a value read outside its part goes
+//! through a private variable (`fs_n_tint_out`) that its part assigns at its end.
 //!
 //! Vertex-evaluated terms (`Op::Interpolated`) are computed in `vs_main` after `vertex_output`,
-//! from the displaced position and normal (a second pass over the IR in the same function, as
-//! the writer's), and read by `fs_main` from their varyings `vt_{node}_{term}`.
+//! from the displaced position and normal (a second pass over the IR in the same stage), and
+//! read by `fs_main` from their varyings `vt_{node}_{term}`.
 //!
 //! Every function expression's span is its IR index (`Span::new(i, i + 1)`), so a validation
 //! error names the node behind it ([`node_of_span`]).
@@ -19,8 +23,8 @@ use crate::layout::{self, Layout};
 use crate::plan::{self, Attribute, Carries, Plan};
 use matgraph_graph::eval::{self, Emulation};
 use matgraph_graph::ir::{
-    BinaryOp, Handle, Module as Ir, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM, TernaryOp, UnaryOp,
-    UniformMember, uniform_offsets,
+    BinaryOp, FastMap, Handle, Input, Module as Ir, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM,
+    TernaryOp, UnaryOp, UniformMember, uniform_offsets,
 };
 use matgraph_graph::{Elem, Material, Type};
 use naga::{
@@ -95,6 +99,22 @@ struct Builder<'m> {
     module: naga::Module,
     types: HashMap<Type, Ty>,
     emu: Emulation,
+    /// A stage with more locals than this is written as part functions of at most this many.
+    split_at: usize,
+    /// Constants that the target's types cannot hold: (node, message).
+    errors: Vec<(u32, String)>,
+}
+
+/// The most locals a stage function holds before the stage is split into part functions:
+/// naga's WGSL front end is quadratic in one function's length (docs/compile_time.md), and the
+/// text written from this module is parsed by whoever uses it.
+pub const SPLIT_LOCALS: usize = 256;
+
+/// An emission failure that names the node (e.g. a constant that does not fit f16).
+#[derive(Debug)]
+pub struct EmitError {
+    pub node: u32,
+    pub message: String,
 }
 
 /// The members of an entry point's argument struct, by what they hold.
@@ -110,12 +130,53 @@ struct Fields {
 
 /// One function under construction: its expressions, the statements so far and the
 /// expressions not yet covered by an `Emit`.
-struct Body {
-    stage: Stage,
+struct Func {
     f: Function,
     emit_from: Option<usize>,
-    /// Per IR expression: its value in this function.
-    values: Vec<Option<Ex>>,
+    /// Uniform members loaded in this function, by (variable, member).
+    loads: HashMap<(Global, u32), Ex>,
+    /// Values of the stage's earlier functions read here, through their private variables.
+    imports: HashMap<Value, Ex>,
+    /// The private variables this function assigns at its end, and their values.
+    exports: Vec<(Global, Ex)>,
+    /// Named locals so far (a part is full at `SPLIT_LOCALS`).
+    named: usize,
+}
+
+impl Func {
+    fn new() -> Func {
+        Func {
+            f: Function::default(),
+            emit_from: None,
+            loads: HashMap::new(),
+            imports: HashMap::new(),
+            exports: Vec::new(),
+            named: 0,
+        }
+    }
+}
+
+type Global = naga::Handle<GlobalVariable>;
+
+/// A value computed in one of a stage's functions, with its type.
+#[derive(Copy, Clone, PartialEq, Eq, Hash)]
+struct Value {
+    func: usize,
+    ex: Ex,
+    ty: Ty,
+}
+
+/// One stage under construction: its entry point, or (a stage longer than `split_at` locals)
+/// part functions called in order by the entry point, which is then the last function.
+struct Body {
+    stage: Stage,
+    funcs: Vec<Func>,
+    /// The function being built.
+    cur: usize,
+    /// Locals per part where the stage is split.
+    split: Option<usize>,
+    /// Per IR expression: its value (literals have none: they are built where they are used).
+    values: Vec<Option<Value>>,
     /// The span new expressions get (the IR expression being built).
     span: Span,
     /// The argument struct's members (`VertexIn` or `Varyings`).
@@ -123,53 +184,72 @@ struct Body {
     /// In the vertex stage after `vertex_output`: the displaced data, from which the raw
     /// values that the vertex-evaluated terms read are computed.
     displaced: Option<Displaced>,
+    /// The private variable of each value read outside its function.
+    privates: HashMap<Value, Global>,
+    /// How many intermediate locals each node and input has had (`n_tint_3`).
+    per_node: FastMap<u32, usize>,
+    per_input: FastMap<Input, usize>,
 }
 
 /// `vs_main`'s position and normal after `vertex_output`.
 #[derive(Copy, Clone)]
 struct Displaced {
-    obj_pos: Ex,
+    obj_pos: Value,
     /// `object.model * vec4<f32>(obj_pos, 1.0)`.
-    world: Ex,
+    world: Value,
     /// vertex_output's normal or the mesh's (`None` when the terms read no normal, so that the
     /// plan declared no normal attribute for them).
-    obj_normal: Option<Ex>,
+    obj_normal: Option<Value>,
 }
 
 impl Body {
-    fn new(stage: Stage, n: usize) -> Body {
+    fn new(stage: Stage, n: usize, split: Option<usize>) -> Body {
         Body {
             stage,
-            f: Function::default(),
-            emit_from: None,
+            funcs: vec![Func::new()],
+            cur: 0,
+            split,
             values: vec![None; n],
             span: NO_SPAN,
             fields: Fields::default(),
             displaced: None,
+            privates: HashMap::new(),
+            per_node: FastMap::default(),
+            per_input: FastMap::default(),
         }
+    }
+
+    fn func(&mut self) -> &mut Func {
+        &mut self.funcs[self.cur]
     }
 
     fn push(&mut self, e: E) -> Ex {
+        let span = self.span;
+        let func = self.func();
         if e.needs_pre_emit() {
-            self.flush();
-            return self.f.expressions.append(e, self.span);
+            Self::flush_func(func);
+            return func.f.expressions.append(e, span);
         }
-        if self.emit_from.is_none() {
-            self.emit_from = Some(self.f.expressions.len());
+        if func.emit_from.is_none() {
+            func.emit_from = Some(func.f.expressions.len());
         }
-        self.f.expressions.append(e, self.span)
+        func.f.expressions.append(e, span)
+    }
+
+    fn flush_func(func: &mut Func) {
+        if let Some(start) = func.emit_from.take() {
+            let range = func.f.expressions.range_from(start);
+            func.f.body.push(Statement::Emit(range), NO_SPAN);
+        }
     }
 
     fn flush(&mut self) {
-        if let Some(start) = self.emit_from.take() {
-            let range = self.f.expressions.range_from(start);
-            self.f.body.push(Statement::Emit(range), NO_SPAN);
-        }
+        Self::flush_func(self.func());
     }
 
     fn statement(&mut self, s: Statement) {
         self.flush();
-        self.f.body.push(s, NO_SPAN);
+        self.func().f.body.push(s, NO_SPAN);
     }
 
     fn index(&mut self, base: Ex, index: u32) -> Ex {
@@ -189,6 +269,40 @@ impl Body {
             arg3: None,
         })
     }
+
+    /// A value made in the current function.
+    fn here(&self, ex: Ex, ty: Ty) -> Value {
+        Value {
+            func: self.cur,
+            ex,
+            ty,
+        }
+    }
+
+    /// Names `ex` (naga's WGSL writer then declares it as a `let` of that name).
+    fn name(&mut self, ex: Ex, name: String) {
+        let func = self.func();
+        func.f.named_expressions.insert(ex, name);
+        func.named += 1;
+    }
+
+    /// Starts the next part when the current one is full.
+    fn next_part_if_full(&mut self) {
+        if let Some(n) = self.split
+            && self.funcs[self.cur].named >= n
+        {
+            self.funcs.push(Func::new());
+            self.cur += 1;
+        }
+    }
+
+    /// Where the stage is split, the entry point's own function, after the parts.
+    fn enter_tail(&mut self) {
+        if self.split.is_some() {
+            self.funcs.push(Func::new());
+            self.cur = self.funcs.len() - 1;
+        }
+    }
 }
 
 fn size(n: u8) -> VectorSize {
@@ -199,8 +313,14 @@ fn size(n: u8) -> VectorSize {
     }
 }
 
-/// Builds the module of a material from its IR and its [`Plan`].
-pub fn build(m: &Material, options: &Options, plan: &Plan) -> naga::Module {
+/// Builds the module of a material from its IR and its [`Plan`], splitting a stage of more
+/// than `split_at` locals into part functions (see [`SPLIT_LOCALS`]).
+pub fn build(
+    m: &Material,
+    options: &Options,
+    plan: &Plan,
+    split_at: usize,
+) -> Result<naga::Module, EmitError> {
     let mut b = Builder {
         m,
         ir: m.module(),
@@ -208,11 +328,16 @@ pub fn build(m: &Material, options: &Options, plan: &Plan) -> naga::Module {
         module: naga::Module::default(),
         types: HashMap::new(),
         emu: Emulation::of(options.precision, options.shader_f16),
+        split_at: split_at.max(1),
+        errors: Vec::new(),
     };
     let globals = b.globals(&plan.layout);
     let varyings = b.vertex(&globals);
     b.fragment(&globals, varyings);
-    b.module
+    match b.errors.into_iter().next() {
+        Some((node, message)) => Err(EmitError { node, message }),
+        None => Ok(b.module),
+    }
 }
 
 impl Builder<'_> {
@@ -384,11 +509,118 @@ impl Builder<'_> {
         }
     }
 
-    /// A uniform struct member's value: `scene.view`, `object.model`.
-    fn uniform(&self, body: &mut Body, g: naga::Handle<GlobalVariable>, member: u32) -> Ex {
+    /// A uniform struct member's value (`scene.view`), loaded once per function and named
+    /// after the member (`scene_view`).
+    fn uniform(&self, body: &mut Body, g: Global, member: u32) -> Ex {
+        if let Some(&ex) = body.func().loads.get(&(g, member)) {
+            return ex;
+        }
         let ptr = body.push(E::GlobalVariable(g));
         let field = body.index(ptr, member);
-        body.push(E::Load { pointer: field })
+        let ex = body.push(E::Load { pointer: field });
+        let var = &self.module.global_variables[g];
+        let member_name = match &self.module.types[var.ty].inner {
+            TypeInner::Struct { members, .. } => members[member as usize].name.as_deref(),
+            _ => None,
+        };
+        let name = format!(
+            "{}_{}",
+            var.name.as_deref().unwrap_or("uniform"),
+            member_name.unwrap_or("member")
+        );
+        let func = body.func();
+        func.f.named_expressions.insert(ex, name);
+        func.loads.insert((g, member), ex);
+        ex
+    }
+
+    /// `v` in the current function: itself, or, made in an earlier function of the stage, a load
+    /// of the private variable that function assigns it to (`fs_n_tint_out`).
+    fn get(&mut self, body: &mut Body, v: Value, label: impl FnOnce() -> String) -> Ex {
+        if v.func == body.cur {
+            return v.ex;
+        }
+        if let Some(&ex) = body.func().imports.get(&v) {
+            return ex;
+        }
+        let local = body.funcs[v.func]
+            .f
+            .named_expressions
+            .get(&v.ex)
+            .cloned()
+            .unwrap_or_else(label);
+        let g = match body.privates.get(&v) {
+            Some(&g) => g,
+            None => {
+                let prefix = match body.stage {
+                    Stage::Vertex => "vs",
+                    Stage::Fragment => "fs",
+                };
+                let g = self.module.global_variables.append(
+                    GlobalVariable {
+                        name: Some(format!("{prefix}_{local}")),
+                        space: AddressSpace::Private,
+                        binding: None,
+                        ty: v.ty,
+                        init: None,
+                        memory_decorations: Default::default(),
+                    },
+                    NO_SPAN,
+                );
+                body.funcs[v.func].exports.push((g, v.ex));
+                body.privates.insert(v, g);
+                g
+            }
+        };
+        let pointer = body.push(E::GlobalVariable(g));
+        let ex = body.push(E::Load { pointer });
+        let func = body.func();
+        func.f.named_expressions.insert(ex, local);
+        func.imports.insert(v, ex);
+        ex
+    }
+
+    /// The value of IR expression `h` in the current function. Literals are built where they
+    /// are used, as the text would write them.
+    fn arg(&mut self, body: &mut Body, h: Handle) -> Ex {
+        let ir = self.ir;
+        let e = ir.expr(h);
+        if let Op::Literal(l) = &e.op {
+            self.check_literal(e.origin.node, e.ty, &l.0);
+            return self.literal(body, e.ty, &l.0);
+        }
+        let v = body.values[h.index()].expect("arguments come first");
+        self.get(body, v, || match e.op {
+            Op::Input(r) => format!("in_{}", r.name()),
+            _ => format!("e{}", h.0),
+        })
+    }
+
+    /// `h`'s value as a [`Value`] (for the displaced data, which later functions may read).
+    fn value_of(&mut self, body: &mut Body, h: Handle) -> Value {
+        let ex = self.arg(body, h);
+        let ty = self.ty(self.ir.ty(h));
+        body.here(ex, ty)
+    }
+
+    /// Records an error for a constant the target's type cannot hold (the writer's old check:
+    /// an overflow to infinity would change the material's meaning).
+    fn check_literal(&mut self, node: u32, t: Type, v: &[f64]) {
+        let elem = t.elem().unwrap_or(Elem::Float);
+        let rounded = self.emu.round(t, eval::Value::from_slice(v));
+        for &x in rounded.as_slice() {
+            let msg = match plan::scalar(elem, self.plan.use_f16) {
+                plan::Scalar::F32 if !(x as f32).is_finite() => {
+                    format!("the constant {x} does not fit a float (f32)")
+                }
+                plan::Scalar::F16 if !half::f16::from_f64(x).is_finite() => {
+                    format!("the constant {x} does not fit a half (|x| <= 65504)")
+                }
+                _ => continue,
+            };
+            self.errors.push((node, msg));
+            return;
+        }
     }
 
     // ---- constants ----
@@ -525,12 +757,14 @@ impl Builder<'_> {
         }
         if let Some(d) = body.displaced {
             match r {
-                Raw::WorldPos => return self.xyz(body, d.world),
-                Raw::ObjPos => return d.obj_pos,
+                Raw::WorldPos => {
+                    let world = self.get(body, d.world, || "world".into());
+                    return self.xyz(body, world);
+                }
+                Raw::ObjPos => return self.get(body, d.obj_pos, || "obj_pos".into()),
                 Raw::WorldNormal | Raw::ObjNormal => {
-                    let n = d
-                        .obj_normal
-                        .expect("the plan declares the normal the terms read");
+                    let n = d.obj_normal.expect("the plan declares the normal the terms read");
+                    let n = self.get(body, n, || "obj_normal".into());
                     if r == Raw::ObjNormal {
                         return n;
                     }
@@ -574,14 +808,13 @@ impl Builder<'_> {
         use naga::BinaryOperator as B;
         let e = self.ir.expr(h);
         let t = e.ty;
-        let arg = |body: &Body, a: &Handle| body.values[a.index()].expect("arguments come first");
         let same = |w: &Self, a: Type, b: Type| w.inner(a) == w.inner(b);
         match &e.op {
             Op::Literal(l) => self.literal(body, t, &l.0),
             Op::Input(r) => self.raw(body, g, *r),
             // In the vertex stage the term is its value; the fragment stage reads its varying
             // (f32, whatever the term's precision).
-            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => arg(body, value),
+            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => self.arg(body, *value),
             Op::Interpolated { .. } => {
                 let index = body.fields.terms[&h];
                 let x = self.field(body, index);
@@ -620,9 +853,9 @@ impl Builder<'_> {
                 let (tex, samp) = g.textures[&(*texture as usize)];
                 let image = body.push(E::GlobalVariable(tex));
                 let sampler = body.push(E::GlobalVariable(samp));
-                let coordinate = arg(body, coord);
+                let coordinate = self.arg(body, *coord);
                 let level = match (lod, body.stage) {
-                    (Some(l), _) => naga::SampleLevel::Exact(arg(body, l)),
+                    (Some(l), _) => naga::SampleLevel::Exact(self.arg(body, *l)),
                     (None, Stage::Vertex) => {
                         naga::SampleLevel::Exact(body.push(E::Literal(Literal::F32(0.0))))
                     }
@@ -641,7 +874,7 @@ impl Builder<'_> {
                 })
             }
             Op::Convert(a) => {
-                let x = arg(body, a);
+                let x = self.arg(body, *a);
                 if same(self, self.ir.ty(*a), t) {
                     return x;
                 }
@@ -653,7 +886,7 @@ impl Builder<'_> {
                 })
             }
             Op::Splat(a) => {
-                let x = arg(body, a);
+                let x = self.arg(body, *a);
                 match t.width() {
                     Some(w) if w > 1 => body.push(E::Splat {
                         size: size(w),
@@ -664,7 +897,7 @@ impl Builder<'_> {
             }
             Op::Swizzle(a, idx) => {
                 let at = self.ir.ty(*a);
-                let x = arg(body, a);
+                let x = self.arg(body, *a);
                 match at {
                     Type::Matrix { cols, .. } => {
                         let parts: Vec<Ex> = idx
@@ -711,12 +944,12 @@ impl Builder<'_> {
                 }
             }
             Op::Compose(parts) => {
-                let components = parts.iter().map(|p| arg(body, p)).collect();
+                let components = parts.iter().map(|p| self.arg(body, *p)).collect();
                 let ty = self.ty(t);
                 body.push(E::Compose { ty, components })
             }
             Op::Unary(u, a) => {
-                let x = arg(body, a);
+                let x = self.arg(body, *a);
                 let at = self.ir.ty(*a);
                 let math = |body: &mut Body, f: M| body.math(f, x, None, None);
                 match u {
@@ -772,7 +1005,7 @@ impl Builder<'_> {
                 }
             }
             Op::Binary(op, a, b2) => {
-                let (x, y) = (arg(body, a), arg(body, b2));
+                let (x, y) = (self.arg(body, *a), self.arg(body, *b2));
                 let xt = self.ir.ty(*a);
                 let math2 = |body: &mut Body, f: M| body.math(f, x, Some(y), None);
                 match op {
@@ -806,7 +1039,7 @@ impl Builder<'_> {
                 }
             }
             Op::Ternary(op, a, b2, c) => {
-                let (x, y, z) = (arg(body, a), arg(body, b2), arg(body, c));
+                let (x, y, z) = (self.arg(body, *a), self.arg(body, *b2), self.arg(body, *c));
                 match op {
                     TernaryOp::Clamp => body.math(M::Clamp, x, Some(y), Some(z)),
                     TernaryOp::Lerp => body.math(M::Mix, x, Some(y), Some(z)),
@@ -822,15 +1055,124 @@ impl Builder<'_> {
 
     /// Builds every expression of a stage's live set, in arena order.
     fn stage(&mut self, body: &mut Body, g: &Globals, live: &[bool]) {
+        let ir = self.ir;
         for (i, is_live) in live.iter().enumerate() {
-            if !is_live {
+            if !is_live || matches!(ir.exprs[i].op, Op::Literal(_)) {
                 continue;
             }
+            body.next_part_if_full();
             let h = Handle(i as u32);
             body.span = Span::new(i as u32, i as u32 + 1);
-            body.values[i] = Some(self.expr(body, g, h));
+            let before = body.func().f.expressions.len();
+            let ex = self.expr(body, g, h);
+            if ex.index() >= before && self.is_local(body, h, ex) {
+                let name = self.local_name(body, h);
+                body.name(ex, name);
+            }
+            let ty = self.ty(ir.exprs[i].ty);
+            body.values[i] = Some(body.here(ex, ty));
         }
         body.span = NO_SPAN;
+    }
+
+    /// Whether the naga expression `ex` made for IR expression `h` is a local of its own: not
+    /// a plain access (`v.uv0`, `in.position`), which the text reads where it is used, and not
+    /// already named (a uniform read, a value of another part).
+    fn is_local(&self, body: &Body, h: Handle, ex: Ex) -> bool {
+        let f = &body.funcs[body.cur].f;
+        let x = &f.expressions[ex];
+        if x.needs_pre_emit() || f.named_expressions.contains_key(&ex) {
+            return false;
+        }
+        match self.ir.expr(h).op {
+            Op::Input(_) | Op::Interpolated { .. } | Op::Property(_) => {
+                !matches!(x, E::AccessIndex { .. })
+            }
+            _ => true,
+        }
+    }
+
+    /// The local's name: after the geometric input it lowers (`in_light_dir`,
+    /// `in_light_dir_3`) or its node and port (`n_tint_out`), numbered for a node's
+    /// intermediate values (`n_tint_3`).
+    fn local_name(&self, body: &mut Body, h: Handle) -> String {
+        let e = self.ir.expr(h);
+        let origin = e.origin;
+        if let Op::Input(raw) = e.op {
+            return format!("in_{}", raw.name());
+        }
+        if let Some(input) = origin.input {
+            let k = body.per_input.entry(input).or_insert(0);
+            let name = crate::names::input_local(&input.name(), origin.port.is_some(), *k);
+            if origin.port.is_none() {
+                *k += 1;
+            }
+            return name;
+        }
+        let node = self.ir.node_id(origin);
+        let k = body.per_node.entry(origin.node).or_insert(0);
+        let name = crate::names::local(node, origin.port, *k);
+        if origin.port.is_none() {
+            *k += 1;
+        }
+        name
+    }
+
+    /// Part functions of at most `split_at` locals where the stage's live expressions (those
+    /// that become locals) are more than that.
+    fn split_for(&self, lives: &[&[bool]]) -> Option<usize> {
+        let locals: usize = lives
+            .iter()
+            .map(|live| {
+                live.iter()
+                    .zip(&self.ir.exprs)
+                    .filter(|(l, e)| **l && !matches!(e.op, Op::Literal(_) | Op::Property(_)))
+                    .count()
+            })
+            .sum();
+        (locals > self.split_at).then_some(self.split_at)
+    }
+
+    /// The stage's functions: the parts (added to the module, each assigning the values later
+    /// functions read to their private variables) and the entry point's function, which calls
+    /// them in order before its own statements.
+    fn finish(&mut self, body: Body, prefix: &str, param: &str, param_ty: Ty) -> Function {
+        let argument = || FunctionArgument {
+            name: Some(param.into()),
+            ty: param_ty,
+            binding: None,
+        };
+        let split = body.split.is_some();
+        let mut funcs = body.funcs;
+        let mut entry = funcs.pop().expect("a stage has an entry point");
+        let mut calls = naga::Block::new();
+        if split {
+            for (k, mut part) in funcs.into_iter().enumerate() {
+                Body::flush_func(&mut part);
+                for (g, value) in std::mem::take(&mut part.exports) {
+                    let pointer = part.f.expressions.append(E::GlobalVariable(g), NO_SPAN);
+                    part.f.body.push(Statement::Store { pointer, value }, NO_SPAN);
+                }
+                part.f.name = Some(format!("{prefix}_part_{k}"));
+                part.f.arguments.push(argument());
+                let function = self.module.functions.append(part.f, NO_SPAN);
+                let arg = entry.f.expressions.append(E::FunctionArgument(0), NO_SPAN);
+                calls.push(
+                    Statement::Call {
+                        function,
+                        arguments: vec![arg],
+                        result: None,
+                    },
+                    NO_SPAN,
+                );
+            }
+        }
+        Body::flush_func(&mut entry);
+        let own = std::mem::replace(&mut entry.f.body, naga::Block::new());
+        calls.extend_block(own);
+        entry.f.body = calls;
+        entry.f.arguments.push(argument());
+        entry.f
     }
 
     /// An entry point's argument or result struct: the clip position first where `clip`, then
@@ -892,7 +1234,8 @@ impl Builder<'_> {
         let plan = self.plan;
         let interface = &plan.interface;
         let n = self.ir.exprs.len();
-        let mut body = Body::new(Stage::Vertex, n);
+        let split = self.split_for(&[&plan.stages.vertex, &plan.stages.terms]);
+        let mut body = Body::new(Stage::Vertex, n, split);
         let attributes: Vec<(u32, String, Type)> = interface
             .attributes
             .iter()
@@ -919,34 +1262,46 @@ impl Builder<'_> {
         }
         let roots = self.m.roots();
         self.stage(&mut body, g, &plan.stages.vertex);
-        let value = |body: &Body, h: Option<Handle>| h.and_then(|h| body.values[h.index()]);
-        let obj_pos = match value(&body, roots.vertex_position) {
-            Some(p) => p,
-            None => self.attribute(&mut body, Attribute::POSITION),
+        let (f3, f4) = (self.f32_ty(3), self.f32_ty(4));
+        let obj_pos = match roots.vertex_position {
+            Some(h) => self.value_of(&mut body, h),
+            None => {
+                let p = self.attribute(&mut body, Attribute::POSITION);
+                body.here(p, f3)
+            }
         };
+        let p = self.get(&mut body, obj_pos, || "obj_pos".into());
         let model = self.uniform(&mut body, g.object, MODEL);
         let one = self.f32(&mut body, 1.0);
-        let p4 = self.compose_f32(&mut body, 4, vec![obj_pos, one]);
+        let p4 = self.compose_f32(&mut body, 4, vec![p, one]);
         let world = body.binary(naga::BinaryOperator::Multiply, model, p4);
-        let view_proj = self.uniform(&mut body, g.scene, VIEW_PROJ);
-        let clip = body.binary(naga::BinaryOperator::Multiply, view_proj, world);
+        body.func().f.named_expressions.insert(world, "world".into());
+        let world = body.here(world, f4);
         let term_values = self.vertex_terms(&mut body, g, obj_pos, world);
+        body.enter_tail();
+        let view_proj = self.uniform(&mut body, g.scene, VIEW_PROJ);
+        let world_ex = self.get(&mut body, world, || "world".into());
+        let clip = body.binary(naga::BinaryOperator::Multiply, view_proj, world_ex);
         let mut components = vec![clip];
         for v in &interface.varyings {
             let r = match v.carries {
                 Carries::Term(h) => {
-                    components.push(term_values[&h]);
+                    let value = self.get(&mut body, term_values[&h], || v.name.clone());
+                    components.push(value);
                     continue;
                 }
                 Carries::Raw(r) => r,
             };
             // The pass-through of spec section 6, from the displaced position and normal.
             let value = match r {
-                Raw::WorldPos => self.xyz(&mut body, world),
-                Raw::ObjPos => obj_pos,
+                Raw::WorldPos => {
+                    let w = self.get(&mut body, world, || "world".into());
+                    self.xyz(&mut body, w)
+                }
+                Raw::ObjPos => self.get(&mut body, obj_pos, || "obj_pos".into()),
                 Raw::WorldNormal | Raw::ObjNormal => {
-                    let n = match value(&body, roots.vertex_normal) {
-                        Some(n) => n,
+                    let n = match roots.vertex_normal {
+                        Some(h) => self.arg(&mut body, h),
                         None => self.attribute(&mut body, Attribute::NORMAL),
                     };
                     if r == Raw::WorldNormal {
@@ -965,17 +1320,13 @@ impl Builder<'_> {
             components,
         });
         body.statement(Statement::Return { value: Some(out) });
-        body.f.name = Some("vs_main".into());
-        body.f.arguments.push(FunctionArgument {
-            name: Some("in".into()),
-            ty: in_ty,
-            binding: None,
-        });
-        body.f.result = Some(FunctionResult {
+        let mut f = self.finish(body, "vs", "in", in_ty);
+        f.name = Some("vs_main".into());
+        f.result = Some(FunctionResult {
             ty: out_ty,
             binding: None,
         });
-        self.entry("vs_main", naga::ShaderStage::Vertex, body.f);
+        self.entry("vs_main", naga::ShaderStage::Vertex, f);
         (out_ty, out_fields)
     }
 
@@ -986,19 +1337,23 @@ impl Builder<'_> {
         &mut self,
         body: &mut Body,
         g: &Globals,
-        obj_pos: Ex,
-        world: Ex,
-    ) -> HashMap<Handle, Ex> {
+        obj_pos: Value,
+        world: Value,
+    ) -> HashMap<Handle, Value> {
         let mut out = HashMap::new();
         let plan = self.plan;
         if plan.interface.vertex_terms.is_empty() {
             return out;
         }
         let obj_normal = match self.m.roots().vertex_normal {
-            Some(h) => body.values[h.index()],
+            Some(h) => Some(self.value_of(body, h)),
             None => {
                 let index = body.fields.attributes.get(&Attribute::NORMAL).copied();
-                index.map(|i| self.field(body, i))
+                let f3 = self.f32_ty(3);
+                index.map(|i| {
+                    let n = self.field(body, i);
+                    body.here(n, f3)
+                })
             }
         };
         let vertex_output = std::mem::replace(&mut body.values, vec![None; self.ir.exprs.len()]);
@@ -1013,7 +1368,7 @@ impl Builder<'_> {
                 unreachable!("a vertex term is an Interpolated expression")
             };
             let ty = self.ir.ty(value);
-            let v = body.values[value.index()].expect("a live term");
+            let v = self.arg(body, value);
             let v = if self.inner(ty) == self.inner(t.ty) {
                 v
             } else {
@@ -1023,7 +1378,8 @@ impl Builder<'_> {
                     convert: Some(4),
                 })
             };
-            out.insert(t.expr, v);
+            let wide = self.ty(t.ty);
+            out.insert(t.expr, body.here(v, wide));
         }
         body.displaced = None;
         body.values = vertex_output;
@@ -1031,14 +1387,17 @@ impl Builder<'_> {
     }
 
     fn fragment(&mut self, g: &Globals, (in_ty, fields): (Ty, Fields)) {
-        let mut body = Body::new(Stage::Fragment, self.ir.exprs.len());
+        let plan = self.plan;
+        let split = self.split_for(&[&plan.stages.fragment]);
+        let mut body = Body::new(Stage::Fragment, self.ir.exprs.len(), split);
         body.fields = fields;
         let surface = self.m.roots().surface;
-        self.stage(&mut body, g, &self.plan.stages.fragment);
+        self.stage(&mut body, g, &plan.stages.fragment);
+        body.enter_tail();
         let out = match surface {
             Some(s) => {
-                let c = body.values[s.color.index()].expect("a live root");
-                let a = body.values[s.alpha.index()].expect("a live root");
+                let c = self.arg(&mut body, s.color);
+                let a = self.arg(&mut body, s.alpha);
                 if let Some(clip) = s.alpha_clip {
                     let k = self.f32(&mut body, clip as f32);
                     let condition = body.binary(naga::BinaryOperator::Less, a, k);
@@ -1059,14 +1418,10 @@ impl Builder<'_> {
             }
         };
         body.statement(Statement::Return { value: Some(out) });
-        body.f.name = Some("fs_main".into());
-        body.f.arguments.push(FunctionArgument {
-            name: Some("v".into()),
-            ty: in_ty,
-            binding: None,
-        });
+        let mut f = self.finish(body, "fs", "v", in_ty);
+        f.name = Some("fs_main".into());
         let ty = self.f32_ty(4);
-        body.f.result = Some(FunctionResult {
+        f.result = Some(FunctionResult {
             ty,
             binding: Some(Binding::Location {
                 location: 0,
@@ -1076,6 +1431,6 @@ impl Builder<'_> {
                 per_primitive: false,
             }),
         });
-        self.entry("fs_main", naga::ShaderStage::Fragment, body.f);
+        self.entry("fs_main", naga::ShaderStage::Fragment, f);
     }
 }
