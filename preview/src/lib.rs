@@ -1014,9 +1014,11 @@ fn build_material(
     let (device, queue) = (gpu.device, gpu.queue);
     let layout = &shader.layout;
     let interface = &shader.interface;
+    // The validated module itself (what the text and every other target are written from):
+    // wgpu takes naga IR, so the text is never parsed again.
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(material.name()),
-        source: wgpu::ShaderSource::Wgsl(shader.wgsl.as_str().into()),
+        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(shader.module.clone())),
     });
 
     // Group 1: the material uniform (when the struct has members), then texture/sampler pairs.

@@ -102,17 +102,9 @@ struct Plan {
 /// A checked material and its shader.
 type Compiled = (Material, Shader);
 
-/// A copy of a shader (naga's module is not `Clone` behind `Shader`, so it is validated again).
+/// A copy of a shader (the module and its validation info are cloned, not parsed again).
 fn shader_clone(s: &Shader) -> Result<Shader, String> {
-    let (module, info) = matgraph_codegen::validate(&s.wgsl, s.interface.uses_f16)
-        .map_err(|(e, _)| format!("internal error: a shader stopped validating: {e}"))?;
-    Ok(Shader {
-        wgsl: s.wgsl.clone(),
-        module,
-        info,
-        layout: s.layout.clone(),
-        interface: s.interface.clone(),
-    })
+    Ok(s.clone())
 }
 
 /// The preview scenes: the sphere filling the frame under the default light, and the plane
