@@ -126,8 +126,8 @@ fn bench_stages(c: &mut Criterion) {
             let (material, _) = matgraph_graph::check::check(&doc);
             let material = material.expect("a material");
             let plan = matgraph_codegen::plan::plan(&material, &opts);
-            let module =
-                matgraph_codegen::naga_module::build(&material, &opts, &plan, SPLIT).expect("emission");
+            let module = matgraph_codegen::naga_module::build(&material, &opts, &plan, SPLIT)
+                .expect("emission");
             let info = matgraph_codegen::validate_module(&module, false).expect("valid");
             let wgsl_text = matgraph_codegen::wgsl::write(&material, &plan.layout, &module, &info)
                 .expect("written");
@@ -143,8 +143,13 @@ fn bench_stages(c: &mut Criterion) {
             });
             g.bench_function(id("write"), |b| {
                 b.iter(|| {
-                    matgraph_codegen::wgsl::write(black_box(&material), &plan.layout, &module, &info)
-                        .unwrap()
+                    matgraph_codegen::wgsl::write(
+                        black_box(&material),
+                        &plan.layout,
+                        &module,
+                        &info,
+                    )
+                    .unwrap()
                 })
             });
             g.bench_function(id("naga_build"), |b| {

@@ -763,7 +763,9 @@ impl Builder<'_> {
                 }
                 Raw::ObjPos => return self.get(body, d.obj_pos, || "obj_pos".into()),
                 Raw::WorldNormal | Raw::ObjNormal => {
-                    let n = d.obj_normal.expect("the plan declares the normal the terms read");
+                    let n = d
+                        .obj_normal
+                        .expect("the plan declares the normal the terms read");
                     let n = self.get(body, n, || "obj_normal".into());
                     if r == Raw::ObjNormal {
                         return n;
@@ -1151,7 +1153,9 @@ impl Builder<'_> {
                 Body::flush_func(&mut part);
                 for (g, value) in std::mem::take(&mut part.exports) {
                     let pointer = part.f.expressions.append(E::GlobalVariable(g), NO_SPAN);
-                    part.f.body.push(Statement::Store { pointer, value }, NO_SPAN);
+                    part.f
+                        .body
+                        .push(Statement::Store { pointer, value }, NO_SPAN);
                 }
                 part.f.name = Some(format!("{prefix}_part_{k}"));
                 part.f.arguments.push(argument());
@@ -1275,7 +1279,10 @@ impl Builder<'_> {
         let one = self.f32(&mut body, 1.0);
         let p4 = self.compose_f32(&mut body, 4, vec![p, one]);
         let world = body.binary(naga::BinaryOperator::Multiply, model, p4);
-        body.func().f.named_expressions.insert(world, "world".into());
+        body.func()
+            .f
+            .named_expressions
+            .insert(world, "world".into());
         let world = body.here(world, f4);
         let term_values = self.vertex_terms(&mut body, g, obj_pos, world);
         body.enter_tail();

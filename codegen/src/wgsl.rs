@@ -24,7 +24,8 @@ pub fn write(
     module: &naga::Module,
     info: &naga::valid::ModuleInfo,
 ) -> Result<String, naga::back::wgsl::Error> {
-    let text = naga::back::wgsl::write_string(module, info, naga::back::wgsl::WriterFlags::empty())?;
+    let text =
+        naga::back::wgsl::write_string(module, info, naga::back::wgsl::WriterFlags::empty())?;
     Ok(annotate(m, layout, &text))
 }
 
@@ -45,7 +46,10 @@ fn annotate(m: &Material, layout: &Layout, text: &str) -> String {
     let mut current: Option<&str> = None;
     let mut member = 0;
     for l in lines.by_ref() {
-        if let Some(name) = l.strip_prefix("struct ").and_then(|r| r.strip_suffix(" {\n")) {
+        if let Some(name) = l
+            .strip_prefix("struct ")
+            .and_then(|r| r.strip_suffix(" {\n"))
+        {
             current = Some(match name {
                 "Scene" => "Scene",
                 "Object" => "Object",

@@ -23,7 +23,11 @@ fn graph_change_to_first_frame() {
         v[v.len() / 2].as_secs_f64() * 1e3
     };
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    for stem in ["blinn_phong_by_hand", "bumped_specular", "hologram_additive"] {
+    for stem in [
+        "blinn_phong_by_hand",
+        "bumped_specular",
+        "hologram_additive",
+    ] {
         let text = std::fs::read_to_string(dir.join(format!("{stem}.json"))).expect("example");
         let (mut change, mut parse) = (Vec::new(), Vec::new());
         for _ in 0..RUNS {
