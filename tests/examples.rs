@@ -154,7 +154,8 @@ fn split_stages_validate_and_tint_accepts_them() {
         ] {
             let shader = matgraph_codegen::generate_split_at(&material, &options, 2)
                 .unwrap_or_else(|d| panic!("{name} ({options:?}): {}", d.render(&name, &text)));
-            if shader.wgsl.contains("fn fs_part_1(") {
+            // naga's namer writes a name that ends in a digit with a `_` after it.
+            if shader.wgsl.contains("fn fs_part_1_(") {
                 split += 1;
             }
             if let Err(e) = tint(dir.path(), &shader.wgsl) {

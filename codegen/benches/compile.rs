@@ -153,7 +153,10 @@ fn bench_stages(c: &mut Criterion) {
                 })
             });
             g.bench_function(id("naga_build"), |b| {
-                b.iter(|| matgraph_codegen::naga_module::build(black_box(&material), &opts, &plan))
+                b.iter(|| {
+                    matgraph_codegen::naga_module::build(black_box(&material), &opts, &plan, SPLIT)
+                        .unwrap()
+                })
             });
             g.bench_function(id("naga_validate"), |b| {
                 b.iter(|| matgraph_codegen::validate_module(black_box(&module), false).unwrap())

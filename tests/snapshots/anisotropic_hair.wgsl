@@ -20,9 +20,6 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Color: vec4<f32>, // offset 0, size 16
     _SpecColor: vec4<f32>, // offset 16, size 16
@@ -30,7 +27,6 @@ struct MaterialUniforms {
     _Exponent: f32, // offset 36, size 4
     _GlintPower: f32, // offset 40, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -45,119 +41,135 @@ struct Varyings {
     @location(2) world_tangent: vec4<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    out.world_tangent = vec4<f32>((object.model * vec4<f32>(in.tangent.xyz, 0.0)).xyz, in.tangent.w);
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz, vec4<f32>((object_model * vec4<f32>(in.tangent.xyz, 0f)).xyz, in.tangent.w));
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let n_amb_0 = material._Color.xyz;
-    let n_amb_out = (scene.ambient.xyz * n_amb_0);
-    let n_spec_k_0 = material._SpecColor.xyz;
-    let n_spec_k_out = (n_spec_k_0 * scene.light_color.xyz);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
+    let material_Color = material._Color;
+    let n_amb_0_ = material_Color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_amb_out = (in_ambient * n_amb_0_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let material_SpecColor = material._SpecColor;
+    let n_spec_k_0_ = material_SpecColor.xyz;
+    let n_spec_k_out = (n_spec_k_0_ * in_light_color);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
     let n_minus_l_out = -(in_light_dir);
     let n_lv_out = (in_light_dir + in_view_dir_world);
     let n_lv_len2_out = dot(n_lv_out, n_lv_out);
-    let n_lv_inv_0 = max(n_lv_len2_out, 1.1754944e-38f);
-    let n_lv_inv_out = inverseSqrt(n_lv_inv_0);
-    let n_h_0 = vec3<f32>(n_lv_inv_out);
-    let n_h_out = (n_lv_out * n_h_0);
-    let in_tangent_world_0 = v.world_tangent.xyz;
-    let in_tangent_world_1 = dot(in_tangent_world_0, in_tangent_world_0);
-    let in_tangent_world_2 = max(in_tangent_world_1, 1.1754944e-38f);
-    let in_tangent_world_3 = inverseSqrt(in_tangent_world_2);
-    let in_tangent_world_4 = vec3<f32>(in_tangent_world_3);
-    let in_tangent_world_5 = (in_tangent_world_0 * in_tangent_world_4);
-    let in_tangent_world_6 = (in_tangent_world_1 <= 1.1754944e-38f);
-    let in_tangent_world = select(in_tangent_world_5, vec3<f32>(0.0f), in_tangent_world_6);
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let n_diffuse_0 = dot(in_light_dir, in_normal_world);
-    let n_diffuse_1 = max(n_diffuse_0, 0.0f);
-    let n_diffuse_2 = (scene.light_color.xyz * n_amb_0);
-    let n_diffuse_3 = vec3<f32>(n_diffuse_1);
-    let n_diffuse_out = (n_diffuse_2 * n_diffuse_3);
+    let n_lv_inv_0_ = max(n_lv_len2_out, 0.000000000000000000000000000000000000011754944f);
+    let n_lv_inv_out = inverseSqrt(n_lv_inv_0_);
+    let n_h_0_ = vec3(n_lv_inv_out);
+    let n_h_out = (n_lv_out * n_h_0_);
+    let in_tangent_world_0_ = v.world_tangent.xyz;
+    let in_tangent_world_1_ = dot(in_tangent_world_0_, in_tangent_world_0_);
+    let in_tangent_world_2_ = max(in_tangent_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_tangent_world_3_ = inverseSqrt(in_tangent_world_2_);
+    let in_tangent_world_4_ = vec3(in_tangent_world_3_);
+    let in_tangent_world_5_ = (in_tangent_world_0_ * in_tangent_world_4_);
+    let in_tangent_world_6_ = (in_tangent_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_tangent_world = select(in_tangent_world_5_, vec3(0f), in_tangent_world_6_);
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let n_diffuse_0_ = dot(in_light_dir, in_normal_world);
+    let n_diffuse_1_ = max(n_diffuse_0_, 0f);
+    let n_diffuse_2_ = (in_light_color * n_amb_0_);
+    let n_diffuse_3_ = vec3(n_diffuse_1_);
+    let n_diffuse_out = (n_diffuse_2_ * n_diffuse_3_);
     let n_lit_out = (n_diffuse_out + n_amb_out);
     let n_bitangent_out = cross(in_normal_world, in_tangent_world);
     let n_stripe_n_out = (in_normal_world + n_bitangent_out);
-    let n_glint_n_0 = dot(n_stripe_n_out, n_stripe_n_out);
-    let n_glint_n_1 = max(n_glint_n_0, 1.1754944e-38f);
-    let n_glint_n_2 = inverseSqrt(n_glint_n_1);
-    let n_glint_n_3 = vec3<f32>(n_glint_n_2);
-    let n_glint_n_4 = (n_stripe_n_out * n_glint_n_3);
-    let n_glint_n_5 = (n_glint_n_0 <= 1.1754944e-38f);
-    let n_glint_n_out = select(n_glint_n_4, vec3<f32>(0.0f), n_glint_n_5);
+    let n_glint_n_0_ = dot(n_stripe_n_out, n_stripe_n_out);
+    let n_glint_n_1_ = max(n_glint_n_0_, 0.000000000000000000000000000000000000011754944f);
+    let n_glint_n_2_ = inverseSqrt(n_glint_n_1_);
+    let n_glint_n_3_ = vec3(n_glint_n_2_);
+    let n_glint_n_4_ = (n_stripe_n_out * n_glint_n_3_);
+    let n_glint_n_5_ = (n_glint_n_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_glint_n_out = select(n_glint_n_4_, vec3(0f), n_glint_n_5_);
     let n_r_out = reflect(n_minus_l_out, n_glint_n_out);
     let n_r_dot_v_out = dot(n_r_out, in_view_dir_world);
-    let n_r_dot_v0_out = max(n_r_dot_v_out, 0.0f);
-    let n_glint_0 = (n_r_dot_v0_out > 0.0f);
-    let n_glint_1 = pow(n_r_dot_v0_out, material._GlintPower);
-    let n_glint_2 = (material._GlintPower <= 0.0f);
-    let n_glint_3 = select(0.0f, 1.0f, n_glint_2);
-    let n_glint_out = select(n_glint_3, n_glint_1, n_glint_0);
-    let n_n_shift_0 = vec3<f32>(material._Shift);
-    let n_n_shift_out = (in_normal_world * n_n_shift_0);
+    let n_r_dot_v0_out = max(n_r_dot_v_out, 0f);
+    let material_GlintPower = material._GlintPower;
+    let n_glint_0_ = (n_r_dot_v0_out > 0f);
+    let n_glint_1_ = pow(n_r_dot_v0_out, material_GlintPower);
+    let n_glint_2_ = (material_GlintPower <= 0f);
+    let n_glint_3_ = select(0f, 1f, n_glint_2_);
+    let n_glint_out = select(n_glint_3_, n_glint_1_, n_glint_0_);
+    let material_Shift = material._Shift;
+    let n_n_shift_0_ = vec3(material_Shift);
+    let n_n_shift_out = (in_normal_world * n_n_shift_0_);
     let n_t_shifted_out = (in_tangent_world + n_n_shift_out);
-    let n_t_dir_0 = dot(n_t_shifted_out, n_t_shifted_out);
-    let n_t_dir_1 = max(n_t_dir_0, 1.1754944e-38f);
-    let n_t_dir_2 = inverseSqrt(n_t_dir_1);
-    let n_t_dir_3 = vec3<f32>(n_t_dir_2);
-    let n_t_dir_4 = (n_t_shifted_out * n_t_dir_3);
-    let n_t_dir_5 = (n_t_dir_0 <= 1.1754944e-38f);
-    let n_t_dir_out = select(n_t_dir_4, vec3<f32>(0.0f), n_t_dir_5);
+    let n_t_dir_0_ = dot(n_t_shifted_out, n_t_shifted_out);
+    let n_t_dir_1_ = max(n_t_dir_0_, 0.000000000000000000000000000000000000011754944f);
+    let n_t_dir_2_ = inverseSqrt(n_t_dir_1_);
+    let n_t_dir_3_ = vec3(n_t_dir_2_);
+    let n_t_dir_4_ = (n_t_shifted_out * n_t_dir_3_);
+    let n_t_dir_5_ = (n_t_dir_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_t_dir_out = select(n_t_dir_4_, vec3(0f), n_t_dir_5_);
     let n_t_dot_h_out = dot(n_t_dir_out, n_h_out);
-    let n_dir_atten_0 = (n_t_dot_h_out - -1.0f);
-    let n_dir_atten_1 = saturate(n_dir_atten_0);
-    let n_dir_atten_2 = (2.0f * n_dir_atten_1);
-    let n_dir_atten_3 = (3.0f - n_dir_atten_2);
-    let n_dir_atten_4 = (n_dir_atten_1 * n_dir_atten_1);
-    let n_dir_atten_out = (n_dir_atten_4 * n_dir_atten_3);
+    let n_dir_atten_0_ = (n_t_dot_h_out - -1f);
+    let n_dir_atten_1_ = saturate(n_dir_atten_0_);
+    let n_dir_atten_2_ = (2f * n_dir_atten_1_);
+    let n_dir_atten_3_ = (3f - n_dir_atten_2_);
+    let n_dir_atten_4_ = (n_dir_atten_1_ * n_dir_atten_1_);
+    let n_dir_atten_out = (n_dir_atten_4_ * n_dir_atten_3_);
     let n_tdh2_out = (n_t_dot_h_out * n_t_dot_h_out);
-    let n_sin2_out = (1.0f - n_tdh2_out);
-    let n_sin_th_0 = max(n_sin2_out, 0.0f);
-    let n_sin_th_out = sqrt(n_sin_th_0);
-    let n_log_sin_0 = max(n_sin_th_out, 1.1754944e-38f);
-    let n_log_sin_out = log2(n_log_sin_0);
-    let n_log_pow_out = (n_log_sin_out * material._Exponent);
+    let n_sin2_out = (1f - n_tdh2_out);
+    let n_sin_th_0_ = max(n_sin2_out, 0f);
+    let n_sin_th_out = sqrt(n_sin_th_0_);
+    let n_log_sin_0_ = max(n_sin_th_out, 0.000000000000000000000000000000000000011754944f);
+    let n_log_sin_out = log2(n_log_sin_0_);
+    let material_Exponent = material._Exponent;
+    let n_log_pow_out = (n_log_sin_out * material_Exponent);
     let n_aniso_out = exp2(n_log_pow_out);
     let n_aniso_a_out = (n_aniso_out * n_dir_atten_out);
     let n_spec_sum_out = (n_aniso_a_out + n_glint_out);
-    let n_spec_out = min(n_spec_sum_out, 4.0f);
-    let n_specular_0 = vec3<f32>(n_spec_out);
-    let n_specular_out = (n_spec_k_out * n_specular_0);
+    let n_spec_out = min(n_spec_sum_out, 4f);
+    let n_specular_0_ = vec3(n_spec_out);
+    let n_specular_out = (n_spec_k_out * n_specular_0_);
     let n_sum_out = (n_lit_out + n_specular_out);
-    return vec4<f32>(n_sum_out, 1.0f);
+    return vec4<f32>(n_sum_out, 1f);
 }

@@ -20,108 +20,121 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Color: vec4<f32>, // offset 0, size 16
     _AmbientColor: vec4<f32>, // offset 16, size 16
     _SpecColor: vec4<f32>, // offset 32, size 16
     _Shininess: f32, // offset 48, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
-@group(1) @binding(1) var t__MainTex: texture_2d<f32>;
-@group(1) @binding(2) var s__MainTex: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(3) uv0: vec2<f32>,
+    @location(3) uv0_: vec2<f32>,
 }
 
 struct Varyings {
     @builtin(position) clip: vec4<f32>,
     @location(0) world_pos: vec3<f32>,
     @location(1) world_normal: vec3<f32>,
-    @location(2) uv0: vec2<f32>,
+    @location(2) uv0_: vec2<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+@group(1) @binding(1) 
+var t_MainTex: texture_2d<f32>;
+@group(1) @binding(2) 
+var s_MainTex: sampler;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    out.uv0 = in.uv0;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz, in.uv0_);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let n_i_specular_0 = material._SpecColor.xyz;
-    let n_i_specular_1 = (in_light_dir + in_view_dir_world);
-    let n_i_specular_2 = dot(n_i_specular_1, n_i_specular_1);
-    let n_i_specular_3 = max(n_i_specular_2, 1.1754944e-38f);
-    let n_i_specular_4 = inverseSqrt(n_i_specular_3);
-    let n_i_specular_5 = vec3<f32>(n_i_specular_4);
-    let n_i_specular_6 = (n_i_specular_1 * n_i_specular_5);
-    let n_i_specular_7 = (n_i_specular_2 <= 1.1754944e-38f);
-    let n_i_specular_8 = select(n_i_specular_6, vec3<f32>(0.0f), n_i_specular_7);
-    let n_i_specular_9 = dot(in_normal_world, n_i_specular_8);
-    let n_i_specular_10 = max(n_i_specular_9, 0.0f);
-    let n_i_specular_11 = saturate(n_i_specular_10);
-    let n_i_specular_12 = max(material._Shininess, 0.0f);
-    let n_i_specular_13 = (1.0f - n_i_specular_11);
-    let n_i_specular_14 = (n_i_specular_12 * n_i_specular_13);
-    let n_i_specular_15 = (n_i_specular_14 + n_i_specular_11);
-    let n_i_specular_16 = (n_i_specular_15 == 0.0f);
-    let n_i_specular_17 = (n_i_specular_11 / n_i_specular_15);
-    let n_i_specular_18 = select(n_i_specular_17, 1.0f, n_i_specular_16);
-    let n_i_specular_19 = (scene.light_color.xyz * n_i_specular_0);
-    let n_i_specular_20 = vec3<f32>(n_i_specular_18);
-    let n_i_specular_out = (n_i_specular_19 * n_i_specular_20);
-    let n_tex_rgba = textureSample(t__MainTex, s__MainTex, v.uv0);
-    let n_k_diffuse_0 = n_tex_rgba.xyz;
-    let n_k_diffuse_1 = material._Color.xyz;
-    let n_k_diffuse_out = (n_k_diffuse_0 * n_k_diffuse_1);
-    let n_i_diffuse_0 = dot(in_light_dir, in_normal_world);
-    let n_i_diffuse_1 = max(n_i_diffuse_0, 0.0f);
-    let n_i_diffuse_2 = (scene.light_color.xyz * n_k_diffuse_out);
-    let n_i_diffuse_3 = vec3<f32>(n_i_diffuse_1);
-    let n_i_diffuse_out = (n_i_diffuse_2 * n_i_diffuse_3);
-    let n_k_ambient_0 = material._AmbientColor.xyz;
-    let n_k_ambient_out = (n_k_diffuse_out * n_k_ambient_0);
-    let n_i_ambient_out = (scene.ambient.xyz * n_k_ambient_out);
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let material_Shininess = material._Shininess;
+    let material_SpecColor = material._SpecColor;
+    let n_i_specular_0_ = material_SpecColor.xyz;
+    let n_i_specular_1_ = (in_light_dir + in_view_dir_world);
+    let n_i_specular_2_ = dot(n_i_specular_1_, n_i_specular_1_);
+    let n_i_specular_3_ = max(n_i_specular_2_, 0.000000000000000000000000000000000000011754944f);
+    let n_i_specular_4_ = inverseSqrt(n_i_specular_3_);
+    let n_i_specular_5_ = vec3(n_i_specular_4_);
+    let n_i_specular_6_ = (n_i_specular_1_ * n_i_specular_5_);
+    let n_i_specular_7_ = (n_i_specular_2_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_i_specular_8_ = select(n_i_specular_6_, vec3(0f), n_i_specular_7_);
+    let n_i_specular_9_ = dot(in_normal_world, n_i_specular_8_);
+    let n_i_specular_10_ = max(n_i_specular_9_, 0f);
+    let n_i_specular_11_ = saturate(n_i_specular_10_);
+    let n_i_specular_12_ = max(material_Shininess, 0f);
+    let n_i_specular_13_ = (1f - n_i_specular_11_);
+    let n_i_specular_14_ = (n_i_specular_12_ * n_i_specular_13_);
+    let n_i_specular_15_ = (n_i_specular_14_ + n_i_specular_11_);
+    let n_i_specular_16_ = (n_i_specular_15_ == 0f);
+    let n_i_specular_17_ = (n_i_specular_11_ / n_i_specular_15_);
+    let n_i_specular_18_ = select(n_i_specular_17_, 1f, n_i_specular_16_);
+    let n_i_specular_19_ = (in_light_color * n_i_specular_0_);
+    let n_i_specular_20_ = vec3(n_i_specular_18_);
+    let n_i_specular_out = (n_i_specular_19_ * n_i_specular_20_);
+    let n_tex_rgba = textureSample(t_MainTex, s_MainTex, v.uv0_);
+    let n_k_diffuse_0_ = n_tex_rgba.xyz;
+    let material_Color = material._Color;
+    let n_k_diffuse_1_ = material_Color.xyz;
+    let n_k_diffuse_out = (n_k_diffuse_0_ * n_k_diffuse_1_);
+    let n_i_diffuse_0_ = dot(in_light_dir, in_normal_world);
+    let n_i_diffuse_1_ = max(n_i_diffuse_0_, 0f);
+    let n_i_diffuse_2_ = (in_light_color * n_k_diffuse_out);
+    let n_i_diffuse_3_ = vec3(n_i_diffuse_1_);
+    let n_i_diffuse_out = (n_i_diffuse_2_ * n_i_diffuse_3_);
+    let material_AmbientColor = material._AmbientColor;
+    let n_k_ambient_0_ = material_AmbientColor.xyz;
+    let n_k_ambient_out = (n_k_diffuse_out * n_k_ambient_0_);
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_i_ambient_out = (in_ambient * n_k_ambient_out);
     let n_sum_ad_out = (n_i_ambient_out + n_i_diffuse_out);
     let n_sum_out = (n_sum_ad_out + n_i_specular_out);
-    return vec4<f32>(n_sum_out, 1.0f);
+    return vec4<f32>(n_sum_out, 1f);
 }

@@ -20,26 +20,16 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Color: vec4<f32>, // offset 0, size 16
     _Shininess: f32, // offset 16, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
-@group(1) @binding(1) var t__MainTex: texture_2d<f32>;
-@group(1) @binding(2) var s__MainTex: sampler;
-@group(1) @binding(3) var t__BumpMap: texture_2d<f32>;
-@group(1) @binding(4) var s__BumpMap: sampler;
-@group(1) @binding(5) var t__GlossMap: texture_2d<f32>;
-@group(1) @binding(6) var s__GlossMap: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) tangent: vec4<f32>,
-    @location(3) uv0: vec2<f32>,
+    @location(3) uv0_: vec2<f32>,
 }
 
 struct Varyings {
@@ -47,129 +37,152 @@ struct Varyings {
     @location(0) world_pos: vec3<f32>,
     @location(1) world_normal: vec3<f32>,
     @location(2) world_tangent: vec4<f32>,
-    @location(3) uv0: vec2<f32>,
+    @location(3) uv0_: vec2<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+@group(1) @binding(1) 
+var t_MainTex: texture_2d<f32>;
+@group(1) @binding(2) 
+var s_MainTex: sampler;
+@group(1) @binding(3) 
+var t_BumpMap: texture_2d<f32>;
+@group(1) @binding(4) 
+var s_BumpMap: sampler;
+@group(1) @binding(5) 
+var t_GlossMap: texture_2d<f32>;
+@group(1) @binding(6) 
+var s_GlossMap: sampler;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    out.world_tangent = vec4<f32>((object.model * vec4<f32>(in.tangent.xyz, 0.0)).xyz, in.tangent.w);
-    out.uv0 = in.uv0;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz, vec4<f32>((object_model * vec4<f32>(in.tangent.xyz, 0f)).xyz, in.tangent.w), in.uv0_);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let n_gloss_rgba = textureSample(t__GlossMap, s__GlossMap, v.uv0);
-    let n_packed_rgba = textureSample(t__BumpMap, s__BumpMap, v.uv0);
-    let n_n_0 = n_packed_rgba.xyz;
-    let n_n_1 = (n_n_0 * vec3<f32>(2.0f));
-    let n_n_2 = (n_n_1 - vec3<f32>(1.0f));
-    let n_n_3 = n_n_2.xy;
-    let n_n_4 = n_n_2.z;
-    let n_n_5 = vec3<f32>(n_n_3, n_n_4);
-    let n_n_6 = dot(n_n_5, n_n_5);
-    let n_n_7 = max(n_n_6, 1.1754944e-38f);
-    let n_n_8 = inverseSqrt(n_n_7);
-    let n_n_9 = vec3<f32>(n_n_8);
-    let n_n_10 = (n_n_5 * n_n_9);
-    let n_n_11 = (n_n_6 <= 1.1754944e-38f);
-    let n_n_out = select(n_n_10, vec3<f32>(0.0f), n_n_11);
-    let n_albedo_rgba = textureSample(t__MainTex, s__MainTex, v.uv0);
-    let n_tint_0 = n_albedo_rgba.xyz;
-    let n_tint_1 = material._Color.xyz;
-    let n_tint_out = (n_tint_0 * n_tint_1);
-    let n_out_0 = n_gloss_rgba.x;
-    let n_out_1 = material._Shininess;
-    let in_tangent_world_0 = v.world_tangent.xyz;
-    let in_tangent_world_1 = dot(in_tangent_world_0, in_tangent_world_0);
-    let in_tangent_world_2 = max(in_tangent_world_1, 1.1754944e-38f);
-    let in_tangent_world_3 = inverseSqrt(in_tangent_world_2);
-    let in_tangent_world_4 = vec3<f32>(in_tangent_world_3);
-    let in_tangent_world_5 = (in_tangent_world_0 * in_tangent_world_4);
-    let in_tangent_world_6 = (in_tangent_world_1 <= 1.1754944e-38f);
-    let in_tangent_world = select(in_tangent_world_5, vec3<f32>(0.0f), in_tangent_world_6);
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
+    let n_gloss_rgba = textureSample(t_GlossMap, s_GlossMap, v.uv0_);
+    let n_packed_rgba = textureSample(t_BumpMap, s_BumpMap, v.uv0_);
+    let n_n_0_ = n_packed_rgba.xyz;
+    let n_n_1_ = (n_n_0_ * vec3(2f));
+    let n_n_2_ = (n_n_1_ - vec3(1f));
+    let n_n_3_ = n_n_2_.xy;
+    let n_n_4_ = n_n_2_.z;
+    let n_n_5_ = vec3<f32>(n_n_3_, n_n_4_);
+    let n_n_6_ = dot(n_n_5_, n_n_5_);
+    let n_n_7_ = max(n_n_6_, 0.000000000000000000000000000000000000011754944f);
+    let n_n_8_ = inverseSqrt(n_n_7_);
+    let n_n_9_ = vec3(n_n_8_);
+    let n_n_10_ = (n_n_5_ * n_n_9_);
+    let n_n_11_ = (n_n_6_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_n_out = select(n_n_10_, vec3(0f), n_n_11_);
+    let n_albedo_rgba = textureSample(t_MainTex, s_MainTex, v.uv0_);
+    let n_tint_0_ = n_albedo_rgba.xyz;
+    let material_Color = material._Color;
+    let n_tint_1_ = material_Color.xyz;
+    let n_tint_out = (n_tint_0_ * n_tint_1_);
+    let material_Shininess = material._Shininess;
+    let n_out_0_ = n_gloss_rgba.x;
+    let in_tangent_world_0_ = v.world_tangent.xyz;
+    let in_tangent_world_1_ = dot(in_tangent_world_0_, in_tangent_world_0_);
+    let in_tangent_world_2_ = max(in_tangent_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_tangent_world_3_ = inverseSqrt(in_tangent_world_2_);
+    let in_tangent_world_4_ = vec3(in_tangent_world_3_);
+    let in_tangent_world_5_ = (in_tangent_world_0_ * in_tangent_world_4_);
+    let in_tangent_world_6_ = (in_tangent_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_tangent_world = select(in_tangent_world_5_, vec3(0f), in_tangent_world_6_);
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
     let in_tangent_sign = v.world_tangent.w;
-    let n_out_2 = cross(in_normal_world, in_tangent_world);
-    let n_out_3 = vec3<f32>(in_tangent_sign);
-    let n_out_4 = (n_out_2 * n_out_3);
-    let n_out_5 = n_n_out.x;
-    let n_out_6 = n_n_out.y;
-    let n_out_7 = n_n_out.z;
-    let n_out_8 = vec3<f32>(n_out_5);
-    let n_out_9 = (in_tangent_world * n_out_8);
-    let n_out_10 = vec3<f32>(n_out_6);
-    let n_out_11 = (n_out_4 * n_out_10);
-    let n_out_12 = vec3<f32>(n_out_7);
-    let n_out_13 = (in_normal_world * n_out_12);
-    let n_out_14 = (n_out_9 + n_out_11);
-    let n_out_15 = (n_out_14 + n_out_13);
-    let n_out_16 = dot(n_out_15, n_out_15);
-    let n_out_17 = max(n_out_16, 1.1754944e-38f);
-    let n_out_18 = inverseSqrt(n_out_17);
-    let n_out_19 = vec3<f32>(n_out_18);
-    let n_out_20 = (n_out_15 * n_out_19);
-    let n_out_21 = (n_out_16 <= 1.1754944e-38f);
-    let n_out_22 = select(n_out_20, vec3<f32>(0.0f), n_out_21);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_out_23 = dot(n_out_22, in_light_dir);
-    let n_out_24 = max(n_out_23, 0.0f);
-    let n_out_25 = (n_tint_out * scene.light_color.xyz);
-    let n_out_26 = vec3<f32>(n_out_24);
-    let n_out_27 = (n_out_25 * n_out_26);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let n_out_28 = (in_light_dir + in_view_dir_world);
-    let n_out_29 = dot(n_out_28, n_out_28);
-    let n_out_30 = max(n_out_29, 1.1754944e-38f);
-    let n_out_31 = inverseSqrt(n_out_30);
-    let n_out_32 = vec3<f32>(n_out_31);
-    let n_out_33 = (n_out_28 * n_out_32);
-    let n_out_34 = (n_out_29 <= 1.1754944e-38f);
-    let n_out_35 = select(n_out_33, vec3<f32>(0.0f), n_out_34);
-    let n_out_36 = dot(n_out_22, n_out_35);
-    let n_out_37 = max(n_out_36, 0.0f);
-    let n_out_38 = (n_out_1 * 128.0f);
-    let n_out_39 = (n_out_37 > 0.0f);
-    let n_out_40 = pow(n_out_37, n_out_38);
-    let n_out_41 = (n_out_38 <= 0.0f);
-    let n_out_42 = select(0.0f, 1.0f, n_out_41);
-    let n_out_43 = select(n_out_42, n_out_40, n_out_39);
-    let n_out_44 = (n_out_43 * n_out_0);
-    let n_out_45 = (scene.light_color.xyz * vec3<f32>(0.5f));
-    let n_out_46 = vec3<f32>(n_out_44);
-    let n_out_47 = (n_out_45 * n_out_46);
-    let n_out_48 = (n_out_27 + n_out_47);
-    let n_out_49 = (scene.ambient.xyz * n_tint_out);
-    let n_out_50 = (n_out_48 + n_out_49);
-    return vec4<f32>(n_out_50, 1.0f);
+    let n_out_1_ = cross(in_normal_world, in_tangent_world);
+    let n_out_2_ = vec3(in_tangent_sign);
+    let n_out_3_ = (n_out_1_ * n_out_2_);
+    let n_out_4_ = n_n_out.x;
+    let n_out_5_ = n_n_out.y;
+    let n_out_6_ = n_n_out.z;
+    let n_out_7_ = vec3(n_out_4_);
+    let n_out_8_ = (in_tangent_world * n_out_7_);
+    let n_out_9_ = vec3(n_out_5_);
+    let n_out_10_ = (n_out_3_ * n_out_9_);
+    let n_out_11_ = vec3(n_out_6_);
+    let n_out_12_ = (in_normal_world * n_out_11_);
+    let n_out_13_ = (n_out_8_ + n_out_10_);
+    let n_out_14_ = (n_out_13_ + n_out_12_);
+    let n_out_15_ = dot(n_out_14_, n_out_14_);
+    let n_out_16_ = max(n_out_15_, 0.000000000000000000000000000000000000011754944f);
+    let n_out_17_ = inverseSqrt(n_out_16_);
+    let n_out_18_ = vec3(n_out_17_);
+    let n_out_19_ = (n_out_14_ * n_out_18_);
+    let n_out_20_ = (n_out_15_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_out_21_ = select(n_out_19_, vec3(0f), n_out_20_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_out_22_ = dot(n_out_21_, in_light_dir);
+    let n_out_23_ = max(n_out_22_, 0f);
+    let n_out_24_ = (n_tint_out * in_light_color);
+    let n_out_25_ = vec3(n_out_23_);
+    let n_out_26_ = (n_out_24_ * n_out_25_);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let n_out_27_ = (in_light_dir + in_view_dir_world);
+    let n_out_28_ = dot(n_out_27_, n_out_27_);
+    let n_out_29_ = max(n_out_28_, 0.000000000000000000000000000000000000011754944f);
+    let n_out_30_ = inverseSqrt(n_out_29_);
+    let n_out_31_ = vec3(n_out_30_);
+    let n_out_32_ = (n_out_27_ * n_out_31_);
+    let n_out_33_ = (n_out_28_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_out_34_ = select(n_out_32_, vec3(0f), n_out_33_);
+    let n_out_35_ = dot(n_out_21_, n_out_34_);
+    let n_out_36_ = max(n_out_35_, 0f);
+    let n_out_37_ = (material_Shininess * 128f);
+    let n_out_38_ = (n_out_36_ > 0f);
+    let n_out_39_ = pow(n_out_36_, n_out_37_);
+    let n_out_40_ = (n_out_37_ <= 0f);
+    let n_out_41_ = select(0f, 1f, n_out_40_);
+    let n_out_42_ = select(n_out_41_, n_out_39_, n_out_38_);
+    let n_out_43_ = (n_out_42_ * n_out_0_);
+    let n_out_44_ = (in_light_color * vec3(0.5f));
+    let n_out_45_ = vec3(n_out_43_);
+    let n_out_46_ = (n_out_44_ * n_out_45_);
+    let n_out_47_ = (n_out_26_ + n_out_46_);
+    let n_out_48_ = (in_ambient * n_tint_out);
+    let n_out_49_ = (n_out_47_ + n_out_48_);
+    return vec4<f32>(n_out_49_, 1f);
 }

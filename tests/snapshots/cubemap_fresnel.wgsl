@@ -20,17 +20,11 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Color: vec4<f32>, // offset 0, size 16
-    _F0: f32, // offset 16, size 4
+    _F0_: f32, // offset 16, size 4
     _ReflBoost: f32, // offset 20, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
-@group(1) @binding(1) var t__Cube: texture_cube<f32>;
-@group(1) @binding(2) var s__Cube: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -43,70 +37,89 @@ struct Varyings {
     @location(1) world_normal: vec3<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+@group(1) @binding(1) 
+var t_Cube: texture_cube<f32>;
+@group(1) @binding(2) 
+var s_Cube: sampler;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let n_f_0 = dot(in_normal_world, in_view_dir_world);
-    let n_f_1 = saturate(n_f_0);
-    let n_f_2 = (1.0f - n_f_1);
-    let n_f_3 = (n_f_2 * n_f_2);
-    let n_f_4 = (n_f_3 * n_f_3);
-    let n_f_5 = (n_f_4 * n_f_2);
-    let n_f_6 = (1.0f - material._F0);
-    let n_f_7 = (n_f_6 * n_f_5);
-    let n_f_out = (material._F0 + n_f_7);
-    let n_ambient_0 = material._Color.xyz;
-    let n_ambient_out = (scene.ambient.xyz * n_ambient_0);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_diffuse_0 = dot(in_light_dir, in_normal_world);
-    let n_diffuse_1 = max(n_diffuse_0, 0.0f);
-    let n_diffuse_2 = (scene.light_color.xyz * n_ambient_0);
-    let n_diffuse_3 = vec3<f32>(n_diffuse_1);
-    let n_diffuse_out = (n_diffuse_2 * n_diffuse_3);
+    let material_F0_ = material._F0_;
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let n_f_0_ = dot(in_normal_world, in_view_dir_world);
+    let n_f_1_ = saturate(n_f_0_);
+    let n_f_2_ = (1f - n_f_1_);
+    let n_f_3_ = (n_f_2_ * n_f_2_);
+    let n_f_4_ = (n_f_3_ * n_f_3_);
+    let n_f_5_ = (n_f_4_ * n_f_2_);
+    let n_f_6_ = (1f - material_F0_);
+    let n_f_7_ = (n_f_6_ * n_f_5_);
+    let n_f_out = (material_F0_ + n_f_7_);
+    let material_Color = material._Color;
+    let n_ambient_0_ = material_Color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_ambient_out = (in_ambient * n_ambient_0_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let n_diffuse_0_ = dot(in_light_dir, in_normal_world);
+    let n_diffuse_1_ = max(n_diffuse_0_, 0f);
+    let n_diffuse_2_ = (in_light_color * n_ambient_0_);
+    let n_diffuse_3_ = vec3(n_diffuse_1_);
+    let n_diffuse_out = (n_diffuse_2_ * n_diffuse_3_);
     let n_base_out = (n_diffuse_out + n_ambient_out);
-    let n_refl_0 = -(in_view_dir_world);
-    let n_refl_out = reflect(n_refl_0, in_normal_world);
-    let n_env_rgba = textureSample(t__Cube, s__Cube, n_refl_out);
-    let n_env_rgb_0 = n_env_rgba.xyz;
-    let n_env_rgb_1 = vec3<f32>(material._ReflBoost);
-    let n_env_rgb_out = (n_env_rgb_0 * n_env_rgb_1);
-    let n_blended_0 = vec3<f32>(n_f_out);
-    let n_blended_out = mix(n_base_out, n_env_rgb_out, n_blended_0);
-    return vec4<f32>(n_blended_out, 1.0f);
+    let n_refl_0_ = -(in_view_dir_world);
+    let n_refl_out = reflect(n_refl_0_, in_normal_world);
+    let n_env_rgba = textureSample(t_Cube, s_Cube, n_refl_out);
+    let n_env_rgb_0_ = n_env_rgba.xyz;
+    let material_ReflBoost = material._ReflBoost;
+    let n_env_rgb_1_ = vec3(material_ReflBoost);
+    let n_env_rgb_out = (n_env_rgb_0_ * n_env_rgb_1_);
+    let n_blended_0_ = vec3(n_f_out);
+    let n_blended_out = mix(n_base_out, n_env_rgb_out, n_blended_0_);
+    return vec4<f32>(n_blended_out, 1f);
 }

@@ -20,13 +20,9 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Color: vec4<f32>, // offset 0, size 16
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -37,47 +33,58 @@ struct Varyings {
     @location(0) world_pos: vec3<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    return Varyings((scene_view_proj * world), world.xyz);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let n_amb_0 = material._Color.xyz;
-    let n_amb_out = (scene.ambient.xyz * n_amb_0);
+    let material_Color = material._Color;
+    let n_amb_0_ = material_Color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_amb_out = (in_ambient * n_amb_0_);
     let n_dp_dy_out = dpdy(v.world_pos);
     let n_dp_dx_out = dpdx(v.world_pos);
     let n_face_out = cross(n_dp_dy_out, n_dp_dx_out);
-    let n_face_n_0 = dot(n_face_out, n_face_out);
-    let n_face_n_1 = max(n_face_n_0, 1.1754944e-38f);
-    let n_face_n_2 = inverseSqrt(n_face_n_1);
-    let n_face_n_3 = vec3<f32>(n_face_n_2);
-    let n_face_n_4 = (n_face_out * n_face_n_3);
-    let n_face_n_5 = (n_face_n_0 <= 1.1754944e-38f);
-    let n_face_n_out = select(n_face_n_4, vec3<f32>(0.0f), n_face_n_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_diffuse_0 = dot(in_light_dir, n_face_n_out);
-    let n_diffuse_1 = max(n_diffuse_0, 0.0f);
-    let n_diffuse_2 = (scene.light_color.xyz * n_amb_0);
-    let n_diffuse_3 = vec3<f32>(n_diffuse_1);
-    let n_diffuse_out = (n_diffuse_2 * n_diffuse_3);
+    let n_face_n_0_ = dot(n_face_out, n_face_out);
+    let n_face_n_1_ = max(n_face_n_0_, 0.000000000000000000000000000000000000011754944f);
+    let n_face_n_2_ = inverseSqrt(n_face_n_1_);
+    let n_face_n_3_ = vec3(n_face_n_2_);
+    let n_face_n_4_ = (n_face_out * n_face_n_3_);
+    let n_face_n_5_ = (n_face_n_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_face_n_out = select(n_face_n_4_, vec3(0f), n_face_n_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let n_diffuse_0_ = dot(in_light_dir, n_face_n_out);
+    let n_diffuse_1_ = max(n_diffuse_0_, 0f);
+    let n_diffuse_2_ = (in_light_color * n_amb_0_);
+    let n_diffuse_3_ = vec3(n_diffuse_1_);
+    let n_diffuse_out = (n_diffuse_2_ * n_diffuse_3_);
     let n_lit_out = (n_diffuse_out + n_amb_out);
-    return vec4<f32>(n_lit_out, 1.0f);
+    return vec4<f32>(n_lit_out, 1f);
 }

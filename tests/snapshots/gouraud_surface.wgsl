@@ -20,109 +20,120 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _SpecColor: vec4<f32>, // offset 0, size 16
     _Specular: f32, // offset 16, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
-@group(1) @binding(1) var t__MainTex: texture_2d<f32>;
-@group(1) @binding(2) var s__MainTex: sampler;
-@group(1) @binding(3) var t__GlossMap: texture_2d<f32>;
-@group(1) @binding(4) var s__GlossMap: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(3) uv0: vec2<f32>,
+    @location(3) uv0_: vec2<f32>,
 }
 
 struct Varyings {
     @builtin(position) clip: vec4<f32>,
-    @location(0) uv0: vec2<f32>,
+    @location(0) uv0_: vec2<f32>,
     @location(1) vt_out_diffuse: f32,
     @location(2) vt_out_specular: f32,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+@group(1) @binding(1) 
+var t_MainTex: texture_2d<f32>;
+@group(1) @binding(2) 
+var s_MainTex: sampler;
+@group(1) @binding(3) 
+var t_GlossMap: texture_2d<f32>;
+@group(1) @binding(4) 
+var s_GlossMap: sampler;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    let n_out_0 = material._Specular;
-    let in_world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    let in_normal_world_0 = dot(in_world_normal, in_world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (in_world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - world.xyz);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_out_1 = dot(in_normal_world, in_light_dir);
-    let n_out_2 = max(n_out_1, 0.0f);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - world.xyz);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let n_out_3 = (in_light_dir + in_view_dir_world);
-    let n_out_4 = dot(n_out_3, n_out_3);
-    let n_out_5 = max(n_out_4, 1.1754944e-38f);
-    let n_out_6 = inverseSqrt(n_out_5);
-    let n_out_7 = vec3<f32>(n_out_6);
-    let n_out_8 = (n_out_3 * n_out_7);
-    let n_out_9 = (n_out_4 <= 1.1754944e-38f);
-    let n_out_10 = select(n_out_8, vec3<f32>(0.0f), n_out_9);
-    let n_out_11 = dot(in_normal_world, n_out_10);
-    let n_out_12 = max(n_out_11, 0.0f);
-    let n_out_13 = (n_out_0 * 128.0f);
-    let n_out_14 = (n_out_12 > 0.0f);
-    let n_out_15 = pow(n_out_12, n_out_13);
-    let n_out_16 = (n_out_13 <= 0.0f);
-    let n_out_17 = select(0.0f, 1.0f, n_out_16);
-    let n_out_18 = select(n_out_17, n_out_15, n_out_14);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.uv0 = in.uv0;
-    out.vt_out_diffuse = n_out_2;
-    out.vt_out_specular = n_out_18;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let material_Specular = material._Specular;
+    let object_normal_matrix = object.normal_matrix;
+    let in_world_normal = (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz;
+    let in_normal_world_0_ = dot(in_world_normal, in_world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (in_world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_world_pos = world.xyz;
+    let in_light_dir_2_ = (in_light_dir_0_ - in_world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let n_out_0_ = dot(in_normal_world, in_light_dir);
+    let n_out_1_ = max(n_out_0_, 0f);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - in_world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let n_out_2_ = (in_light_dir + in_view_dir_world);
+    let n_out_3_ = dot(n_out_2_, n_out_2_);
+    let n_out_4_ = max(n_out_3_, 0.000000000000000000000000000000000000011754944f);
+    let n_out_5_ = inverseSqrt(n_out_4_);
+    let n_out_6_ = vec3(n_out_5_);
+    let n_out_7_ = (n_out_2_ * n_out_6_);
+    let n_out_8_ = (n_out_3_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_out_9_ = select(n_out_7_, vec3(0f), n_out_8_);
+    let n_out_10_ = dot(in_normal_world, n_out_9_);
+    let n_out_11_ = max(n_out_10_, 0f);
+    let n_out_12_ = (material_Specular * 128f);
+    let n_out_13_ = (n_out_11_ > 0f);
+    let n_out_14_ = pow(n_out_11_, n_out_12_);
+    let n_out_15_ = (n_out_12_ <= 0f);
+    let n_out_16_ = select(0f, 1f, n_out_15_);
+    let n_out_17_ = select(n_out_16_, n_out_14_, n_out_13_);
+    let scene_view_proj = scene.view_proj;
+    return Varyings((scene_view_proj * world), in.uv0_, n_out_1_, n_out_17_);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let n_gloss_rgba = textureSample(t__GlossMap, s__GlossMap, v.uv0);
-    let n_main_rgba = textureSample(t__MainTex, s__MainTex, v.uv0);
-    let n_out_0 = n_main_rgba.xyz;
-    let n_out_1 = n_gloss_rgba.x;
-    let n_out_2 = material._SpecColor.xyz;
-    let n_out_3 = v.vt_out_diffuse;
-    let n_out_4 = (n_out_0 * scene.light_color.xyz);
-    let n_out_5 = vec3<f32>(n_out_3);
-    let n_out_6 = (n_out_4 * n_out_5);
-    let n_out_7 = v.vt_out_specular;
-    let n_out_8 = (n_out_7 * n_out_1);
-    let n_out_9 = (scene.light_color.xyz * n_out_2);
-    let n_out_10 = vec3<f32>(n_out_8);
-    let n_out_11 = (n_out_9 * n_out_10);
-    let n_out_12 = (n_out_6 + n_out_11);
-    let n_out_13 = (scene.ambient.xyz * n_out_0);
-    let n_out_14 = (n_out_12 + n_out_13);
-    return vec4<f32>(n_out_14, 1.0f);
+    let n_gloss_rgba = textureSample(t_GlossMap, s_GlossMap, v.uv0_);
+    let n_main_rgba = textureSample(t_MainTex, s_MainTex, v.uv0_);
+    let n_out_0_1 = n_main_rgba.xyz;
+    let n_out_1_1 = n_gloss_rgba.x;
+    let material_SpecColor = material._SpecColor;
+    let n_out_2_1 = material_SpecColor.xyz;
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_out_3_1 = (n_out_0_1 * in_light_color);
+    let n_out_4_1 = vec3(v.vt_out_diffuse);
+    let n_out_5_1 = (n_out_3_1 * n_out_4_1);
+    let n_out_6_1 = (v.vt_out_specular * n_out_1_1);
+    let n_out_7_1 = (in_light_color * n_out_2_1);
+    let n_out_8_1 = vec3(n_out_6_1);
+    let n_out_9_1 = (n_out_7_1 * n_out_8_1);
+    let n_out_10_1 = (n_out_5_1 + n_out_9_1);
+    let n_out_11_1 = (in_ambient * n_out_0_1);
+    let n_out_12_1 = (n_out_10_1 + n_out_11_1);
+    return vec4<f32>(n_out_12_1, 1f);
 }

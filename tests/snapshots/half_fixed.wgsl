@@ -20,9 +20,6 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Tint: vec4<f32>, // offset 0, size 16
     _Glow: f32, // offset 16, size 4
@@ -30,105 +27,119 @@ struct MaterialUniforms {
     _Gloss: f32, // offset 24, size 4
     _Alpha: f32, // offset 28, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
-@group(1) @binding(1) var t__MainTex: texture_2d<f32>;
-@group(1) @binding(2) var s__MainTex: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(3) uv0: vec2<f32>,
+    @location(3) uv0_: vec2<f32>,
 }
 
 struct Varyings {
     @builtin(position) clip: vec4<f32>,
     @location(0) world_pos: vec3<f32>,
     @location(1) world_normal: vec3<f32>,
-    @location(2) uv0: vec2<f32>,
+    @location(2) uv0_: vec2<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+@group(1) @binding(1) 
+var t_MainTex: texture_2d<f32>;
+@group(1) @binding(2) 
+var s_MainTex: sampler;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    out.uv0 = in.uv0;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz, in.uv0_);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let n_spec_color_0 = material._Tint;
-    let n_spec_color_out = n_spec_color_0.xyz;
-    let n_glow_0 = vec3<f32>(material._Glow);
-    let n_glow_out = (vec3<f32>(1.0f, 0.5f, 0.125f) * n_glow_0);
-    let n_tex_rgba = textureSample(t__MainTex, s__MainTex, v.uv0);
-    let n_alpha_0 = n_tex_rgba.w;
-    let n_alpha_out = (n_alpha_0 * material._Alpha);
-    let n_albedo_0 = n_tex_rgba.xyz;
-    let n_albedo_1 = material._Tint.xyz;
-    let n_albedo_out = (n_albedo_0 * n_albedo_1);
+    let material_Tint = material._Tint;
+    let n_spec_color_out = material_Tint.xyz;
+    let material_Glow = material._Glow;
+    let n_glow_0_ = vec3(material_Glow);
+    let n_glow_out = (vec3<f32>(1f, 0.5f, 0.125f) * n_glow_0_);
+    let n_tex_rgba = textureSample(t_MainTex, s_MainTex, v.uv0_);
+    let n_alpha_0_ = n_tex_rgba.w;
+    let material_Alpha = material._Alpha;
+    let n_alpha_out = (n_alpha_0_ * material_Alpha);
+    let n_albedo_0_ = n_tex_rgba.xyz;
+    let n_albedo_1_ = material_Tint.xyz;
+    let n_albedo_out = (n_albedo_0_ * n_albedo_1_);
     let n_emission_out = (n_glow_out * n_albedo_out);
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_out_0 = dot(in_normal_world, in_light_dir);
-    let n_out_1 = max(n_out_0, 0.0f);
-    let n_out_2 = (n_albedo_out * scene.light_color.xyz);
-    let n_out_3 = vec3<f32>(n_out_1);
-    let n_out_4 = (n_out_2 * n_out_3);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let n_out_5 = (in_light_dir + in_view_dir_world);
-    let n_out_6 = dot(n_out_5, n_out_5);
-    let n_out_7 = max(n_out_6, 1.1754944e-38f);
-    let n_out_8 = inverseSqrt(n_out_7);
-    let n_out_9 = vec3<f32>(n_out_8);
-    let n_out_10 = (n_out_5 * n_out_9);
-    let n_out_11 = (n_out_6 <= 1.1754944e-38f);
-    let n_out_12 = select(n_out_10, vec3<f32>(0.0f), n_out_11);
-    let n_out_13 = dot(in_normal_world, n_out_12);
-    let n_out_14 = max(n_out_13, 0.0f);
-    let n_out_15 = material._Shininess;
-    let n_out_16 = (n_out_15 * 128.0f);
-    let n_out_17 = (n_out_14 > 0.0f);
-    let n_out_18 = pow(n_out_14, n_out_16);
-    let n_out_19 = (n_out_16 <= 0.0f);
-    let n_out_20 = select(0.0f, 1.0f, n_out_19);
-    let n_out_21 = select(n_out_20, n_out_18, n_out_17);
-    let n_out_22 = material._Gloss;
-    let n_out_23 = (n_out_21 * n_out_22);
-    let n_out_24 = (scene.light_color.xyz * n_spec_color_out);
-    let n_out_25 = vec3<f32>(n_out_23);
-    let n_out_26 = (n_out_24 * n_out_25);
-    let n_out_27 = (n_out_4 + n_out_26);
-    let n_out_28 = (scene.ambient.xyz * n_albedo_out);
-    let n_out_29 = (n_out_27 + n_out_28);
-    let n_out_30 = (n_out_29 + n_emission_out);
-    return vec4<f32>(n_out_30, n_alpha_out);
+    let material_Shininess = material._Shininess;
+    let material_Gloss = material._Gloss;
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_out_0_ = dot(in_normal_world, in_light_dir);
+    let n_out_1_ = max(n_out_0_, 0f);
+    let n_out_2_ = (n_albedo_out * in_light_color);
+    let n_out_3_ = vec3(n_out_1_);
+    let n_out_4_ = (n_out_2_ * n_out_3_);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let n_out_5_ = (in_light_dir + in_view_dir_world);
+    let n_out_6_ = dot(n_out_5_, n_out_5_);
+    let n_out_7_ = max(n_out_6_, 0.000000000000000000000000000000000000011754944f);
+    let n_out_8_ = inverseSqrt(n_out_7_);
+    let n_out_9_ = vec3(n_out_8_);
+    let n_out_10_ = (n_out_5_ * n_out_9_);
+    let n_out_11_ = (n_out_6_ <= 0.000000000000000000000000000000000000011754944f);
+    let n_out_12_ = select(n_out_10_, vec3(0f), n_out_11_);
+    let n_out_13_ = dot(in_normal_world, n_out_12_);
+    let n_out_14_ = max(n_out_13_, 0f);
+    let n_out_15_ = (material_Shininess * 128f);
+    let n_out_16_ = (n_out_14_ > 0f);
+    let n_out_17_ = pow(n_out_14_, n_out_15_);
+    let n_out_18_ = (n_out_15_ <= 0f);
+    let n_out_19_ = select(0f, 1f, n_out_18_);
+    let n_out_20_ = select(n_out_19_, n_out_17_, n_out_16_);
+    let n_out_21_ = (n_out_20_ * material_Gloss);
+    let n_out_22_ = (in_light_color * n_spec_color_out);
+    let n_out_23_ = vec3(n_out_21_);
+    let n_out_24_ = (n_out_22_ * n_out_23_);
+    let n_out_25_ = (n_out_4_ + n_out_24_);
+    let n_out_26_ = (in_ambient * n_albedo_out);
+    let n_out_27_ = (n_out_25_ + n_out_26_);
+    let n_out_28_ = (n_out_27_ + n_emission_out);
+    return vec4<f32>(n_out_28_, n_alpha_out);
 }

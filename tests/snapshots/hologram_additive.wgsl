@@ -20,9 +20,6 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Color: vec4<f32>, // offset 0, size 16
     _LineDensity: f32, // offset 16, size 4
@@ -30,9 +27,8 @@ struct MaterialUniforms {
     _LineWidth: f32, // offset 24, size 4
     _Levels: f32, // offset 28, size 4
     _FadeRate: f32, // offset 32, size 4
-    _RimF0: f32, // offset 36, size 4
+    _RimF0_: f32, // offset 36, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -45,58 +41,72 @@ struct Varyings {
     @location(1) world_normal: vec3<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let n_rim_0 = dot(in_normal_world, in_view_dir_world);
-    let n_rim_1 = saturate(n_rim_0);
-    let n_rim_2 = (1.0f - n_rim_1);
-    let n_rim_3 = (n_rim_2 * n_rim_2);
-    let n_rim_4 = (n_rim_3 * n_rim_3);
-    let n_rim_5 = (n_rim_4 * n_rim_2);
-    let n_rim_6 = (1.0f - material._RimF0);
-    let n_rim_7 = (n_rim_6 * n_rim_5);
-    let n_rim_out = (material._RimF0 + n_rim_7);
-    let n_half_width_out = (material._LineWidth * 0.5f);
-    let n_dist_out = distance(v.world_pos, scene.camera_pos.xyz);
-    let n_fade_exp_out = (n_dist_out * material._FadeRate);
+    let material_RimF0_ = material._RimF0_;
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let n_rim_0_ = dot(in_normal_world, in_view_dir_world);
+    let n_rim_1_ = saturate(n_rim_0_);
+    let n_rim_2_ = (1f - n_rim_1_);
+    let n_rim_3_ = (n_rim_2_ * n_rim_2_);
+    let n_rim_4_ = (n_rim_3_ * n_rim_3_);
+    let n_rim_5_ = (n_rim_4_ * n_rim_2_);
+    let n_rim_6_ = (1f - material_RimF0_);
+    let n_rim_7_ = (n_rim_6_ * n_rim_5_);
+    let n_rim_out = (material_RimF0_ + n_rim_7_);
+    let material_Levels = material._Levels;
+    let material_LineWidth = material._LineWidth;
+    let n_half_width_out = (material_LineWidth * 0.5f);
+    let n_dist_out = distance(v.world_pos, in_camera_pos);
+    let material_FadeRate = material._FadeRate;
+    let n_fade_exp_out = (n_dist_out * material_FadeRate);
     let n_fade_neg_out = -(n_fade_exp_out);
     let n_fade_out = exp2(n_fade_neg_out);
-    let n_line_coord_0 = v.world_pos.y;
-    let n_line_coord_out = (n_line_coord_0 * material._LineDensity);
-    let n_fast_t_out = (scene.time.x * 23.0f);
+    let n_line_coord_0_ = v.world_pos.y;
+    let material_LineDensity = material._LineDensity;
+    let n_line_coord_out = (n_line_coord_0_ * material_LineDensity);
+    let scene_time = scene.time;
+    let n_fast_t_out = (scene_time.x * 23f);
     let n_wobble_out = cos(n_fast_t_out);
-    let n_wobble_lv_out = (n_wobble_out * material._Levels);
+    let n_wobble_lv_out = (n_wobble_out * material_Levels);
     let n_stepped_out = floor(n_wobble_lv_out);
-    let n_stepped01_out = (n_stepped_out / material._Levels);
+    let n_stepped01_out = (n_stepped_out / material_Levels);
     let n_flicker_d_out = (n_stepped01_out * 0.15f);
     let n_flicker_out = (n_flicker_d_out + 0.85f);
-    let n_scroll_out = (scene.time.x * material._ScrollSpeed);
+    let material_ScrollSpeed = material._ScrollSpeed;
+    let n_scroll_out = (scene_time.x * material_ScrollSpeed);
     let n_scrolled_out = (n_line_coord_out - n_scroll_out);
     let n_aa_out = fwidth(n_scrolled_out);
     let n_aa_safe_out = max(n_aa_out, 0.0001f);
@@ -105,12 +115,13 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_dist_line_out = abs(n_centered_out);
     let n_inside_out = (n_half_width_out - n_dist_line_out);
     let n_line_ratio_out = (n_inside_out / n_aa_safe_out);
-    let n_line_out = clamp(n_line_ratio_out, 0.0f, 1.0f);
+    let n_line_out = clamp(n_line_ratio_out, 0f, 1f);
     let n_glow_out = (n_line_out + n_rim_out);
     let n_glow_f_out = (n_glow_out * n_flicker_out);
     let n_glow_fade_out = (n_glow_f_out * n_fade_out);
-    let n_color_0 = material._Color.xyz;
-    let n_color_1 = vec3<f32>(n_glow_fade_out);
-    let n_color_out = (n_color_0 * n_color_1);
-    return vec4<f32>(n_color_out, 1.0f);
+    let material_Color = material._Color;
+    let n_color_0_ = material_Color.xyz;
+    let n_color_1_ = vec3(n_glow_fade_out);
+    let n_color_out = (n_color_0_ * n_color_1_);
+    return vec4<f32>(n_color_out, 1f);
 }

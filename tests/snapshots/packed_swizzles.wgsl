@@ -20,98 +20,108 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Palette: mat4x4<f32>, // offset 0, size 64
     _ColorMatrix: mat4x4<f32>, // offset 64, size 64
     _Channels: vec4<f32>, // offset 128, size 16
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
-@group(1) @binding(1) var t__SplatMap: texture_2d<f32>;
-@group(1) @binding(2) var s__SplatMap: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(3) uv0: vec2<f32>,
+    @location(3) uv0_: vec2<f32>,
 }
 
 struct Varyings {
     @builtin(position) clip: vec4<f32>,
     @location(0) world_pos: vec3<f32>,
     @location(1) world_normal: vec3<f32>,
-    @location(2) uv0: vec2<f32>,
+    @location(2) uv0_: vec2<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+@group(1) @binding(1) 
+var t_SplatMap: texture_2d<f32>;
+@group(1) @binding(2) 
+var s_SplatMap: sampler;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    out.uv0 = in.uv0;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz, in.uv0_);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let n_row0_out = vec3<f32>(material._Palette[0][0], material._Palette[0][1], material._Palette[0][2]);
-    let n_splat_rgba = textureSample(t__SplatMap, s__SplatMap, v.uv0);
-    let n_uv_q_0 = n_splat_rgba.xy;
-    let n_uv_q_1 = material._Channels.zw;
-    let n_uv_q_out = vec4<f32>(n_uv_q_0, n_uv_q_1);
+    let material_Palette = material._Palette;
+    let n_row0_out = vec3<f32>(material_Palette[0].x, material_Palette[0].y, material_Palette[0].z);
+    let n_splat_rgba = textureSample(t_SplatMap, s_SplatMap, v.uv0_);
+    let n_uv_q_0_ = n_splat_rgba.xy;
+    let material_Channels = material._Channels;
+    let n_uv_q_1_ = material_Channels.zw;
+    let n_uv_q_out = vec4<f32>(n_uv_q_0_, n_uv_q_1_);
     let n_uv_len_out = length(n_uv_q_out);
-    let n_zyx_tint_0 = n_splat_rgba.zyx;
-    let n_zyx_tint_1 = vec3<f32>(material._Palette[0][0], material._Palette[1][1], material._Palette[2][2]);
-    let n_zyx_tint_out = (n_zyx_tint_0 * n_zyx_tint_1);
-    let n_gain_0 = material._ColorMatrix[0][0];
-    let n_gain_1 = vec3<f32>(n_gain_0);
-    let n_gain_out = (n_zyx_tint_out * n_gain_1);
-    let n_weights_out = (n_splat_rgba * material._Channels);
-    let n_mixed_out = (material._Palette * n_weights_out);
-    let n_graded_out = (n_mixed_out * material._ColorMatrix);
+    let n_zyx_tint_0_ = n_splat_rgba.zyx;
+    let n_zyx_tint_1_ = vec3<f32>(material_Palette[0].x, material_Palette[1].y, material_Palette[2].z);
+    let n_zyx_tint_out = (n_zyx_tint_0_ * n_zyx_tint_1_);
+    let material_ColorMatrix = material._ColorMatrix;
+    let n_gain_0_ = material_ColorMatrix[0].x;
+    let n_gain_1_ = vec3(n_gain_0_);
+    let n_gain_out = (n_zyx_tint_out * n_gain_1_);
+    let n_weights_out = (n_splat_rgba * material_Channels);
+    let n_mixed_out = (material_Palette * n_weights_out);
+    let n_graded_out = (n_mixed_out * material_ColorMatrix);
     let n_parts_x = n_graded_out.x;
     let n_parts_y = n_graded_out.y;
     let n_parts_z = n_graded_out.z;
     let n_parts_w = n_graded_out.w;
-    let n_emissive_0 = vec3<f32>(n_parts_w);
-    let n_emissive_out = (n_row0_out * n_emissive_0);
-    let n_emission_0 = vec3<f32>(n_uv_len_out);
-    let n_emission_out = (n_emissive_out * n_emission_0);
+    let n_emissive_0_ = vec3(n_parts_w);
+    let n_emissive_out = (n_row0_out * n_emissive_0_);
+    let n_emission_0_ = vec3(n_uv_len_out);
+    let n_emission_out = (n_emissive_out * n_emission_0_);
     let n_bgr_out = vec3<f32>(n_parts_z, n_parts_y, n_parts_x);
-    let n_albedo_0 = material._Channels.w;
-    let n_albedo_1 = vec3<f32>(n_albedo_0);
-    let n_albedo_out = mix(n_bgr_out, n_gain_out, n_albedo_1);
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_out_0 = dot(in_normal_world, in_light_dir);
-    let n_out_1 = max(n_out_0, 0.0f);
-    let n_out_2 = (n_albedo_out * scene.light_color.xyz);
-    let n_out_3 = vec3<f32>(n_out_1);
-    let n_out_4 = (n_out_2 * n_out_3);
-    let n_out_5 = (scene.ambient.xyz * n_albedo_out);
-    let n_out_6 = (n_out_4 + n_out_5);
-    let n_out_7 = (n_out_6 + n_emission_out);
-    return vec4<f32>(n_out_7, 1.0f);
+    let n_albedo_0_ = material_Channels.w;
+    let n_albedo_1_ = vec3(n_albedo_0_);
+    let n_albedo_out = mix(n_bgr_out, n_gain_out, n_albedo_1_);
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_out_0_ = dot(in_normal_world, in_light_dir);
+    let n_out_1_ = max(n_out_0_, 0f);
+    let n_out_2_ = (n_albedo_out * in_light_color);
+    let n_out_3_ = vec3(n_out_1_);
+    let n_out_4_ = (n_out_2_ * n_out_3_);
+    let n_out_5_ = (in_ambient * n_albedo_out);
+    let n_out_6_ = (n_out_4_ + n_out_5_);
+    let n_out_7_ = (n_out_6_ + n_emission_out);
+    return vec4<f32>(n_out_7_, 1f);
 }

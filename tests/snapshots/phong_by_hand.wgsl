@@ -20,16 +20,12 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _AmbientColor: vec4<f32>, // offset 0, size 16
     _DiffuseColor: vec4<f32>, // offset 16, size 16
     _SpecColor: vec4<f32>, // offset 32, size 16
     _Shininess: f32, // offset 48, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -42,68 +38,84 @@ struct Varyings {
     @location(1) world_normal: vec3<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let n_i_specular_0 = material._SpecColor.xyz;
-    let n_i_specular_1 = -(in_light_dir);
-    let n_i_specular_2 = reflect(n_i_specular_1, in_normal_world);
-    let n_i_specular_3 = dot(n_i_specular_2, in_view_dir_world);
-    let n_i_specular_4 = max(n_i_specular_3, 0.0f);
-    let n_i_specular_5 = (n_i_specular_4 > 0.0f);
-    let n_i_specular_6 = pow(n_i_specular_4, material._Shininess);
-    let n_i_specular_7 = (material._Shininess <= 0.0f);
-    let n_i_specular_8 = select(0.0f, 1.0f, n_i_specular_7);
-    let n_i_specular_9 = select(n_i_specular_8, n_i_specular_6, n_i_specular_5);
-    let n_i_specular_10 = (scene.light_color.xyz * n_i_specular_0);
-    let n_i_specular_11 = vec3<f32>(n_i_specular_9);
-    let n_i_specular_out = (n_i_specular_10 * n_i_specular_11);
-    let n_i_diffuse_0 = material._DiffuseColor.xyz;
-    let n_i_diffuse_1 = dot(in_light_dir, in_normal_world);
-    let n_i_diffuse_2 = max(n_i_diffuse_1, 0.0f);
-    let n_i_diffuse_3 = (scene.light_color.xyz * n_i_diffuse_0);
-    let n_i_diffuse_4 = vec3<f32>(n_i_diffuse_2);
-    let n_i_diffuse_out = (n_i_diffuse_3 * n_i_diffuse_4);
-    let n_i_ambient_0 = material._AmbientColor.xyz;
-    let n_i_ambient_out = (scene.ambient.xyz * n_i_ambient_0);
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let material_Shininess = material._Shininess;
+    let material_SpecColor = material._SpecColor;
+    let n_i_specular_0_ = material_SpecColor.xyz;
+    let n_i_specular_1_ = -(in_light_dir);
+    let n_i_specular_2_ = reflect(n_i_specular_1_, in_normal_world);
+    let n_i_specular_3_ = dot(n_i_specular_2_, in_view_dir_world);
+    let n_i_specular_4_ = max(n_i_specular_3_, 0f);
+    let n_i_specular_5_ = (n_i_specular_4_ > 0f);
+    let n_i_specular_6_ = pow(n_i_specular_4_, material_Shininess);
+    let n_i_specular_7_ = (material_Shininess <= 0f);
+    let n_i_specular_8_ = select(0f, 1f, n_i_specular_7_);
+    let n_i_specular_9_ = select(n_i_specular_8_, n_i_specular_6_, n_i_specular_5_);
+    let n_i_specular_10_ = (in_light_color * n_i_specular_0_);
+    let n_i_specular_11_ = vec3(n_i_specular_9_);
+    let n_i_specular_out = (n_i_specular_10_ * n_i_specular_11_);
+    let material_DiffuseColor = material._DiffuseColor;
+    let n_i_diffuse_0_ = material_DiffuseColor.xyz;
+    let n_i_diffuse_1_ = dot(in_light_dir, in_normal_world);
+    let n_i_diffuse_2_ = max(n_i_diffuse_1_, 0f);
+    let n_i_diffuse_3_ = (in_light_color * n_i_diffuse_0_);
+    let n_i_diffuse_4_ = vec3(n_i_diffuse_2_);
+    let n_i_diffuse_out = (n_i_diffuse_3_ * n_i_diffuse_4_);
+    let material_AmbientColor = material._AmbientColor;
+    let n_i_ambient_0_ = material_AmbientColor.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_i_ambient_out = (in_ambient * n_i_ambient_0_);
     let n_ambient_plus_diffuse_out = (n_i_ambient_out + n_i_diffuse_out);
     let n_phong_sum_out = (n_ambient_plus_diffuse_out + n_i_specular_out);
-    return vec4<f32>(n_phong_sum_out, 1.0f);
+    return vec4<f32>(n_phong_sum_out, 1f);
 }

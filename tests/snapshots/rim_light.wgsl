@@ -20,9 +20,6 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Color: vec4<f32>, // offset 0, size 16
     _RimColor: vec4<f32>, // offset 16, size 16
@@ -35,7 +32,6 @@ struct MaterialUniforms {
     _FogNear: f32, // offset 80, size 4
     _FogFar: f32, // offset 84, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -49,131 +45,152 @@ struct Varyings {
     @location(2) obj_normal: vec3<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    out.obj_normal = in.normal;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz, in.normal);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let in_position_view_0 = vec4<f32>(v.world_pos, 1.0f);
-    let in_position_view_1 = (scene.view * in_position_view_0);
-    let in_position_view = in_position_view_1.xyz;
+    let in_position_view_0_ = vec4<f32>(v.world_pos, 1f);
+    let scene_view = scene.view;
+    let in_position_view_1_ = (scene_view * in_position_view_0_);
+    let in_position_view = in_position_view_1_.xyz;
     let n_depth_out = length(in_position_view);
-    let n_fog_0 = (material._FogFar - material._FogNear);
-    let n_fog_1 = (material._FogFar == material._FogNear);
-    let n_fog_2 = select(n_fog_0, 1.1754944e-38f, n_fog_1);
-    let n_fog_3 = (n_depth_out - material._FogNear);
-    let n_fog_4 = (n_fog_3 / n_fog_2);
-    let n_fog_5 = saturate(n_fog_4);
-    let n_fog_6 = (2.0f * n_fog_5);
-    let n_fog_7 = (3.0f - n_fog_6);
-    let n_fog_8 = (n_fog_5 * n_fog_5);
-    let n_fog_out = (n_fog_8 * n_fog_7);
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
+    let material_FogNear = material._FogNear;
+    let material_FogFar = material._FogFar;
+    let n_fog_0_ = (material_FogFar - material_FogNear);
+    let n_fog_1_ = (material_FogFar == material_FogNear);
+    let n_fog_2_ = select(n_fog_0_, 0.000000000000000000000000000000000000011754944f, n_fog_1_);
+    let n_fog_3_ = (n_depth_out - material_FogNear);
+    let n_fog_4_ = (n_fog_3_ / n_fog_2_);
+    let n_fog_5_ = saturate(n_fog_4_);
+    let n_fog_6_ = (2f * n_fog_5_);
+    let n_fog_7_ = (3f - n_fog_6_);
+    let n_fog_8_ = (n_fog_5_ * n_fog_5_);
+    let n_fog_out = (n_fog_8_ * n_fog_7_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
     let n_n_dot_l_out = dot(in_normal_world, in_light_dir);
-    let n_lit_band_out = step(material._Band, n_n_dot_l_out);
-    let n_band_out = mix(material._Shadow, 1.0f, n_lit_band_out);
-    let in_view_dir_world_0 = (scene.camera_pos.xyz - v.world_pos);
-    let in_view_dir_world_1 = dot(in_view_dir_world_0, in_view_dir_world_0);
-    let in_view_dir_world_2 = max(in_view_dir_world_1, 1.1754944e-38f);
-    let in_view_dir_world_3 = inverseSqrt(in_view_dir_world_2);
-    let in_view_dir_world_4 = vec3<f32>(in_view_dir_world_3);
-    let in_view_dir_world_5 = (in_view_dir_world_0 * in_view_dir_world_4);
-    let in_view_dir_world_6 = (in_view_dir_world_1 <= 1.1754944e-38f);
-    let in_view_dir_world = select(in_view_dir_world_5, vec3<f32>(0.0f), in_view_dir_world_6);
-    let in_normal_matrix = mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz);
-    let in_view_dir_object_0 = (in_view_dir_world * in_normal_matrix);
-    let in_view_dir_object_1 = dot(in_view_dir_object_0, in_view_dir_object_0);
-    let in_view_dir_object_2 = max(in_view_dir_object_1, 1.1754944e-38f);
-    let in_view_dir_object_3 = inverseSqrt(in_view_dir_object_2);
-    let in_view_dir_object_4 = vec3<f32>(in_view_dir_object_3);
-    let in_view_dir_object_5 = (in_view_dir_object_0 * in_view_dir_object_4);
-    let in_view_dir_object_6 = (in_view_dir_object_1 <= 1.1754944e-38f);
-    let in_view_dir_object = select(in_view_dir_object_5, vec3<f32>(0.0f), in_view_dir_object_6);
-    let in_normal_object_0 = dot(v.obj_normal, v.obj_normal);
-    let in_normal_object_1 = max(in_normal_object_0, 1.1754944e-38f);
-    let in_normal_object_2 = inverseSqrt(in_normal_object_1);
-    let in_normal_object_3 = vec3<f32>(in_normal_object_2);
-    let in_normal_object_4 = (v.obj_normal * in_normal_object_3);
-    let in_normal_object_5 = (in_normal_object_0 <= 1.1754944e-38f);
-    let in_normal_object = select(in_normal_object_4, vec3<f32>(0.0f), in_normal_object_5);
+    let material_Band = material._Band;
+    let n_lit_band_out = step(material_Band, n_n_dot_l_out);
+    let material_Shadow = material._Shadow;
+    let n_band_out = mix(material_Shadow, 1f, n_lit_band_out);
+    let scene_camera_pos = scene.camera_pos;
+    let in_camera_pos = scene_camera_pos.xyz;
+    let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
+    let in_view_dir_world_1_ = dot(in_view_dir_world_0_, in_view_dir_world_0_);
+    let in_view_dir_world_2_ = max(in_view_dir_world_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world_3_ = inverseSqrt(in_view_dir_world_2_);
+    let in_view_dir_world_4_ = vec3(in_view_dir_world_3_);
+    let in_view_dir_world_5_ = (in_view_dir_world_0_ * in_view_dir_world_4_);
+    let in_view_dir_world_6_ = (in_view_dir_world_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_world = select(in_view_dir_world_5_, vec3(0f), in_view_dir_world_6_);
+    let object_normal_matrix_1 = object.normal_matrix;
+    let in_normal_matrix = mat3x3<f32>(object_normal_matrix_1[0].xyz, object_normal_matrix_1[1].xyz, object_normal_matrix_1[2].xyz);
+    let in_view_dir_object_0_ = (in_view_dir_world * in_normal_matrix);
+    let in_view_dir_object_1_ = dot(in_view_dir_object_0_, in_view_dir_object_0_);
+    let in_view_dir_object_2_ = max(in_view_dir_object_1_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_object_3_ = inverseSqrt(in_view_dir_object_2_);
+    let in_view_dir_object_4_ = vec3(in_view_dir_object_3_);
+    let in_view_dir_object_5_ = (in_view_dir_object_0_ * in_view_dir_object_4_);
+    let in_view_dir_object_6_ = (in_view_dir_object_1_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_object = select(in_view_dir_object_5_, vec3(0f), in_view_dir_object_6_);
+    let in_normal_object_0_ = dot(v.obj_normal, v.obj_normal);
+    let in_normal_object_1_ = max(in_normal_object_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_object_2_ = inverseSqrt(in_normal_object_1_);
+    let in_normal_object_3_ = vec3(in_normal_object_2_);
+    let in_normal_object_4_ = (v.obj_normal * in_normal_object_3_);
+    let in_normal_object_5_ = (in_normal_object_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_object = select(in_normal_object_4_, vec3(0f), in_normal_object_5_);
     let n_facing_out = dot(in_normal_object, in_view_dir_object);
-    let n_front_out = step(0.0f, n_facing_out);
+    let n_front_out = step(0f, n_facing_out);
     let n_band_front_out = (n_band_out * n_front_out);
-    let n_toon_0 = material._Color.xyz;
-    let n_toon_1 = vec3<f32>(n_band_front_out);
-    let n_toon_out = (n_toon_0 * n_toon_1);
-    let n_toon_lit_out = (n_toon_out * scene.light_color.xyz);
-    let in_view_dir_view_0 = vec4<f32>(in_view_dir_world, 0.0f);
-    let in_view_dir_view_1 = (scene.view * in_view_dir_view_0);
-    let in_view_dir_view_2 = in_view_dir_view_1.xyz;
-    let in_view_dir_view_3 = dot(in_view_dir_view_2, in_view_dir_view_2);
-    let in_view_dir_view_4 = max(in_view_dir_view_3, 1.1754944e-38f);
-    let in_view_dir_view_5 = inverseSqrt(in_view_dir_view_4);
-    let in_view_dir_view_6 = vec3<f32>(in_view_dir_view_5);
-    let in_view_dir_view_7 = (in_view_dir_view_2 * in_view_dir_view_6);
-    let in_view_dir_view_8 = (in_view_dir_view_3 <= 1.1754944e-38f);
-    let in_view_dir_view = select(in_view_dir_view_7, vec3<f32>(0.0f), in_view_dir_view_8);
-    let in_normal_view_0 = vec4<f32>(in_normal_world, 0.0f);
-    let in_normal_view_1 = (scene.view * in_normal_view_0);
-    let in_normal_view_2 = in_normal_view_1.xyz;
-    let in_normal_view_3 = dot(in_normal_view_2, in_normal_view_2);
-    let in_normal_view_4 = max(in_normal_view_3, 1.1754944e-38f);
-    let in_normal_view_5 = inverseSqrt(in_normal_view_4);
-    let in_normal_view_6 = vec3<f32>(in_normal_view_5);
-    let in_normal_view_7 = (in_normal_view_2 * in_normal_view_6);
-    let in_normal_view_8 = (in_normal_view_3 <= 1.1754944e-38f);
-    let in_normal_view = select(in_normal_view_7, vec3<f32>(0.0f), in_normal_view_8);
+    let material_Color = material._Color;
+    let n_toon_0_ = material_Color.xyz;
+    let n_toon_1_ = vec3(n_band_front_out);
+    let n_toon_out = (n_toon_0_ * n_toon_1_);
+    let n_toon_lit_out = (n_toon_out * in_light_color);
+    let in_view_dir_view_0_ = vec4<f32>(in_view_dir_world, 0f);
+    let in_view_dir_view_1_ = (scene_view * in_view_dir_view_0_);
+    let in_view_dir_view_2_ = in_view_dir_view_1_.xyz;
+    let in_view_dir_view_3_ = dot(in_view_dir_view_2_, in_view_dir_view_2_);
+    let in_view_dir_view_4_ = max(in_view_dir_view_3_, 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_view_5_ = inverseSqrt(in_view_dir_view_4_);
+    let in_view_dir_view_6_ = vec3(in_view_dir_view_5_);
+    let in_view_dir_view_7_ = (in_view_dir_view_2_ * in_view_dir_view_6_);
+    let in_view_dir_view_8_ = (in_view_dir_view_3_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_view_dir_view = select(in_view_dir_view_7_, vec3(0f), in_view_dir_view_8_);
+    let in_normal_view_0_ = vec4<f32>(in_normal_world, 0f);
+    let in_normal_view_1_ = (scene_view * in_normal_view_0_);
+    let in_normal_view_2_ = in_normal_view_1_.xyz;
+    let in_normal_view_3_ = dot(in_normal_view_2_, in_normal_view_2_);
+    let in_normal_view_4_ = max(in_normal_view_3_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_view_5_ = inverseSqrt(in_normal_view_4_);
+    let in_normal_view_6_ = vec3(in_normal_view_5_);
+    let in_normal_view_7_ = (in_normal_view_2_ * in_normal_view_6_);
+    let in_normal_view_8_ = (in_normal_view_3_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_view = select(in_normal_view_7_, vec3(0f), in_normal_view_8_);
     let n_n_dot_v_out = dot(in_normal_view, in_view_dir_view);
-    let n_edge_out = (1.0f - n_n_dot_v_out);
+    let n_edge_out = (1f - n_n_dot_v_out);
     let n_edge01_out = saturate(n_edge_out);
-    let n_rim_shape_0 = (material._RimEnd - material._RimStart);
-    let n_rim_shape_1 = (material._RimEnd == material._RimStart);
-    let n_rim_shape_2 = select(n_rim_shape_0, 1.1754944e-38f, n_rim_shape_1);
-    let n_rim_shape_3 = (n_edge01_out - material._RimStart);
-    let n_rim_shape_4 = (n_rim_shape_3 / n_rim_shape_2);
-    let n_rim_shape_5 = saturate(n_rim_shape_4);
-    let n_rim_shape_6 = (2.0f * n_rim_shape_5);
-    let n_rim_shape_7 = (3.0f - n_rim_shape_6);
-    let n_rim_shape_8 = (n_rim_shape_5 * n_rim_shape_5);
-    let n_rim_shape_out = (n_rim_shape_8 * n_rim_shape_7);
-    let n_rim_0 = (n_rim_shape_out > 0.0f);
-    let n_rim_1 = pow(n_rim_shape_out, material._RimPower);
-    let n_rim_2 = (material._RimPower <= 0.0f);
-    let n_rim_3 = select(0.0f, 1.0f, n_rim_2);
-    let n_rim_out = select(n_rim_3, n_rim_1, n_rim_0);
-    let n_rim_rgb_0 = material._RimColor.xyz;
-    let n_rim_rgb_1 = vec3<f32>(n_rim_out);
-    let n_rim_rgb_out = (n_rim_rgb_0 * n_rim_rgb_1);
+    let material_RimStart = material._RimStart;
+    let material_RimEnd = material._RimEnd;
+    let n_rim_shape_0_ = (material_RimEnd - material_RimStart);
+    let n_rim_shape_1_ = (material_RimEnd == material_RimStart);
+    let n_rim_shape_2_ = select(n_rim_shape_0_, 0.000000000000000000000000000000000000011754944f, n_rim_shape_1_);
+    let n_rim_shape_3_ = (n_edge01_out - material_RimStart);
+    let n_rim_shape_4_ = (n_rim_shape_3_ / n_rim_shape_2_);
+    let n_rim_shape_5_ = saturate(n_rim_shape_4_);
+    let n_rim_shape_6_ = (2f * n_rim_shape_5_);
+    let n_rim_shape_7_ = (3f - n_rim_shape_6_);
+    let n_rim_shape_8_ = (n_rim_shape_5_ * n_rim_shape_5_);
+    let n_rim_shape_out = (n_rim_shape_8_ * n_rim_shape_7_);
+    let material_RimPower = material._RimPower;
+    let n_rim_0_ = (n_rim_shape_out > 0f);
+    let n_rim_1_ = pow(n_rim_shape_out, material_RimPower);
+    let n_rim_2_ = (material_RimPower <= 0f);
+    let n_rim_3_ = select(0f, 1f, n_rim_2_);
+    let n_rim_out = select(n_rim_3_, n_rim_1_, n_rim_0_);
+    let material_RimColor = material._RimColor;
+    let n_rim_rgb_0_ = material_RimColor.xyz;
+    let n_rim_rgb_1_ = vec3(n_rim_out);
+    let n_rim_rgb_out = (n_rim_rgb_0_ * n_rim_rgb_1_);
     let n_shaded_out = (n_toon_lit_out + n_rim_rgb_out);
-    let n_final_0 = material._FogColor.xyz;
-    let n_final_1 = vec3<f32>(n_fog_out);
-    let n_final_out = mix(n_shaded_out, n_final_0, n_final_1);
-    return vec4<f32>(n_final_out, 1.0f);
+    let material_FogColor = material._FogColor;
+    let n_final_0_ = material_FogColor.xyz;
+    let n_final_1_ = vec3(n_fog_out);
+    let n_final_out = mix(n_shaded_out, n_final_0_, n_final_1_);
+    return vec4<f32>(n_final_out, 1f);
 }

@@ -20,98 +20,112 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _MainTex_ST: vec4<f32>, // offset 0, size 16
     _DetailScale: vec2<f32>, // offset 16, size 8
     _Blur: f32, // offset 24, size 4
     _GlowAmount: f32, // offset 28, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
-@group(1) @binding(1) var t__MainTex: texture_2d<f32>;
-@group(1) @binding(2) var s__MainTex: sampler;
-@group(1) @binding(3) var t__DetailTex: texture_2d<f32>;
-@group(1) @binding(4) var s__DetailTex: sampler;
-@group(1) @binding(5) var t__OcclusionMap: texture_2d<f32>;
-@group(1) @binding(6) var s__OcclusionMap: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(3) uv0: vec2<f32>,
-    @location(4) uv1: vec2<f32>,
+    @location(3) uv0_: vec2<f32>,
+    @location(4) uv1_: vec2<f32>,
 }
 
 struct Varyings {
     @builtin(position) clip: vec4<f32>,
     @location(0) world_pos: vec3<f32>,
     @location(1) world_normal: vec3<f32>,
-    @location(2) uv0: vec2<f32>,
-    @location(3) uv1: vec2<f32>,
+    @location(2) uv0_: vec2<f32>,
+    @location(3) uv1_: vec2<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+@group(1) @binding(1) 
+var t_MainTex: texture_2d<f32>;
+@group(1) @binding(2) 
+var s_MainTex: sampler;
+@group(1) @binding(3) 
+var t_DetailTex: texture_2d<f32>;
+@group(1) @binding(4) 
+var s_DetailTex: sampler;
+@group(1) @binding(5) 
+var t_OcclusionMap: texture_2d<f32>;
+@group(1) @binding(6) 
+var s_OcclusionMap: sampler;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let obj_pos = in.position;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    out.uv0 = in.uv0;
-    out.uv1 = in.uv1;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(in.position, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz, in.uv0_, in.uv1_);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let n_occlusion_rgba = textureSample(t__OcclusionMap, s__OcclusionMap, v.uv1);
-    let n_detail_uv_out = (v.uv0 * material._DetailScale);
-    let n_detail_rgba = textureSample(t__DetailTex, s__DetailTex, n_detail_uv_out);
-    let n_detail_x2_0 = n_detail_rgba.xyz;
-    let n_detail_x2_out = (n_detail_x2_0 * vec3<f32>(2.0f));
-    let n_main_uv_0 = material._MainTex_ST.xy;
-    let n_main_uv_1 = material._MainTex_ST.zw;
-    let n_main_uv_2 = (v.uv0 * n_main_uv_0);
-    let n_main_uv_out = (n_main_uv_2 + n_main_uv_1);
-    let n_blurred_rgba = textureSampleLevel(t__MainTex, s__MainTex, n_main_uv_out, material._Blur);
-    let n_glow_0 = n_blurred_rgba.xyz;
-    let n_glow_1 = vec3<f32>(material._GlowAmount);
-    let n_glow_out = (n_glow_0 * n_glow_1);
-    let n_main_rgba = textureSample(t__MainTex, s__MainTex, n_main_uv_out);
-    let n_detailed_0 = n_main_rgba.xyz;
-    let n_detailed_out = (n_detailed_0 * n_detail_x2_out);
-    let n_albedo_0 = n_occlusion_rgba.x;
-    let n_albedo_1 = vec3<f32>(n_albedo_0);
-    let n_albedo_out = (n_detailed_out * n_albedo_1);
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_out_0 = dot(in_normal_world, in_light_dir);
-    let n_out_1 = max(n_out_0, 0.0f);
-    let n_out_2 = (n_albedo_out * scene.light_color.xyz);
-    let n_out_3 = vec3<f32>(n_out_1);
-    let n_out_4 = (n_out_2 * n_out_3);
-    let n_out_5 = (scene.ambient.xyz * n_albedo_out);
-    let n_out_6 = (n_out_4 + n_out_5);
-    let n_out_7 = (n_out_6 + n_glow_out);
-    return vec4<f32>(n_out_7, 1.0f);
+    let n_occlusion_rgba = textureSample(t_OcclusionMap, s_OcclusionMap, v.uv1_);
+    let material_DetailScale = material._DetailScale;
+    let n_detail_uv_out = (v.uv0_ * material_DetailScale);
+    let n_detail_rgba = textureSample(t_DetailTex, s_DetailTex, n_detail_uv_out);
+    let n_detail_x2_0_ = n_detail_rgba.xyz;
+    let n_detail_x2_out = (n_detail_x2_0_ * vec3(2f));
+    let material_MainTex_ST = material._MainTex_ST;
+    let n_main_uv_0_ = material_MainTex_ST.xy;
+    let n_main_uv_1_ = material_MainTex_ST.zw;
+    let n_main_uv_2_ = (v.uv0_ * n_main_uv_0_);
+    let n_main_uv_out = (n_main_uv_2_ + n_main_uv_1_);
+    let material_Blur = material._Blur;
+    let n_blurred_rgba = textureSampleLevel(t_MainTex, s_MainTex, n_main_uv_out, material_Blur);
+    let n_glow_0_ = n_blurred_rgba.xyz;
+    let material_GlowAmount = material._GlowAmount;
+    let n_glow_1_ = vec3(material_GlowAmount);
+    let n_glow_out = (n_glow_0_ * n_glow_1_);
+    let n_main_rgba = textureSample(t_MainTex, s_MainTex, n_main_uv_out);
+    let n_detailed_0_ = n_main_rgba.xyz;
+    let n_detailed_out = (n_detailed_0_ * n_detail_x2_out);
+    let n_albedo_0_ = n_occlusion_rgba.x;
+    let n_albedo_1_ = vec3(n_albedo_0_);
+    let n_albedo_out = (n_detailed_out * n_albedo_1_);
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_out_0_ = dot(in_normal_world, in_light_dir);
+    let n_out_1_ = max(n_out_0_, 0f);
+    let n_out_2_ = (n_albedo_out * in_light_color);
+    let n_out_3_ = vec3(n_out_1_);
+    let n_out_4_ = (n_out_2_ * n_out_3_);
+    let n_out_5_ = (in_ambient * n_albedo_out);
+    let n_out_6_ = (n_out_4_ + n_out_5_);
+    let n_out_7_ = (n_out_6_ + n_glow_out);
+    return vec4<f32>(n_out_7_, 1f);
 }

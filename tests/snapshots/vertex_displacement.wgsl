@@ -20,16 +20,12 @@ struct Object {
     normal_matrix: mat4x4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> scene: Scene;
-@group(0) @binding(1) var<uniform> object: Object;
-
 struct MaterialUniforms {
     _Color: vec4<f32>, // offset 0, size 16
     _Amplitude: f32, // offset 16, size 4
     _Speed: f32, // offset 20, size 4
     _Waves: f32, // offset 24, size 4
 }
-@group(1) @binding(0) var<uniform> material: MaterialUniforms;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -43,71 +39,88 @@ struct Varyings {
     @location(2) obj_pos: vec3<f32>,
 }
 
-@vertex
+@group(0) @binding(0) 
+var<uniform> scene: Scene;
+@group(0) @binding(1) 
+var<uniform> object: Object;
+@group(1) @binding(0) 
+var<uniform> material: MaterialUniforms;
+
+@vertex 
 fn vs_main(in: VertexIn) -> Varyings {
-    let n_phase_t_out = (scene.time.x * material._Speed);
-    let in_normal_object_0 = dot(in.normal, in.normal);
-    let in_normal_object_1 = max(in_normal_object_0, 1.1754944e-38f);
-    let in_normal_object_2 = inverseSqrt(in_normal_object_1);
-    let in_normal_object_3 = vec3<f32>(in_normal_object_2);
-    let in_normal_object_4 = (in.normal * in_normal_object_3);
-    let in_normal_object_5 = (in_normal_object_0 <= 1.1754944e-38f);
-    let in_normal_object = select(in_normal_object_4, vec3<f32>(0.0f), in_normal_object_5);
+    let scene_time = scene.time;
+    let material_Speed = material._Speed;
+    let n_phase_t_out = (scene_time.x * material_Speed);
+    let in_normal_object_0_ = dot(in.normal, in.normal);
+    let in_normal_object_1_ = max(in_normal_object_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_object_2_ = inverseSqrt(in_normal_object_1_);
+    let in_normal_object_3_ = vec3(in_normal_object_2_);
+    let in_normal_object_4_ = (in.normal * in_normal_object_3_);
+    let in_normal_object_5_ = (in_normal_object_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_object = select(in_normal_object_4_, vec3(0f), in_normal_object_5_);
     let n_pos_y_y = in.position.y;
-    let n_phase_y_out = (n_pos_y_y * material._Waves);
+    let material_Waves = material._Waves;
+    let n_phase_y_out = (n_pos_y_y * material_Waves);
     let n_phase_out = (n_phase_t_out + n_phase_y_out);
     let n_wave_out = sin(n_phase_out);
-    let n_amount_out = (n_wave_out * material._Amplitude);
-    let n_offset_0 = vec3<f32>(n_amount_out);
-    let n_offset_out = (in_normal_object * n_offset_0);
+    let material_Amplitude = material._Amplitude;
+    let n_amount_out = (n_wave_out * material_Amplitude);
+    let n_offset_0_ = vec3(n_amount_out);
+    let n_offset_out = (in_normal_object * n_offset_0_);
     let n_displaced_out = (in.position + n_offset_out);
-    let obj_pos = n_displaced_out;
-    let world = object.model * vec4<f32>(obj_pos, 1.0);
-    var out: Varyings;
-    out.clip = scene.view_proj * world;
-    out.world_pos = world.xyz;
-    out.world_normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
-    out.obj_pos = obj_pos;
-    return out;
+    let object_model = object.model;
+    let world = (object_model * vec4<f32>(n_displaced_out, 1f));
+    let scene_view_proj = scene.view_proj;
+    let object_normal_matrix = object.normal_matrix;
+    return Varyings((scene_view_proj * world), world.xyz, (object_normal_matrix * vec4<f32>(in.normal, 0f)).xyz, n_displaced_out);
 }
 
-@fragment
+@fragment 
 fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
-    let n_phase_t_out = (scene.time.x * material._Speed);
-    let n_pos_y_y = v.obj_pos.y;
-    let n_phase_y_out = (n_pos_y_y * material._Waves);
-    let n_phase_out = (n_phase_t_out + n_phase_y_out);
-    let n_wave_out = sin(n_phase_out);
-    let n_crest_out = saturate(n_wave_out);
-    let n_glow_0 = material._Color.xyz;
-    let n_glow_1 = vec3<f32>(n_crest_out);
-    let n_glow_out = (n_glow_0 * n_glow_1);
-    let in_normal_world_0 = dot(v.world_normal, v.world_normal);
-    let in_normal_world_1 = max(in_normal_world_0, 1.1754944e-38f);
-    let in_normal_world_2 = inverseSqrt(in_normal_world_1);
-    let in_normal_world_3 = vec3<f32>(in_normal_world_2);
-    let in_normal_world_4 = (v.world_normal * in_normal_world_3);
-    let in_normal_world_5 = (in_normal_world_0 <= 1.1754944e-38f);
-    let in_normal_world = select(in_normal_world_4, vec3<f32>(0.0f), in_normal_world_5);
-    let in_light_dir_0 = scene.light_pos.xyz;
-    let in_light_dir_1 = scene.light_pos.w;
-    let in_light_dir_2 = (in_light_dir_0 - v.world_pos);
-    let in_light_dir_3 = (in_light_dir_1 == 0.0f);
-    let in_light_dir_4 = select(in_light_dir_2, in_light_dir_0, in_light_dir_3);
-    let in_light_dir_5 = dot(in_light_dir_4, in_light_dir_4);
-    let in_light_dir_6 = max(in_light_dir_5, 1.1754944e-38f);
-    let in_light_dir_7 = inverseSqrt(in_light_dir_6);
-    let in_light_dir_8 = vec3<f32>(in_light_dir_7);
-    let in_light_dir_9 = (in_light_dir_4 * in_light_dir_8);
-    let in_light_dir_10 = (in_light_dir_5 <= 1.1754944e-38f);
-    let in_light_dir = select(in_light_dir_9, vec3<f32>(0.0f), in_light_dir_10);
-    let n_out_0 = dot(in_normal_world, in_light_dir);
-    let n_out_1 = max(n_out_0, 0.0f);
-    let n_out_2 = (n_glow_0 * scene.light_color.xyz);
-    let n_out_3 = vec3<f32>(n_out_1);
-    let n_out_4 = (n_out_2 * n_out_3);
-    let n_out_5 = (scene.ambient.xyz * n_glow_0);
-    let n_out_6 = (n_out_4 + n_out_5);
-    let n_out_7 = (n_out_6 + n_glow_out);
-    return vec4<f32>(n_out_7, 1.0f);
+    let scene_time_1 = scene.time;
+    let material_Speed_1 = material._Speed;
+    let n_phase_t_out_1 = (scene_time_1.x * material_Speed_1);
+    let n_pos_y_y_1 = v.obj_pos.y;
+    let material_Waves_1 = material._Waves;
+    let n_phase_y_out_1 = (n_pos_y_y_1 * material_Waves_1);
+    let n_phase_out_1 = (n_phase_t_out_1 + n_phase_y_out_1);
+    let n_wave_out_1 = sin(n_phase_out_1);
+    let n_crest_out = saturate(n_wave_out_1);
+    let material_Color = material._Color;
+    let n_glow_0_ = material_Color.xyz;
+    let n_glow_1_ = vec3(n_crest_out);
+    let n_glow_out = (n_glow_0_ * n_glow_1_);
+    let in_normal_world_0_ = dot(v.world_normal, v.world_normal);
+    let in_normal_world_1_ = max(in_normal_world_0_, 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world_2_ = inverseSqrt(in_normal_world_1_);
+    let in_normal_world_3_ = vec3(in_normal_world_2_);
+    let in_normal_world_4_ = (v.world_normal * in_normal_world_3_);
+    let in_normal_world_5_ = (in_normal_world_0_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_normal_world = select(in_normal_world_4_, vec3(0f), in_normal_world_5_);
+    let scene_light_pos = scene.light_pos;
+    let in_light_dir_0_ = scene_light_pos.xyz;
+    let in_light_dir_1_ = scene_light_pos.w;
+    let in_light_dir_2_ = (in_light_dir_0_ - v.world_pos);
+    let in_light_dir_3_ = (in_light_dir_1_ == 0f);
+    let in_light_dir_4_ = select(in_light_dir_2_, in_light_dir_0_, in_light_dir_3_);
+    let in_light_dir_5_ = dot(in_light_dir_4_, in_light_dir_4_);
+    let in_light_dir_6_ = max(in_light_dir_5_, 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir_7_ = inverseSqrt(in_light_dir_6_);
+    let in_light_dir_8_ = vec3(in_light_dir_7_);
+    let in_light_dir_9_ = (in_light_dir_4_ * in_light_dir_8_);
+    let in_light_dir_10_ = (in_light_dir_5_ <= 0.000000000000000000000000000000000000011754944f);
+    let in_light_dir = select(in_light_dir_9_, vec3(0f), in_light_dir_10_);
+    let scene_light_color = scene.light_color;
+    let in_light_color = scene_light_color.xyz;
+    let scene_ambient = scene.ambient;
+    let in_ambient = scene_ambient.xyz;
+    let n_out_0_ = dot(in_normal_world, in_light_dir);
+    let n_out_1_ = max(n_out_0_, 0f);
+    let n_out_2_ = (n_glow_0_ * in_light_color);
+    let n_out_3_ = vec3(n_out_1_);
+    let n_out_4_ = (n_out_2_ * n_out_3_);
+    let n_out_5_ = (in_ambient * n_glow_0_);
+    let n_out_6_ = (n_out_4_ + n_out_5_);
+    let n_out_7_ = (n_out_6_ + n_glow_out);
+    return vec4<f32>(n_out_7_, 1f);
 }
