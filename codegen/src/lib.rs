@@ -1,5 +1,6 @@
-//! matgraph code generation: checked [`Material`] -> WGSL, validated by naga, plus naga's other
-//! targets and the uniform layout report.
+//! matgraph code generation: checked [`Material`] -> a naga module built from the IR and
+//! validated, the WGSL text written from it by naga, naga's other targets from the same module,
+//! and the uniform layout report.
 //!
 //! [`build`] is the whole pipeline from text; [`generate`] starts from a checked material. Every
 //! module is validated by naga before it is returned: a material that type-checked but fails
@@ -10,15 +11,17 @@ pub mod fs;
 pub mod layout;
 pub mod naga_module;
 pub mod names;
+pub mod plan;
 pub mod rust;
 pub mod schema;
 pub mod targets;
 pub mod wgsl;
 
 pub use matgraph_graph::LightKind;
+use matgraph_graph::Material;
 use matgraph_graph::diag::{Diagnostic, Diagnostics, codes};
 pub use matgraph_graph::eval::Precision;
-use matgraph_graph::{Blend, Lighting, Material};
+pub use plan::{Interface, VertexTerm};
 
 /// Code generation settings.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
@@ -32,43 +35,8 @@ pub struct Options {
     pub light: LightKind,
 }
 
-/// What the generated module binds and reads, for the layout report and renderers.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Interface {
-    /// (location, name, WGSL type) of each vertex attribute declared.
-    pub attributes: Vec<(u32, String, String)>,
-    /// (location, name, WGSL type) of each varying.
-    pub varyings: Vec<(u32, String, String)>,
-    /// Helper functions the module declares: none now that the guards, the derived inputs and
-    /// the strict mode's fixed quantisation are IR (kept for the layout report's format).
-    pub helpers: Vec<String>,
-    /// Texture properties sampled in the vertex stage too.
-    pub vertex_textures: Vec<usize>,
-    pub blend: Blend,
-    pub alpha_clip: Option<f64>,
-    pub lighting: Lighting,
-    pub uses_f16: bool,
-    /// The terms evaluated per vertex (`"evaluate": "vertex"`), each a varying written in
-    /// `vs_main` (also listed in `varyings`, after the mesh data).
-    pub vertex_terms: Vec<VertexTerm>,
-}
-
-/// One vertex-evaluated term: computed in `vs_main`, interpolated, read by `fs_main`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct VertexTerm {
-    pub location: u32,
-    /// `vt_{node}_{term}`.
-    pub varying: String,
-    /// The node that asked for it.
-    pub node: String,
-    /// Which of the node's terms: `out` (a lighting node's output), `diffuse` or `specular`
-    /// (`surface_output`'s lighting factors).
-    pub term: &'static str,
-    /// The varying's WGSL type.
-    pub wgsl: String,
-}
-
 /// A validated shader module.
+#[derive(Clone)]
 pub struct Shader {
     pub wgsl: String,
     pub module: naga::Module,
@@ -86,11 +54,11 @@ impl Shader {
 
 /// Emits and validates WGSL for a checked material.
 pub fn generate(material: &Material, options: &Options) -> Result<Shader, Diagnostics> {
-    generate_split_at(material, options, wgsl::SPLIT_LOCALS)
+    generate_split_at(material, options, naga_module::SPLIT_LOCALS)
 }
 
-/// [`generate`], splitting each stage with more than `locals` locals into functions (see
-/// `wgsl::split`); `usize::MAX` never splits. For tests and benchmarks of the split.
+/// [`generate`], splitting each stage with more than `locals` locals into part functions (see
+/// `naga_module`); `usize::MAX` never splits. For tests and benchmarks of the split.
 pub fn generate_split_at(
     material: &Material,
     options: &Options,
@@ -105,21 +73,18 @@ pub fn generate_split_at(
     } else {
         material
     };
-    let emitted = wgsl::Writer::new(material, options)
-        .split_at(locals)
-        .write()
-        .map_err(|e| {
-            let node = &material.module().nodes[e.node as usize];
-            let mut d = Diagnostics::default();
-            d.push(
-                Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
-                    .node(node)
-                    .at(format!("/nodes/{node}")),
-            );
-            d
-        })?;
-    // The module comes from the IR, not from parsing the text (docs/compile_time.md).
-    let module = naga_module::build(material, options, &emitted.layout, &emitted.interface);
+    // What the module declares, worked out once; the module is built from it and the IR.
+    let plan = plan::plan(material, options);
+    let module = naga_module::build(material, options, &plan, locals).map_err(|e| {
+        let node = &material.module().nodes[e.node as usize];
+        let mut d = Diagnostics::default();
+        d.push(
+            Diagnostic::error(codes::NOT_FINITE, format!("node `{node}`: {}", e.message))
+                .node(node)
+                .at(format!("/nodes/{node}")),
+        );
+        d
+    })?;
     let info = validate_module(&module, options.shader_f16).map_err(|e| {
         let node = e
             .spans()
@@ -134,12 +99,15 @@ pub fn generate_split_at(
         }
         internal_error(&msg, node)
     })?;
+    // The text is written from the validated module: what is shipped is what was validated.
+    let wgsl = wgsl::write(material, &plan.layout, &module, &info)
+        .map_err(|e| internal_error(&format!("naga's WGSL writer: {e}"), None))?;
     Ok(Shader {
-        wgsl: emitted.wgsl,
+        wgsl,
         module,
         info,
-        layout: emitted.layout,
-        interface: emitted.interface,
+        layout: plan.layout,
+        interface: plan.interface,
     })
 }
 

@@ -1,25 +1,30 @@
-//! The naga `Module` of a material, built from the IR directly, so that validation (and naga's
-//! other targets) never re-parse the WGSL text we wrote: naga's WGSL front end is the slow part
-//! of a large compile (docs/compile_time.md).
+//! The naga `Module` of a material, built from the IR and its [`Plan`]: the one backend. It
+//! is what naga validates, what the WGSL text is written from (naga's WGSL writer, `wgsl.rs`),
+//! what naga's other targets write and what the renderers hand wgpu, so no compile parses our
+//! own text (naga's WGSL front end was most of a big compile: docs/compile_time.md).
 //!
-//! It declares exactly what the WGSL writer declared (the interface and layout it returns) and
-//! computes each stage's live expressions the way the writer's text does, op by op. The text
-//! itself is still checked by naga's and tint's WGSL front ends in the tests (`tests/examples.rs`,
-//! `codegen/tests/every_node.rs`, the random graphs), so the two cannot drift apart unnoticed.
+//! It declares what the plan says (attributes, varyings, bindings, the uniform layout) and
+//! builds each stage's live expressions (the plan's `Stages`) op by op. Each expression that
+//! becomes a local is named after its node or input (`n_tint_out`, `in_light_dir`), each
+//! uniform read after its member (`scene_light_pos`, loaded once per function), so the text
+//! traces to the graph. A stage of more than [`SPLIT_LOCALS`] locals is built as part functions
+//! (`fs_part_0`, ...) called in order by the entry point; a value read outside its part goes
+//! through a private variable (`fs_n_tint_out`) that its part assigns at its end.
 //!
 //! Vertex-evaluated terms (`Op::Interpolated`) are computed in `vs_main` after `vertex_output`,
-//! from the displaced position and normal (a second pass over the IR in the same function, as
-//! the writer's), and read by `fs_main` from their varyings `vt_{node}_{term}`.
+//! from the displaced position and normal (a second pass over the IR in the same stage), and
+//! read by `fs_main` from their varyings `vt_{node}_{term}`.
 //!
 //! Every function expression's span is its IR index (`Span::new(i, i + 1)`), so a validation
 //! error names the node behind it ([`node_of_span`]).
 
+use crate::Options;
 use crate::layout::{self, Layout};
-use crate::{Interface, Options};
-use matgraph_graph::eval::{self, Emulation, Precision};
+use crate::plan::{self, Attribute, Carries, Plan};
+use matgraph_graph::eval::{self, Emulation};
 use matgraph_graph::ir::{
-    BinaryOp, Handle, Module as Ir, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM, TernaryOp, UnaryOp,
-    UniformMember, uniform_offsets,
+    BinaryOp, FastMap, Handle, Input, Module as Ir, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM,
+    TernaryOp, UnaryOp, UniformMember, uniform_offsets,
 };
 use matgraph_graph::{Elem, Material, Type};
 use naga::{
@@ -34,6 +39,36 @@ type Ty = naga::Handle<naga::Type>;
 
 /// No expression: spans of expressions that no IR expression stands behind.
 const NO_SPAN: Span = Span::UNDEFINED;
+
+/// The index of the shared uniform member `name`; evaluated in constants, so a name missing
+/// from `ir::SCENE_UNIFORM` / `OBJECT_UNIFORM` fails the build.
+const fn member(members: &[UniformMember], name: &str) -> u32 {
+    let mut i = 0;
+    while i < members.len() {
+        let (a, b) = (members[i].name.as_bytes(), name.as_bytes());
+        if a.len() == b.len() {
+            let mut k = 0;
+            while k < a.len() && a[k] == b[k] {
+                k += 1;
+            }
+            if k == a.len() {
+                return i as u32;
+            }
+        }
+        i += 1;
+    }
+    panic!("no such uniform member")
+}
+
+const VIEW_PROJ: u32 = member(SCENE_UNIFORM, "view_proj");
+const VIEW: u32 = member(SCENE_UNIFORM, "view");
+const CAMERA_POS: u32 = member(SCENE_UNIFORM, "camera_pos");
+const LIGHT_POS: u32 = member(SCENE_UNIFORM, "light_pos");
+const LIGHT_COLOR: u32 = member(SCENE_UNIFORM, "light_color");
+const AMBIENT: u32 = member(SCENE_UNIFORM, "ambient");
+const TIME: u32 = member(SCENE_UNIFORM, "time");
+const MODEL: u32 = member(OBJECT_UNIFORM, "model");
+const NORMAL_MATRIX: u32 = member(OBJECT_UNIFORM, "normal_matrix");
 
 /// The IR index behind a function expression's span, if any.
 pub fn node_of_span(span: Span, ir: &Ir) -> Option<u32> {
@@ -60,75 +95,161 @@ struct Globals {
 struct Builder<'m> {
     m: &'m Material,
     ir: &'m Ir,
+    plan: &'m Plan,
     module: naga::Module,
     types: HashMap<Type, Ty>,
-    use_f16: bool,
     emu: Emulation,
-    /// The vertex-evaluated terms the fragment stage reads, in arena order, with their
-    /// varyings (the interface's `vertex_terms`, in the same order).
-    terms: Vec<(Handle, String)>,
+    /// A stage with more locals than this is written as part functions of at most this many.
+    split_at: usize,
+    /// Constants that the target's types cannot hold: (node, message).
+    errors: Vec<(u32, String)>,
+}
+
+/// The most locals a stage function holds before the stage is split into part functions:
+/// naga's WGSL front end is quadratic in one function's length (docs/compile_time.md), and the
+/// text written from this module is parsed by whoever uses it.
+pub const SPLIT_LOCALS: usize = 256;
+
+/// An emission failure that names the node (e.g. a constant that does not fit f16).
+#[derive(Debug)]
+pub struct EmitError {
+    pub node: u32,
+    pub message: String,
+}
+
+/// The members of an entry point's argument struct, by what they hold.
+#[derive(Default)]
+struct Fields {
+    /// `VertexIn`'s member per attribute location.
+    attributes: HashMap<Attribute, u32>,
+    /// `Varyings`' member per raw value.
+    raws: HashMap<Raw, u32>,
+    /// `Varyings`' member per vertex-evaluated term.
+    terms: HashMap<Handle, u32>,
 }
 
 /// One function under construction: its expressions, the statements so far and the
 /// expressions not yet covered by an `Emit`.
-struct Body {
-    stage: Stage,
+struct Func {
     f: Function,
     emit_from: Option<usize>,
-    /// Per IR expression: its value in this function.
-    values: Vec<Option<Ex>>,
+    /// Uniform members loaded in this function, by (variable, member).
+    loads: HashMap<(Global, u32), Ex>,
+    /// Values of the stage's earlier functions read here, through their private variables.
+    imports: HashMap<Value, Ex>,
+    /// The private variables this function assigns at its end, and their values.
+    exports: Vec<(Global, Ex)>,
+    /// Named locals so far (a part is full at `SPLIT_LOCALS`).
+    named: usize,
+}
+
+impl Func {
+    fn new() -> Func {
+        Func {
+            f: Function::default(),
+            emit_from: None,
+            loads: HashMap::new(),
+            imports: HashMap::new(),
+            exports: Vec::new(),
+            named: 0,
+        }
+    }
+}
+
+type Global = naga::Handle<GlobalVariable>;
+
+/// A value computed in one of a stage's functions, with its type.
+#[derive(Copy, Clone, PartialEq, Eq, Hash)]
+struct Value {
+    func: usize,
+    ex: Ex,
+    ty: Ty,
+}
+
+/// One stage under construction: its entry point, or (a stage longer than `split_at` locals)
+/// part functions called in order by the entry point, which is then the last function.
+struct Body {
+    stage: Stage,
+    funcs: Vec<Func>,
+    /// The function being built.
+    cur: usize,
+    /// Locals per part where the stage is split.
+    split: Option<usize>,
+    /// Per IR expression: its value (literals have none: they are built where they are used).
+    values: Vec<Option<Value>>,
     /// The span new expressions get (the IR expression being built).
     span: Span,
-    /// Varying or attribute struct members by name.
-    fields: HashMap<String, u32>,
+    /// The argument struct's members (`VertexIn` or `Varyings`).
+    fields: Fields,
     /// In the vertex stage after `vertex_output`: the displaced data, from which the raw
     /// values that the vertex-evaluated terms read are computed.
     displaced: Option<Displaced>,
+    /// The private variable of each value read outside its function.
+    privates: HashMap<Value, Global>,
+    /// How many intermediate locals each node and input has had (`n_tint_3`).
+    per_node: FastMap<u32, usize>,
+    per_input: FastMap<Input, usize>,
 }
 
 /// `vs_main`'s position and normal after `vertex_output`.
 #[derive(Copy, Clone)]
 struct Displaced {
-    obj_pos: Ex,
+    obj_pos: Value,
     /// `object.model * vec4<f32>(obj_pos, 1.0)`.
-    world: Ex,
-    obj_normal: Ex,
+    world: Value,
+    /// vertex_output's normal or the mesh's (`None` when the terms read no normal, so that the
+    /// plan declared no normal attribute for them).
+    obj_normal: Option<Value>,
 }
 
 impl Body {
-    fn new(stage: Stage, n: usize) -> Body {
+    fn new(stage: Stage, n: usize, split: Option<usize>) -> Body {
         Body {
             stage,
-            f: Function::default(),
-            emit_from: None,
+            funcs: vec![Func::new()],
+            cur: 0,
+            split,
             values: vec![None; n],
             span: NO_SPAN,
-            fields: HashMap::new(),
+            fields: Fields::default(),
             displaced: None,
+            privates: HashMap::new(),
+            per_node: FastMap::default(),
+            per_input: FastMap::default(),
         }
+    }
+
+    fn func(&mut self) -> &mut Func {
+        &mut self.funcs[self.cur]
     }
 
     fn push(&mut self, e: E) -> Ex {
+        let span = self.span;
+        let func = self.func();
         if e.needs_pre_emit() {
-            self.flush();
-            return self.f.expressions.append(e, self.span);
+            Self::flush_func(func);
+            return func.f.expressions.append(e, span);
         }
-        if self.emit_from.is_none() {
-            self.emit_from = Some(self.f.expressions.len());
+        if func.emit_from.is_none() {
+            func.emit_from = Some(func.f.expressions.len());
         }
-        self.f.expressions.append(e, self.span)
+        func.f.expressions.append(e, span)
+    }
+
+    fn flush_func(func: &mut Func) {
+        if let Some(start) = func.emit_from.take() {
+            let range = func.f.expressions.range_from(start);
+            func.f.body.push(Statement::Emit(range), NO_SPAN);
+        }
     }
 
     fn flush(&mut self) {
-        if let Some(start) = self.emit_from.take() {
-            let range = self.f.expressions.range_from(start);
-            self.f.body.push(Statement::Emit(range), NO_SPAN);
-        }
+        Self::flush_func(self.func());
     }
 
     fn statement(&mut self, s: Statement) {
         self.flush();
-        self.f.body.push(s, NO_SPAN);
+        self.func().f.body.push(s, NO_SPAN);
     }
 
     fn index(&mut self, base: Ex, index: u32) -> Ex {
@@ -148,6 +269,40 @@ impl Body {
             arg3: None,
         })
     }
+
+    /// A value made in the current function.
+    fn here(&self, ex: Ex, ty: Ty) -> Value {
+        Value {
+            func: self.cur,
+            ex,
+            ty,
+        }
+    }
+
+    /// Names `ex` (naga's WGSL writer then declares it as a `let` of that name).
+    fn name(&mut self, ex: Ex, name: String) {
+        let func = self.func();
+        func.f.named_expressions.insert(ex, name);
+        func.named += 1;
+    }
+
+    /// Starts the next part when the current one is full.
+    fn next_part_if_full(&mut self) {
+        if let Some(n) = self.split
+            && self.funcs[self.cur].named >= n
+        {
+            self.funcs.push(Func::new());
+            self.cur += 1;
+        }
+    }
+
+    /// Where the stage is split, the entry point's own function, after the parts.
+    fn enter_tail(&mut self) {
+        if self.split.is_some() {
+            self.funcs.push(Func::new());
+            self.cur = self.funcs.len() - 1;
+        }
+    }
 }
 
 fn size(n: u8) -> VectorSize {
@@ -158,48 +313,42 @@ fn size(n: u8) -> VectorSize {
     }
 }
 
-/// Builds the module for a material whose WGSL the writer produced with this `layout` and
-/// `interface`.
+/// Builds the module of a material from its IR and its [`Plan`], splitting a stage of more
+/// than `split_at` locals into part functions (see [`SPLIT_LOCALS`]).
 pub fn build(
     m: &Material,
     options: &Options,
-    layout: &Layout,
-    interface: &Interface,
-) -> naga::Module {
-    let ir = m.module();
-    let surface = m.roots().surface;
-    let flive = ir.reachable_per_fragment(surface.iter().flat_map(|s| [s.color, s.alpha]));
-    let terms = ir
-        .vertex_terms(&flive)
-        .into_iter()
-        .zip(&interface.vertex_terms)
-        .map(|(h, t)| (h, t.varying.clone()))
-        .collect();
+    plan: &Plan,
+    split_at: usize,
+) -> Result<naga::Module, EmitError> {
     let mut b = Builder {
         m,
-        ir,
+        ir: m.module(),
+        plan,
         module: naga::Module::default(),
         types: HashMap::new(),
-        use_f16: options.shader_f16 && options.precision != Precision::AllFloat,
         emu: Emulation::of(options.precision, options.shader_f16),
-        terms,
+        split_at: split_at.max(1),
+        errors: Vec::new(),
     };
-    let globals = b.globals(layout);
-    let varyings = b.vertex(&globals, interface);
+    let globals = b.globals(&plan.layout);
+    let varyings = b.vertex(&globals);
     b.fragment(&globals, varyings);
-    b.module
+    match b.errors.into_iter().next() {
+        Some((node, message)) => Err(EmitError { node, message }),
+        None => Ok(b.module),
+    }
 }
 
 impl Builder<'_> {
     // ---- types ----
 
     fn scalar(&self, elem: Elem) -> naga::Scalar {
-        match elem {
-            Elem::Float => naga::Scalar::F32,
-            Elem::Half | Elem::Fixed if self.use_f16 => naga::Scalar::F16,
-            Elem::Half | Elem::Fixed => naga::Scalar::F32,
-            Elem::Int => naga::Scalar::I32,
-            Elem::Bool => naga::Scalar::BOOL,
+        match plan::scalar(elem, self.plan.use_f16) {
+            plan::Scalar::F32 => naga::Scalar::F32,
+            plan::Scalar::F16 => naga::Scalar::F16,
+            plan::Scalar::I32 => naga::Scalar::I32,
+            plan::Scalar::Bool => naga::Scalar::BOOL,
         }
     }
 
@@ -321,30 +470,8 @@ impl Builder<'_> {
                 .enumerate()
                 .map(|(i, mem)| {
                     members.insert(mem.property, i as u32);
-                    let stored = layout::stored_type(&self.m.properties()[mem.property]);
                     // Stored types are f32 / i32 whatever the precision.
-                    let inner = match stored {
-                        Type::Matrix { .. } => TypeInner::Matrix {
-                            columns: VectorSize::Quad,
-                            rows: VectorSize::Quad,
-                            scalar: naga::Scalar::F32,
-                        },
-                        t => {
-                            let scalar = if t.elem() == Some(Elem::Int) {
-                                naga::Scalar::I32
-                            } else {
-                                naga::Scalar::F32
-                            };
-                            match t.width() {
-                                Some(1) | None => TypeInner::Scalar(scalar),
-                                Some(w) => TypeInner::Vector {
-                                    size: size(w),
-                                    scalar,
-                                },
-                            }
-                        }
-                    };
-                    let ty = self.add_type(None, inner);
+                    let ty = self.ty(mem.ty);
                     (mem.name.clone(), ty, mem.offset)
                 })
                 .collect();
@@ -382,11 +509,118 @@ impl Builder<'_> {
         }
     }
 
-    /// A uniform struct member's value: `scene.view`, `object.model`.
-    fn uniform(&self, body: &mut Body, g: naga::Handle<GlobalVariable>, member: u32) -> Ex {
+    /// A uniform struct member's value (`scene.view`), loaded once per function and named
+    /// after the member (`scene_view`).
+    fn uniform(&self, body: &mut Body, g: Global, member: u32) -> Ex {
+        if let Some(&ex) = body.func().loads.get(&(g, member)) {
+            return ex;
+        }
         let ptr = body.push(E::GlobalVariable(g));
         let field = body.index(ptr, member);
-        body.push(E::Load { pointer: field })
+        let ex = body.push(E::Load { pointer: field });
+        let var = &self.module.global_variables[g];
+        let member_name = match &self.module.types[var.ty].inner {
+            TypeInner::Struct { members, .. } => members[member as usize].name.as_deref(),
+            _ => None,
+        };
+        let name = format!(
+            "{}_{}",
+            var.name.as_deref().unwrap_or("uniform"),
+            member_name.unwrap_or("member")
+        );
+        let func = body.func();
+        func.f.named_expressions.insert(ex, name);
+        func.loads.insert((g, member), ex);
+        ex
+    }
+
+    /// `v` in the current function: itself, or, made in an earlier function of the stage, a load
+    /// of the private variable that function assigns it to (`fs_n_tint_out`).
+    fn get(&mut self, body: &mut Body, v: Value, label: impl FnOnce() -> String) -> Ex {
+        if v.func == body.cur {
+            return v.ex;
+        }
+        if let Some(&ex) = body.func().imports.get(&v) {
+            return ex;
+        }
+        let local = body.funcs[v.func]
+            .f
+            .named_expressions
+            .get(&v.ex)
+            .cloned()
+            .unwrap_or_else(label);
+        let g = match body.privates.get(&v) {
+            Some(&g) => g,
+            None => {
+                let prefix = match body.stage {
+                    Stage::Vertex => "vs",
+                    Stage::Fragment => "fs",
+                };
+                let g = self.module.global_variables.append(
+                    GlobalVariable {
+                        name: Some(format!("{prefix}_{local}")),
+                        space: AddressSpace::Private,
+                        binding: None,
+                        ty: v.ty,
+                        init: None,
+                        memory_decorations: Default::default(),
+                    },
+                    NO_SPAN,
+                );
+                body.funcs[v.func].exports.push((g, v.ex));
+                body.privates.insert(v, g);
+                g
+            }
+        };
+        let pointer = body.push(E::GlobalVariable(g));
+        let ex = body.push(E::Load { pointer });
+        let func = body.func();
+        func.f.named_expressions.insert(ex, local);
+        func.imports.insert(v, ex);
+        ex
+    }
+
+    /// The value of IR expression `h` in the current function. Literals are built where they
+    /// are used, as the text would write them.
+    fn arg(&mut self, body: &mut Body, h: Handle) -> Ex {
+        let ir = self.ir;
+        let e = ir.expr(h);
+        if let Op::Literal(l) = &e.op {
+            self.check_literal(e.origin.node, e.ty, &l.0);
+            return self.literal(body, e.ty, &l.0);
+        }
+        let v = body.values[h.index()].expect("arguments come first");
+        self.get(body, v, || match e.op {
+            Op::Input(r) => format!("in_{}", r.name()),
+            _ => format!("e{}", h.0),
+        })
+    }
+
+    /// `h`'s value as a [`Value`] (for the displaced data, which later functions may read).
+    fn value_of(&mut self, body: &mut Body, h: Handle) -> Value {
+        let ex = self.arg(body, h);
+        let ty = self.ty(self.ir.ty(h));
+        body.here(ex, ty)
+    }
+
+    /// Records an error for a constant the target's type cannot hold (the writer's old check:
+    /// an overflow to infinity would change the material's meaning).
+    fn check_literal(&mut self, node: u32, t: Type, v: &[f64]) {
+        let elem = t.elem().unwrap_or(Elem::Float);
+        let rounded = self.emu.round(t, eval::Value::from_slice(v));
+        for &x in rounded.as_slice() {
+            let msg = match plan::scalar(elem, self.plan.use_f16) {
+                plan::Scalar::F32 if !(x as f32).is_finite() => {
+                    format!("the constant {x} does not fit a float (f32)")
+                }
+                plan::Scalar::F16 if !half::f16::from_f64(x).is_finite() => {
+                    format!("the constant {x} does not fit a half (|x| <= 65504)")
+                }
+                _ => continue,
+            };
+            self.errors.push((node, msg));
+            return;
+        }
     }
 
     // ---- constants ----
@@ -467,33 +701,38 @@ impl Builder<'_> {
 
     // ---- raw values ----
 
-    fn field(&self, body: &mut Body, name: &str) -> Ex {
-        let index = body.fields[name];
+    /// A member of the entry point's argument struct.
+    fn field(&self, body: &mut Body, index: u32) -> Ex {
         let arg = body.push(E::FunctionArgument(0));
         body.index(arg, index)
     }
 
+    /// A vertex attribute (the plan declares every one the vertex stage reads).
+    fn attribute(&self, body: &mut Body, a: Attribute) -> Ex {
+        let index = body.fields.attributes[&a];
+        self.field(body, index)
+    }
+
     fn raw(&mut self, body: &mut Body, g: &Globals, r: Raw) -> Ex {
-        let scene = |w: &Self, body: &mut Body, name: &str| {
-            let i = SCENE_UNIFORM
-                .iter()
-                .position(|m| m.name == name)
-                .unwrap_or(0);
-            w.uniform(body, g.scene, i as u32)
-        };
+        let scene = |w: &Self, body: &mut Body, member: u32| w.uniform(body, g.scene, member);
         match r {
             Raw::Time => {
-                let t = scene(self, body, "time");
+                let t = scene(self, body, TIME);
                 return body.index(t, 0);
             }
-            Raw::LightPos => return scene(self, body, "light_pos"),
+            Raw::LightPos => return scene(self, body, LIGHT_POS),
             Raw::LightColor | Raw::Ambient | Raw::CameraPos => {
-                let v = scene(self, body, r.name());
+                let member = match r {
+                    Raw::LightColor => LIGHT_COLOR,
+                    Raw::Ambient => AMBIENT,
+                    _ => CAMERA_POS,
+                };
+                let v = scene(self, body, member);
                 return self.xyz(body, v);
             }
-            Raw::View => return scene(self, body, "view"),
+            Raw::View => return scene(self, body, VIEW),
             Raw::NormalMatrix => {
-                let nm = self.uniform(body, g.object, 1);
+                let nm = self.uniform(body, g.object, NORMAL_MATRIX);
                 let cols = (0..3)
                     .map(|i| {
                         let c = body.index(nm, i);
@@ -513,49 +752,54 @@ impl Builder<'_> {
             _ => {}
         }
         if body.stage == Stage::Fragment {
-            return self.field(body, r.name());
+            let index = body.fields.raws[&r];
+            return self.field(body, index);
         }
         if let Some(d) = body.displaced {
             match r {
-                Raw::WorldPos => return self.xyz(body, d.world),
-                Raw::ObjPos => return d.obj_pos,
-                Raw::WorldNormal => {
-                    let nm = self.uniform(body, g.object, 1);
-                    return self.transform(body, nm, d.obj_normal, 0.0);
+                Raw::WorldPos => {
+                    let world = self.get(body, d.world, || "world".into());
+                    return self.xyz(body, world);
                 }
-                Raw::ObjNormal => return d.obj_normal,
+                Raw::ObjPos => return self.get(body, d.obj_pos, || "obj_pos".into()),
+                Raw::WorldNormal | Raw::ObjNormal => {
+                    let n = d
+                        .obj_normal
+                        .expect("the plan declares the normal the terms read");
+                    let n = self.get(body, n, || "obj_normal".into());
+                    if r == Raw::ObjNormal {
+                        return n;
+                    }
+                    let nm = self.uniform(body, g.object, NORMAL_MATRIX);
+                    return self.transform(body, nm, n, 0.0);
+                }
                 _ => {}
             }
         }
-        let model = |w: &Self, body: &mut Body| w.uniform(body, g.object, 0);
+        // Spec section 6: the model and normal-matrix products of the mesh data.
+        let model = |w: &Self, body: &mut Body| w.uniform(body, g.object, MODEL);
+        let Some(a) = Attribute::of(r) else {
+            unreachable!("the scene's uniforms are read above")
+        };
+        let x = self.attribute(body, a);
         match r {
             Raw::WorldPos => {
-                let p = self.field(body, "position");
                 let m = model(self, body);
-                self.transform(body, m, p, 1.0)
+                self.transform(body, m, x, 1.0)
             }
             Raw::WorldNormal => {
-                let n = self.field(body, "normal");
-                let nm = self.uniform(body, g.object, 1);
-                self.transform(body, nm, n, 0.0)
+                let nm = self.uniform(body, g.object, NORMAL_MATRIX);
+                self.transform(body, nm, x, 0.0)
             }
             Raw::WorldTangent => {
-                let t = self.field(body, "tangent");
-                let t3 = self.xyz(body, t);
+                let t3 = self.xyz(body, x);
                 let m = model(self, body);
                 let wt = self.transform(body, m, t3, 0.0);
-                let w = body.index(t, 3);
+                let w = body.index(x, 3);
                 self.compose_f32(body, 4, vec![wt, w])
             }
-            Raw::ObjPos => self.field(body, "position"),
-            Raw::ObjNormal => self.field(body, "normal"),
-            Raw::ObjTangent => {
-                let t = self.field(body, "tangent");
-                self.xyz(body, t)
-            }
-            Raw::Uv0 => self.field(body, "uv0"),
-            Raw::Uv1 => self.field(body, "uv1"),
-            _ => self.field(body, "color"),
+            Raw::ObjTangent => self.xyz(body, x),
+            _ => x,
         }
     }
 
@@ -566,22 +810,16 @@ impl Builder<'_> {
         use naga::BinaryOperator as B;
         let e = self.ir.expr(h);
         let t = e.ty;
-        let arg = |body: &Body, a: &Handle| body.values[a.index()].expect("arguments come first");
         let same = |w: &Self, a: Type, b: Type| w.inner(a) == w.inner(b);
         match &e.op {
             Op::Literal(l) => self.literal(body, t, &l.0),
             Op::Input(r) => self.raw(body, g, *r),
             // In the vertex stage the term is its value; the fragment stage reads its varying
             // (f32, whatever the term's precision).
-            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => arg(body, value),
+            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => self.arg(body, *value),
             Op::Interpolated { .. } => {
-                let name = self
-                    .terms
-                    .iter()
-                    .find(|(k, _)| *k == h)
-                    .map(|(_, n)| n.as_str())
-                    .unwrap_or("");
-                let x = self.field(body, name);
+                let index = body.fields.terms[&h];
+                let x = self.field(body, index);
                 let wide = t.with_elem(Elem::Float);
                 if same(self, wide, t) {
                     x
@@ -617,9 +855,9 @@ impl Builder<'_> {
                 let (tex, samp) = g.textures[&(*texture as usize)];
                 let image = body.push(E::GlobalVariable(tex));
                 let sampler = body.push(E::GlobalVariable(samp));
-                let coordinate = arg(body, coord);
+                let coordinate = self.arg(body, *coord);
                 let level = match (lod, body.stage) {
-                    (Some(l), _) => naga::SampleLevel::Exact(arg(body, l)),
+                    (Some(l), _) => naga::SampleLevel::Exact(self.arg(body, *l)),
                     (None, Stage::Vertex) => {
                         naga::SampleLevel::Exact(body.push(E::Literal(Literal::F32(0.0))))
                     }
@@ -638,7 +876,7 @@ impl Builder<'_> {
                 })
             }
             Op::Convert(a) => {
-                let x = arg(body, a);
+                let x = self.arg(body, *a);
                 if same(self, self.ir.ty(*a), t) {
                     return x;
                 }
@@ -650,7 +888,7 @@ impl Builder<'_> {
                 })
             }
             Op::Splat(a) => {
-                let x = arg(body, a);
+                let x = self.arg(body, *a);
                 match t.width() {
                     Some(w) if w > 1 => body.push(E::Splat {
                         size: size(w),
@@ -661,7 +899,7 @@ impl Builder<'_> {
             }
             Op::Swizzle(a, idx) => {
                 let at = self.ir.ty(*a);
-                let x = arg(body, a);
+                let x = self.arg(body, *a);
                 match at {
                     Type::Matrix { cols, .. } => {
                         let parts: Vec<Ex> = idx
@@ -708,12 +946,12 @@ impl Builder<'_> {
                 }
             }
             Op::Compose(parts) => {
-                let components = parts.iter().map(|p| arg(body, p)).collect();
+                let components = parts.iter().map(|p| self.arg(body, *p)).collect();
                 let ty = self.ty(t);
                 body.push(E::Compose { ty, components })
             }
             Op::Unary(u, a) => {
-                let x = arg(body, a);
+                let x = self.arg(body, *a);
                 let at = self.ir.ty(*a);
                 let math = |body: &mut Body, f: M| body.math(f, x, None, None);
                 match u {
@@ -769,7 +1007,7 @@ impl Builder<'_> {
                 }
             }
             Op::Binary(op, a, b2) => {
-                let (x, y) = (arg(body, a), arg(body, b2));
+                let (x, y) = (self.arg(body, *a), self.arg(body, *b2));
                 let xt = self.ir.ty(*a);
                 let math2 = |body: &mut Body, f: M| body.math(f, x, Some(y), None);
                 match op {
@@ -803,7 +1041,7 @@ impl Builder<'_> {
                 }
             }
             Op::Ternary(op, a, b2, c) => {
-                let (x, y, z) = (arg(body, a), arg(body, b2), arg(body, c));
+                let (x, y, z) = (self.arg(body, *a), self.arg(body, *b2), self.arg(body, *c));
                 match op {
                     TernaryOp::Clamp => body.math(M::Clamp, x, Some(y), Some(z)),
                     TernaryOp::Lerp => body.math(M::Mix, x, Some(y), Some(z)),
@@ -817,31 +1055,133 @@ impl Builder<'_> {
         }
     }
 
-    /// Builds every expression that `roots` reach, in arena order.
-    fn stage(&mut self, body: &mut Body, g: &Globals, roots: &[Handle]) {
-        // The fragment stage stops at vertex-evaluated terms: their varyings carry them.
-        let live = match body.stage {
-            Stage::Fragment => self.ir.reachable_per_fragment(roots.iter().copied()),
-            Stage::Vertex => self.ir.reachable(roots.iter().copied()),
-        };
+    /// Builds every expression of a stage's live set, in arena order.
+    fn stage(&mut self, body: &mut Body, g: &Globals, live: &[bool]) {
+        let ir = self.ir;
         for (i, is_live) in live.iter().enumerate() {
-            if !is_live {
+            if !is_live || matches!(ir.exprs[i].op, Op::Literal(_)) {
                 continue;
             }
+            body.next_part_if_full();
             let h = Handle(i as u32);
             body.span = Span::new(i as u32, i as u32 + 1);
-            body.values[i] = Some(self.expr(body, g, h));
+            let before = body.func().f.expressions.len();
+            let ex = self.expr(body, g, h);
+            if ex.index() >= before && self.is_local(body, h, ex) {
+                let name = self.local_name(body, h);
+                body.name(ex, name);
+            }
+            let ty = self.ty(ir.exprs[i].ty);
+            body.values[i] = Some(body.here(ex, ty));
         }
         body.span = NO_SPAN;
     }
 
-    fn io_struct(
-        &mut self,
-        name: &str,
-        clip: bool,
-        fields: &[(u32, String, String)],
-        body: &mut Body,
-    ) -> Ty {
+    /// Whether the naga expression `ex` made for IR expression `h` is a local of its own: not
+    /// a plain access (`v.uv0`, `in.position`), which the text reads where it is used, and not
+    /// already named (a uniform read, a value of another part).
+    fn is_local(&self, body: &Body, h: Handle, ex: Ex) -> bool {
+        let f = &body.funcs[body.cur].f;
+        let x = &f.expressions[ex];
+        if x.needs_pre_emit() || f.named_expressions.contains_key(&ex) {
+            return false;
+        }
+        match self.ir.expr(h).op {
+            Op::Input(_) | Op::Interpolated { .. } | Op::Property(_) => {
+                !matches!(x, E::AccessIndex { .. })
+            }
+            _ => true,
+        }
+    }
+
+    /// The local's name: after the geometric input it lowers (`in_light_dir`,
+    /// `in_light_dir_3`) or its node and port (`n_tint_out`), numbered for a node's
+    /// intermediate values (`n_tint_3`).
+    fn local_name(&self, body: &mut Body, h: Handle) -> String {
+        let e = self.ir.expr(h);
+        let origin = e.origin;
+        if let Op::Input(raw) = e.op {
+            return format!("in_{}", raw.name());
+        }
+        if let Some(input) = origin.input {
+            let k = body.per_input.entry(input).or_insert(0);
+            let name = crate::names::input_local(&input.name(), origin.port.is_some(), *k);
+            if origin.port.is_none() {
+                *k += 1;
+            }
+            return name;
+        }
+        let node = self.ir.node_id(origin);
+        let k = body.per_node.entry(origin.node).or_insert(0);
+        let name = crate::names::local(node, origin.port, *k);
+        if origin.port.is_none() {
+            *k += 1;
+        }
+        name
+    }
+
+    /// Part functions of at most `split_at` locals where the stage's live expressions (those
+    /// that become locals) are more than that.
+    fn split_for(&self, lives: &[&[bool]]) -> Option<usize> {
+        let locals: usize = lives
+            .iter()
+            .map(|live| {
+                live.iter()
+                    .zip(&self.ir.exprs)
+                    .filter(|(l, e)| **l && !matches!(e.op, Op::Literal(_) | Op::Property(_)))
+                    .count()
+            })
+            .sum();
+        (locals > self.split_at).then_some(self.split_at)
+    }
+
+    /// The stage's functions: the parts (added to the module, each assigning the values later
+    /// functions read to their private variables) and the entry point's function, which calls
+    /// them in order before its own statements.
+    fn finish(&mut self, body: Body, prefix: &str, param: &str, param_ty: Ty) -> Function {
+        let argument = || FunctionArgument {
+            name: Some(param.into()),
+            ty: param_ty,
+            binding: None,
+        };
+        let split = body.split.is_some();
+        let mut funcs = body.funcs;
+        let mut entry = funcs.pop().expect("a stage has an entry point");
+        let mut calls = naga::Block::new();
+        if split {
+            for (k, mut part) in funcs.into_iter().enumerate() {
+                Body::flush_func(&mut part);
+                for (g, value) in std::mem::take(&mut part.exports) {
+                    let pointer = part.f.expressions.append(E::GlobalVariable(g), NO_SPAN);
+                    part.f
+                        .body
+                        .push(Statement::Store { pointer, value }, NO_SPAN);
+                }
+                part.f.name = Some(format!("{prefix}_part_{k}"));
+                part.f.arguments.push(argument());
+                let function = self.module.functions.append(part.f, NO_SPAN);
+                let arg = entry.f.expressions.append(E::FunctionArgument(0), NO_SPAN);
+                calls.push(
+                    Statement::Call {
+                        function,
+                        arguments: vec![arg],
+                        result: None,
+                    },
+                    NO_SPAN,
+                );
+            }
+        }
+        Body::flush_func(&mut entry);
+        let own = std::mem::replace(&mut entry.f.body, naga::Block::new());
+        calls.extend_block(own);
+        entry.f.body = calls;
+        entry.f.arguments.push(argument());
+        entry.f
+    }
+
+    /// An entry point's argument or result struct: the clip position first where `clip`, then
+    /// one f32 member per location.
+    fn io_struct(&mut self, name: &str, clip: bool, fields: &[(u32, String, Type)]) -> Ty {
         let mut members = Vec::new();
         let mut offset = 0;
         if clip {
@@ -854,15 +1194,8 @@ impl Builder<'_> {
             });
             offset += 16;
         }
-        for (location, name, wgsl) in fields {
-            let width = match wgsl.as_str() {
-                "f32" => 1,
-                "vec2<f32>" => 2,
-                "vec4<f32>" => 4,
-                _ => 3,
-            };
-            let ty = self.f32_ty(width);
-            body.fields.insert(name.clone(), members.len() as u32);
+        for (location, name, t) in fields {
+            let ty = self.ty(*t);
             members.push(StructMember {
                 name: Some(name.clone()),
                 ty,
@@ -901,53 +1234,85 @@ impl Builder<'_> {
     }
 
     /// `vs_main`; returns the `Varyings` type and its fields for the fragment stage.
-    fn vertex(&mut self, g: &Globals, interface: &Interface) -> (Ty, HashMap<String, u32>) {
+    fn vertex(&mut self, g: &Globals) -> (Ty, Fields) {
+        let plan = self.plan;
+        let interface = &plan.interface;
         let n = self.ir.exprs.len();
-        let mut body = Body::new(Stage::Vertex, n);
-        let in_ty = self.io_struct("VertexIn", false, &interface.attributes, &mut body);
-        let mut fbody = Body::new(Stage::Fragment, 0);
-        let out_ty = self.io_struct("Varyings", true, &interface.varyings, &mut fbody);
-        let roots = self.m.roots();
-        let vroots: Vec<Handle> = roots
-            .vertex_position
+        let split = self.split_for(&[&plan.stages.vertex, &plan.stages.terms]);
+        let mut body = Body::new(Stage::Vertex, n, split);
+        let attributes: Vec<(u32, String, Type)> = interface
+            .attributes
             .iter()
-            .chain(roots.vertex_normal.iter())
-            .copied()
+            .map(|a| (a.location, a.name().to_owned(), a.ty()))
             .collect();
-        self.stage(&mut body, g, &vroots);
-        let value = |body: &Body, h: Option<Handle>| h.and_then(|h| body.values[h.index()]);
-        let obj_pos = match value(&body, roots.vertex_position) {
-            Some(p) => p,
-            None => self.field(&mut body, "position"),
-        };
-        let model = self.uniform(&mut body, g.object, 0);
-        let one = self.f32(&mut body, 1.0);
-        let p4 = self.compose_f32(&mut body, 4, vec![obj_pos, one]);
-        let world = body.binary(naga::BinaryOperator::Multiply, model, p4);
-        let view_proj = self.uniform(&mut body, g.scene, 0);
-        let clip = body.binary(naga::BinaryOperator::Multiply, view_proj, world);
-        let term_values = self.vertex_terms(&mut body, g, obj_pos, world);
-        let mut components = vec![clip];
-        for (_, name, _) in &interface.varyings {
-            if let Some(v) = term_values.get(name.as_str()) {
-                components.push(*v);
-                continue;
+        let in_ty = self.io_struct("VertexIn", false, &attributes);
+        for (i, a) in interface.attributes.iter().enumerate() {
+            body.fields.attributes.insert(*a, i as u32);
+        }
+        let varyings: Vec<(u32, String, Type)> = interface
+            .varyings
+            .iter()
+            .map(|v| (v.location, v.name.clone(), v.ty))
+            .collect();
+        let out_ty = self.io_struct("Varyings", true, &varyings);
+        // Member 0 is the clip position.
+        let mut out_fields = Fields::default();
+        for (i, v) in interface.varyings.iter().enumerate() {
+            let member = i as u32 + 1;
+            match v.carries {
+                Carries::Raw(r) => out_fields.raws.insert(r, member),
+                Carries::Term(h) => out_fields.terms.insert(h, member),
+            };
+        }
+        let roots = self.m.roots();
+        self.stage(&mut body, g, &plan.stages.vertex);
+        let (f3, f4) = (self.f32_ty(3), self.f32_ty(4));
+        let obj_pos = match roots.vertex_position {
+            Some(h) => self.value_of(&mut body, h),
+            None => {
+                let p = self.attribute(&mut body, Attribute::POSITION);
+                body.here(p, f3)
             }
-            let r = Raw::VARYINGS
-                .iter()
-                .copied()
-                .find(|r| r.name() == name)
-                .unwrap_or(Raw::Uv0);
-            let v = match r {
-                Raw::WorldPos => self.xyz(&mut body, world),
-                Raw::ObjPos => obj_pos,
+        };
+        let p = self.get(&mut body, obj_pos, || "obj_pos".into());
+        let model = self.uniform(&mut body, g.object, MODEL);
+        let one = self.f32(&mut body, 1.0);
+        let p4 = self.compose_f32(&mut body, 4, vec![p, one]);
+        let world = body.binary(naga::BinaryOperator::Multiply, model, p4);
+        body.func()
+            .f
+            .named_expressions
+            .insert(world, "world".into());
+        let world = body.here(world, f4);
+        let term_values = self.vertex_terms(&mut body, g, obj_pos, world);
+        body.enter_tail();
+        let view_proj = self.uniform(&mut body, g.scene, VIEW_PROJ);
+        let world_ex = self.get(&mut body, world, || "world".into());
+        let clip = body.binary(naga::BinaryOperator::Multiply, view_proj, world_ex);
+        let mut components = vec![clip];
+        for v in &interface.varyings {
+            let r = match v.carries {
+                Carries::Term(h) => {
+                    let value = self.get(&mut body, term_values[&h], || v.name.clone());
+                    components.push(value);
+                    continue;
+                }
+                Carries::Raw(r) => r,
+            };
+            // The pass-through of spec section 6, from the displaced position and normal.
+            let value = match r {
+                Raw::WorldPos => {
+                    let w = self.get(&mut body, world, || "world".into());
+                    self.xyz(&mut body, w)
+                }
+                Raw::ObjPos => self.get(&mut body, obj_pos, || "obj_pos".into()),
                 Raw::WorldNormal | Raw::ObjNormal => {
-                    let n = match value(&body, roots.vertex_normal) {
-                        Some(n) => n,
-                        None => self.field(&mut body, "normal"),
+                    let n = match roots.vertex_normal {
+                        Some(h) => self.arg(&mut body, h),
+                        None => self.attribute(&mut body, Attribute::NORMAL),
                     };
                     if r == Raw::WorldNormal {
-                        let nm = self.uniform(&mut body, g.object, 1);
+                        let nm = self.uniform(&mut body, g.object, NORMAL_MATRIX);
                         self.transform(&mut body, nm, n, 0.0)
                     } else {
                         n
@@ -955,44 +1320,48 @@ impl Builder<'_> {
                 }
                 other => self.raw(&mut body, g, other),
             };
-            components.push(v);
+            components.push(value);
         }
         let out = body.push(E::Compose {
             ty: out_ty,
             components,
         });
         body.statement(Statement::Return { value: Some(out) });
-        body.f.name = Some("vs_main".into());
-        body.f.arguments.push(FunctionArgument {
-            name: Some("in".into()),
-            ty: in_ty,
-            binding: None,
-        });
-        body.f.result = Some(FunctionResult {
+        let mut f = self.finish(body, "vs", "in", in_ty);
+        f.name = Some("vs_main".into());
+        f.result = Some(FunctionResult {
             ty: out_ty,
             binding: None,
         });
-        self.entry("vs_main", naga::ShaderStage::Vertex, body.f);
-        (out_ty, fbody.fields)
+        self.entry("vs_main", naga::ShaderStage::Vertex, f);
+        (out_ty, out_fields)
     }
 
-    /// The vertex-evaluated terms' values, by varying: a second pass over the IR in `vs_main`,
+    /// The vertex-evaluated terms' values, by term: a second pass over the IR in `vs_main`,
     /// reading the displaced position and normal (what the fragment stage sees at the vertex),
     /// each value as f32 (varyings are f32 whatever the term's precision).
     fn vertex_terms(
         &mut self,
         body: &mut Body,
         g: &Globals,
-        obj_pos: Ex,
-        world: Ex,
-    ) -> HashMap<String, Ex> {
+        obj_pos: Value,
+        world: Value,
+    ) -> HashMap<Handle, Value> {
         let mut out = HashMap::new();
-        if self.terms.is_empty() {
+        let plan = self.plan;
+        if plan.interface.vertex_terms.is_empty() {
             return out;
         }
         let obj_normal = match self.m.roots().vertex_normal {
-            Some(h) => body.values[h.index()].expect("a live root"),
-            None => self.field(body, "normal"),
+            Some(h) => Some(self.value_of(body, h)),
+            None => {
+                let index = body.fields.attributes.get(&Attribute::NORMAL).copied();
+                let f3 = self.f32_ty(3);
+                index.map(|i| {
+                    let n = self.field(body, i);
+                    body.here(n, f3)
+                })
+            }
         };
         let vertex_output = std::mem::replace(&mut body.values, vec![None; self.ir.exprs.len()]);
         body.displaced = Some(Displaced {
@@ -1000,19 +1369,14 @@ impl Builder<'_> {
             world,
             obj_normal,
         });
-        let terms = self.terms.clone();
-        let values: Vec<Handle> = terms
-            .iter()
-            .filter_map(|(h, _)| match self.ir.expr(*h).op {
-                Op::Interpolated { value, .. } => Some(value),
-                _ => None,
-            })
-            .collect();
-        self.stage(body, g, &values);
-        for (value, (_, name)) in values.iter().zip(&terms) {
-            let t = self.ir.ty(*value);
-            let v = body.values[value.index()].expect("a live term");
-            let v = if self.inner(t) == self.inner(t.with_elem(Elem::Float)) {
+        self.stage(body, g, &plan.stages.terms);
+        for t in &plan.interface.vertex_terms {
+            let Op::Interpolated { value, .. } = self.ir.expr(t.expr).op else {
+                unreachable!("a vertex term is an Interpolated expression")
+            };
+            let ty = self.ir.ty(value);
+            let v = self.arg(body, value);
+            let v = if self.inner(ty) == self.inner(t.ty) {
                 v
             } else {
                 body.push(E::As {
@@ -1021,23 +1385,26 @@ impl Builder<'_> {
                     convert: Some(4),
                 })
             };
-            out.insert(name.clone(), v);
+            let wide = self.ty(t.ty);
+            out.insert(t.expr, body.here(v, wide));
         }
         body.displaced = None;
         body.values = vertex_output;
         out
     }
 
-    fn fragment(&mut self, g: &Globals, (in_ty, fields): (Ty, HashMap<String, u32>)) {
-        let mut body = Body::new(Stage::Fragment, self.ir.exprs.len());
+    fn fragment(&mut self, g: &Globals, (in_ty, fields): (Ty, Fields)) {
+        let plan = self.plan;
+        let split = self.split_for(&[&plan.stages.fragment]);
+        let mut body = Body::new(Stage::Fragment, self.ir.exprs.len(), split);
         body.fields = fields;
         let surface = self.m.roots().surface;
-        let roots: Vec<Handle> = surface.iter().flat_map(|s| [s.color, s.alpha]).collect();
-        self.stage(&mut body, g, &roots);
+        self.stage(&mut body, g, &plan.stages.fragment);
+        body.enter_tail();
         let out = match surface {
             Some(s) => {
-                let c = body.values[s.color.index()].expect("a live root");
-                let a = body.values[s.alpha.index()].expect("a live root");
+                let c = self.arg(&mut body, s.color);
+                let a = self.arg(&mut body, s.alpha);
                 if let Some(clip) = s.alpha_clip {
                     let k = self.f32(&mut body, clip as f32);
                     let condition = body.binary(naga::BinaryOperator::Less, a, k);
@@ -1058,14 +1425,10 @@ impl Builder<'_> {
             }
         };
         body.statement(Statement::Return { value: Some(out) });
-        body.f.name = Some("fs_main".into());
-        body.f.arguments.push(FunctionArgument {
-            name: Some("v".into()),
-            ty: in_ty,
-            binding: None,
-        });
+        let mut f = self.finish(body, "fs", "v", in_ty);
+        f.name = Some("fs_main".into());
         let ty = self.f32_ty(4);
-        body.f.result = Some(FunctionResult {
+        f.result = Some(FunctionResult {
             ty,
             binding: Some(Binding::Location {
                 location: 0,
@@ -1075,6 +1438,6 @@ impl Builder<'_> {
                 per_primitive: false,
             }),
         });
-        self.entry("fs_main", naga::ShaderStage::Fragment, body.f);
+        self.entry("fs_main", naga::ShaderStage::Fragment, f);
     }
 }

@@ -1,844 +1,104 @@
-//! WGSL emission: one module with `vs_main` and `fs_main` (spec section 6).
+//! The WGSL text: naga's WGSL writer on the validated module (`naga_module`), so that the text
+//! shipped is the module that naga validated and every other target is written from, plus our
+//! comments.
 //!
-//! The writer walks the IR arena once per stage, in arena (topological) order, binding a `let`
-//! for each live non-trivial expression; literals, properties and inputs are inlined by name.
-//! It declares only what the emitted code asked for: attributes, varyings and bindings are
-//! collected while the bodies are written, then the module is assembled in a fixed order, so
-//! the output is byte-deterministic. It writes no formula of its own: guards, derived inputs and
-//! the strict mode's fixed quantisation are IR, and each op is one WGSL expression.
+//! naga writes what the module names: the builder names every local after its node
+//! (`n_tint_out`, `n_tint_3`) or the geometric input it lowers (`in_light_dir`), and the uniform
+//! reads after their member (`scene_light_pos`); naga's namer keeps names unique across the
+//! module (a second `n_tint_out` in `fs_main` is `n_tint_out_1`) and appends `_` to a name that
+//! ends in a digit (`uv0_`, `n_tint_3_`), so every local still begins with its node's id. What
+//! naga cannot write is added here: the header line, the scene members' documentation and the
+//! material uniform members' offsets and sizes (the layout report's numbers).
 
-use crate::layout::{self, Layout};
-use crate::{Interface, Options};
-use matgraph_graph::eval::{self, Emulation, Precision};
-use matgraph_graph::ir::{
-    BinaryOp, FastMap, FastSet, Handle, Input, Module, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM,
-    TernaryOp, UnaryOp,
-};
-use matgraph_graph::{Elem, Lighting, Material, Type};
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use crate::layout::Layout;
+use matgraph_graph::Material;
+use matgraph_graph::ir::{OBJECT_UNIFORM, SCENE_UNIFORM, UniformMember};
 use std::fmt::Write;
 
-mod split;
-pub use split::SPLIT_LOCALS;
+pub use crate::naga_module::SPLIT_LOCALS;
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-enum Stage {
-    Vertex,
-    Fragment,
+/// The module as WGSL text, with matgraph's header and layout comments.
+pub fn write(
+    m: &Material,
+    layout: &Layout,
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+) -> Result<String, naga::back::wgsl::Error> {
+    let text =
+        naga::back::wgsl::write_string(module, info, naga::back::wgsl::WriterFlags::empty())?;
+    Ok(annotate(m, layout, &text))
 }
 
-/// Vertex attributes (spec section 6).
-#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
-enum Attr {
-    Position = 0,
-    Normal = 1,
-    Tangent = 2,
-    Uv0 = 3,
-    Uv1 = 4,
-    Color = 5,
-}
-
-impl Attr {
-    /// Name and WGSL type, from the one list of attributes (`ir::VERTEX_ATTRIBUTES`).
-    fn decl(self) -> (&'static str, &'static str) {
-        let a = matgraph_graph::ir::VERTEX_ATTRIBUTES[self as usize];
-        let ty = match a.width {
-            2 => "vec2<f32>",
-            3 => "vec3<f32>",
-            _ => "vec4<f32>",
-        };
-        (a.name, ty)
+/// naga's text with the header after the `enable` directives and the comments of the shared
+/// and material uniform structs, which naga writes first (structs precede every function).
+fn annotate(m: &Material, layout: &Layout, text: &str) -> String {
+    let mut out = String::with_capacity(text.len() + 1024);
+    let mut lines = text.split_inclusive('\n').peekable();
+    while let Some(l) = lines.next_if(|l| l.starts_with("enable ") || l.trim().is_empty()) {
+        out.push_str(l);
     }
-}
-
-pub struct Writer<'m> {
-    m: &'m Material,
-    module: &'m Module,
-    use_f16: bool,
-    emu: Emulation,
-    uses_f16: bool,
-    /// Properties read, by index (textures included).
-    pub used_props: BTreeSet<usize>,
-    vertex_textures: BTreeSet<usize>,
-    varyings: BTreeSet<Raw>,
-    /// The vertex-evaluated terms the fragment stage reads, with their varyings.
-    terms: BTreeMap<Handle, String>,
-    /// The object-space normal after `vertex_output`, for the terms' vertex stage.
-    displaced_normal: String,
-    attrs: BTreeSet<Attr>,
-    /// Generated local name -> node index, to name the node behind a validation error.
-    pub local_nodes: HashMap<String, u32>,
-    errors: Vec<(u32, String)>,
-    /// A stage with more locals than this is split into functions of at most this many (see
-    /// [`split`]).
-    split_at: usize,
-}
-
-/// One local of a stage: `let {name} = {expr};` (or, in a split stage, an assignment to a
-/// private variable of type `ty`).
-struct Line {
-    name: String,
-    ty: String,
-    expr: String,
-}
-
-/// Per-stage emission state.
-struct Body {
-    stage: Stage,
-    /// A vertex stage reading the mesh data after `vertex_output` (`obj_pos`, `world`), as the
-    /// fragment stage sees it: where vertex-evaluated terms are computed.
-    displaced: bool,
-    lines: Vec<Line>,
-    names: FastMap<Handle, String>,
-    taken: FastSet<String>,
-    per_node: FastMap<u32, usize>,
-    per_input: FastMap<Input, usize>,
-}
-
-impl Body {
-    fn new(stage: Stage) -> Body {
-        Body {
-            stage,
-            displaced: false,
-            lines: Vec::new(),
-            names: FastMap::default(),
-            taken: FastSet::default(),
-            per_node: FastMap::default(),
-            per_input: FastMap::default(),
+    let _ = writeln!(
+        out,
+        "// Generated by matgraph from \"{}\". Do not edit.\n",
+        escape_comment(m.name())
+    );
+    // Member comments, per struct: (struct, per member index the comment before and after).
+    let mut current: Option<&str> = None;
+    let mut member = 0;
+    for l in lines.by_ref() {
+        if let Some(name) = l
+            .strip_prefix("struct ")
+            .and_then(|r| r.strip_suffix(" {\n"))
+        {
+            current = Some(match name {
+                "Scene" => "Scene",
+                "Object" => "Object",
+                "MaterialUniforms" => "MaterialUniforms",
+                _ => "",
+            });
+            member = 0;
+            out.push_str(l);
+            continue;
         }
-    }
-}
-
-pub struct Emitted {
-    pub wgsl: String,
-    pub layout: Layout,
-    pub interface: Interface,
-    pub local_nodes: HashMap<String, u32>,
-}
-
-/// An emission failure that names the node (e.g. a constant that does not fit f16).
-pub struct EmitError {
-    pub node: u32,
-    pub message: String,
-}
-
-impl<'m> Writer<'m> {
-    pub fn new(m: &'m Material, opts: &Options) -> Self {
-        Writer {
-            m,
-            module: m.module(),
-            use_f16: opts.shader_f16 && opts.precision != Precision::AllFloat,
-            emu: Emulation::of(opts.precision, opts.shader_f16),
-            uses_f16: false,
-            used_props: BTreeSet::new(),
-            vertex_textures: BTreeSet::new(),
-            varyings: BTreeSet::new(),
-            terms: BTreeMap::new(),
-            displaced_normal: String::new(),
-            attrs: BTreeSet::new(),
-            local_nodes: HashMap::new(),
-            errors: Vec::new(),
-            split_at: SPLIT_LOCALS,
+        if l.starts_with('}') {
+            current = None;
         }
-    }
-
-    /// Splits stages with more than `locals` locals into functions (default [`SPLIT_LOCALS`]);
-    /// tests use a small number to exercise the split on small materials.
-    pub fn split_at(mut self, locals: usize) -> Self {
-        self.split_at = locals;
-        self
-    }
-
-    // ---- types and literals ----
-
-    fn scalar(&mut self, elem: Elem) -> &'static str {
-        match elem {
-            Elem::Float => "f32",
-            Elem::Half | Elem::Fixed if self.use_f16 => {
-                self.uses_f16 = true;
-                "f16"
-            }
-            Elem::Half | Elem::Fixed => "f32",
-            Elem::Int => "i32",
-            Elem::Bool => "bool",
-        }
-    }
-
-    fn ty(&mut self, t: Type) -> String {
-        match t {
-            Type::Vector { elem, width: 1 } => self.scalar(elem).to_owned(),
-            Type::Vector { elem, width } => format!("vec{width}<{}>", self.scalar(elem)),
-            Type::Matrix { elem, rows, cols } => format!("mat{rows}x{cols}<{}>", self.scalar(elem)),
-            Type::Texture2d => "texture_2d<f32>".into(),
-            Type::TextureCube => "texture_cube<f32>".into(),
-        }
-    }
-
-    fn scalar_lit(&mut self, elem: Elem, x: f64) -> Result<String, String> {
-        Ok(match self.scalar(elem) {
-            "f32" if !(x as f32).is_finite() => {
-                return Err(format!("the constant {x} does not fit a float (f32)"));
-            }
-            "f32" => format!("{:?}f", x as f32),
-            "f16" => {
-                let h = half::f16::from_f64(x);
-                if !h.is_finite() {
-                    return Err(format!(
-                        "the constant {x} does not fit a half (|x| <= 65504)"
-                    ));
-                }
-                format!("{:?}h", h.to_f32())
-            }
-            // -2147483648i would negate an out-of-range literal.
-            "i32" if x == i32::MIN as f64 => "(-2147483647i - 1i)".to_owned(),
-            "i32" => format!("{}i", x as i64),
-            _ => (x != 0.0).to_string(),
-        })
-    }
-
-    fn literal(&mut self, t: Type, v: &[f64]) -> Result<String, String> {
-        let elem = t.elem().unwrap_or(Elem::Float);
-        let rounded = self.emu.round(t, eval::Value::from_slice(v));
-        let v = rounded.as_slice();
-        if t.is_scalar() {
-            return self.scalar_lit(elem, v[0]);
-        }
-        let ty = self.ty(t);
-        if v.iter().all(|x| *x == v[0]) && t.is_vector_or_scalar() {
-            return Ok(format!("{ty}({})", self.scalar_lit(elem, v[0])?));
-        }
-        let parts: Result<Vec<String>, String> =
-            v.iter().map(|x| self.scalar_lit(elem, *x)).collect();
-        Ok(format!("{ty}({})", parts?.join(", ")))
-    }
-
-    /// A constant of type `t`'s scalar kind, as a typed literal.
-    fn k(&mut self, t: Type, x: f64) -> String {
-        self.scalar_lit(t.elem().unwrap_or(Elem::Float), x)
-            .unwrap_or_else(|_| "0.0".into())
-    }
-
-    // ---- inputs ----
-
-    /// A raw value in this stage: a varying or, in the vertex stage, what the vertex stage
-    /// computes it from (the pass-through of `vs_main`'s tail); a scene value from its uniform.
-    fn raw(&mut self, body: &Body, r: Raw) -> String {
-        match r {
-            Raw::Time => return "scene.time.x".into(),
-            Raw::LightPos => return "scene.light_pos".into(),
-            Raw::LightColor => return "scene.light_color.xyz".into(),
-            Raw::Ambient => return "scene.ambient.xyz".into(),
-            Raw::CameraPos => return "scene.camera_pos.xyz".into(),
-            Raw::View => return "scene.view".into(),
-            Raw::NormalMatrix => {
-                return "mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz)".into();
-            }
-            _ => {}
-        }
-        match body.stage {
-            Stage::Fragment => {
-                self.varyings.insert(r);
-                format!("v.{}", r.name())
-            }
-            Stage::Vertex if body.displaced && matches!(r, Raw::WorldPos | Raw::ObjPos) => {
-                if r == Raw::WorldPos {
-                    "world.xyz".into()
+        match current {
+            Some(s @ ("Scene" | "Object")) => {
+                let members: &[UniformMember] = if s == "Scene" {
+                    SCENE_UNIFORM
                 } else {
-                    "obj_pos".into()
-                }
-            }
-            Stage::Vertex if body.displaced && matches!(r, Raw::WorldNormal | Raw::ObjNormal) => {
-                let n = self.displaced_normal.clone();
-                if r == Raw::WorldNormal {
-                    format!("(object.normal_matrix * vec4<f32>({n}, 0.0)).xyz")
-                } else {
-                    n
-                }
-            }
-            Stage::Vertex => {
-                let attr = |w: &mut Self, a: Attr| {
-                    w.attrs.insert(a);
-                    format!("in.{}", a.decl().0)
+                    OBJECT_UNIFORM
                 };
-                match r {
-                    Raw::WorldPos => format!(
-                        "(object.model * vec4<f32>({}, 1.0)).xyz",
-                        attr(self, Attr::Position)
-                    ),
-                    Raw::WorldNormal => format!(
-                        "(object.normal_matrix * vec4<f32>({}, 0.0)).xyz",
-                        attr(self, Attr::Normal)
-                    ),
-                    Raw::WorldTangent => {
-                        let t = attr(self, Attr::Tangent);
-                        format!("vec4<f32>((object.model * vec4<f32>({t}.xyz, 0.0)).xyz, {t}.w)")
-                    }
-                    Raw::ObjPos => attr(self, Attr::Position),
-                    Raw::ObjNormal => attr(self, Attr::Normal),
-                    Raw::ObjTangent => format!("{}.xyz", attr(self, Attr::Tangent)),
-                    Raw::Uv0 => attr(self, Attr::Uv0),
-                    Raw::Uv1 => attr(self, Attr::Uv1),
-                    _ => attr(self, Attr::Color),
+                if let Some(doc) = members.get(member).map(|m| m.doc).filter(|d| !d.is_empty()) {
+                    let _ = writeln!(out, "    // {doc}");
                 }
+                out.push_str(l);
+                member += 1;
             }
-        }
-    }
-
-    // ---- expressions ----
-
-    fn arg(&self, body: &Body, h: Handle) -> String {
-        body.names[&h].clone()
-    }
-
-    fn property(&mut self, body: &Body, index: u32, t: Type) -> String {
-        let p = &self.m.properties()[index as usize];
-        self.used_props.insert(index as usize);
-        let stored = layout::stored_type(p);
-        let access = format!("material.{}", crate::names::member(p));
-        let _ = body;
-        if stored == t || self.ty(stored) == self.ty(t) {
-            access
-        } else {
-            format!("{}({access})", self.ty(t))
-        }
-    }
-
-    fn sample(
-        &mut self,
-        body: &mut Body,
-        texture: u32,
-        coord: Handle,
-        lod: Option<Handle>,
-    ) -> String {
-        let p = &self.m.properties()[texture as usize];
-        self.used_props.insert(texture as usize);
-        if body.stage == Stage::Vertex {
-            self.vertex_textures.insert(texture as usize);
-        }
-        let (t, s) = (crate::names::texture(p), crate::names::sampler(p));
-        let c = self.arg(body, coord);
-        match (lod, body.stage) {
-            (Some(l), _) => format!("textureSampleLevel({t}, {s}, {c}, {})", self.arg(body, l)),
-            (None, Stage::Vertex) => format!("textureSampleLevel({t}, {s}, {c}, 0.0)"),
-            (None, Stage::Fragment) => format!("textureSample({t}, {s}, {c})"),
-        }
-    }
-
-    fn expr(&mut self, body: &mut Body, h: Handle) -> Result<String, String> {
-        let e = self.module.expr(h);
-        let t = e.ty;
-        let arg_ty = |a: Handle| self.module.ty(a);
-        Ok(match &e.op {
-            Op::Literal(l) => self.literal(t, &l.0)?,
-            Op::Input(raw) => self.raw(body, *raw),
-            Op::Property(p) => self.property(body, *p, t),
-            Op::Sample {
-                texture,
-                coord,
-                lod,
-            } => self.sample(body, *texture, *coord, *lod),
-            // In the vertex stage the term is its value; the fragment stage reads its varying.
-            Op::Interpolated { value, .. } if body.stage == Stage::Vertex => self.arg(body, *value),
-            Op::Interpolated { term, .. } => {
-                let node = self.module.node_id(e.origin);
-                let name = match self.terms.get(&h) {
-                    Some(n) => n.clone(),
-                    None => {
-                        let mut n = crate::names::vertex_term(node, term);
-                        while self.terms.values().any(|t| *t == n) {
-                            n.push('_');
-                        }
-                        self.terms.insert(h, n.clone());
-                        n
-                    }
-                };
-                let wide = self.ty(t.with_elem(Elem::Float));
-                let ty = self.ty(t);
-                if ty == wide {
-                    format!("v.{name}")
-                } else {
-                    format!("{ty}(v.{name})")
-                }
-            }
-            Op::Convert(a) | Op::Splat(a) => {
-                let ty = self.ty(t);
-                let a_text = self.arg(body, *a);
-                if self.ty(arg_ty(*a)) == ty {
-                    a_text
-                } else {
-                    format!("{ty}({a_text})")
-                }
-            }
-            Op::Swizzle(a, idx) => {
-                let at = arg_ty(*a);
-                let a_text = self.arg(body, *a);
-                match at {
-                    Type::Matrix { cols, .. } => {
-                        let parts: Vec<String> = idx
-                            .iter()
-                            .map(|&k| format!("{a_text}[{}][{}]", k / cols, k % cols))
-                            .collect();
-                        if parts.len() == 1 {
-                            parts[0].clone()
-                        } else {
-                            format!("{}({})", self.ty(t), parts.join(", "))
-                        }
-                    }
-                    _ if at.is_scalar() => {
-                        if idx.len() == 1 {
-                            a_text
-                        } else {
-                            format!("{}({a_text})", self.ty(t))
-                        }
-                    }
-                    _ => {
-                        let mask: String = idx
-                            .iter()
-                            .map(|&i| ['x', 'y', 'z', 'w'][i as usize])
-                            .collect();
-                        format!("{a_text}.{mask}")
-                    }
-                }
-            }
-            Op::Compose(parts) => {
-                let parts: Vec<String> = parts.iter().map(|p| self.arg(body, *p)).collect();
-                format!("{}({})", self.ty(t), parts.join(", "))
-            }
-            Op::Unary(u, a) => {
-                let x = self.arg(body, *a);
-                let at = arg_ty(*a);
-                match u {
-                    UnaryOp::Negate => format!("-({x})"),
-                    UnaryOp::Abs => format!("abs({x})"),
-                    UnaryOp::Floor => format!("floor({x})"),
-                    UnaryOp::Round => format!("round({x})"),
-                    UnaryOp::Fract => format!("fract({x})"),
-                    UnaryOp::Sqrt => format!("sqrt({x})"),
-                    UnaryOp::Rsqrt => format!("inverseSqrt({x})"),
-                    UnaryOp::Sin => format!("sin({x})"),
-                    UnaryOp::Cos => format!("cos({x})"),
-                    UnaryOp::Exp2 => format!("exp2({x})"),
-                    UnaryOp::Log2 => format!("log2({x})"),
-                    UnaryOp::Saturate => format!("saturate({x})"),
-                    UnaryOp::Length => format!("length({x})"),
-                    // WGSL's derivatives take f32 only: a half value goes through f32.
-                    UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth => {
-                        let f = match u {
-                            UnaryOp::Dpdx => "dpdx",
-                            UnaryOp::Dpdy => "dpdy",
-                            _ => "fwidth",
-                        };
-                        let ty = self.ty(at);
-                        let wide = self.ty(at.with_elem(Elem::Float));
-                        if ty == wide {
-                            format!("{f}({x})")
-                        } else {
-                            format!("{ty}({f}({wide}({x})))")
-                        }
-                    }
-                    UnaryOp::Transpose => format!("transpose({x})"),
-                }
-            }
-            Op::Binary(b, x, y) => {
-                let (xa, ya) = (self.arg(body, *x), self.arg(body, *y));
-                let xt = arg_ty(*x);
-                match b {
-                    BinaryOp::Add => format!("({xa} + {ya})"),
-                    BinaryOp::Subtract => format!("({xa} - {ya})"),
-                    BinaryOp::Multiply => format!("({xa} * {ya})"),
-                    BinaryOp::Divide => format!("({xa} / {ya})"),
-                    BinaryOp::Min => format!("min({xa}, {ya})"),
-                    BinaryOp::Max => format!("max({xa}, {ya})"),
-                    BinaryOp::Pow => format!("pow({xa}, {ya})"),
-                    BinaryOp::Less => format!("({xa} < {ya})"),
-                    BinaryOp::LessEqual => format!("({xa} <= {ya})"),
-                    BinaryOp::Greater => format!("({xa} > {ya})"),
-                    BinaryOp::Equal => format!("({xa} == {ya})"),
-                    BinaryOp::Step => format!("step({xa}, {ya})"),
-                    BinaryOp::Dot if xt.is_scalar() => format!("({xa} * {ya})"),
-                    BinaryOp::Dot => format!("dot({xa}, {ya})"),
-                    BinaryOp::Cross => format!("cross({xa}, {ya})"),
-                    BinaryOp::Distance => format!("distance({xa}, {ya})"),
-                    BinaryOp::Reflect if xt.is_scalar() => {
-                        format!("({xa} - {} * {ya} * {xa} * {ya})", self.k(xt, 2.0))
-                    }
-                    BinaryOp::Reflect => format!("reflect({xa}, {ya})"),
-                    // Cg matrices are stored row-major, so WGSL sees their transposes:
-                    // mul(M, v) = v * M', mul(v, M) = M' * v, mul(A, B) = B' * A'.
-                    BinaryOp::Mul => format!("({ya} * {xa})"),
-                }
-            }
-            Op::Ternary(op, a, b, c) => {
-                let (aa, ba, ca) = (self.arg(body, *a), self.arg(body, *b), self.arg(body, *c));
-                match op {
-                    TernaryOp::Clamp => format!("clamp({aa}, {ba}, {ca})"),
-                    TernaryOp::Lerp => format!("mix({aa}, {ba}, {ca})"),
-                    TernaryOp::Select => format!("select({aa}, {ba}, {ca})"),
-                }
-            }
-        })
-    }
-
-    fn local_name(&mut self, body: &mut Body, h: Handle) -> String {
-        let e = self.module.expr(h);
-        let origin = e.origin;
-        let mut name = if let Op::Input(raw) = e.op {
-            format!("in_{}", raw.name())
-        } else if let Some(input) = origin.input {
-            let k = body.per_input.entry(input).or_insert(0);
-            let name = crate::names::input_local(&input.name(), origin.port.is_some(), *k);
-            if origin.port.is_none() {
-                *k += 1;
-            }
-            name
-        } else {
-            let node = self.module.node_id(origin);
-            let k = body.per_node.entry(origin.node).or_insert(0);
-            let name = crate::names::local(node, origin.port, *k);
-            if origin.port.is_none() {
-                *k += 1;
-            }
-            name
-        };
-        while !body.taken.insert(name.clone()) {
-            name.push('_');
-        }
-        self.local_nodes.insert(name.clone(), origin.node);
-        name
-    }
-
-    /// Emits the live expressions for `roots` into `body`.
-    fn emit_stage(&mut self, body: &mut Body, roots: &[Handle]) {
-        // The fragment stage stops at vertex-evaluated terms: their varyings carry them.
-        let live = match body.stage {
-            Stage::Fragment => self.module.reachable_per_fragment(roots.iter().copied()),
-            Stage::Vertex => self.module.reachable(roots.iter().copied()),
-        };
-        for (i, is_live) in live.iter().enumerate() {
-            if !is_live {
-                continue;
-            }
-            let h = Handle(i as u32);
-            let e = self.module.expr(h);
-            let text = match self.expr(body, h) {
-                Ok(t) => t,
-                Err(msg) => {
-                    self.errors.push((e.origin.node, msg));
-                    "0".into()
-                }
-            };
-            // Literals, uniform reads and raw values that are a plain access (`v.uv0`) are used
-            // by name; so is a conversion that WGSL does not see (half stored as f32, say).
-            let trivial = match e.op {
-                Op::Literal(_) | Op::Property(_) => true,
-                Op::Input(_) => is_access(&text),
-                _ => false,
-            };
-            if trivial || is_plain_name(&text) {
-                body.names.insert(h, text);
-            } else {
-                let name = self.local_name(body, h);
-                let ty = self.ty(e.ty);
-                body.lines.push(Line {
-                    name: name.clone(),
-                    ty,
-                    expr: text,
-                });
-                body.names.insert(h, name);
-            }
-        }
-    }
-
-    pub fn write(mut self) -> Result<Emitted, EmitError> {
-        let m = self.m;
-        let surface = m.roots().surface;
-
-        // Fragment stage.
-        let mut frag = Body::new(Stage::Fragment);
-        let frag_roots: Vec<Handle> = surface.iter().flat_map(|s| [s.color, s.alpha]).collect();
-        self.emit_stage(&mut frag, &frag_roots);
-        let mut frag_tail = String::new();
-        match surface {
-            Some(s) => {
-                let (c, a) = (self.arg(&frag, s.color), self.arg(&frag, s.alpha));
-                if let Some(clip) = s.alpha_clip {
+            Some("MaterialUniforms") => match layout.members.get(member) {
+                Some(mem) => {
                     let _ = writeln!(
-                        frag_tail,
-                        "    if ({a} < {:?}f) {{\n        discard;\n    }}",
-                        clip as f32
+                        out,
+                        "{}, // offset {}, size {}",
+                        l.trim_end().trim_end_matches(','),
+                        mem.offset,
+                        mem.size
                     );
+                    member += 1;
                 }
-                let _ = writeln!(frag_tail, "    return vec4<f32>({c}, {a});");
-            }
-            None => frag_tail.push_str("    return vec4<f32>(0.5, 0.5, 0.5, 1.0);\n"),
+                None => out.push_str(l),
+            },
+            _ => out.push_str(l),
         }
-
-        // Vertex stage: vertex_output's expressions, then the pass-through of what the fragment
-        // stage reads.
-        let mut vert = Body::new(Stage::Vertex);
-        let vroots: Vec<Handle> = m
-            .roots()
-            .vertex_position
-            .iter()
-            .chain(m.roots().vertex_normal.iter())
-            .copied()
-            .collect();
-        self.emit_stage(&mut vert, &vroots);
-        self.attrs.insert(Attr::Position);
-        let obj_pos = match m.roots().vertex_position {
-            Some(h) => self.arg(&vert, h),
-            None => "in.position".into(),
-        };
-        let obj_normal = m.roots().vertex_normal.map(|h| self.arg(&vert, h));
-        let mut vtail = String::new();
-        let world = "object.model * vec4<f32>(obj_pos, 1.0)";
-        // Vertex-evaluated terms: computed after vertex_output from the displaced data (what
-        // the fragment stage would see at the vertex), written to their varyings below.
-        let terms: Vec<(Handle, String)> =
-            self.terms.iter().map(|(h, n)| (*h, n.clone())).collect();
-        let mut term_values = Vec::new();
-        if terms.is_empty() {
-            let _ = writeln!(vtail, "    let obj_pos = {obj_pos};");
-            let _ = writeln!(vtail, "    let world = {world};");
-        } else {
-            for (name, ty, expr) in [
-                ("obj_pos", "vec3<f32>", obj_pos.clone()),
-                ("world", "vec4<f32>", world.to_owned()),
-            ] {
-                vert.taken.insert(name.to_owned());
-                vert.lines.push(Line {
-                    name: name.to_owned(),
-                    ty: ty.to_owned(),
-                    expr,
-                });
-            }
-            self.displaced_normal = match &obj_normal {
-                Some(n) => n.clone(),
-                None => {
-                    self.attrs.insert(Attr::Normal);
-                    "in.normal".into()
-                }
-            };
-            let mut tv = Body::new(Stage::Vertex);
-            tv.displaced = true;
-            tv.taken = std::mem::take(&mut vert.taken);
-            tv.per_node = std::mem::take(&mut vert.per_node);
-            let values: Vec<Handle> = terms
-                .iter()
-                .filter_map(|(h, _)| match self.module.expr(*h).op {
-                    Op::Interpolated { value, .. } => Some(value),
-                    _ => None,
-                })
-                .collect();
-            self.emit_stage(&mut tv, &values);
-            for (value, (h, name)) in values.iter().zip(&terms) {
-                let t = self.module.ty(*h);
-                let (ty, wide) = (self.ty(t), self.ty(t.with_elem(Elem::Float)));
-                let v = self.arg(&tv, *value);
-                let v = if ty == wide {
-                    v
-                } else {
-                    format!("{wide}({v})")
-                };
-                term_values.push((name.clone(), wide, v));
-            }
-            vert.lines.append(&mut tv.lines);
+        if l.starts_with("@group") || l.starts_with("fn ") || l.starts_with("@vertex") {
+            break;
         }
-        let _ = writeln!(vtail, "    var out: Varyings;");
-        let _ = writeln!(vtail, "    out.clip = scene.view_proj * world;");
-        let varyings: Vec<Raw> = self.varyings.iter().copied().collect();
-        for r in &varyings {
-            let name = r.name();
-            let value = match r {
-                Raw::WorldPos => "world.xyz".to_owned(),
-                Raw::ObjPos => "obj_pos".to_owned(),
-                Raw::WorldNormal | Raw::ObjNormal => {
-                    let n = match &obj_normal {
-                        Some(n) => n.clone(),
-                        None => {
-                            self.attrs.insert(Attr::Normal);
-                            "in.normal".into()
-                        }
-                    };
-                    if *r == Raw::WorldNormal {
-                        format!("(object.normal_matrix * vec4<f32>({n}, 0.0)).xyz")
-                    } else {
-                        n
-                    }
-                }
-                other => self.raw(&vert, *other),
-            };
-            let _ = writeln!(vtail, "    out.{name} = {value};");
-        }
-        for (name, _, value) in &term_values {
-            let _ = writeln!(vtail, "    out.{name} = {value};");
-        }
-        let _ = writeln!(vtail, "    return out;");
-
-        if let Some((node, message)) = self.errors.first().cloned() {
-            return Err(EmitError { node, message });
-        }
-
-        // Assemble.
-        let used: Vec<bool> = (0..m.properties().len())
-            .map(|i| self.used_props.contains(&i))
-            .collect();
-        let layout = layout::compute(m, &used);
-        let mut out = String::new();
-        if self.uses_f16 {
-            out.push_str("enable f16;\n\n");
-        }
-        let _ = writeln!(
-            out,
-            "// Generated by matgraph from \"{}\". Do not edit.",
-            escape_comment(m.name())
-        );
-        out.push_str(&scene_decls());
-        if !layout.members.is_empty() {
-            out.push_str("\nstruct MaterialUniforms {\n");
-            for mem in &layout.members {
-                let _ = writeln!(
-                    out,
-                    "    {}: {}, // offset {}, size {}",
-                    mem.name, mem.wgsl, mem.offset, mem.size
-                );
-            }
-            out.push_str("}\n@group(1) @binding(0) var<uniform> material: MaterialUniforms;\n");
-        }
-        for t in &layout.textures {
-            let kind = if t.cube {
-                "texture_cube<f32>"
-            } else {
-                "texture_2d<f32>"
-            };
-            let _ = writeln!(
-                out,
-                "@group(1) @binding({}) var {}: {kind};",
-                t.texture_binding, t.texture
-            );
-            let _ = writeln!(
-                out,
-                "@group(1) @binding({}) var {}: sampler;",
-                t.sampler_binding, t.sampler
-            );
-        }
-        out.push_str("\nstruct VertexIn {\n");
-        let attrs: Vec<Attr> = self.attrs.iter().copied().collect();
-        for a in &attrs {
-            let (name, ty) = a.decl();
-            let _ = writeln!(out, "    @location({}) {name}: {ty},", *a as u32);
-        }
-        out.push_str("}\n\nstruct Varyings {\n    @builtin(position) clip: vec4<f32>,\n");
-        for (loc, r) in varyings.iter().enumerate() {
-            let _ = writeln!(
-                out,
-                "    @location({loc}) {}: {},",
-                r.name(),
-                varying_type(*r)
-            );
-        }
-        for (k, (name, ty, _)) in term_values.iter().enumerate() {
-            let loc = varyings.len() + k;
-            let _ = writeln!(out, "    @location({loc}) {name}: {ty},");
-        }
-        out.push_str("}\n");
-        let vs = split::stage_body(
-            &vert.lines,
-            &vtail,
-            "vs",
-            "in: VertexIn",
-            "in",
-            self.split_at,
-        );
-        let fs = split::stage_body(
-            &frag.lines,
-            &frag_tail,
-            "fs",
-            "v: Varyings",
-            "v",
-            self.split_at,
-        );
-        let (vtail, frag_tail) = (&vs.tail, &fs.tail);
-        for part in [&vs, &fs] {
-            out.push_str(&part.privates);
-            out.push_str(&part.functions);
-        }
-        let _ = write!(
-            out,
-            "\n@vertex\nfn vs_main(in: VertexIn) -> Varyings {{\n{}{vtail}}}\n",
-            vs.entry
-        );
-        let _ = write!(
-            out,
-            "\n@fragment\nfn fs_main(v: Varyings) -> @location(0) vec4<f32> {{\n{}{frag_tail}}}\n",
-            fs.entry
-        );
-
-        let interface = Interface {
-            attributes: attrs
-                .iter()
-                .map(|a| (*a as u32, a.decl().0.to_owned(), a.decl().1.to_owned()))
-                .collect(),
-            varyings: varyings
-                .iter()
-                .map(|r| (r.name().to_owned(), varying_type(*r).to_owned()))
-                .chain(term_values.iter().map(|(n, ty, _)| (n.clone(), ty.clone())))
-                .enumerate()
-                .map(|(i, (name, ty))| (i as u32, name, ty))
-                .collect(),
-            vertex_terms: terms
-                .iter()
-                .zip(&term_values)
-                .enumerate()
-                .map(|(k, ((h, name), (_, ty, _)))| {
-                    let e = self.module.expr(*h);
-                    let term = match e.op {
-                        Op::Interpolated { term, .. } => term,
-                        _ => "out",
-                    };
-                    crate::VertexTerm {
-                        location: (varyings.len() + k) as u32,
-                        varying: name.clone(),
-                        node: self.module.node_id(e.origin).to_owned(),
-                        term,
-                        wgsl: ty.clone(),
-                    }
-                })
-                .collect(),
-            helpers: Vec::new(),
-            vertex_textures: self.vertex_textures.iter().copied().collect(),
-            blend: surface.map(|s| s.blend).unwrap_or_default(),
-            alpha_clip: surface.and_then(|s| s.alpha_clip),
-            lighting: surface.map(|s| s.lighting).unwrap_or(Lighting::Unlit),
-            uses_f16: self.uses_f16,
-        };
-        Ok(Emitted {
-            wgsl: out,
-            layout,
-            interface,
-            local_nodes: self.local_nodes,
-        })
     }
-}
-
-/// `v.world_pos`, `scene.light_color.xyz`: reading it again costs nothing.
-fn is_access(s: &str) -> bool {
-    s.bytes()
-        .all(|c| c.is_ascii_alphanumeric() || c == b'_' || c == b'.')
-}
-
-fn is_plain_name(s: &str) -> bool {
-    s.bytes().all(|c| c.is_ascii_alphanumeric() || c == b'_')
-        && s.starts_with(|c: char| c.is_ascii_alphabetic())
-}
-
-/// Varyings are f32 whatever the precision (they are the raw per-vertex data).
-fn varying_type(r: Raw) -> &'static str {
-    match r.ty().width() {
-        Some(2) => "vec2<f32>",
-        Some(4) => "vec4<f32>",
-        _ => "vec3<f32>",
+    for l in lines {
+        out.push_str(l);
     }
+    out
 }
 
 fn escape_comment(s: &str) -> String {
@@ -852,23 +112,4 @@ fn escape_comment(s: &str) -> String {
             }
         })
         .collect()
-}
-
-/// The scene interface every material shares (spec section 6), declared from
-/// `ir::SCENE_UNIFORM` and `ir::OBJECT_UNIFORM`.
-pub fn scene_decls() -> String {
-    let mut out = String::new();
-    for (name, members) in [("Scene", SCENE_UNIFORM), ("Object", OBJECT_UNIFORM)] {
-        let _ = writeln!(out, "\nstruct {name} {{");
-        for m in members {
-            if !m.doc.is_empty() {
-                let _ = writeln!(out, "    // {}", m.doc);
-            }
-            let ty = if m.matrix { "mat4x4<f32>" } else { "vec4<f32>" };
-            let _ = writeln!(out, "    {}: {ty},", m.name);
-        }
-        out.push_str("}\n");
-    }
-    out.push_str("\n@group(0) @binding(0) var<uniform> scene: Scene;\n@group(0) @binding(1) var<uniform> object: Object;\n");
-    out
 }
