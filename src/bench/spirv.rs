@@ -209,24 +209,7 @@ mod tests {
 
     fn counts(text: &str) -> (Counts, Counts) {
         let (module, info) = matgraph_codegen::validate(text, false).expect("valid WGSL");
-        let shader = Shader {
-            wgsl: text.into(),
-            module,
-            info,
-            layout: Default::default(),
-            interface: matgraph_codegen::Interface {
-                attributes: vec![],
-                varyings: vec![],
-                helpers: vec![],
-                vertex_textures: vec![],
-                blend: matgraph_graph::Blend::Opaque,
-                alpha_clip: None,
-                lighting: matgraph_graph::Lighting::Unlit,
-                uses_f16: false,
-                vertex_terms: vec![],
-            },
-        };
-        stage_counts(&shader).expect("SPIR-V")
+        module_stage_counts(&module, &info).expect("SPIR-V")
     }
 
     const STAGE: &str = "@vertex fn vs_main(@location(0) p: vec4<f32>) -> @builtin(position) vec4<f32> { return p; }\n";
