@@ -302,6 +302,8 @@ mod tests {
             instructions_vs: 1,
             weighted_cost_fs: cost,
             weighted_cost_vs: 1.0,
+            opt_instructions_fs: None,
+            opt_alu_fs: None,
             error: Error {
                 mean_abs,
                 ..Error::default()
