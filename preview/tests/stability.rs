@@ -133,6 +133,7 @@ fn gpu_checks_catch_a_wrong_method() {
         let options = Options {
             shader_f16: sweep.f16 && f16_here,
             precision,
+            ..Default::default()
         };
         let probes: Vec<_> = sweep.points.iter().map(|p| p.probe.clone()).collect();
         let gpu = r
