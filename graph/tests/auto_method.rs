@@ -93,7 +93,8 @@ fn the_tolerance_setting_moves_the_choice() {
     let cheapest = strict
         .candidates
         .iter()
-        .min_by(|a, b| a.cost.total_cmp(&b.cost))
+        // Of two as cheap, auto takes the more accurate.
+        .min_by(|a, b| a.cost.total_cmp(&b.cost).then(a.error.total_cmp(&b.error)))
         .unwrap();
     assert_ne!(cheapest.method, "exact", "{strict:?}");
     let loose = auto_choice(&pow_material(
