@@ -759,7 +759,7 @@ fn render(args: &RenderArgs) -> ExitCode {
     let options = Options {
         shader_f16: renderer.shader_f16(),
         precision,
-        light: LightKind::of_light_w(scene.light_pos()[3]),
+        light: scene.light_kind(),
     };
     let (result, diags) = matgraph_codegen::build(&text, &options);
     print_diagnostics(&name, &text, &diags, args.format);
@@ -799,7 +799,7 @@ fn render_reference(
     let options = Options {
         shader_f16: false,
         precision,
-        light: LightKind::of_light_w(scene.light_pos()[3]),
+        light: scene.light_kind(),
     };
     let (result, diags) = matgraph_codegen::build(text, &options);
     print_diagnostics(name, text, &diags, args.format);

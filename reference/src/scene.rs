@@ -406,6 +406,11 @@ impl Scene {
         invert(&m3).map(|i| transpose(&i)).unwrap_or(IDENTITY)
     }
 
+    /// The light kind a module for this scene is built for (`--light`).
+    pub fn light_kind(&self) -> matgraph_graph::LightKind {
+        matgraph_graph::LightKind::of_light_w(self.light_pos()[3])
+    }
+
     /// `light_pos` as the shader reads it: w = 0 direction towards the light, w = 1 position.
     pub fn light_pos(&self) -> [f64; 4] {
         match self.light {

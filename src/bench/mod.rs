@@ -110,10 +110,7 @@ fn shader_clone(s: &Shader) -> Result<Shader, String> {
 
 /// The light kind every scene has (`Any` if they differ).
 fn scenes_light(scenes: &[(&str, MeshKind, Scene)]) -> LightKind {
-    let kinds: Vec<LightKind> = scenes
-        .iter()
-        .map(|(_, _, s)| LightKind::of_light_w(s.light_pos()[3]))
-        .collect();
+    let kinds: Vec<LightKind> = scenes.iter().map(|(_, _, s)| s.light_kind()).collect();
     match kinds.first() {
         Some(k) if kinds.iter().all(|x| x == k) => *k,
         _ => LightKind::Any,

@@ -51,10 +51,13 @@ pub fn factor_sums(
             });
         }
     }
-    let candidate = |i: usize| live[i] && !inner[i] && cx.is_float_sum(Handle(i as u32));
-    let any = (0..module.exprs.len())
-        .any(|i| candidate(i) && worth_factoring(&cx.terms(Handle(i as u32))));
-    if !any {
+    // Each sum worth factoring, with its terms, found once: the replay takes them from here.
+    let mut sums: crate::ir::FastMap<usize, Vec<Vec<Handle>>> = (0..module.exprs.len())
+        .filter(|&i| live[i] && !inner[i] && cx.is_float_sum(Handle(i as u32)))
+        .map(|i| (i, cx.terms(Handle(i as u32))))
+        .filter(|(_, terms)| worth_factoring(terms))
+        .collect();
+    if sums.is_empty() {
         return None;
     }
     let mut b = new_builder();
@@ -62,10 +65,7 @@ pub fn factor_sums(
     let b = &mut b;
     let mut map: Vec<Handle> = Vec::with_capacity(module.exprs.len());
     for (i, e) in module.exprs.iter().enumerate() {
-        let h = Handle(i as u32);
-        let factored = candidate(i)
-            .then(|| cx.terms(h))
-            .filter(|terms| worth_factoring(terms));
+        let factored = sums.remove(&i);
         let new = match factored {
             Some(terms) => {
                 // What the rewrite writes is the node's intermediates; the sum keeps the name.
