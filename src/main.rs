@@ -400,6 +400,16 @@ fn read_input(input: &str) -> Result<(String, String), String> {
     }
 }
 
+/// Where a material named `name` by [`read_input`] was read from: its subgraph paths are
+/// relative to its file (to the current directory for standard input).
+fn place(name: &str) -> matgraph_graph::check::Place {
+    if name == "<stdin>" {
+        matgraph_graph::check::Place::default()
+    } else {
+        matgraph_graph::check::Place::file(Path::new(name))
+    }
+}
+
 fn io_error(message: &str) -> ExitCode {
     eprintln!("error: {message}");
     ExitCode::from(EXIT_IO)
@@ -454,7 +464,7 @@ fn build(
         Ok(x) => x,
         Err(e) => return io_error(&e),
     };
-    let (result, mut diags) = matgraph_codegen::build(&text, options);
+    let (result, mut diags) = matgraph_codegen::build_at(&text, &place(&name), options);
     if let Some((material, _)) = &result
         && explain
     {
@@ -520,7 +530,7 @@ fn check(files: &[String], options: &Options, format: Format) -> ExitCode {
                 continue;
             }
         };
-        let (result, mut diags) = matgraph_codegen::build(&text, options);
+        let (result, mut diags) = matgraph_codegen::build_at(&text, &place(&name), options);
         match &result {
             None => status = status.max(EXIT_MATERIAL),
             Some((material, _)) => texture_file_warnings(&mut diags, material, file),
@@ -747,7 +757,7 @@ fn render(args: &RenderArgs) -> ExitCode {
                 precision,
                 ..Default::default()
             };
-            let (result, diags) = matgraph_codegen::build(&text, &options);
+            let (result, diags) = matgraph_codegen::build_at(&text, &place(&name), &options);
             print_diagnostics(&name, &text, &diags, args.format);
             if result.is_none() {
                 return ExitCode::from(EXIT_MATERIAL);
@@ -761,7 +771,7 @@ fn render(args: &RenderArgs) -> ExitCode {
         precision,
         light: scene.light_kind(),
     };
-    let (result, diags) = matgraph_codegen::build(&text, &options);
+    let (result, diags) = matgraph_codegen::build_at(&text, &place(&name), &options);
     print_diagnostics(&name, &text, &diags, args.format);
     let Some((material, shader)) = result else {
         return ExitCode::from(EXIT_MATERIAL);
@@ -801,7 +811,7 @@ fn render_reference(
         precision,
         light: scene.light_kind(),
     };
-    let (result, diags) = matgraph_codegen::build(text, &options);
+    let (result, diags) = matgraph_codegen::build_at(text, &place(name), &options);
     print_diagnostics(name, text, &diags, args.format);
     let Some((material, _)) = result else {
         return ExitCode::from(EXIT_MATERIAL);

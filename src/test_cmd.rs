@@ -54,7 +54,7 @@ pub fn run(args: &TestArgs) -> ExitCode {
         precision,
         ..Default::default()
     };
-    let (result, diags) = matgraph_codegen::build(&text, &options);
+    let (result, diags) = matgraph_codegen::build_at(&text, &crate::place(&name), &options);
     print_diagnostics(&name, &text, &diags, Format::Human);
     let Some((material, _)) = result else {
         return ExitCode::from(EXIT_MATERIAL);
@@ -103,7 +103,7 @@ pub fn run(args: &TestArgs) -> ExitCode {
     }
     let gpu_material = if f16 && renderer.is_some() {
         options.shader_f16 = true;
-        match matgraph_codegen::build(&text, &options).0 {
+        match matgraph_codegen::build_at(&text, &crate::place(&name), &options).0 {
             Some((m, _)) => m,
             None => return ExitCode::from(EXIT_MATERIAL),
         }

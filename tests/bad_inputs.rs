@@ -7,7 +7,7 @@
 //! Where the compiler does not yet do what the spec requires, the case is written to the spec and
 //! its test is `#[ignore = "compiler bug: ..."]`; such cases are left out of the catalogue.
 
-use matgraph_codegen::{Options, build};
+use matgraph_codegen::{Options, build_at};
 use matgraph_graph::diag::{QUOTED_WIDTH, SHOWN_PER_CODE};
 use matgraph_graph::json::{line_col, line_cols};
 use matgraph_graph::{Code, Diagnostic, Diagnostics, Severity};
@@ -1026,8 +1026,13 @@ fn read_case(name: &str) -> String {
 /// Builds a case as `matgraph check` does: the compiler's diagnostics, then a warning for each
 /// texture default's file that cannot be opened, relative to `tests/bad/` (as a relative path:
 /// the catalogue must not depend on where the repository is).
-fn build_case(text: &str) -> (Option<()>, matgraph_graph::Diagnostics) {
-    let (result, mut diags) = build(text, &Options::default());
+/// Builds case `name` as `matgraph build tests/bad/NAME.json` does: its subgraph paths are
+/// relative to tests/bad/ (their files are under tests/bad/lib/).
+fn build_case(name: &str, text: &str) -> (Option<()>, matgraph_graph::Diagnostics) {
+    // Relative, as a user types it: messages name `tests/bad/lib/...`, on any machine.
+    let path = std::path::Path::new("tests/bad").join(format!("{name}.json"));
+    let place = matgraph_graph::check::Place::file(&path);
+    let (result, mut diags) = build_at(text, &place, &Options::default());
     let Some((material, _)) = result else {
         return (None, diags);
     };
@@ -1091,7 +1096,7 @@ fn full_text(d: &Diagnostic) -> String {
 /// or port missing in a `node_port_gap` case is a failure too.
 fn compare(case: &Case, strict: bool) -> Result<(), String> {
     let text = read_case(case.name);
-    let (result, diags) = build_case(&text);
+    let (result, diags) = build_case(case.name, &text);
     let mut problems = Vec::new();
     if result.is_some() != case.compiles {
         problems.push(if case.compiles {
@@ -1106,7 +1111,13 @@ fn compare(case: &Case, strict: bool) -> Result<(), String> {
     let shown = shown_in_rendering(&diags);
     // Every line and column in one pass: a long line scanned once per diagnostic is slow.
     let starts: Vec<usize> = diags.iter().map(|d| d.span.map_or(0, |(s, _)| s)).collect();
-    let positions = line_cols(&text, &starts);
+    let mut positions = line_cols(&text, &starts);
+    // One located in a subgraph's file: its line and column there.
+    for (i, d) in diags.iter().enumerate() {
+        if let (Some(f), Some((start, _))) = (&d.file, d.span) {
+            positions[i] = line_cols(f.spans.text(), &[start])[0];
+        }
+    }
     let mut unmatched: Vec<(usize, &Diagnostic)> = diags.iter().enumerate().collect();
     for e in &case.expect {
         let Some(i) = unmatched.iter().position(|&(i, d)| {
@@ -1423,7 +1434,7 @@ fn every_case_has_a_file_and_a_test() {
 fn every_diagnostic_has_a_location() {
     for c in cases() {
         let text = read_case(c.name);
-        let (_, diags) = build_case(&text);
+        let (_, diags) = build_case(c.name, &text);
         for d in diags.iter() {
             assert!(
                 d.span.is_some(),
@@ -1499,7 +1510,7 @@ fn catalogue() -> String {
         }
         let text = read_case(c.name);
         let file = format!("{}.json", c.name);
-        let (_, diags) = build_case(&text);
+        let (_, diags) = build_case(c.name, &text);
         let _ = write!(
             out,
             "\n<a id=\"{0}\"></a>\n#### {1}\n\n`tests/bad/{0}.json`:\n\n```json\n{2}```\n\n```text\n{3}```\n",

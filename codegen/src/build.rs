@@ -26,7 +26,7 @@
 //! Outputs are replaced atomically, only when their contents change, and a material that fails
 //! leaves its old outputs alone.
 
-use crate::{Options, build as compile_text};
+use crate::{Options, build_at as compile_text};
 use matgraph_graph::Diagnostics;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -57,6 +57,8 @@ pub struct FileResult {
     pub io_error: Option<String>,
     /// The outputs, when the material compiled and they were written.
     pub outputs: Option<Outputs>,
+    /// The subgraph files the material read (spec section 10): a change to one rebuilds it.
+    pub subgraphs: Vec<PathBuf>,
 }
 
 impl FileResult {
@@ -115,6 +117,8 @@ pub struct BuildError {
     /// How many materials failed, of how many.
     pub failed: usize,
     pub total: usize,
+    /// The subgraph files the materials read or name: a build script reruns when one changes.
+    pub subgraphs: Vec<PathBuf>,
 }
 
 impl fmt::Display for BuildError {
@@ -161,6 +165,7 @@ impl BuildError {
             problems: vec![format!("error: {message}\n")],
             failed: 0,
             total: 0,
+            subgraphs: Vec::new(),
         }
     }
 }
@@ -189,7 +194,23 @@ pub fn compile_dir_with(dir: impl AsRef<Path>, options: &Options) -> Result<Summ
             println!("cargo:rerun-if-changed={}", f.display());
         }
     }
-    let summary = compile_dir_to_with(dir, Path::new(&out_dir), options)?;
+    let summary = compile_dir_to_with(dir, Path::new(&out_dir), options);
+    let subgraphs = match &summary {
+        Ok(s) => s
+            .files
+            .iter()
+            .flat_map(|f| &f.subgraphs)
+            .collect::<Vec<_>>(),
+        Err(e) => e.subgraphs.iter().collect(),
+    };
+    let mut printed = Vec::new();
+    for f in subgraphs {
+        if !printed.contains(&f) {
+            println!("cargo:rerun-if-changed={}", f.display());
+            printed.push(f);
+        }
+    }
+    let summary = summary?;
     for f in &summary.files {
         for line in f.warning_lines() {
             println!("cargo:warning={line}");
@@ -253,6 +274,7 @@ pub fn compile_dir_to_with(
             problems,
             failed,
             total: results.len(),
+            subgraphs: results.iter().flat_map(|r| r.subgraphs.clone()).collect(),
         });
     }
     let index = out_dir.join(INDEX);
@@ -260,6 +282,11 @@ pub fn compile_dir_to_with(
         .map_err(|e| BuildError::io(dir, format!("cannot write `{}`: {e}", index.display())))?;
     let mut rerun = vec![dir.to_owned()];
     rerun.extend(results.iter().map(|r| r.source.clone()));
+    for f in results.iter().flat_map(|r| &r.subgraphs) {
+        if !rerun.contains(f) {
+            rerun.push(f.clone());
+        }
+    }
     Ok(Summary {
         files: results,
         index,
@@ -337,6 +364,7 @@ pub fn compile_file(source: &Path, out_dir: &Path, options: &Options) -> FileRes
         diagnostics: Diagnostics::default(),
         io_error: None,
         outputs: None,
+        subgraphs: Vec::new(),
     };
     let bytes = match std::fs::read(source) {
         Ok(b) => b,
@@ -356,11 +384,14 @@ pub fn compile_file(source: &Path, out_dir: &Path, options: &Options) -> FileRes
             return result;
         }
     };
-    let (built, diags) = compile_text(&result.text, options);
+    let place = matgraph_graph::check::Place::file(source);
+    let (built, diags) = compile_text(&result.text, &place, options);
     result.diagnostics = diags;
     let Some((material, shader)) = built else {
+        result.subgraphs = subgraphs_named(&result.text, source);
         return result;
     };
+    result.subgraphs = material.files().to_vec();
     // Texture defaults that name files: warn when one cannot be opened (the pixels are the
     // renderer's business; the layout report carries the paths).
     let base = source.parent().unwrap_or(Path::new(""));
@@ -391,6 +422,33 @@ pub fn compile_file(source: &Path, out_dir: &Path, options: &Options) -> FileRes
     }
     result.outputs = Some(outputs);
     result
+}
+
+/// The subgraph files a material that failed to compile names, as far as they can be told (its
+/// `subgraph` nodes' `graph` paths, and theirs): a fix in one of them must rebuild it.
+fn subgraphs_named(text: &str, source: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    let mut todo = vec![(text.to_owned(), source.to_owned())];
+    while let Some((text, file)) = todo.pop() {
+        let Some(doc) = matgraph_graph::format::parse(&text).0 else {
+            continue;
+        };
+        let dir = file.parent().unwrap_or(Path::new("")).to_owned();
+        for n in doc.nodes.iter().filter(|n| n.op == "subgraph") {
+            let Some(matgraph_graph::format::SettingValue::Str(g)) = n.setting("graph") else {
+                continue;
+            };
+            let path = dir.join(g);
+            if found.contains(&path) || found.len() > 256 {
+                continue;
+            }
+            found.push(path.clone());
+            if let Ok(text) = std::fs::read_to_string(&path) {
+                todo.push((text, path));
+            }
+        }
+    }
+    found
 }
 
 /// Replaces `path` atomically unless it already holds `bytes` (so that unchanged outputs keep

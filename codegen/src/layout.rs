@@ -190,6 +190,9 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
             })
         }).collect::<Vec<_>>(),
         "dropped_properties": dropped,
+        // The subgraph files the material read (spec section 10): an engine's asset pipeline
+        // rebuilds the material when one changes.
+        "subgraphs": m.files().iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
         // The light kind the module was built for (`--light`): `directional` needs w = 0 and a
         // unit light_pos.xyz, `point` w = 1 (spec section 6).
         "scene": { "group": 0, "binding": 0, "struct": "Scene", "light": m.settings().light.name() },

@@ -177,11 +177,22 @@ pub fn validate(
 
 /// The whole pipeline from material text: parse, check, emit, validate. Diagnostics (warnings
 /// included) come back either way.
+/// Subgraph paths are relative to the current directory: [`build_at`] names the file.
 pub fn build(text: &str, options: &Options) -> (Option<(Material, Shader)>, Diagnostics) {
+    build_at(text, &matgraph_graph::check::Place::default(), options)
+}
+
+/// [`build`] for text read from `place` (`Place::file(path)`): subgraph paths are relative to
+/// that file's folder.
+pub fn build_at(
+    text: &str,
+    place: &matgraph_graph::check::Place,
+    options: &Options,
+) -> (Option<(Material, Shader)>, Diagnostics) {
     let settings = matgraph_graph::Settings {
         light: options.light,
     };
-    let (material, mut diags) = matgraph_graph::compile_with(text, &settings);
+    let (material, mut diags) = matgraph_graph::compile_at(text, place, &settings);
     let Some(material) = material else {
         return (None, diags);
     };

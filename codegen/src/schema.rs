@@ -178,15 +178,23 @@ fn op_schema(def: &NodeDef, type_enum: &Value) -> Value {
     }
     let mut props = Map::new();
     props.insert("op".into(), json!({ "const": def.op }));
-    props.insert(
-        "in".into(),
+    // A subgraph node's ports are its file's properties: any identifier.
+    let ports = if catalog::subgraph::is_subgraph(def) {
+        json!({
+            "type": "object",
+            "description": "the subgraph's inputs (its file's properties): port -> source",
+            "propertyNames": { "pattern": IDENTIFIER },
+            "additionalProperties": { "$ref": "#/definitions/source" },
+        })
+    } else {
         json!({
             "type": "object",
             "description": format!("`{}` inputs: port -> source", def.op),
             "properties": inputs,
             "additionalProperties": false,
-        }),
-    );
+        })
+    };
+    props.insert("in".into(), ports);
     props.insert(
         "editor".into(),
         json!({ "$ref": "#/definitions/editor_position" }),
@@ -412,6 +420,21 @@ pub fn schema() -> Value {
             },
             "tests": { "$ref": "#/definitions/tests" },
             "editor": { "type": "object", "description": "editor state; the compiler ignores it" },
+            "subgraph": {
+                "type": "object",
+                "description": "makes this document a subgraph (no output node): its properties are its inputs, these its outputs",
+                "properties": {
+                    "outputs": {
+                        "type": "object",
+                        "description": "output port -> source in this subgraph",
+                        "propertyNames": { "pattern": IDENTIFIER },
+                        "additionalProperties": { "type": "string" },
+                        "minProperties": 1,
+                    },
+                },
+                "required": ["outputs"],
+                "additionalProperties": false,
+            },
         },
         "required": ["matgraph", "nodes"],
         "additionalProperties": false,

@@ -13,6 +13,7 @@ use excerpt::Excerpt;
 use serde_json::json;
 use std::collections::HashMap;
 use std::ops::Range;
+use std::sync::Arc;
 
 pub use excerpt::WIDTH as QUOTED_WIDTH;
 
@@ -120,6 +121,14 @@ diagnostic_codes! {
         "A constant computes to a value that is not finite.";
     VertexTerm = "E0206", VERTEX_TERM,
         "A term with `\"evaluate\": \"vertex\"` cannot move to the vertex stage: it reads a texture sample (a normal map included) or a derivative (named in the message), or the interface has no varying location left for it.";
+    SubgraphPath = "E0401", SUBGRAPH_PATH,
+        "A `subgraph` node's `graph` path is absolute; it must be relative to the using file.";
+    SubgraphFile = "E0402", SUBGRAPH_FILE,
+        "A `subgraph` node's file is missing, unreadable, or has errors (reported in that file).";
+    NotSubgraph = "E0403", NOT_SUBGRAPH,
+        "A `subgraph` node names a file that is not a subgraph (no top-level `subgraph` object).";
+    SubgraphCycle = "E0404", SUBGRAPH_CYCLE,
+        "Subgraph files that use each other in a cycle; the message names the chain of files.";
     Internal = "E0900", INTERNAL,
         "An internal compiler error: a matgraph bug, never the material's fault (no example here).";
     DeadNode = "W0001", DEAD_NODE,
@@ -215,6 +224,23 @@ pub struct Diagnostic {
     /// Point at the member's key rather than its value (unknown fields, duplicates).
     pub at_key: bool,
     pub notes: Vec<String>,
+    /// The file the pointer and span are in, when it is not the file being compiled: a
+    /// subgraph's (spec section 10). `None`: the material's own file.
+    pub file: Option<Arc<OtherFile>>,
+}
+
+/// A file other than the one being compiled, that a diagnostic is located in: its name as the
+/// user wrote it (relative to the using file, joined along the chain of uses) and its text.
+#[derive(Debug)]
+pub struct OtherFile {
+    pub name: String,
+    pub spans: Arc<Spans>,
+}
+
+impl PartialEq for OtherFile {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name && self.spans.text() == other.spans.text()
+    }
 }
 
 impl Diagnostic {
@@ -229,6 +255,7 @@ impl Diagnostic {
             span: None,
             at_key: false,
             notes: Vec::new(),
+            file: None,
         }
     }
 
@@ -271,6 +298,28 @@ impl Diagnostic {
 
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
+    }
+
+    /// Located in `file` (a subgraph's), its span found there from the pointer.
+    pub fn in_file(mut self, file: &Arc<OtherFile>) -> Self {
+        if self.span.is_none() {
+            let index = file.spans.index();
+            self.span = if self.at_key {
+                index.key(&self.pointer)
+            } else {
+                index.value(&self.pointer)
+            };
+        }
+        self.file = Some(file.clone());
+        self
+    }
+
+    /// The name and text of the file it is located in: its own, or the compiled one's.
+    fn source<'a>(&'a self, file_name: &'a str, text: &'a str) -> (&'a str, &'a str) {
+        match &self.file {
+            Some(f) => (&f.name, f.spans.text()),
+            None => (file_name, text),
+        }
     }
 }
 
@@ -320,7 +369,8 @@ impl Diagnostics {
         }
         let index = spans.index();
         for d in &mut self.0 {
-            if d.span.is_none() {
+            // One in another file was located there (`Diagnostic::in_file`).
+            if d.span.is_none() && d.file.is_none() {
                 d.span = if d.at_key {
                     index.key(&d.pointer)
                 } else {
@@ -358,7 +408,7 @@ impl Diagnostics {
         // once: per diagnostic, either would scan a 100 KB line again.
         let starts: Vec<usize> = shown.iter().map(|d| d.span.map_or(0, |s| s.0)).collect();
         let positions = json::line_cols(text, &starts);
-        let line_starts = if shown.iter().any(|d| d.span.is_some()) {
+        let line_starts = if shown.iter().any(|d| d.span.is_some() && d.file.is_none()) {
             excerpt::line_starts(text)
         } else {
             Vec::new()
@@ -371,6 +421,20 @@ impl Diagnostics {
         };
         for (d, at) in shown.into_iter().zip(positions) {
             let _ = match d.span {
+                // Another file (a subgraph's): small, its lines found for this one diagnostic.
+                Some(span) if d.file.is_some() => {
+                    let (name, other) = d.source(file_name, text);
+                    let at = json::line_cols(other, &[span.0])[0];
+                    let starts = excerpt::line_starts(other);
+                    let file = Excerpt::new(name, other, &starts, span, at);
+                    let label = file.label();
+                    term::emit_to_write_style(
+                        &mut buffer,
+                        &config,
+                        &file,
+                        &to_codespan(d, Some(label)),
+                    )
+                }
                 Some(span) => {
                     let file = Excerpt::new(file_name, text, &line_starts, span, at);
                     let label = file.label();
@@ -382,7 +446,7 @@ impl Diagnostics {
                     )
                 }
                 None => {
-                    let file = SimpleFile::new(file_name, "");
+                    let file = SimpleFile::new(d.source(file_name, text).0, "");
                     term::emit_to_write_style(&mut buffer, &config, &file, &to_codespan(d, None))
                 }
             };
@@ -414,7 +478,15 @@ impl Diagnostics {
             self.0
                 .iter()
                 .zip(positions)
-                .map(|(d, at)| diagnostic_json(d, file_name, d.span.map_or((0, 0), |_| at)))
+                .map(|(d, at)| {
+                    let (name, other) = d.source(file_name, text);
+                    let at = match (d.span, &d.file) {
+                        (None, _) => (0, 0),
+                        (Some(span), Some(_)) => json::line_cols(other, &[span.0])[0],
+                        (Some(_), None) => at,
+                    };
+                    diagnostic_json(d, name, at)
+                })
                 .collect(),
         )
     }

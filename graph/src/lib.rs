@@ -198,12 +198,23 @@ pub fn compile(text: &str) -> (Option<Material>, Diagnostics) {
     compile_with(text, &Settings::default())
 }
 
-/// [`compile`] for the scene that `settings` describe.
+/// [`compile`] for the scene that `settings` describe. Subgraph paths are relative to the
+/// current directory: [`compile_at`] names the material's file.
 pub fn compile_with(text: &str, settings: &Settings) -> (Option<Material>, Diagnostics) {
+    compile_at(text, &check::Place::default(), settings)
+}
+
+/// [`compile_with`] for text read from `place` (`check::Place::file(path)`): its subgraph
+/// paths are relative to that file's folder.
+pub fn compile_at(
+    text: &str,
+    place: &check::Place,
+    settings: &Settings,
+) -> (Option<Material>, Diagnostics) {
     let (doc, mut diags) = format::parse(text);
     let material = match doc {
         Some(doc) if !diags.has_errors() => {
-            let (m, mut d) = check::check_with(&doc, settings);
+            let (m, mut d) = check::check_at(&doc, settings, place);
             d.locate(&doc.spans);
             diags.extend(d);
             m
@@ -212,7 +223,7 @@ pub fn compile_with(text: &str, settings: &Settings) -> (Option<Material>, Diagn
             // Structure errors: still check what can be checked, to report everything at once,
             // but produce no material.
             // Dead-node and unused-property warnings would be guesses when nodes were dropped.
-            let (_, mut d) = check::check(&doc);
+            let (_, mut d) = check::check_at(&doc, settings, place);
             d.0.retain(|x| {
                 x.code != diag::codes::DEAD_NODE && x.code != diag::codes::UNUSED_PROPERTY
             });

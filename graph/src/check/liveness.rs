@@ -7,6 +7,9 @@ use crate::diag::{Diagnostic, codes};
 use petgraph::graph::NodeIndex;
 
 pub(super) fn outputs(cx: &mut Context) {
+    if super::subgraph::outputs(cx) {
+        return;
+    }
     for kind in [OutputKind::Surface, OutputKind::Vertex] {
         let of_kind: Vec<usize> = (0..cx.nodes.len())
             .filter(|&i| cx.nodes[i].def.output == kind)

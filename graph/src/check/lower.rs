@@ -26,6 +26,29 @@ struct View<'a, 'd> {
     nodes: &'a [Node<'d>],
     /// Per node, its output values once lowered.
     values: &'a [Option<Vec<Option<Handle>>>],
+    /// In a subgraph being inlined: the values its properties are bound to.
+    bindings: Option<&'a [Handle]>,
+}
+
+/// Property `index` of the document being lowered: its binding in a subgraph being inlined,
+/// else a read of the material's property.
+pub(super) fn property(cx: &mut Context, index: usize) -> Handle {
+    read_property(cx.doc, cx.bindings.as_deref(), &mut cx.b, index)
+}
+
+fn read_property(
+    doc: &Document,
+    bindings: Option<&[Handle]>,
+    b: &mut Builder,
+    index: usize,
+) -> Handle {
+    match bindings {
+        Some(bound) => bound[index],
+        None => {
+            let ty = doc.properties[index].value_type();
+            b.add(Op::Property(index as u32), Some(ty))
+        }
+    }
 }
 
 pub(super) fn all(cx: &mut Context) {
@@ -33,13 +56,13 @@ pub(super) fn all(cx: &mut Context) {
         Ok(o) => o.into_iter().map(|ix| cx.graph[ix]).collect(),
         Err(_) => Vec::new(), // cycles were reported
     };
-    cx.b.module.nodes = cx.nodes.iter().map(|n| n.decl.id.clone()).collect();
+    cx.begin_module_nodes();
     cx.values = vec![None; cx.nodes.len()];
     for i in order {
         if !cx.live[i] || cx.on_cycle[i] {
             continue;
         }
-        cx.b.begin_node(i as u32);
+        cx.b.begin_node((cx.node_base + i) as u32);
         cx.values[i] = node(cx, i);
         problems(cx, cx.nodes[i].decl);
     }
@@ -74,6 +97,7 @@ fn node(cx: &mut Context, i: usize) -> Option<Vec<Option<Handle>>> {
         doc: cx.doc,
         nodes: &cx.nodes,
         values: &cx.values,
+        bindings: cx.bindings.as_deref(),
     };
     let diags = &mut cx.diags.0;
     let mut failed = false;
@@ -90,6 +114,9 @@ fn node(cx: &mut Context, i: usize) -> Option<Vec<Option<Handle>>> {
     let generic = generic(&mut resolved, def, decl, failed, &cx.b, diags).ok()?;
     let inputs = convert::inputs(&mut cx.b, decl, def, resolved, generic, diags);
     let inputs = if failed { None } else { inputs }?;
+    if node.subgraph.is_some() {
+        return super::subgraph::inline(cx, i, inputs);
+    }
     let mut ctx = NodeCtx {
         def,
         decl,
@@ -100,6 +127,7 @@ fn node(cx: &mut Context, i: usize) -> Option<Vec<Option<Handle>>> {
         outputs: vec![None; def.outputs.len()],
         diags,
         properties: &cx.doc.properties,
+        bindings: cx.bindings.as_deref(),
         roots: &mut cx.roots,
     };
     let ok = (def.lower)(&mut ctx).is_ok();
@@ -131,14 +159,11 @@ fn input(
             index,
             swizzle,
             text,
-        } => {
-            let ty = view.doc.properties[*index].value_type();
-            (
-                b.add(Op::Property(*index as u32), Some(ty)),
-                *swizzle,
-                *text,
-            )
-        }
+        } => (
+            read_property(view.doc, view.bindings, b, *index),
+            *swizzle,
+            *text,
+        ),
         Source::Node {
             node,
             port: output,

@@ -24,6 +24,10 @@ pub struct Material {
     auto_methods: Vec<AutoChoice>,
     spans: Arc<Spans>,
     settings: crate::Settings,
+    /// The subgraph files its nodes read (spec section 10), in the order first read.
+    files: Vec<std::path::PathBuf>,
+    /// When the document is a subgraph: its outputs' values, by name.
+    subgraph_outputs: Vec<(String, Handle)>,
 }
 
 /// What a probe variant shows as its pixel.
@@ -37,7 +41,7 @@ pub enum ProbeVariant {
 
 /// The material `check` made of what its passes found.
 pub(super) fn from(cx: &mut Context) -> Material {
-    let outputs = cx
+    let mut outputs: Vec<Vec<(&'static str, Handle)>> = cx
         .values
         .iter()
         .zip(&cx.nodes)
@@ -49,6 +53,10 @@ pub(super) fn from(cx: &mut Context) -> Material {
                 .collect()
         })
         .collect();
+    // The nodes of inlined subgraphs follow the material's own, as in the module.
+    outputs.extend(cx.nested.inner.iter().map(|n| n.outputs.clone()));
+    // A subgraph checked on its own: its outputs are what a test or a probe reads.
+    let subgraph_outputs = doc_subgraph_outputs(cx);
     let doc = cx.doc;
     Material {
         name: doc.name.clone().unwrap_or_default(),
@@ -62,7 +70,20 @@ pub(super) fn from(cx: &mut Context) -> Material {
         roots: std::mem::take(&mut cx.roots),
         spans: doc.spans.clone(),
         settings: cx.settings,
+        files: cx.library().files,
+        subgraph_outputs,
     }
+}
+
+fn doc_subgraph_outputs(cx: &Context) -> Vec<(String, Handle)> {
+    let Some(sub) = &cx.doc.subgraph else {
+        return Vec::new();
+    };
+    sub.outputs
+        .iter()
+        .zip(&cx.subgraph_values)
+        .filter_map(|((name, _), h)| h.map(|h| (name.clone(), h)))
+        .collect()
 }
 
 impl Material {
@@ -98,6 +119,17 @@ impl Material {
     /// dead nodes, which are not lowered.
     pub fn outputs(&self) -> &[Vec<(&'static str, Handle)>] {
         &self.outputs
+    }
+
+    /// The subgraph files the material's nodes read (spec section 10), in the order first read:
+    /// the layout report lists them, and a build step reruns when one changes.
+    pub fn files(&self) -> &[std::path::PathBuf] {
+        &self.files
+    }
+
+    /// When the document is a subgraph (checked on its own): its outputs' values, by name.
+    pub fn subgraph_outputs(&self) -> &[(String, Handle)] {
+        &self.subgraph_outputs
     }
 
     /// The document's graph unit tests.
@@ -175,6 +207,9 @@ impl Material {
             for (_, h) in outs {
                 *h = at(*h);
             }
+        }
+        for (_, h) in &mut m.subgraph_outputs {
+            *h = at(*h);
         }
         debug_assert_eq!(super::validate(&m), Ok(()));
         m

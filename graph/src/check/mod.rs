@@ -22,9 +22,11 @@ mod nodes;
 mod settings;
 mod sources;
 mod stage;
+mod subgraph;
 mod validate;
 
 pub use material::{Material, ProbeVariant};
+pub use subgraph::{Library, Place};
 pub use validate::validate;
 
 use crate::catalog::NodeDef;
@@ -43,17 +45,24 @@ pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
 }
 
 /// [`check`] for the scene that `settings` describe (the light kind is lowered into the IR).
+/// Subgraph paths are relative to the current directory ([`check_at`] names the file).
 pub fn check_with(doc: &Document, settings: &Settings) -> (Option<Material>, Diagnostics) {
+    check_at(doc, settings, &Place::default())
+}
+
+/// [`check_with`] for a document read from `place` (subgraph paths are relative to its file).
+pub fn check_at(
+    doc: &Document,
+    settings: &Settings,
+    place: &Place,
+) -> (Option<Material>, Diagnostics) {
     let mut cx = Context::new(doc, settings);
-    nodes::read(&mut cx);
-    sources::resolve(&mut cx);
-    cycles::report(&mut cx);
-    liveness::outputs(&mut cx);
-    liveness::mark(&mut cx);
-    lower::all(&mut cx);
+    cx.place = place.clone();
+    passes(&mut cx);
     stage::vertex_rule(&mut cx);
     stage::vertex_terms(&mut cx);
     stage::used_properties(&mut cx);
+    sources::subgraph_values(&mut cx);
     if !cx.diags.has_errors() {
         factor_sums(&mut cx);
     }
@@ -62,6 +71,18 @@ pub fn check_with(doc: &Document, settings: &Settings) -> (Option<Material>, Dia
         debug_assert_eq!(validate(m), Ok(()), "check made an invalid IR");
     }
     (material, cx.diags)
+}
+
+/// The passes that read one document into the builder: the material's, and each subgraph's
+/// when a node uses it (`subgraph::inline`).
+fn passes(cx: &mut Context) {
+    nodes::read(cx);
+    sources::resolve(cx);
+    sources::subgraph_outputs(cx);
+    cycles::report(cx);
+    liveness::outputs(cx);
+    liveness::mark(cx);
+    lower::all(cx);
 }
 
 /// Sums of products factored over the finished IR (`ir::factor`): the module is replayed into
@@ -89,6 +110,14 @@ fn factor_sums(cx: &mut Context) {
         for h in outs.iter_mut().flatten() {
             *h = at(*h);
         }
+    }
+    for outs in &mut cx.nested.inner {
+        for (_, h) in &mut outs.outputs {
+            *h = at(*h);
+        }
+    }
+    for h in cx.subgraph_values.iter_mut().flatten() {
+        *h = at(*h);
     }
     cx.b = b;
 }
@@ -120,6 +149,22 @@ struct Context<'d> {
     values: Vec<Option<Vec<Option<Handle>>>>,
     /// Per property: read by a live expression.
     used_properties: Vec<bool>,
+    /// Where the document is: its file, and the chain of subgraph uses that led to it.
+    place: Place,
+    /// When this document is a subgraph being inlined: per property, the value the using node
+    /// gives it (its input, or the property's default). `None`: properties are read as such.
+    bindings: Option<Vec<Handle>>,
+    /// A subgraph's outputs (`doc.subgraph`), resolved; then, once lowered, their values.
+    subgraph_outputs: Vec<Source<'d>>,
+    subgraph_values: Vec<Option<Handle>>,
+    /// The module index of this document's first node (0 for the material; a subgraph's
+    /// nodes come after everything lowered before it).
+    node_base: usize,
+    /// In a subgraph's context: the material's node whose use led here.
+    used_by: usize,
+    /// What nested documents share with the material: the files read, and the nodes of
+    /// inlined subgraphs (handed to each nested context and back).
+    nested: subgraph::Nested,
 }
 
 /// A node whose op is known.
@@ -130,6 +175,8 @@ struct Node<'d> {
     settings: Vec<(&'static str, SettingValue)>,
     /// Per `def.inputs`, what the port is connected to (resolved once, by `sources`).
     inputs: Vec<Source<'d>>,
+    /// A `subgraph` node's file, read and parsed (`def` then has its ports).
+    subgraph: Option<std::sync::Arc<subgraph::Subgraph>>,
 }
 
 impl<'d> Context<'d> {
@@ -155,6 +202,13 @@ impl<'d> Context<'d> {
             roots: Roots::default(),
             values: Vec::new(),
             used_properties: vec![false; doc.properties.len()],
+            place: Place::default(),
+            bindings: None,
+            subgraph_outputs: Vec::new(),
+            subgraph_values: Vec::new(),
+            node_base: 0,
+            used_by: 0,
+            nested: subgraph::Nested::default(),
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Pass 1: each node read against the catalog: its op, its fields (settings), its ports.
 
 use super::{Context, Node, settings};
+use crate::catalog::subgraph::is_subgraph;
 use crate::catalog::{self, NodeDef};
 use crate::diag::{Diagnostic, codes};
 use crate::format::{NODE_FIELDS, NodeDecl, UnreadableSetting};
@@ -24,13 +25,23 @@ pub(super) fn read(cx: &mut Context) {
             .get(decl.id.as_str())
             .map_or(&[][..], Vec::as_slice);
         fields(decl, def, odd, &mut cx.diags.0);
-        ports(decl, def, &mut cx.diags.0);
         let settings = settings::read(decl, def, odd, &mut cx.diags.0);
+        // A subgraph node's ports are its file's.
+        let (def, subgraph) = if is_subgraph(def) {
+            match super::subgraph::load(cx, decl) {
+                Some(sg) => (sg.def, Some(sg)),
+                None => continue,
+            }
+        } else {
+            (def, None)
+        };
+        ports(decl, def, subgraph.as_deref(), &mut cx.diags.0);
         cx.nodes.push(Node {
             decl,
             def,
             settings,
             inputs: Vec::new(),
+            subgraph,
         });
     }
     cx.unread = cx.diags.0[before..].iter().any(Diagnostic::is_error);
@@ -89,13 +100,22 @@ fn fields(
     }
 }
 
-/// Connections to ports the op does not have.
-fn ports(decl: &NodeDecl, def: &NodeDef, diags: &mut Vec<Diagnostic>) {
+/// Connections to ports the op (or the subgraph) does not have.
+fn ports(
+    decl: &NodeDecl,
+    def: &NodeDef,
+    subgraph: Option<&super::subgraph::Subgraph>,
+    diags: &mut Vec<Diagnostic>,
+) {
     let names: Vec<&str> = def.inputs.iter().map(|p| p.name).collect();
+    let what = match subgraph {
+        Some(sg) => format!("subgraph `{}`", sg.file.name),
+        None => format!("`{}`", def.op),
+    };
     for (port, _) in decl.inputs.iter().filter(|(p, _)| def.input(p).is_none()) {
         let mut d = Diagnostic::error(
             codes::UNKNOWN_INPUT,
-            format!("`{}` has no input `{port}`", def.op),
+            format!("{what} has no input `{port}`"),
         )
         .at(decl.input_pointer(port))
         .at_key()
@@ -105,7 +125,7 @@ fn ports(decl: &NodeDecl, def: &NodeDef, diags: &mut Vec<Diagnostic>) {
             d = d.note(format!("did you mean `{best}`?"));
         }
         if names.is_empty() {
-            d = d.note(format!("`{}` takes no inputs", def.op));
+            d = d.note(format!("{what} takes no inputs"));
         } else {
             d = d.note(format!("its inputs are: {}", names.join(", ")));
         }

@@ -73,6 +73,85 @@ fn reference<'d>(cx: &mut Context<'d>, i: usize, port: &str, s: &'d str) -> Sour
             .node(&decl.id)
             .port(port)
     };
+    resolve_ref(cx, Some(i), s, err)
+}
+
+/// A subgraph's outputs (`"subgraph": {"outputs": ...}`), resolved like inputs; the nodes they
+/// name are the subgraph's roots.
+pub(super) fn subgraph_outputs(cx: &mut Context) {
+    let Some(sub) = &cx.doc.subgraph else {
+        return;
+    };
+    let mut outputs = Vec::with_capacity(sub.outputs.len());
+    for (name, s) in &sub.outputs {
+        let err = |code, msg: String| {
+            Diagnostic::error(code, msg).at(crate::format::SubgraphDecl::output_pointer(name))
+        };
+        outputs.push(resolve_ref(cx, None, s, err));
+    }
+    cx.subgraph_outputs = outputs;
+}
+
+/// The values of a subgraph's outputs, once its nodes are lowered (`None`: failed, reported).
+pub(super) fn subgraph_values(cx: &mut Context) {
+    let Some(sub) = &cx.doc.subgraph else {
+        return;
+    };
+    let mut values = Vec::with_capacity(sub.outputs.len());
+    let sources = std::mem::take(&mut cx.subgraph_outputs);
+    for ((name, _), src) in sub.outputs.iter().zip(&sources) {
+        let err = |code, msg: String| {
+            Diagnostic::error(code, msg).at(crate::format::SubgraphDecl::output_pointer(name))
+        };
+        let (value, swizzle, text) = match src {
+            Source::Property {
+                index,
+                swizzle,
+                text,
+            } => (Some(super::lower::property(cx, *index)), *swizzle, *text),
+            Source::Node {
+                node,
+                port,
+                swizzle,
+                text,
+            } => {
+                let value = match port {
+                    Ok(p) => cx.values[*node].as_ref().and_then(|outs| outs[*p]),
+                    Err((code, msg)) => {
+                        cx.diags.push(err(*code, msg.clone()));
+                        None
+                    }
+                };
+                (value, *swizzle, *text)
+            }
+            _ => (None, None, ""),
+        };
+        let value = match (value, swizzle) {
+            (Some(v), Some(mask)) => match crate::source::parse_swizzle(mask, cx.b.ty(v)) {
+                Ok(idx) => Some(cx.b.swizzle(v, &idx)),
+                Err(e) => {
+                    cx.diags.push(err(
+                        codes::BAD_SWIZZLE,
+                        format!("bad swizzle in `{text}`: {e}"),
+                    ));
+                    None
+                }
+            },
+            (v, _) => v,
+        };
+        values.push(value);
+    }
+    cx.subgraph_outputs = sources;
+    cx.subgraph_values = values;
+}
+
+/// A source string `s` read by node `user` (`None`: a subgraph output); `err` places an error.
+fn resolve_ref<'d>(
+    cx: &mut Context<'d>,
+    user: Option<usize>,
+    s: &'d str,
+    err: impl Fn(Code, String) -> Diagnostic,
+) -> Source<'d> {
     let doc = cx.doc;
     let r = match parse_ref(s) {
         Ok(r) => r,
@@ -106,7 +185,9 @@ fn reference<'d>(cx: &mut Context<'d>, i: usize, port: &str, s: &'d str) -> Sour
         return Source::Broken;
     }
     if let Some(&j) = cx.index.get(r.name) {
-        cx.graph.add_edge(NodeIndex::new(j), NodeIndex::new(i), ());
+        if let Some(i) = user {
+            cx.graph.add_edge(NodeIndex::new(j), NodeIndex::new(i), ());
+        }
         let (port, swizzle) = output_port(cx.nodes[j].def, r.name, &r.rest);
         return Source::Node {
             node: j,
@@ -122,7 +203,15 @@ fn reference<'d>(cx: &mut Context<'d>, i: usize, port: &str, s: &'d str) -> Sour
         let names: Vec<&str> = cx.nodes.iter().map(|n| n.decl.id.as_str()).collect();
         let mut d = err(
             codes::UNKNOWN_NODE,
-            format!("no node `{}` in this material", r.name),
+            format!(
+                "no node `{}` in this {}",
+                r.name,
+                if doc.subgraph.is_some() {
+                    "subgraph"
+                } else {
+                    "material"
+                }
+            ),
         );
         if let Some(best) = closest(r.name, &names) {
             d = d.note(format!("did you mean `{best}`?"));

@@ -20,18 +20,16 @@ pub(super) fn vertex_rule(cx: &mut Context) {
             && u.needs_derivatives()
             && reported.insert(e.origin.node)
         {
-            let n = cx.nodes[e.origin.node as usize].decl;
-            cx.diags.push(
-                Diagnostic::error(
-                    codes::STAGE,
-                    format!(
-                        "node `{}` needs screen-space derivatives, which only the fragment stage has, but it feeds `vertex_output`",
-                        n.id
-                    ),
-                )
-                .at(n.pointer())
-                .node(&n.id),
-            );
+            let (n, id) = cx.decl_at(e.origin.node);
+            let d = Diagnostic::error(
+                codes::STAGE,
+                format!(
+                    "node `{id}` needs screen-space derivatives, which only the fragment stage has, but it feeds `vertex_output`"
+                ),
+            )
+            .at(n.pointer())
+            .node(&n.id);
+            cx.diags.push(d);
         }
     }
 }
@@ -43,7 +41,9 @@ pub(super) fn vertex_rule(cx: &mut Context) {
 /// its node's `evaluate` setting, naming the upstream node that reads the texture or derivative.
 /// Each term also takes a varying location: at most [`crate::ir::MAX_VERTEX_TERMS`].
 pub(super) fn vertex_terms(cx: &mut Context) {
-    let (module, roots, nodes, diags) = (&cx.b.module, &cx.roots, &cx.nodes, &mut cx.diags);
+    let (module, roots) = (&cx.b.module, &cx.roots);
+    let mut diags = Vec::new();
+    let decl_at = |node: u32| cx.decl_at(node);
     let live = module.reachable(roots.handles());
     let terms = module.vertex_terms(&live);
     if terms.is_empty() {
@@ -79,23 +79,22 @@ pub(super) fn vertex_terms(cx: &mut Context) {
         if !reported.insert(e.origin.node) {
             continue;
         }
-        let n = nodes[e.origin.node as usize].decl;
-        let upstream = nodes[module.expr(f).origin.node as usize].decl;
+        let (n, id) = decl_at(e.origin.node);
+        let (upstream, upstream_id) = decl_at(module.expr(f).origin.node);
         let what = match module.expr(f).op {
             Op::Sample { .. } => "reads a texture sample",
             _ => "needs screen-space derivatives",
         };
-        let via = if upstream.id == n.id {
+        let via = if upstream_id == id {
             "in the node itself".to_owned()
         } else {
-            format!("from node `{}` (`{}`)", upstream.id, upstream.op)
+            format!("from node `{upstream_id}` (`{}`)", upstream.op)
         };
         diags.push(
             Diagnostic::error(
                 codes::VERTEX_TERM,
                 format!(
-                    "node `{}` is evaluated per vertex, but its term {what} {via}, a per-pixel value",
-                    n.id
+                    "node `{id}` is evaluated per vertex, but its term {what} {via}, a per-pixel value"
                 ),
             )
             .at(evaluate_at(n))
@@ -109,10 +108,10 @@ pub(super) fn vertex_terms(cx: &mut Context) {
     let terms = module.vertex_terms(&module.reachable_per_fragment(fragment_roots));
     if terms.len() > crate::ir::MAX_VERTEX_TERMS {
         let extra = module.expr(terms[crate::ir::MAX_VERTEX_TERMS]);
-        let n = nodes[extra.origin.node as usize].decl;
+        let (n, extra_id) = decl_at(extra.origin.node);
         let mut ids: Vec<&str> = Vec::new();
         for t in &terms {
-            let id = nodes[module.expr(*t).origin.node as usize].decl.id.as_str();
+            let id = decl_at(module.expr(*t).origin.node).1;
             if !ids.contains(&id) {
                 ids.push(id);
             }
@@ -125,7 +124,7 @@ pub(super) fn vertex_terms(cx: &mut Context) {
                     "{} terms are evaluated per vertex, but there are varying locations for {}: node `{}` is one too many",
                     terms.len(),
                     crate::ir::MAX_VERTEX_TERMS,
-                    n.id
+                    extra_id
                 ),
             )
             .at(evaluate_at(n))
@@ -134,6 +133,7 @@ pub(super) fn vertex_terms(cx: &mut Context) {
             .note("each term takes a varying location: 15 are guaranteed and the mesh data can take 9; evaluate some of these nodes per fragment"),
         );
     }
+    cx.diags.0.extend(diags);
 }
 
 /// A property is used when a live expression reads it (a `@name` source, a `property` node, or

@@ -68,6 +68,11 @@ impl Spans {
         }
     }
 
+    /// The text the spans are into.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
     /// The index: scanned on the first call, kept for the later ones.
     pub fn index(&self) -> &SpanIndex {
         self.index.get_or_init(|| {

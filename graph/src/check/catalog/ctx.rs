@@ -25,6 +25,9 @@ pub struct NodeCtx<'a> {
     pub outputs: Vec<Option<Handle>>,
     pub diags: &'a mut Vec<Diagnostic>,
     pub properties: &'a [PropertyDecl],
+    /// In a subgraph being inlined: the values its properties are bound to (the using node's
+    /// inputs); a property is then read through [`NodeCtx::property`].
+    pub bindings: Option<&'a [Handle]>,
     /// Set by output nodes.
     pub roots: &'a mut crate::Roots,
 }
@@ -93,6 +96,17 @@ impl NodeCtx<'_> {
             .expect("catalog bug: unknown output");
         self.b.name_output(h, name);
         self.outputs[i] = Some(h);
+    }
+
+    /// The value of property `index`: its binding inside a subgraph, else a read of it.
+    pub fn property(&mut self, index: usize) -> Handle {
+        match self.bindings {
+            Some(bound) => bound[index],
+            None => {
+                let ty = self.properties[index].value_type();
+                self.b.add(crate::ir::Op::Property(index as u32), Some(ty))
+            }
+        }
     }
 
     /// Sets the single output `out`.

@@ -4,7 +4,7 @@ use super::dsl::*;
 use super::*;
 use crate::diag::codes;
 use crate::format::SourceDecl;
-use crate::ir::{Input, Op, Space};
+use crate::ir::{Input, Space};
 use crate::types::{Elem, Type};
 
 const SPACE: SettingDef = choice("space", Space::NAMES, "world");
@@ -264,8 +264,7 @@ pub const DEFS: &[&NodeDef] = &[
                     format!("no property `{name}` is declared"),
                 ));
             };
-            let ty = ctx.properties[i].value_type();
-            let h = ctx.b.add(Op::Property(i as u32), Some(ty));
+            let h = ctx.property(i);
             ctx.out(h)
         },
     },

@@ -15,6 +15,7 @@ mod lighting;
 mod math;
 pub mod methods;
 mod output;
+pub mod subgraph;
 mod texture;
 mod vector;
 
@@ -109,6 +110,8 @@ pub enum Category {
     Texture,
     Lighting,
     Output,
+    /// Graph structure: a node that uses a subgraph.
+    Graph,
 }
 
 /// Where a node's outputs may be computed.
@@ -221,6 +224,7 @@ pub fn all() -> &'static [&'static NodeDef] {
             texture::DEFS,
             lighting::DEFS,
             output::DEFS,
+            subgraph::DEFS,
         ]
         .iter()
         .flat_map(|defs| defs.iter().copied())

@@ -17,12 +17,27 @@ pub struct Document {
     pub tests: Vec<TestDecl>,
     /// Editor layout, ignored by the compiler.
     pub editor: Option<Value>,
+    /// A subgraph document's outputs (spec section 10): present instead of an output node.
+    pub subgraph: Option<SubgraphDecl>,
     /// Ids of nodes and names of properties that are declared but could not be read (already
     /// reported): references to them are not reported again.
     pub unreadable: Unreadable,
     /// Where each value and key is in the text, which every stage's diagnostics are located
     /// from ([`Diagnostics::locate`](crate::Diagnostics::locate)); indexed once, when first needed.
     pub spans: Arc<Spans>,
+}
+
+/// A subgraph's `"subgraph"` object: its output ports, each a source in the subgraph (`"wrap.out"`,
+/// `"m.x"`, `"@albedo"`), in document order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SubgraphDecl {
+    pub outputs: Vec<(String, String)>,
+}
+
+impl SubgraphDecl {
+    pub fn output_pointer(name: &str) -> String {
+        format!("/subgraph/outputs/{}", escape_token(name))
+    }
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -4,7 +4,7 @@ use super::node::parse_node;
 use super::property::parse_property;
 use super::tests_section::parse_tests;
 use super::walker::Walker;
-use super::{Document, NodeDecl, PropertyDecl, Unreadable};
+use super::{Document, NodeDecl, PropertyDecl, SubgraphDecl, Unreadable};
 use crate::diag::{Diagnostics, codes};
 use crate::limits;
 use serde_json::Value;
@@ -18,6 +18,7 @@ const TOP_FIELDS: &[&str] = &[
     "nodes",
     "tests",
     "editor",
+    "subgraph",
     "$schema",
 ];
 
@@ -42,6 +43,7 @@ pub(super) fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Docu
             .map(|v| parse_tests(&mut w, v))
             .unwrap_or_default(),
         editor: top.get("editor").cloned(),
+        subgraph: top.get("subgraph").and_then(|v| subgraph(&mut w, v)),
         unreadable,
         spans: Arc::default(),
     })
@@ -117,4 +119,43 @@ fn nodes(w: &mut Walker, v: Option<&Value>, unreadable: &mut Unreadable) -> Opti
         }
     }
     Some(nodes)
+}
+
+/// `"subgraph": { "outputs": { "name": "source", ... } }`: each output an identifier naming a
+/// source string of the subgraph.
+fn subgraph(w: &mut Walker, v: &Value) -> Option<SubgraphDecl> {
+    let top = w.object(v, "/subgraph", "`subgraph`")?;
+    w.unknown_fields(top, "/subgraph", &["outputs"], "`subgraph`");
+    let Some(outputs) = top.get("outputs") else {
+        w.error(
+            codes::MISSING_FIELD,
+            "/subgraph",
+            "missing field `outputs`: the subgraph's output ports, each naming a source",
+        );
+        return None;
+    };
+    let m = w.object(outputs, "/subgraph/outputs", "`subgraph.outputs`")?;
+    let mut decl = SubgraphDecl::default();
+    for (name, source) in m {
+        let pointer = SubgraphDecl::output_pointer(name);
+        if !crate::ident::is_identifier(name) {
+            w.error(
+                codes::BAD_IDENTIFIER,
+                &pointer,
+                format!("subgraph output `{name}` is not an identifier ([A-Za-z_][A-Za-z0-9_]*, at most 64 characters)"),
+            );
+            continue;
+        }
+        if let Some(s) = w.string(source, &pointer, &format!("output `{name}`")) {
+            decl.outputs.push((name.clone(), s.to_owned()));
+        }
+    }
+    if decl.outputs.is_empty() && m.is_empty() {
+        w.error(
+            codes::MISSING_FIELD,
+            "/subgraph/outputs",
+            "a subgraph needs at least one output",
+        );
+    }
+    Some(decl)
 }

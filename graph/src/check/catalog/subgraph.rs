@@ -1,0 +1,107 @@
+//! `subgraph`: a node that uses another document's graph (spec section 10). Its ports are not
+//! fixed: they are the subgraph file's properties (inputs) and `subgraph.outputs` (outputs).
+//! [`SUBGRAPH`] is what the catalog lists; checking a node reads its file and uses
+//! [`with_ports`], one definition per distinct port list, made once for the process's life.
+
+use super::dsl::*;
+use super::{
+    Category, InputDef, NodeDef, OutputDef, OutputKind, OutputType, PortDefault, PortType,
+    SettingDef, SettingKind,
+};
+use crate::diag::codes;
+use crate::types::Type;
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock};
+
+pub const OP: &str = "subgraph";
+
+/// The setting that names the subgraph's file, relative to the using file.
+pub const GRAPH: &str = "graph";
+
+pub static SUBGRAPH: NodeDef = NodeDef {
+    op: OP,
+    category: Category::Graph,
+    doc: "Uses the subgraph document `graph` (a path relative to this file): its properties are \
+          this node's inputs (open ones take the property's default), its `subgraph.outputs` \
+          this node's outputs. It compiles inline, as if its nodes were written here.",
+    inputs: &[],
+    outputs: &[],
+    settings: &[SettingDef {
+        name: GRAPH,
+        kind: SettingKind::Text,
+        required: true,
+        default: None,
+    }],
+    float_only: false,
+    output: OutputKind::None,
+    // Checking inlines a subgraph node (check/subgraph.rs); its lowering is never called.
+    lower: |ctx| {
+        Err(ctx.error(
+            codes::INTERNAL,
+            "",
+            "internal compiler error: a subgraph node reached the catalog's lowering",
+        ))
+    },
+};
+
+pub(super) const DEFS: &[&NodeDef] = &[&SUBGRAPH];
+
+/// Whether `def` is a subgraph node's: the catalog's, or one with its file's ports.
+pub fn is_subgraph(def: &NodeDef) -> bool {
+    def.op == OP
+}
+
+/// The definition of a subgraph node whose file has these inputs (name and type; every one
+/// optional: an open input takes the property's default) and outputs (typed by the subgraph).
+/// Interned: each distinct list is leaked once, so a long editor session that compiles the same
+/// subgraph a thousand times holds one definition of it.
+pub fn with_ports(inputs: &[(String, Type)], outputs: &[String]) -> &'static NodeDef {
+    type Key = (Vec<(String, Type)>, Vec<String>);
+    static DEFS: OnceLock<Mutex<HashMap<Key, &'static NodeDef>>> = OnceLock::new();
+    let key = (inputs.to_vec(), outputs.to_vec());
+    let mut defs = DEFS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(def) = defs.get(&key) {
+        return def;
+    }
+    let leak = |s: &str| -> &'static str { Box::leak(s.to_owned().into_boxed_str()) };
+    let ins: Vec<InputDef> = inputs
+        .iter()
+        .map(|(name, ty)| input(leak(name), PortType::Concrete(*ty), PortDefault::Optional))
+        .collect();
+    let outs: Vec<OutputDef> = outputs
+        .iter()
+        .map(|name| OutputDef {
+            name: leak(name),
+            ty: OutputType::Computed,
+        })
+        .collect();
+    let def: &'static NodeDef = Box::leak(Box::new(NodeDef {
+        inputs: Box::leak(ins.into_boxed_slice()),
+        outputs: Box::leak(outs.into_boxed_slice()),
+        ..SUBGRAPH
+    }));
+    defs.insert(key, def);
+    def
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_definition_per_port_list() {
+        let ins = [("albedo".to_owned(), Type::FLOAT3)];
+        let outs = ["lit".to_owned()];
+        let a = with_ports(&ins, &outs);
+        let b = with_ports(&ins, &outs);
+        assert!(std::ptr::eq(a, b));
+        assert!(is_subgraph(a));
+        assert_eq!(a.inputs[0].name, "albedo");
+        assert_eq!(a.outputs[0].name, "lit");
+        let c = with_ports(&ins, &["mask".to_owned()]);
+        assert!(!std::ptr::eq(a, c));
+    }
+}
