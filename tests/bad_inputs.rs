@@ -963,6 +963,69 @@ fn cases() -> Vec<Case> {
                     .port("c"),
             ],
         ),
+        // --- subgraphs (spec section 10) --------------------------------------------------------
+        case(
+            "subgraph_missing",
+            "A subgraph file that does not exist (did you mean)",
+            vec![
+                err(SUBGRAPH_FILE, "/nodes/wrap/graph", 4, 42)
+                    .node("wrap")
+                    .says("tests/bad/lib/wrapp.json")
+                    .says("did you mean `lib/wrap.json`?"),
+            ],
+        ),
+        case(
+            "subgraph_absolute",
+            "An absolute subgraph path",
+            vec![err(SUBGRAPH_PATH, "/nodes/wrap/graph", 4, 42).node("wrap")],
+        ),
+        case(
+            "subgraph_not_subgraph",
+            "A subgraph node naming a material",
+            vec![
+                err(NOT_SUBGRAPH, "/nodes/wrap/graph", 4, 42)
+                    .node("wrap")
+                    .says("not a subgraph"),
+            ],
+        ),
+        case(
+            "subgraph_cycle",
+            "Subgraph files that use each other: the chain named in full, located in the file that closes it",
+            vec![
+                err(SUBGRAPH_CYCLE, "/nodes/a/graph", 4, 39)
+                    .node("a")
+                    .says("tests/bad/lib/cycle_a.json -> tests/bad/lib/cycle_b.json -> tests/bad/lib/cycle_a.json")
+                    .says("used by node `a` of `tests/bad/subgraph_cycle.json`"),
+            ],
+        ),
+        case(
+            "subgraph_unknown_port",
+            "An input the subgraph does not have (did you mean, from its properties)",
+            vec![
+                err(UNKNOWN_INPUT, "/nodes/wrap/in/albdo", 4, 67)
+                    .node("wrap")
+                    .port("albdo")
+                    .says("did you mean `albedo`?"),
+            ],
+        ),
+        case(
+            "subgraph_port_type",
+            "A value of the wrong type at a subgraph's input",
+            vec![
+                err(TYPE_MISMATCH, "/nodes/wrap/in/albedo", 4, 77)
+                    .node("wrap")
+                    .port("albedo"),
+            ],
+        ),
+        case(
+            "subgraph_inner_error",
+            "An error inside a subgraph: located in its own file, naming the using node",
+            vec![
+                err(UNKNOWN_OP, "/nodes/twice/op", 5, 22)
+                    .node("twice")
+                    .says("used by node `twice` of `tests/bad/subgraph_inner_error.json`"),
+            ],
+        ),
         // --- several at once ------------------------------------------------------------------
         case(
             "multiple_errors",
@@ -1177,6 +1240,11 @@ fn compare(case: &Case, strict: bool) -> Result<(), String> {
             continue;
         }
         let header = format!("{}[{}]", severity_name(d.severity), d.code);
+        // One located in a subgraph's file is shown at its place there.
+        let (file, text) = match &d.file {
+            Some(f) => (f.name.as_str(), f.spans.text()),
+            None => (file.as_str(), text.as_str()),
+        };
         let location = format!("{file}:{}:{}", e.line, e.column);
         let line = text.lines().nth(e.line - 1).unwrap_or("");
         let source_line = if line.chars().count() <= QUOTED_WIDTH {
@@ -1291,6 +1359,13 @@ macro_rules! case_tests {
 }
 
 case_tests! {
+    subgraph_missing,
+    subgraph_absolute,
+    subgraph_not_subgraph,
+    subgraph_cycle,
+    subgraph_unknown_port,
+    subgraph_port_type,
+    subgraph_inner_error,
     json_truncated,
     json_trailing_comma,
     empty_file,

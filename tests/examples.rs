@@ -29,7 +29,8 @@ fn examples() -> Vec<PathBuf> {
 
 fn build(path: &Path, options: &Options) -> matgraph_codegen::Shader {
     let text = std::fs::read_to_string(path).expect("example is readable");
-    let (result, diags) = matgraph_codegen::build(&text, options);
+    let place = matgraph_graph::check::Place::file(path);
+    let (result, diags) = matgraph_codegen::build_at(&text, &place, options);
     let name = path.display().to_string();
     assert!(!diags.has_errors(), "{}", diags.render(&name, &text));
     result.expect("no errors, so a shader").1

@@ -190,7 +190,9 @@ pub fn compile(job: &Job, builder: Option<&mut MaterialBuilder>) -> Compiled {
     let settings = matgraph_graph::Settings {
         light: matgraph_graph::LightKind::Directional,
     };
-    let (material, mut diagnostics) = matgraph_graph::compile_with(&job.text, &settings);
+    // Subgraph paths are relative to the material's folder.
+    let place = matgraph_graph::check::Place::in_folder(&job.base);
+    let (material, mut diagnostics) = matgraph_graph::compile_at(&job.text, &place, &settings);
     let output = material.and_then(|material| {
         let options = Options {
             shader_f16: builder.as_ref().is_some_and(|b| b.shader_f16()),

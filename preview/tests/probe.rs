@@ -35,6 +35,14 @@ fn examples() -> Vec<PathBuf> {
     v
 }
 
+/// The material of `text`, read from `path` (its subgraph paths are relative to it).
+fn material_at(path: &Path, text: &str) -> Material {
+    let place = matgraph_graph::check::Place::file(path);
+    let (m, d) = matgraph_codegen::build_at(text, &place, &Options::default());
+    m.unwrap_or_else(|| panic!("{}", d.render(&path.display().to_string(), text)))
+        .0
+}
+
 fn material(text: &str) -> Material {
     let (m, d) = matgraph_codegen::build(text, &Options::default());
     m.unwrap_or_else(|| panic!("{}", d.render("test.json", text)))
@@ -102,7 +110,7 @@ fn every_node_of_every_example_agrees_with_the_reference() {
     let mut checked = 0;
     for path in examples() {
         let text = std::fs::read_to_string(&path).unwrap();
-        let m = material(&text);
+        let m = material_at(&path, &text);
         if uses_derivatives(&m) {
             continue;
         }
@@ -176,7 +184,7 @@ fn tests_sections_pass_on_the_gpu() {
     let mut ran = 0;
     for path in examples() {
         let text = std::fs::read_to_string(&path).unwrap();
-        let m = material(&text);
+        let m = material_at(&path, &text);
         for (o, side) in unit::run(&m, Emulation::EXACT)
             .into_iter()
             .map(|o| (o, "reference"))

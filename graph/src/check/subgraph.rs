@@ -28,8 +28,11 @@ pub struct Place {
     /// material's folder when the material's path was) and its canonical path, when it has one
     /// (a material read from standard input has none).
     chain: Vec<(String, Option<PathBuf>)>,
-    /// The using node of each document after the first (`chain[k + 1]` is used by `uses[k]`).
+    /// The using node of each subgraph document in `chain`, in order.
     uses: Vec<String>,
+    /// For a material without a file (an unsaved editor document): the folder its subgraph
+    /// paths are relative to. `None`: the current directory.
+    folder: Option<PathBuf>,
 }
 
 impl Place {
@@ -38,6 +41,16 @@ impl Place {
         Place {
             chain: vec![(file.display().to_string(), std::fs::canonicalize(file).ok())],
             uses: Vec::new(),
+            folder: None,
+        }
+    }
+
+    /// A material whose file is not known (or not saved yet) but whose folder is: its subgraph
+    /// paths are relative to `folder`.
+    pub fn in_folder(folder: &Path) -> Place {
+        Place {
+            folder: Some(folder.to_owned()),
+            ..Place::default()
         }
     }
 
@@ -53,7 +66,7 @@ impl Place {
                 .parent()
                 .map(Path::to_path_buf)
                 .unwrap_or_default(),
-            None => PathBuf::new(),
+            None => self.folder.clone().unwrap_or_default(),
         }
     }
 
@@ -179,15 +192,21 @@ pub(super) fn load(cx: &mut Context, decl: &NodeDecl) -> Option<Arc<Subgraph>> {
     let canonical = match std::fs::canonicalize(&path) {
         Ok(c) => c,
         Err(e) => {
-            cx.diags.push(at(Diagnostic::error(
+            let mut d = Diagnostic::error(
                 codes::SUBGRAPH_FILE,
                 format!("cannot read subgraph `{shown}`: {e}"),
-            )
-            .note(format!(
+            );
+            if let Some(best) = similar_file(&cx.place.dir(), written) {
+                d = d.note(format!("did you mean `{best}`?"));
+            }
+            cx.diags.push(at(d.note(format!(
                 "the path is relative to {}",
                 match cx.place.name() {
                     Some(name) => format!("the folder of `{name}`"),
-                    None => "the current directory (the material has no file)".to_owned(),
+                    None => match &cx.place.folder {
+                        Some(f) => format!("`{}`", f.display()),
+                        None => "the current directory (the material has no file)".to_owned(),
+                    },
                 }
             ))));
             return None;
@@ -233,6 +252,22 @@ pub(super) fn load(cx: &mut Context, decl: &NodeDecl) -> Option<Arc<Subgraph>> {
     };
     cx.nested.loaded.insert(canonical, loaded.clone());
     loaded.ok()
+}
+
+/// The JSON file beside the one `written` names whose name is closest to it, written as the
+/// user would write it (`lib/wrap.json` for `lib/wrapp.json`).
+fn similar_file(dir: &Path, written: &Path) -> Option<String> {
+    let folder = written.parent().unwrap_or(Path::new(""));
+    let wanted = written.file_name()?.to_string_lossy().into_owned();
+    let names: Vec<String> = std::fs::read_dir(dir.join(folder))
+        .ok()?
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".json"))
+        .collect();
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let best = crate::ident::closest(&wanted, &refs)?;
+    Some(folder.join(best).to_string_lossy().replace('\\', "/"))
 }
 
 /// Why a subgraph file cannot be used: what is wrong in it (located there), and the error at the
