@@ -145,7 +145,9 @@ fn split_stages_validate_and_tint_accepts_them() {
     let mut split = 0;
     for path in examples() {
         let text = std::fs::read_to_string(&path).expect("example is readable");
-        let (material, diags) = matgraph_graph::compile(&text);
+        let place = matgraph_graph::check::Place::file(&path);
+        let (material, diags) =
+            matgraph_graph::compile_at(&text, &place, &matgraph_graph::Settings::default());
         let name = path.display().to_string();
         let material = material.unwrap_or_else(|| panic!("{}", diags.render(&name, &text)));
         for options in [

@@ -18,7 +18,7 @@ fn validator() -> jsonschema::Validator {
 fn materials() -> Vec<PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
-    for dir in ["examples", "examples/build_step/materials"] {
+    for dir in ["examples", "examples/lib", "examples/build_step/materials"] {
         files.extend(matgraph_codegen::build::materials_in(&root.join(dir)).unwrap());
     }
     assert!(files.len() >= 12, "{files:?}");

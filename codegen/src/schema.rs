@@ -183,6 +183,7 @@ fn op_schema(def: &NodeDef, type_enum: &Value) -> Value {
         json!({
             "type": "object",
             "description": "the subgraph's inputs (its file's properties): port -> source",
+            "properties": {},
             "propertyNames": { "pattern": IDENTIFIER },
             "additionalProperties": { "$ref": "#/definitions/source" },
         })
