@@ -357,7 +357,8 @@ fn cases(options: &Options) -> Vec<(matgraph_codegen::Shader, Vec<Case>)> {
     for path in examples() {
         let text = std::fs::read_to_string(&path).expect("example");
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
-        let (built, diags) = matgraph_codegen::build(&text, options);
+        let place = matgraph_graph::check::Place::file(&path);
+        let (built, diags) = matgraph_codegen::build_at(&text, &place, options);
         let (material, shader) =
             built.unwrap_or_else(|| panic!("{}", diags.render(&path.display().to_string(), &text)));
         let mut values = vec![None; material.properties().len()];

@@ -340,7 +340,8 @@ fn every_example_renders_on_every_mesh() {
     assert!(!paths.is_empty());
     for path in paths {
         let text = std::fs::read_to_string(&path).unwrap();
-        let (m, s) = compile(&r, &text);
+        let place = matgraph_graph::check::Place::file(&path);
+        let (m, s) = compile_at(&r, &text, &place);
         // With the example's default texture files, as `matgraph render` loads them.
         let mut textures = Textures::with_sky();
         let load = textures.load_defaults(&m, path.parent().unwrap());

@@ -15,11 +15,20 @@ pub fn renderer() -> Option<Renderer> {
 }
 
 pub fn compile(r: &Renderer, text: &str) -> (Material, Shader) {
+    compile_at(r, text, &matgraph_graph::check::Place::default())
+}
+
+/// [`compile`] for text read from `place` (its subgraph paths are relative to it).
+pub fn compile_at(
+    r: &Renderer,
+    text: &str,
+    place: &matgraph_graph::check::Place,
+) -> (Material, Shader) {
     let options = Options {
         shader_f16: r.shader_f16(),
         ..Options::default()
     };
-    let (result, diags) = matgraph_codegen::build(text, &options);
+    let (result, diags) = matgraph_codegen::build_at(text, place, &options);
     match result {
         Some(x) => x,
         None => panic!(
