@@ -816,6 +816,11 @@ fn render_reference(
     let Some((material, _)) = result else {
         return ExitCode::from(EXIT_MATERIAL);
     };
+    // A custom function the CPU evaluator cannot run: say so, never draw a wrong image.
+    if let Some(why) = material.cpu_blocker(&material.roots().handles()) {
+        eprintln!("error: `render --reference` cannot draw `{name}`: {why}");
+        return ExitCode::from(EXIT_MATERIAL);
+    }
     let textures = match render_textures(args, &material, name, text) {
         Ok(t) => t,
         Err(code) => return code,

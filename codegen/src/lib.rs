@@ -7,6 +7,8 @@
 //! validation is a matgraph bug, reported as error E0900 naming the node behind the failing line.
 
 pub mod build;
+pub mod custom;
+pub mod custom_eval;
 pub mod fs;
 pub mod layout;
 pub mod naga_module;
@@ -75,6 +77,11 @@ pub fn generate_split_at(
     };
     // What the module declares, worked out once; the module is built from it and the IR.
     let plan = plan::plan(material, options);
+    // Custom functions: each parsed and validated on its own, its errors located in the
+    // document; the CPU evaluator gets an interpreter of each (or the reason it cannot).
+    for (f, compiled) in custom::compile_all(material, plan.use_f16)? {
+        f.set_cpu(custom_eval::interpreter(&compiled));
+    }
     let module = naga_module::build(material, options, &plan, locals).map_err(|e| {
         let node = &material.module().nodes[e.node as usize];
         let mut d = Diagnostics::default();

@@ -103,6 +103,8 @@ struct Builder<'m> {
     split_at: usize,
     /// Constants that the target's types cannot hold: (node, message).
     errors: Vec<(u32, String)>,
+    /// Each custom function, imported into the module once (by the function's address).
+    customs: HashMap<usize, naga::Handle<naga::Function>>,
 }
 
 /// The most locals a stage function holds before the stage is split into part functions:
@@ -236,6 +238,14 @@ impl Body {
         func.f.expressions.append(e, span)
     }
 
+    /// An expression that no `Emit` may cover (a call's result: the `Call` statement makes it).
+    fn push_result(&mut self, e: E) -> Ex {
+        let span = self.span;
+        let func = self.func();
+        Self::flush_func(func);
+        func.f.expressions.append(e, span)
+    }
+
     fn flush_func(func: &mut Func) {
         if let Some(start) = func.emit_from.take() {
             let range = func.f.expressions.range_from(start);
@@ -330,6 +340,7 @@ pub fn build(
         emu: Emulation::of(options.precision, options.shader_f16),
         split_at: split_at.max(1),
         errors: Vec::new(),
+        customs: HashMap::new(),
     };
     let globals = b.globals(&plan.layout);
     let varyings = b.vertex(&globals);
@@ -805,6 +816,31 @@ impl Builder<'_> {
 
     // ---- expressions ----
 
+    /// Custom function `f` in the module (imported on its first call), or `None` after
+    /// recording why it cannot be (`generate` compiled it before: only a bug gets here).
+    fn custom(
+        &mut self,
+        f: &matgraph_graph::ir::custom::FnRef,
+        node: u32,
+    ) -> Option<naga::Handle<naga::Function>> {
+        let key = std::sync::Arc::as_ptr(&f.0) as usize;
+        if let Some(h) = self.customs.get(&key) {
+            return Some(*h);
+        }
+        match crate::custom::compile(f, self.plan.use_f16, self.m.spans()) {
+            Ok(c) => {
+                let name = format!("custom_{}", f.node);
+                let h = crate::custom::import(&mut self.module, &c, &name);
+                self.customs.insert(key, h);
+                Some(h)
+            }
+            Err(d) => {
+                self.errors.push((node, d.message));
+                None
+            }
+        }
+    }
+
     /// The value of IR expression `h`, its arguments already built.
     fn expr(&mut self, body: &mut Body, g: &Globals, h: Handle) -> Ex {
         use naga::BinaryOperator as B;
@@ -883,6 +919,26 @@ impl Builder<'_> {
                 let s = self.scalar(t.elem().unwrap_or(Elem::Float));
                 body.push(E::As {
                     expr: x,
+                    kind: s.kind,
+                    convert: Some(s.width),
+                })
+            }
+            Op::Custom(f, args) => {
+                let arguments: Vec<Ex> = args.iter().map(|&a| self.arg(body, a)).collect();
+                let Some(function) = self.custom(f, e.origin.node) else {
+                    return self.literal(body, t, &vec![0.0; t.components()]);
+                };
+                let result = body.push_result(E::CallResult(function));
+                body.statement(Statement::Call {
+                    function,
+                    arguments,
+                    result: Some(result),
+                });
+                // naga's WGSL writer names a call's result `_eN`: a conversion to its own type
+                // (free after any optimiser) takes the node's name (`n_poster_out`).
+                let s = self.scalar(t.elem().unwrap_or(Elem::Float));
+                body.push(E::As {
+                    expr: result,
                     kind: s.kind,
                     convert: Some(s.width),
                 })

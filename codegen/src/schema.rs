@@ -158,6 +158,12 @@ fn setting_schema(kind: &SettingKind, default: Option<&str>, type_enum: &Value) 
             ]
         }),
         SettingKind::Text => json!({ "type": "string" }),
+        SettingKind::Ports => json!({
+            "type": "object",
+            "description": "port name -> Cg type",
+            "propertyNames": { "pattern": IDENTIFIER },
+            "additionalProperties": { "type": "string", "enum": type_enum },
+        }),
     };
     if let Some(d) = default {
         s["description"] = json!(format!("default: {d}"));

@@ -129,6 +129,8 @@ diagnostic_codes! {
         "A `subgraph` node names a file that is not a subgraph (no top-level `subgraph` object).";
     SubgraphCycle = "E0404", SUBGRAPH_CYCLE,
         "Subgraph files that use each other in a cycle; the message names the chain of files.";
+    CustomWgsl = "E0501", CUSTOM_WGSL,
+        "A `custom_wgsl` function that naga does not accept (located at its line and column inside the `body` or `code` string), or that leaves its function (a binding, an entry point, `discard`).";
     Internal = "E0900", INTERNAL,
         "An internal compiler error: a matgraph bug, never the material's fault (no example here).";
     DeadNode = "W0001", DEAD_NODE,

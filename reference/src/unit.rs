@@ -118,6 +118,17 @@ pub fn run_with(
         .iter()
         .map(|t| {
             let p = probe(t);
+            // What the test reads: a node's output, or the surface.
+            let roots = match &t.node {
+                Some(node) => material
+                    .output(node, t.port.as_deref())
+                    .into_iter()
+                    .collect(),
+                None => material.roots().handles(),
+            };
+            if let Some(why) = material.cpu_blocker(&roots) {
+                return judge(t, Err(why));
+            }
             let actual = match &t.node {
                 None => reference::probe_color_with(material, &p, textures, emulation)
                     .map(|c| c.to_vec()),

@@ -363,7 +363,8 @@ impl Viewer<'_> {
                                 }
                             });
                     }
-                    SettingKind::Literal | SettingKind::Text => {
+                    // A custom function's `inputs`/`outputs` are edited as their JSON object.
+                    SettingKind::Literal | SettingKind::Text | SettingKind::Ports => {
                         let text = match &current {
                             Some(Value::String(w)) => w.clone(),
                             Some(v) => v.to_string(),
@@ -382,7 +383,10 @@ impl Viewer<'_> {
                         if r.lost_focus() {
                             ui.data_mut(|d| d.remove::<String>(id));
                             if buffer != text {
-                                let value = if matches!(s.kind, SettingKind::Literal) {
+                                let value = if matches!(
+                                    s.kind,
+                                    SettingKind::Literal | SettingKind::Ports
+                                ) {
                                     serde_json::from_str::<Value>(buffer.trim()).ok()
                                 } else {
                                     Some(Value::from(buffer))

@@ -132,6 +132,26 @@ impl Material {
         &self.subgraph_outputs
     }
 
+    /// Why the CPU evaluator cannot compute the values `roots` (a custom function it cannot
+    /// interpret, or one no backend has compiled for it); `None`: it can. Callers report this
+    /// instead of evaluating, so no NaN of an uninterpreted function is taken for a result.
+    pub fn cpu_blocker(&self, roots: &[Handle]) -> Option<String> {
+        let live = self.module.reachable(roots.iter().copied());
+        self.module
+            .exprs
+            .iter()
+            .enumerate()
+            .find_map(|(i, e)| match &e.op {
+                Op::Custom(f, _) if live[i] => f.cpu_blocker().map(|why| {
+                    format!(
+                        "node `{}` is custom WGSL that the CPU evaluator cannot run: {why}",
+                        f.node
+                    )
+                }),
+                _ => None,
+            })
+    }
+
     /// The document's graph unit tests.
     pub fn tests(&self) -> &[TestDecl] {
         &self.tests

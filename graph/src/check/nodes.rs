@@ -1,6 +1,7 @@
 //! Pass 1: each node read against the catalog: its op, its fields (settings), its ports.
 
 use super::{Context, Node, settings};
+use crate::catalog::custom::{self, is_custom};
 use crate::catalog::subgraph::is_subgraph;
 use crate::catalog::{self, NodeDef};
 use crate::diag::{Diagnostic, codes};
@@ -26,11 +27,19 @@ pub(super) fn read(cx: &mut Context) {
             .map_or(&[][..], Vec::as_slice);
         fields(decl, def, odd, &mut cx.diags.0);
         let settings = settings::read(decl, def, odd, &mut cx.diags.0);
-        // A subgraph node's ports are its file's.
+        // A subgraph node's ports are its file's; a custom function's, its own declaration's.
         let (def, subgraph) = if is_subgraph(def) {
             match super::subgraph::load(cx, decl) {
                 Some(sg) => (sg.def, Some(sg)),
                 None => continue,
+            }
+        } else if is_custom(def) {
+            match custom::with_declared_ports(decl) {
+                Ok(def) => (def, None),
+                Err(errors) => {
+                    cx.diags.0.extend(errors);
+                    continue;
+                }
             }
         } else {
             (def, None)

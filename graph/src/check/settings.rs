@@ -90,6 +90,8 @@ fn value(s: &SettingDef, v: &SettingValue) -> Result<SettingValue, Bad> {
             }
         }
         (SettingKind::Text, SettingValue::Str(_)) => Ok(v.clone()),
+        // Names and types are the node's to check (it knows what they declare).
+        (SettingKind::Ports, SettingValue::Ports(_)) => Ok(v.clone()),
         (SettingKind::Type, SettingValue::Type(_)) => Ok(v.clone()),
         (SettingKind::Type, SettingValue::Str(t)) => match Type::parse(t) {
             Some(ty) => Ok(SettingValue::Type(ty)),
@@ -122,7 +124,8 @@ fn literal(v: &SettingValue) -> Result<SettingValue, Bad> {
         }
         SettingValue::Literal(SourceDecl::Ref(_))
         | SettingValue::Str(_)
-        | SettingValue::Type(_) => Err(not_a_literal()),
+        | SettingValue::Type(_)
+        | SettingValue::Ports(_) => Err(not_a_literal()),
         SettingValue::Literal(_) => Ok(v.clone()),
     }
 }
@@ -149,6 +152,7 @@ fn wrong_shape(s: &SettingDef, found: &'static str) -> Bad {
             );
         }
         SettingKind::Choice(_) | SettingKind::Text | SettingKind::Type => "a string",
+        SettingKind::Ports => "an object of names to type names (`{\"x\": \"float3\"}`)",
     };
     bad(
         codes::WRONG_JSON_TYPE,
@@ -164,6 +168,7 @@ fn shape(v: &SettingValue) -> &'static str {
         SettingValue::Literal(SourceDecl::Bool(_)) => "a boolean",
         SettingValue::Literal(SourceDecl::Array(_)) => "an array",
         SettingValue::Type(_) => "a type",
+        SettingValue::Ports(_) => "an object",
     }
 }
 

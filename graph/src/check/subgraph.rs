@@ -425,7 +425,9 @@ pub(super) fn inline(
         cx.used_by
     };
     inner.bindings = Some(bindings);
+    let outer_file = inner.b.file.replace(sg.file.clone());
     passes(&mut inner);
+    inner.b.file = outer_file;
     sources::subgraph_values(&mut inner);
     let node_outputs: Vec<Vec<(&'static str, Handle)>> = inner
         .values

@@ -399,6 +399,7 @@ fn required_setting_default(doc: &Doc, s: &catalog::SettingDef) -> Value {
         }
         SettingKind::Text if s.name == "mask" => Value::String("x".to_owned()),
         SettingKind::Text => Value::String(String::new()),
+        SettingKind::Ports => Value::Object(Map::new()),
     }
 }
 
@@ -622,6 +623,18 @@ fn check_setting(def: &NodeDef, s: &catalog::SettingDef, v: &Value) -> Result<()
         SettingKind::Text => match v {
             Value::String(_) => Ok(()),
             _ => refuse(format!("`{name}` of `{}` is a string", def.op)),
+        },
+        SettingKind::Ports => match v.as_object() {
+            Some(m)
+                if m.values()
+                    .all(|t| t.as_str().and_then(Type::parse).is_some()) =>
+            {
+                Ok(())
+            }
+            _ => refuse(format!(
+                "`{name}` of `{}` is an object of names to type names",
+                def.op
+            )),
         },
     }
 }

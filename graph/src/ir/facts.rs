@@ -112,7 +112,8 @@ pub fn of(op: &Op, args: &[Facts], arg_types: &[Type]) -> Facts {
     let unknown = Facts::UNKNOWN;
     match op {
         Op::Literal(l) => Facts::of_values(&l.0),
-        Op::Input(_) | Op::Property(_) => unknown,
+        // Hand-written code: nothing is known of its result.
+        Op::Input(_) | Op::Property(_) | Op::Custom(..) => unknown,
         // Texels of the PNG textures (unorm, sRGB-decoded or not) are in [0, 1].
         Op::Sample { .. } => Facts::range(0.0, 1.0),
         // A precision change keeps a vector's length (within rounding); a splat does not.

@@ -37,6 +37,9 @@ pub struct Builder {
     pub narrowings: Vec<crate::Narrowing>,
     /// The choices of `"method": "auto"` nodes, in lowering order.
     pub auto_methods: Vec<crate::AutoChoice>,
+    /// While a subgraph is inlined: its file, where its nodes' later diagnostics (a custom
+    /// function's WGSL errors, found by code generation) are located.
+    pub file: Option<std::sync::Arc<crate::diag::OtherFile>>,
 }
 
 #[derive(Debug, Clone)]

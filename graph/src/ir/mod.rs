@@ -10,6 +10,7 @@
 //!
 //! Beside it: [`lower`] builds it (hash-consing, constant folding), [`eval`] evaluates it in f64.
 
+pub mod custom;
 pub mod eval;
 pub mod factor;
 pub mod facts;
@@ -370,6 +371,9 @@ pub enum Op {
         value: Handle,
         term: &'static str,
     },
+    /// A call of a `custom_wgsl` node's function (spec section 10) with its converted inputs;
+    /// the result is the function's one output.
+    Custom(custom::FnRef, Vec<Handle>),
 }
 
 impl Op {
@@ -379,7 +383,7 @@ impl Op {
             Op::Literal(_) | Op::Input(_) | Op::Property(_) => vec![],
             Op::Convert(a) | Op::Splat(a) | Op::Swizzle(a, _) | Op::Unary(_, a) => vec![*a],
             Op::Interpolated { value, .. } => vec![*value],
-            Op::Compose(args) => args.clone(),
+            Op::Compose(args) | Op::Custom(_, args) => args.clone(),
             Op::Binary(_, a, b) => vec![*a, *b],
             Op::Ternary(_, a, b, c) => vec![*a, *b, *c],
             Op::Sample { coord, lod, .. } => std::iter::once(*coord).chain(*lod).collect(),
@@ -392,7 +396,7 @@ impl Op {
             Op::Literal(_) | Op::Input(_) | Op::Property(_) => {}
             Op::Convert(a) | Op::Splat(a) | Op::Swizzle(a, _) | Op::Unary(_, a) => f(*a),
             Op::Interpolated { value, .. } => f(*value),
-            Op::Compose(args) => args.iter().copied().for_each(f),
+            Op::Compose(args) | Op::Custom(_, args) => args.iter().copied().for_each(f),
             Op::Binary(_, a, b) => {
                 f(*a);
                 f(*b)
@@ -417,7 +421,7 @@ impl Op {
             Op::Literal(_) | Op::Input(_) | Op::Property(_) => {}
             Op::Convert(a) | Op::Splat(a) | Op::Swizzle(a, _) | Op::Unary(_, a) => *a = f(*a),
             Op::Interpolated { value, .. } => *value = f(*value),
-            Op::Compose(args) => args.iter_mut().for_each(|a| *a = f(*a)),
+            Op::Compose(args) | Op::Custom(_, args) => args.iter_mut().for_each(|a| *a = f(*a)),
             Op::Binary(_, a, b) => {
                 *a = f(*a);
                 *b = f(*b)
@@ -439,7 +443,12 @@ impl Op {
     /// Whether a value of this op can be computed at compile time from constant arguments.
     pub fn is_foldable(&self) -> bool {
         match self {
-            Op::Literal(_) | Op::Input(_) | Op::Property(_) | Op::Sample { .. } => false,
+            // A custom function is the backend's to compile: the checker cannot run it.
+            Op::Literal(_)
+            | Op::Input(_)
+            | Op::Property(_)
+            | Op::Sample { .. }
+            | Op::Custom(..) => false,
             Op::Unary(op, _) => !op.needs_derivatives(),
             _ => true,
         }
@@ -653,6 +662,13 @@ pub fn infer(op: &Op, args: &[Type], hint: Option<Type>) -> Result<Type, String>
         }
         Op::Input(input) => Ok(input.ty()),
         Op::Property(_) => hint.ok_or_else(|| "property without type".into()),
+        Op::Custom(f, _) => {
+            let want: Vec<Type> = f.params.iter().map(|(_, t)| *t).collect();
+            if args != want.as_slice() {
+                return Err(format!("custom function `{}` called with {args:?}", f.node));
+            }
+            Ok(f.output.1)
+        }
         Op::Convert(_) => {
             let to = hint.ok_or("convert without target")?;
             let from = args[0];

@@ -10,6 +10,7 @@
 
 pub mod auto;
 mod ctx;
+pub mod custom;
 mod geometry;
 mod lighting;
 mod math;
@@ -90,6 +91,8 @@ pub enum SettingKind {
     Literal,
     /// A string checked by the node itself (a swizzle mask, a property name).
     Text,
+    /// An object of names to type names (a custom function's `inputs` and `outputs`).
+    Ports,
 }
 
 #[derive(Copy, Clone, Debug)]
@@ -225,6 +228,7 @@ pub fn all() -> &'static [&'static NodeDef] {
             lighting::DEFS,
             output::DEFS,
             subgraph::DEFS,
+            custom::DEFS,
         ]
         .iter()
         .flat_map(|defs| defs.iter().copied())
@@ -256,6 +260,58 @@ pub fn lookup(op: &str) -> Option<&'static NodeDef> {
         .get_or_init(|| all().iter().map(|d| (d.op, *d)).collect())
         .get(op)
         .copied()
+}
+
+/// A definition like `base` (a node kind whose ports the document declares: `subgraph`,
+/// `custom_wgsl`) with these inputs (name, type, required: otherwise optional) and outputs
+/// (name, type; `None`: computed). Interned: each distinct list is leaked once, so a long editor
+/// session that compiles the same node a thousand times holds one definition of it.
+pub fn with_ports(
+    base: &'static NodeDef,
+    inputs: &[(String, Type, bool)],
+    outputs: &[(String, Option<Type>)],
+) -> &'static NodeDef {
+    type Key = (
+        &'static str,
+        Vec<(String, Type, bool)>,
+        Vec<(String, Option<Type>)>,
+    );
+    static DEFS: OnceLock<std::sync::Mutex<HashMap<Key, &'static NodeDef>>> = OnceLock::new();
+    let key = (base.op, inputs.to_vec(), outputs.to_vec());
+    let mut defs = DEFS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(def) = defs.get(&key) {
+        return def;
+    }
+    let leak = |s: &str| -> &'static str { Box::leak(s.to_owned().into_boxed_str()) };
+    let ins: Vec<InputDef> = inputs
+        .iter()
+        .map(|(name, ty, required)| InputDef {
+            name: leak(name),
+            ty: PortType::Concrete(*ty),
+            default: if *required {
+                PortDefault::Required
+            } else {
+                PortDefault::Optional
+            },
+        })
+        .collect();
+    let outs: Vec<OutputDef> = outputs
+        .iter()
+        .map(|(name, ty)| OutputDef {
+            name: leak(name),
+            ty: ty.map_or(OutputType::Computed, OutputType::Concrete),
+        })
+        .collect();
+    let def: &'static NodeDef = Box::leak(Box::new(NodeDef {
+        inputs: Box::leak(ins.into_boxed_slice()),
+        outputs: Box::leak(outs.into_boxed_slice()),
+        ..*base
+    }));
+    defs.insert(key, def);
+    def
 }
 
 #[cfg(test)]

@@ -3,15 +3,9 @@
 //! [`SUBGRAPH`] is what the catalog lists; checking a node reads its file and uses
 //! [`with_ports`], one definition per distinct port list, made once for the process's life.
 
-use super::dsl::*;
-use super::{
-    Category, InputDef, NodeDef, OutputDef, OutputKind, OutputType, PortDefault, PortType,
-    SettingDef, SettingKind,
-};
+use super::{Category, NodeDef, OutputKind, SettingDef, SettingKind};
 use crate::diag::codes;
 use crate::types::Type;
-use std::collections::HashMap;
-use std::sync::{Mutex, OnceLock};
 
 pub const OP: &str = "subgraph";
 
@@ -53,38 +47,11 @@ pub fn is_subgraph(def: &NodeDef) -> bool {
 
 /// The definition of a subgraph node whose file has these inputs (name and type; every one
 /// optional: an open input takes the property's default) and outputs (typed by the subgraph).
-/// Interned: each distinct list is leaked once, so a long editor session that compiles the same
-/// subgraph a thousand times holds one definition of it.
 pub fn with_ports(inputs: &[(String, Type)], outputs: &[String]) -> &'static NodeDef {
-    type Key = (Vec<(String, Type)>, Vec<String>);
-    static DEFS: OnceLock<Mutex<HashMap<Key, &'static NodeDef>>> = OnceLock::new();
-    let key = (inputs.to_vec(), outputs.to_vec());
-    let mut defs = DEFS
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap_or_else(|e| e.into_inner());
-    if let Some(def) = defs.get(&key) {
-        return def;
-    }
-    let leak = |s: &str| -> &'static str { Box::leak(s.to_owned().into_boxed_str()) };
-    let ins: Vec<InputDef> = inputs
-        .iter()
-        .map(|(name, ty)| input(leak(name), PortType::Concrete(*ty), PortDefault::Optional))
-        .collect();
-    let outs: Vec<OutputDef> = outputs
-        .iter()
-        .map(|name| OutputDef {
-            name: leak(name),
-            ty: OutputType::Computed,
-        })
-        .collect();
-    let def: &'static NodeDef = Box::leak(Box::new(NodeDef {
-        inputs: Box::leak(ins.into_boxed_slice()),
-        outputs: Box::leak(outs.into_boxed_slice()),
-        ..SUBGRAPH
-    }));
-    defs.insert(key, def);
-    def
+    let inputs: Vec<(String, Type, bool)> =
+        inputs.iter().map(|(n, t)| (n.clone(), *t, false)).collect();
+    let outputs: Vec<(String, Option<Type>)> = outputs.iter().map(|n| (n.clone(), None)).collect();
+    super::with_ports(&SUBGRAPH, &inputs, &outputs)
 }
 
 #[cfg(test)]

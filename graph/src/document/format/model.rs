@@ -160,6 +160,8 @@ pub enum SettingValue {
     Number(f64),
     Literal(SourceDecl),
     Type(Type),
+    /// An object whose values are strings, in document order (`"inputs": {"x": "float3"}`).
+    Ports(Vec<(String, String)>),
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -150,6 +150,17 @@ fn setting_value(
             .numbers(v, pointer, "a literal component")
             .map(|n| SettingValue::Literal(SourceDecl::Array(n)))
             .ok_or(None),
+        Value::Object(m) if m.values().all(Value::is_string) => {
+            let mut ports = Vec::with_capacity(m.len());
+            for (k, s) in m {
+                let at = format!("{pointer}/{}", escape_token(k));
+                ports.push((
+                    k.clone(),
+                    w.string(s, &at, "a type name").ok_or(None)?.to_owned(),
+                ));
+            }
+            Ok(SettingValue::Ports(ports))
+        }
         other => Err(Some(kind(other))),
     }
 }
