@@ -1026,6 +1026,15 @@ fn cases() -> Vec<Case> {
                     .says("used by node `twice` of `tests/bad/subgraph_inner_error.json`"),
             ],
         ),
+        case(
+            "custom_wgsl_error",
+            "A WGSL error in a custom function: at its line and column inside the JSON string",
+            vec![
+                err(CUSTOM_WGSL, "/nodes/toon/body", 7, 65)
+                    .node("toon")
+                    .says("kk"),
+            ],
+        ),
         // --- several at once ------------------------------------------------------------------
         case(
             "multiple_errors",
@@ -1359,6 +1368,7 @@ macro_rules! case_tests {
 }
 
 case_tests! {
+    custom_wgsl_error,
     subgraph_missing,
     subgraph_absolute,
     subgraph_not_subgraph,
