@@ -184,11 +184,12 @@ fn op_schema(def: &NodeDef, type_enum: &Value) -> Value {
     }
     let mut props = Map::new();
     props.insert("op".into(), json!({ "const": def.op }));
-    // A subgraph node's ports are its file's properties: any identifier.
-    let ports = if catalog::subgraph::is_subgraph(def) {
+    // A subgraph node's ports are its file's properties, a custom function's its `inputs`:
+    // any identifier.
+    let ports = if catalog::subgraph::is_subgraph(def) || catalog::custom::is_custom(def) {
         json!({
             "type": "object",
-            "description": "the subgraph's inputs (its file's properties): port -> source",
+            "description": "the node's declared inputs (a subgraph's properties, a custom function's `inputs`): port -> source",
             "properties": {},
             "propertyNames": { "pattern": IDENTIFIER },
             "additionalProperties": { "$ref": "#/definitions/source" },
