@@ -146,22 +146,22 @@ fn next_burst(rx: &Events) -> Option<Vec<notify::Result<notify::Event>>> {
     Some(events)
 }
 
-/// `matgraph build MAT.json [-o OUT] --watch`: `build` once, then again each time the file is
-/// saved, until killed. Its directory is watched, not the file: editors often save by writing a
-/// new file and renaming it over the old one.
+/// `matgraph build MAT.json [-o OUT] --watch`: `build` once, then again each time the file or a
+/// subgraph file it reads is saved, until killed. Their folders are watched, not the files:
+/// editors often save by writing a new file and renaming it over the old one.
 pub fn watch_file(path: &Path, mut build: impl FnMut() -> ExitCode) -> ExitCode {
     let _ = build();
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let Some(name) = path.file_name().map(|n| n.to_owned()) else {
+    if path.file_name().is_none() {
         return crate::io_error(&format!("`{}` names no file", path.display()));
-    };
-    let (_watcher, rx) = match watch_dir(dir) {
+    }
+    let mut watched = Watched::new();
+    let (watcher, rx) = match watch_dir(folder_of(path)) {
         Ok(w) => w,
         Err(e) => return crate::io_error(&e),
     };
+    watched.watcher = Some(watcher);
+    watched.dirs.push(absolute(folder_of(path)));
+    watched.follow(&subgraphs_of(path));
     eprint_flush(&format!(
         "matgraph: watching `{}` for changes (Ctrl-C stops)\n",
         path.display()
@@ -170,12 +170,12 @@ pub fn watch_file(path: &Path, mut build: impl FnMut() -> ExitCode) -> ExitCode 
         let Some(events) = next_burst(&rx) else {
             return crate::io_error("the file watcher stopped");
         };
+        let mine = std::iter::once(path.to_owned()).chain(subgraphs_of(path));
+        let mine: Vec<PathBuf> = mine.map(|p| absolute(&p)).collect();
         let touched = events.iter().any(|e| match e {
             Ok(e) => {
                 !matches!(e.kind, notify::EventKind::Access(_))
-                    && e.paths
-                        .iter()
-                        .any(|p| p.file_name() == Some(name.as_os_str()))
+                    && e.paths.iter().any(|p| mine.contains(&absolute(p)))
             }
             Err(_) => false,
         });
@@ -190,6 +190,7 @@ pub fn watch_file(path: &Path, mut build: impl FnMut() -> ExitCode) -> ExitCode 
             continue;
         }
         let ok = build() == ExitCode::SUCCESS;
+        watched.follow(&subgraphs_of(path));
         eprint_flush(&format!(
             "matgraph: {} `{}`\n",
             if ok { "rebuilt" } else { "failed to build" },
@@ -198,12 +199,98 @@ pub fn watch_file(path: &Path, mut build: impl FnMut() -> ExitCode) -> ExitCode 
     }
 }
 
+/// The subgraph files the material at `path` names now.
+fn subgraphs_of(path: &Path) -> Vec<PathBuf> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => build::subgraphs_named(&text, path),
+        Err(_) => Vec::new(),
+    }
+}
+
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
+/// `p` from the root, without `..` and `.` (the file need not exist: a removed one is compared
+/// too).
+fn absolute(p: &Path) -> PathBuf {
+    let p = std::path::absolute(p).unwrap_or_else(|_| p.to_owned());
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The folders a watch follows: the material's, then each subgraph's as it appears.
+struct Watched {
+    watcher: Option<notify::RecommendedWatcher>,
+    dirs: Vec<PathBuf>,
+}
+
+impl Watched {
+    fn new() -> Self {
+        Watched {
+            watcher: None,
+            dirs: Vec::new(),
+        }
+    }
+
+    /// Watches the folders of `files` too (each once).
+    fn follow(&mut self, files: &[PathBuf]) {
+        use notify::{RecursiveMode, Watcher};
+        let Some(w) = self.watcher.as_mut() else {
+            return;
+        };
+        for f in files {
+            let dir = absolute(folder_of(f));
+            if self.dirs.contains(&dir) || !dir.is_dir() {
+                continue;
+            }
+            match w.watch(&dir, RecursiveMode::NonRecursive) {
+                Ok(()) => self.dirs.push(dir),
+                Err(e) => {
+                    eprint_flush(&format!("warning: cannot watch `{}`: {e}\n", dir.display()))
+                }
+            }
+        }
+    }
+}
+
 /// Rebuilds each material that changes, until killed.
 fn watch(args: &BatchArgs, out: &Path) -> ExitCode {
-    let (_watcher, rx) = match watch_dir(args.dir) {
+    let (watcher, rx) = match watch_dir(args.dir) {
         Ok(w) => w,
         Err(e) => return crate::io_error(&e),
     };
+    let mut watched = Watched {
+        watcher: Some(watcher),
+        dirs: vec![absolute(args.dir)],
+    };
+    // Each material and the subgraph files it names: a change to one rebuilds its users.
+    let users = |dir: &Path| -> Vec<(PathBuf, Vec<PathBuf>)> {
+        build::materials_in(dir)
+            .unwrap_or_default()
+            .into_iter()
+            .map(|m| {
+                let subs = subgraphs_of(&m).iter().map(|p| absolute(p)).collect();
+                (m, subs)
+            })
+            .collect()
+    };
+    let mut uses = users(args.dir);
+    for (_, subs) in &uses {
+        watched.follow(subs);
+    }
     eprint_flush(&format!(
         "matgraph: watching `{}` for changes (Ctrl-C stops)\n",
         args.dir.display()
@@ -220,8 +307,22 @@ fn watch(args: &BatchArgs, out: &Path) -> ExitCode {
                         continue;
                     }
                     for p in event.paths {
-                        if build::is_material_file(&p) && !changed.contains(&p) {
-                            changed.push(p);
+                        let abs = absolute(&p);
+                        // A subgraph's change is a change of each material that uses it.
+                        for (m, subs) in &uses {
+                            if subs.contains(&abs) && !changed.contains(m) {
+                                changed.push(m.clone());
+                            }
+                        }
+                        let here = abs.parent() == Some(absolute(args.dir).as_path());
+                        if here && build::is_material_file(&p) {
+                            // Named as the folder's listing names it, so that a material and
+                            // its subgraph changing together build it once.
+                            let known = uses.iter().map(|(m, _)| m).find(|m| absolute(m) == abs);
+                            let m = known.cloned().unwrap_or(p);
+                            if !changed.contains(&m) {
+                                changed.push(m);
+                            }
                         }
                     }
                 }
@@ -241,6 +342,10 @@ fn watch(args: &BatchArgs, out: &Path) -> ExitCode {
             continue;
         }
         let results = build::compile_files(&present, out, &args.options);
+        uses = users(args.dir);
+        for (_, subs) in &uses {
+            watched.follow(subs);
+        }
         for r in &results {
             report(r, args.format);
             eprint_flush(&format!(

@@ -2,7 +2,7 @@
 //! files change, diagnostics as they come).
 
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -243,4 +243,54 @@ fn watch_of_one_file_rebuilds_it_on_each_save() {
         e.contains("nope") && e.contains("failed to build")
     });
     assert_eq!(wgsl(), rebuilt, "a broken save keeps the last good output");
+}
+
+/// A subgraph that a material uses, in another folder: saving it rebuilds the material, in
+/// both forms of `--watch`.
+#[test]
+fn watch_rebuilds_the_users_of_a_subgraph_that_changes() {
+    const SUB_RED: &str = r#"{ "matgraph": 1, "nodes": { "c": { "op": "constant", "value": [1, 0, 0] } },
+      "subgraph": { "outputs": { "out": "c" } } }"#;
+    const SUB_GREEN: &str = r#"{ "matgraph": 1, "nodes": { "c": { "op": "constant", "value": [0, 1, 0] } },
+      "subgraph": { "outputs": { "out": "c" } } }"#;
+    const USER: &str = r#"{ "matgraph": 1, "nodes": {
+      "s": { "op": "subgraph", "graph": "../lib/colour.json" },
+      "out": { "op": "surface_output", "lighting": "unlit", "in": { "albedo": "s.out" } } } }"#;
+    for dir_form in [false, true] {
+        let tmp = tempfile::tempdir().unwrap();
+        let (src, lib) = (tmp.path().join("m"), tmp.path().join("lib"));
+        std::fs::create_dir(&src).unwrap();
+        std::fs::create_dir(&lib).unwrap();
+        std::fs::write(lib.join("colour.json"), SUB_RED).unwrap();
+        std::fs::write(src.join("a.json"), USER).unwrap();
+        let (args, out): (&[&str], PathBuf) = if dir_form {
+            (
+                &["build", "m", "-o", "out", "--watch"],
+                tmp.path().join("out/a.wgsl"),
+            )
+        } else {
+            (
+                &["build", "m/a.json", "-o", "a.wgsl", "--watch"],
+                tmp.path().join("a.wgsl"),
+            )
+        };
+        let w = Watcher::start(tmp.path(), args);
+        w.wait_for("the first build and the watch", |e| e.contains("watching"));
+        let wgsl = || std::fs::read_to_string(&out).unwrap_or_default();
+        let first = wgsl();
+        assert!(first.contains("fn fs_main"), "{}", w.stderr());
+        std::fs::write(lib.join("colour.json"), SUB_GREEN).unwrap();
+        w.wait_for("the rebuild after the subgraph's save", |_| {
+            !wgsl().is_empty() && wgsl() != first
+        });
+        // An error saved in the subgraph is shown in its file.
+        std::fs::write(
+            lib.join("colour.json"),
+            SUB_GREEN.replace("constant", "konstant"),
+        )
+        .unwrap();
+        w.wait_for("the subgraph's diagnostics", |e| {
+            e.contains("colour.json:1:") && e.contains("failed to build")
+        });
+    }
 }

@@ -424,9 +424,10 @@ pub fn compile_file(source: &Path, out_dir: &Path, options: &Options) -> FileRes
     result
 }
 
-/// The subgraph files a material that failed to compile names, as far as they can be told (its
-/// `subgraph` nodes' `graph` paths, and theirs): a fix in one of them must rebuild it.
-fn subgraphs_named(text: &str, source: &Path) -> Vec<PathBuf> {
+/// The subgraph files a material names, as far as they can be told from the files (its
+/// `subgraph` nodes' `graph` paths, and theirs, as read now): a change in one of them must
+/// rebuild it, even when it does not compile.
+pub fn subgraphs_named(text: &str, source: &Path) -> Vec<PathBuf> {
     let mut found = Vec::new();
     let mut todo = vec![(text.to_owned(), source.to_owned())];
     while let Some((text, file)) = todo.pop() {

@@ -30,7 +30,10 @@ fn material(body_field: &str, inputs: &str, output: &str) -> String {
 const INPUTS: &str = r#"{ "x": "float", "k": "half" }"#;
 
 fn body(text: &str) -> String {
-    format!("\"body\": {}", serde_json::to_string(text).expect("a JSON string"))
+    format!(
+        "\"body\": {}",
+        serde_json::to_string(text).expect("a JSON string")
+    )
 }
 
 fn built(text: &str, options: &Options) -> (Material, matgraph_codegen::Shader) {
@@ -158,7 +161,9 @@ fn a_type_error_in_f16_mode_says_what_the_function_is_there() {
     let e = error(&text, &MODES[3]);
     assert_eq!(e.pointer, "/nodes/f/body");
     assert!(
-        e.notes.iter().any(|n| n.contains("fn(x: f32, k: f16) -> f32")),
+        e.notes
+            .iter()
+            .any(|n| n.contains("fn(x: f32, k: f16) -> f32")),
         "{:?}",
         e.notes
     );
@@ -226,5 +231,9 @@ fn declarations_are_checked_at_the_node() {
              "in": { "x": 0.5 } },
       "out": { "op": "surface_output", "in": { "alpha": "f" } } } }"#;
     let (_, d) = build(neither, &Options::default());
-    assert!(d.errors().any(|e| e.code == "E0004"), "{}", d.render("t.json", neither));
+    assert!(
+        d.errors().any(|e| e.code == "E0004"),
+        "{}",
+        d.render("t.json", neither)
+    );
 }
