@@ -175,6 +175,10 @@ pub fn compile(f: &CustomFn, use_f16: bool, spans: &Spans) -> Result<Compiled, D
                 wgsl_type(f.output.1, use_f16)
             ))
         })?;
+    // The aliases declare types the code need not use: dropped, so that an f16 alias of a
+    // function without half values adds no f16 type (nor `enable f16`) to the material's module.
+    let mut module = module;
+    naga::compact::compact(&mut module, naga::compact::KeepUnused::Yes);
     if let Some((span, what)) = check_subset(&module) {
         return Err(locate(
             span,
@@ -379,8 +383,9 @@ fn string_span(
 /// wrapper's handle there.
 pub fn import(dst: &mut naga::Module, c: &Compiled, name: &str) -> Handle<Function> {
     let src = &c.module;
+    let used = used_types(src);
     let mut types: HashMap<Handle<naga::Type>, Handle<naga::Type>> = HashMap::new();
-    for (h, t) in src.types.iter() {
+    for (h, t) in src.types.iter().filter(|(h, _)| used.contains(h)) {
         let inner = match &t.inner {
             TypeInner::Pointer { base, space } => TypeInner::Pointer {
                 base: types[base],
@@ -463,6 +468,65 @@ pub fn import(dst: &mut naga::Module, c: &Compiled, name: &str) -> Handle<Functi
         }
     }
     wrapper.expect("the wrapper was found when compiled")
+}
+
+/// The types the snippet's functions and constants use, with what those types are built of
+/// (the aliases declare others, which the material's module must not get: an unused f16 type
+/// would make it `enable f16`).
+fn used_types(m: &naga::Module) -> std::collections::HashSet<Handle<naga::Type>> {
+    let mut todo: Vec<Handle<naga::Type>> = Vec::new();
+    todo.extend(m.constants.iter().map(|(_, k)| k.ty));
+    for (_, f) in m.functions.iter() {
+        todo.extend(f.arguments.iter().map(|a| a.ty));
+        todo.extend(f.result.iter().map(|r| r.ty));
+        todo.extend(f.local_variables.iter().map(|(_, l)| l.ty));
+        for (_, e) in f.expressions.iter() {
+            if let E::Compose { ty, .. } | E::ZeroValue(ty) = e {
+                todo.push(*ty);
+            }
+        }
+    }
+    for (_, e) in m.global_expressions.iter() {
+        if let E::Compose { ty, .. } | E::ZeroValue(ty) = e {
+            todo.push(*ty);
+        }
+    }
+    let mut used = std::collections::HashSet::new();
+    while let Some(h) = todo.pop() {
+        if !used.insert(h) {
+            continue;
+        }
+        match &m.types[h].inner {
+            TypeInner::Pointer { base, .. } | TypeInner::Array { base, .. } => todo.push(*base),
+            TypeInner::Struct { members, .. } => todo.extend(members.iter().map(|m| m.ty)),
+            _ => {}
+        }
+    }
+    used
+}
+
+/// Whether the snippet computes in f16 (a used f16 type, an f16 literal or conversion): the
+/// material's module then enables f16 although its own values may have none.
+pub fn uses_f16(c: &Compiled) -> bool {
+    let m = &c.module;
+    let f16 = |s: naga::Scalar| s == naga::Scalar::F16;
+    let typed = used_types(m)
+        .into_iter()
+        .any(|h| m.types[h].inner.scalar().is_some_and(f16));
+    typed
+        || m.functions.iter().any(|(_, f)| {
+            f.expressions.iter().any(|(_, e)| {
+                matches!(
+                    e,
+                    E::Literal(naga::Literal::F16(_))
+                        | E::As {
+                            kind: naga::ScalarKind::Float,
+                            convert: Some(2),
+                            ..
+                        }
+                )
+            })
+        })
 }
 
 fn remap(

@@ -6,7 +6,6 @@
 //! `matgraph test` and `render --reference` say so instead of giving a value.
 
 use crate::custom::Compiled;
-use matgraph_graph::eval::Value;
 use matgraph_graph::ir::custom::CpuEval;
 use naga::{
     BinaryOperator as B, Expression as E, Function, Handle, Literal, MathFunction as M,
@@ -120,19 +119,9 @@ struct Interpreter {
 }
 
 impl CpuEval for Interpreter {
-    fn call(&self, args: &[Value]) -> Value {
-        let args: Vec<Vec<f64>> = args.iter().map(|v| v.as_slice().to_vec()).collect();
+    fn call(&self, args: &[Vec<f64>]) -> Option<Vec<f64>> {
         let mut steps = 0;
-        let width = |f: &Function| {
-            f.result
-                .as_ref()
-                .map_or(1, |r| components(&self.module.types[r.ty].inner))
-        };
-        let w = width(&self.module.functions[self.wrapper]);
-        match self.run(self.wrapper, &args, &mut steps, 0) {
-            Some(v) => Value::from_slice(&v),
-            None => Value::splat(w, f64::NAN),
-        }
+        self.run(self.wrapper, args, &mut steps, 0)
     }
 }
 

@@ -6,7 +6,6 @@
 mod tint;
 
 use matgraph_codegen::{Options, Precision, build};
-use matgraph_graph::eval::Value;
 use matgraph_graph::ir::Op;
 use matgraph_graph::ir::custom::FnRef;
 use matgraph_graph::{Diagnostic, Material};
@@ -130,10 +129,8 @@ fn code_with_helpers_constants_and_a_loop_runs_on_both_evaluators_alike() {
     let f = function(&m);
     assert_eq!(f.cpu_blocker(), None);
     // 0.5 * 2 * 0.5 + 3
-    let v = f.eval(&[Value::from_slice(&[0.5]), Value::from_slice(&[3.0])]);
-    assert_eq!(v.as_slice(), [3.5]);
-    let v = f.eval(&[Value::from_slice(&[0.1]), Value::from_slice(&[3.0])]);
-    assert_eq!(v.as_slice(), [0.0]);
+    assert_eq!(f.eval(&[vec![0.5], vec![3.0]]), [3.5]);
+    assert_eq!(f.eval(&[vec![0.1], vec![3.0]]), [0.0]);
 }
 
 #[test]

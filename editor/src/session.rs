@@ -67,7 +67,12 @@ impl Session {
         Session::with_doc(Doc::new_material(), None)
     }
 
-    fn with_doc(doc: Doc, path: Option<PathBuf>) -> Session {
+    fn with_doc(mut doc: Doc, path: Option<PathBuf>) -> Session {
+        doc.set_folder(
+            path.as_deref()
+                .and_then(Path::parent)
+                .map(Path::to_path_buf),
+        );
         let mut s = Session {
             path,
             edit: edit::Session::new(doc),
@@ -185,6 +190,7 @@ impl Session {
         matgraph_codegen::fs::write_atomic(path, text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         self.edit.mark_saved();
+        self.edit.set_folder(path.parent().map(Path::to_path_buf));
         self.path = Some(path.to_path_buf());
         self.status = format!("saved {}", path.display());
         Ok(())

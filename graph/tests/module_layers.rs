@@ -20,6 +20,8 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("source", &["document/source.rs"]),
     ("format", &["document/format/"]),
     ("files", &["document/files.rs"]),
+    // A custom function as the IR carries it (its CPU evaluation is given by a backend).
+    ("custom", &["ir/custom.rs"]),
     ("ir", &["ir/mod.rs"]),
     // What is known of IR values (ranges, unit length): the builder's side table.
     ("facts", &["ir/facts.rs"]),

@@ -58,6 +58,19 @@ fn every_case_matches_its_independent_formula() {
 // ---------------------------------------------------------------------------------------------
 // Completeness: every node kind and every value of each of its settings has a case.
 
+/// Node kinds whose semantics are not formulas of this crate, each with where it is checked
+/// against the evaluator instead.
+const ELSEWHERE: &[(&str, &str)] = &[
+    (
+        "subgraph",
+        "inlined nodes of another file: graph/tests/subgraphs.rs (the same IR as in place)",
+    ),
+    (
+        "custom_wgsl",
+        "hand-written WGSL, interpreted by codegen's CPU evaluator: codegen/tests/custom_wgsl.rs and the example's tests on both evaluators",
+    ),
+];
+
 /// The values of a setting that need a case each.
 fn required_values(s: &SettingDef) -> Vec<String> {
     let mut v: Vec<String> = match s.kind {
@@ -92,7 +105,7 @@ fn required_values(s: &SettingDef) -> Vec<String> {
         ]
         .map(String::from)
         .to_vec(),
-        SettingKind::Text => vec!["text".to_owned()],
+        SettingKind::Text | SettingKind::Ports => vec!["text".to_owned()],
     };
     if !s.required && s.default.is_none() {
         v.push("absent".to_owned());
@@ -154,7 +167,7 @@ fn classes_of(s: &SettingDef, value: Option<&Json>) -> Vec<String> {
                 vec![set.to_owned(), format!("length {}", m.len())]
             }
         }
-        SettingKind::Text => vec!["text".to_owned()],
+        SettingKind::Text | SettingKind::Ports => vec!["text".to_owned()],
     }
 }
 
@@ -162,7 +175,10 @@ fn classes_of(s: &SettingDef, value: Option<&Json>) -> Vec<String> {
 /// nodes need one case, keyed ("op", "", "").
 fn required() -> BTreeSet<(String, String, String)> {
     let mut set = BTreeSet::new();
-    for def in catalog::all() {
+    for def in catalog::all()
+        .iter()
+        .filter(|d| !ELSEWHERE.iter().any(|(op, _)| *op == d.op))
+    {
         set.insert((def.op.to_owned(), String::new(), String::new()));
         for s in def.settings {
             for v in required_values(s) {

@@ -718,6 +718,27 @@ impl Gen {
                 }
                 outs.push((None, Ty::V(E::Float, highest.max(2) as u8), frag));
             }
+            // A small function of a float-like value of any width: in every precision mode it
+            // must compile (its parameter converts explicitly).
+            "custom_wgsl" => {
+                let w = p.range(1, 4);
+                let x = self.source(p, Want::Exact(w), false, true);
+                let frag = x.frag();
+                let ty = Ty::V(E::Float, w).name();
+                ins.insert("x".into(), Gen::write(p, &x, E::Float));
+                n.insert("inputs".into(), json!({ "x": ty }));
+                n.insert("outputs".into(), json!({ "out": ty }));
+                let body = match p.pick(3) {
+                    0 => "return x * 0.5 + 0.25;".to_owned(),
+                    1 => "var y = x;\nif (any(y > x * 0.0 + 0.5)) { y = y * 0.5; }\nreturn y;"
+                        .to_owned(),
+                    _ => "return saturate(abs(x));".to_owned(),
+                };
+                n.insert("body".into(), json!(body));
+                outs.push((None, Ty::V(E::Float, w), frag));
+            }
+            // A subgraph needs a file beside the material: graph/tests/subgraphs.rs has them.
+            "subgraph" => return None,
             "append" => {
                 let wa = p.range(1, 3);
                 let wb = p.range(1, 4 - wa);
@@ -935,7 +956,15 @@ pub const SPECIAL: &[(&str, &str)] = &[
     ("combine", "the width is the highest component connected"),
     ("append", "the widths of `a` and `b` add up to at most 4"),
     ("mul", "matrix and vector shapes must agree"),
+    (
+        "custom_wgsl",
+        "its ports are declared by its `inputs` and `outputs` settings",
+    ),
+    ("subgraph", "its ports are its file's (none is generated)"),
 ];
+
+/// Ops the generator never makes (each has a rule in `SPECIAL` saying why).
+pub const NOT_GENERATED: &[&str] = &["subgraph"];
 
 /// Ops that need the fragment stage (screen-space derivatives): their values never feed the
 /// vertex output. `fragment_only_ops_are_the_ones_the_vertex_stage_rejects` checks the list
@@ -1029,7 +1058,9 @@ fn settings(p: &mut Picker, def: &NodeDef, n: &mut Map<String, Value>, percent: 
                 }
             }
             // Not derivable (`derivable` says so): such ops are in `SPECIAL`.
-            SettingKind::Type | SettingKind::Literal | SettingKind::Text => continue,
+            SettingKind::Type | SettingKind::Literal | SettingKind::Text | SettingKind::Ports => {
+                continue;
+            }
         };
         n.insert(s.name.into(), value);
     }

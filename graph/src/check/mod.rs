@@ -26,7 +26,7 @@ mod subgraph;
 mod validate;
 
 pub use material::{Material, ProbeVariant};
-pub use subgraph::{Library, Place};
+pub use subgraph::{Library, Place, subgraph_ports};
 pub use validate::validate;
 
 use crate::catalog::NodeDef;

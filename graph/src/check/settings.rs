@@ -104,6 +104,8 @@ fn value(s: &SettingDef, v: &SettingValue) -> Result<SettingValue, Bad> {
                 Err(e)
             }
         },
+        // An object is a custom function's port list, and nothing else.
+        (_, SettingValue::Ports(_)) => Err(wrong_shape(s, shape(v))),
         (SettingKind::Literal, _) => literal(v),
         (_, v) => Err(wrong_shape(s, shape(v))),
     }

@@ -464,6 +464,42 @@ pub(super) fn inline(
     Some(inner.subgraph_values)
 }
 
+/// The `subgraph` definition with the ports of the file at `path` (its properties and
+/// outputs), for the editor's pins; `None` while the file cannot be read or is no subgraph.
+/// Cached per file and read again when its modification time changes (the editor asks every
+/// frame).
+pub fn subgraph_ports(path: &Path) -> Option<&'static NodeDef> {
+    use std::sync::Mutex;
+    type Entry = (Option<std::time::SystemTime>, Option<&'static NodeDef>);
+    static CACHE: std::sync::OnceLock<Mutex<HashMap<PathBuf, Entry>>> = std::sync::OnceLock::new();
+    let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some((when, def)) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(path)
+        && *when == modified
+    {
+        return *def;
+    }
+    let def = std::fs::read(path)
+        .ok()
+        .and_then(|b| crate::decode_text(b).ok())
+        .and_then(|text| format::parse(&text).0)
+        .and_then(|doc| {
+            let sub = doc.subgraph.as_ref()?;
+            let inputs: Vec<(String, crate::Type)> = doc
+                .properties
+                .iter()
+                .map(|p| (p.name.clone(), p.value_type()))
+                .collect();
+            let outputs: Vec<String> = sub.outputs.iter().map(|(n, _)| n.clone()).collect();
+            Some(with_ports(&inputs, &outputs))
+        });
+    cache
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(path.to_owned(), (modified, def));
+    def
+}
+
 /// A subgraph has no output node: its outputs are `subgraph.outputs`. The nodes those name are
 /// what must be reached (`liveness`); an output node in one is an error.
 pub(super) fn outputs(cx: &mut Context) -> bool {

@@ -18,6 +18,9 @@ pub struct Doc {
     pub(crate) nodes: IndexMap<String, Value>,
     /// What opening noticed that saving will change (not part of the document's value).
     pub(crate) warnings: Vec<String>,
+    /// The folder of the document's file, which subgraph paths are relative to (not part of
+    /// the document's value; `None`: the current directory).
+    pub(crate) folder: Option<std::path::PathBuf>,
 }
 
 /// Two documents are equal when they hold the same JSON; how they were opened does not count.
@@ -127,6 +130,8 @@ pub enum Input {
 pub struct NodeView<'d> {
     pub id: &'d str,
     pub json: &'d Value,
+    /// The document's folder (a subgraph node's file is relative to it).
+    pub folder: Option<&'d std::path::Path>,
 }
 
 impl<'d> NodeView<'d> {
@@ -139,9 +144,24 @@ impl<'d> NodeView<'d> {
         self.fields()?.get("op")?.as_str()
     }
 
-    /// The catalog definition: its ports, settings and docs. `None` for a placeholder.
+    /// The catalog definition: its ports, settings and docs. `None` for a placeholder. A node
+    /// that declares its ports has them: a custom function its `inputs` and `outputs`, a
+    /// subgraph node its file's (read again when the file changes); while they cannot be read,
+    /// the catalog's bare definition.
     pub fn def(&self) -> Option<&'static NodeDef> {
-        catalog::lookup(self.op()?)
+        let def = catalog::lookup(self.op()?)?;
+        if catalog::custom::is_custom(def) {
+            return Some(catalog::custom::from_json(self.json).unwrap_or(def));
+        }
+        if catalog::subgraph::is_subgraph(def) {
+            let graph = self.setting(catalog::subgraph::GRAPH)?.as_str();
+            let path = graph.map(|g| self.folder.unwrap_or(std::path::Path::new("")).join(g));
+            return Some(
+                path.and_then(|p| crate::check::subgraph_ports(&p))
+                    .unwrap_or(def),
+            );
+        }
+        Some(def)
     }
 
     /// Why this node is a placeholder (kept verbatim, shown with this message), or `None` for
@@ -271,6 +291,7 @@ impl Doc {
             properties: IndexMap::new(),
             nodes,
             warnings: Vec::new(),
+            folder: None,
         }
     }
 
@@ -357,6 +378,7 @@ impl Doc {
             properties,
             nodes,
             warnings,
+            folder: None,
         })
     }
 
@@ -370,9 +392,25 @@ impl Doc {
         super::write::write_doc(self)
     }
 
-    /// Parses and checks the document as `matgraph build` would.
+    /// Parses and checks the document as `matgraph build` would (subgraph paths relative to
+    /// its folder).
     pub fn compile(&self) -> (Option<crate::Material>, crate::Diagnostics) {
-        crate::compile(&self.to_text())
+        let place = match &self.folder {
+            Some(f) => crate::check::Place::in_folder(f),
+            None => crate::check::Place::default(),
+        };
+        crate::compile_at(&self.to_text(), &place, &crate::Settings::default())
+    }
+
+    /// The folder subgraph paths are relative to (the document's file's).
+    pub fn folder(&self) -> Option<&std::path::Path> {
+        self.folder.as_deref()
+    }
+
+    /// Sets the folder subgraph paths are relative to (when the document is opened from, or
+    /// saved to, a file). Not an edit: the document's value is unchanged.
+    pub fn set_folder(&mut self, folder: Option<std::path::PathBuf>) {
+        self.folder = folder;
     }
 
     pub fn name(&self) -> Option<&str> {
@@ -380,14 +418,20 @@ impl Doc {
     }
 
     pub fn node(&self, id: &str) -> Option<NodeView<'_>> {
-        self.nodes
-            .get_key_value(id)
-            .map(|(id, json)| NodeView { id, json })
+        self.nodes.get_key_value(id).map(|(id, json)| NodeView {
+            id,
+            json,
+            folder: self.folder.as_deref(),
+        })
     }
 
     /// Every node, in document order.
     pub fn nodes(&self) -> impl Iterator<Item = NodeView<'_>> {
-        self.nodes.iter().map(|(id, json)| NodeView { id, json })
+        self.nodes.iter().map(|(id, json)| NodeView {
+            id,
+            json,
+            folder: self.folder.as_deref(),
+        })
     }
 
     pub fn node_count(&self) -> usize {

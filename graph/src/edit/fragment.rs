@@ -42,6 +42,7 @@ impl Fragment {
             properties: IndexMap::new(),
             nodes: self.nodes.clone(),
             warnings: Vec::new(),
+            folder: None,
         };
         doc.to_text()
     }

@@ -80,6 +80,12 @@ impl Session {
         }
     }
 
+    /// Sets the folder the document's subgraph paths are relative to (its file's, once opened or
+    /// saved); not an edit.
+    pub fn set_folder(&mut self, folder: Option<std::path::PathBuf>) {
+        self.doc.set_folder(folder);
+    }
+
     pub fn doc(&self) -> &Doc {
         &self.doc
     }

@@ -29,6 +29,7 @@
 mod command;
 mod connect;
 mod doc;
+pub mod extract;
 mod fragment;
 pub mod history;
 mod layout;

@@ -3,7 +3,6 @@
 //! validates the function (and reports its errors inside the document's string), and gives the
 //! CPU evaluator an interpreter of it ([`CpuEval`]) where it can, or the reason it cannot.
 
-use crate::eval::Value;
 use crate::types::Type;
 use std::sync::{Arc, OnceLock};
 
@@ -32,9 +31,10 @@ impl Source {
     }
 }
 
-/// Evaluates a custom function on the CPU (in f64), or says why it cannot.
+/// Evaluates a custom function on the CPU (in f64): each argument's components in, the
+/// result's out; `None` where a run fails (a loop past its bound).
 pub trait CpuEval: Send + Sync + std::fmt::Debug {
-    fn call(&self, args: &[Value]) -> Value;
+    fn call(&self, args: &[Vec<f64>]) -> Option<Vec<f64>>;
 }
 
 /// One custom function of a module: the node that declares it, its typed parameters and
@@ -93,10 +93,11 @@ impl CustomFn {
 
     /// The value at `args`; NaN where the function cannot be evaluated (callers ask
     /// [`CustomFn::cpu_blocker`] first and report it, so no NaN is ever taken for a result).
-    pub fn eval(&self, args: &[Value]) -> Value {
+    pub fn eval(&self, args: &[Vec<f64>]) -> Vec<f64> {
+        let nan = || vec![f64::NAN; self.output.1.components()];
         match self.cpu.get() {
-            Some(Ok(e)) => e.call(args),
-            _ => Value::splat(self.output.1.components(), f64::NAN),
+            Some(Ok(e)) => e.call(args).unwrap_or_else(nan),
+            _ => nan(),
         }
     }
 }

@@ -183,7 +183,10 @@ pub fn apply(op: &Op, ty: Type, args: &[Value], arg_types: &[Type]) -> Value {
             })
         }
         Op::Splat(_) => Value::splat(ty.components(), args[0].c[0]),
-        Op::Custom(f, _) => f.eval(args),
+        Op::Custom(f, _) => {
+            let args: Vec<Vec<f64>> = args.iter().map(|a| a.as_slice().to_vec()).collect();
+            Value::from_slice(&f.eval(&args))
+        }
         // At one point a per-vertex term equals its per-fragment value.
         Op::Interpolated { .. } => args[0],
         Op::Swizzle(_, idx) => {

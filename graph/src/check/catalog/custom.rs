@@ -117,6 +117,30 @@ pub fn with_declared_ports(decl: &NodeDecl) -> Result<&'static NodeDef, Vec<Diag
     Ok(super::with_ports(&CUSTOM, &inputs, &outputs))
 }
 
+/// The definition with the ports a node's JSON declares (the editor reads nodes as JSON), or
+/// `None` while its declaration has an error.
+pub fn from_json(node: &serde_json::Value) -> Option<&'static NodeDef> {
+    let ports = |field: &str| -> Option<Vec<(String, Type)>> {
+        node.get(field)?
+            .as_object()?
+            .iter()
+            .map(|(name, ty)| {
+                let t = Type::parse(ty.as_str()?)?;
+                crate::ident::is_identifier(name).then(|| (name.clone(), t))
+            })
+            .collect()
+    };
+    let inputs: Vec<(String, Type, bool)> = ports("inputs")?
+        .into_iter()
+        .map(|(n, t)| (n, t, true))
+        .collect();
+    let outputs: Vec<(String, Option<Type>)> = ports("outputs")?
+        .into_iter()
+        .map(|(n, t)| (n, Some(t)))
+        .collect();
+    Some(super::with_ports(&CUSTOM, &inputs, &outputs))
+}
+
 fn lower(ctx: &mut super::NodeCtx) -> Result<(), Failed> {
     let Some(output) = ctx.def.outputs.first() else {
         return Err(Failed); // reported with the declaration
