@@ -8,7 +8,8 @@
 //! [`PreparedMaterial`] there, and the UI thread swaps it in with [`Renderer::install`]: the old
 //! material stays on screen until then.
 
-use crate::{Gpu, MaterialState, Pass, PreviewError, Renderer, Textures};
+use crate::pipeline::{Gpu, MaterialState, Pass};
+use crate::{PreviewError, Renderer, Textures};
 use matgraph_codegen::Shader;
 use matgraph_graph::Material;
 use matgraph_reference::texture::CubeData;
@@ -59,7 +60,7 @@ impl MaterialBuilder {
         };
         // Error scopes are per thread: this one sees only this build's errors.
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let built = crate::build_material(
+        let built = crate::pipeline::build_material(
             gpu,
             &mut self.sky,
             material,

@@ -24,7 +24,8 @@
 //!
 //! [`reference::probe_values`]: matgraph_reference::probe_values
 
-use crate::{MaterialState, Pass, PreviewError, Renderer, Textures};
+use crate::pipeline::{MaterialState, Pass};
+use crate::{PreviewError, Renderer, Textures};
 use matgraph_codegen::Options;
 use matgraph_graph::Material;
 use matgraph_graph::check::ProbeVariant;
@@ -33,7 +34,7 @@ use matgraph_reference::scene::{self, Scene, Vertex};
 use matgraph_reference::unit::{self, Outcome};
 
 /// The probe target's format.
-pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+pub use crate::pipeline::PROBE_FORMAT as FORMAT;
 
 /// The probe camera's field of view: narrow, so that the one pixel spans 1.7e-4 radians and
 /// quantities that follow the position (view direction, reflection vector) change by no more
@@ -307,7 +308,7 @@ impl Renderer {
 
     fn draw_probe(
         &self,
-        state: &crate::MaterialState,
+        state: &MaterialState,
         scene: &Scene,
         tri: &[Vertex; 3],
     ) -> Result<[f64; 4], PreviewError> {
