@@ -12,7 +12,9 @@ pub mod layout;
 pub mod naga_module;
 pub mod names;
 pub mod plan;
+pub mod report;
 pub mod rust;
+pub mod scalar;
 pub mod schema;
 pub mod targets;
 pub mod wgsl;
@@ -48,7 +50,7 @@ pub struct Shader {
 impl Shader {
     /// The JSON layout report (spec section 8, `--layout`).
     pub fn layout_report(&self, material: &Material) -> serde_json::Value {
-        layout::report(material, &self.layout, &self.interface)
+        report::layout_report(material, &self.layout, &self.interface)
     }
 }
 

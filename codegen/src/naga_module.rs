@@ -20,13 +20,14 @@
 
 use crate::Options;
 use crate::layout::{self, Layout};
-use crate::plan::{self, Attribute, Carries, Plan};
+use crate::plan::{Attribute, Carries, Plan};
+use crate::scalar;
 use matgraph_graph::eval::{self, Emulation};
 use matgraph_graph::ir::{
     BinaryOp, FastMap, Handle, Input, Module as Ir, OBJECT_UNIFORM, Op, Raw, SCENE_UNIFORM,
     TernaryOp, UnaryOp, UniformMember, uniform_offsets,
 };
-use matgraph_graph::{Elem, Material, Type};
+use matgraph_graph::{Elem, Material, NO_SURFACE_COLOR, Type};
 use naga::{
     AddressSpace, Binding, BuiltIn, Expression as E, Function, FunctionArgument, FunctionResult,
     GlobalVariable, Literal, MathFunction as M, ResourceBinding, ScalarKind, Span, Statement,
@@ -344,11 +345,11 @@ impl Builder<'_> {
     // ---- types ----
 
     fn scalar(&self, elem: Elem) -> naga::Scalar {
-        match plan::scalar(elem, self.plan.use_f16) {
-            plan::Scalar::F32 => naga::Scalar::F32,
-            plan::Scalar::F16 => naga::Scalar::F16,
-            plan::Scalar::I32 => naga::Scalar::I32,
-            plan::Scalar::Bool => naga::Scalar::BOOL,
+        match scalar::scalar(elem, self.plan.use_f16) {
+            scalar::Scalar::F32 => naga::Scalar::F32,
+            scalar::Scalar::F16 => naga::Scalar::F16,
+            scalar::Scalar::I32 => naga::Scalar::I32,
+            scalar::Scalar::Bool => naga::Scalar::BOOL,
         }
     }
 
@@ -609,11 +610,11 @@ impl Builder<'_> {
         let elem = t.elem().unwrap_or(Elem::Float);
         let rounded = self.emu.round(t, eval::Value::from_slice(v));
         for &x in rounded.as_slice() {
-            let msg = match plan::scalar(elem, self.plan.use_f16) {
-                plan::Scalar::F32 if !(x as f32).is_finite() => {
+            let msg = match scalar::scalar(elem, self.plan.use_f16) {
+                scalar::Scalar::F32 if !(x as f32).is_finite() => {
                     format!("the constant {x} does not fit a float (f32)")
                 }
-                plan::Scalar::F16 if !half::f16::from_f64(x).is_finite() => {
+                scalar::Scalar::F16 if !half::f16::from_f64(x).is_finite() => {
                     format!("the constant {x} does not fit a half (|x| <= 65504)")
                 }
                 _ => continue,
@@ -721,13 +722,16 @@ impl Builder<'_> {
                 return body.index(t, 0);
             }
             Raw::LightPos => return scene(self, body, LIGHT_POS),
-            Raw::LightColor | Raw::Ambient | Raw::CameraPos => {
-                let member = match r {
-                    Raw::LightColor => LIGHT_COLOR,
-                    Raw::Ambient => AMBIENT,
-                    _ => CAMERA_POS,
-                };
-                let v = scene(self, body, member);
+            Raw::LightColor => {
+                let v = scene(self, body, LIGHT_COLOR);
+                return self.xyz(body, v);
+            }
+            Raw::Ambient => {
+                let v = scene(self, body, AMBIENT);
+                return self.xyz(body, v);
+            }
+            Raw::CameraPos => {
+                let v = scene(self, body, CAMERA_POS);
                 return self.xyz(body, v);
             }
             Raw::View => return scene(self, body, VIEW),
@@ -749,7 +753,16 @@ impl Builder<'_> {
                     components: cols,
                 });
             }
-            _ => {}
+            // The mesh's values: read below.
+            Raw::WorldPos
+            | Raw::WorldNormal
+            | Raw::WorldTangent
+            | Raw::ObjPos
+            | Raw::ObjNormal
+            | Raw::ObjTangent
+            | Raw::Uv0
+            | Raw::Uv1
+            | Raw::Color => {}
         }
         if body.stage == Stage::Fragment {
             let index = body.fields.raws[&r];
@@ -1405,8 +1418,8 @@ impl Builder<'_> {
             Some(s) => {
                 let c = self.arg(&mut body, s.color);
                 let a = self.arg(&mut body, s.alpha);
-                if let Some(clip) = s.alpha_clip {
-                    let k = self.f32(&mut body, clip as f32);
+                if let Some(clip) = s.clip_threshold() {
+                    let k = self.f32(&mut body, clip);
                     let condition = body.binary(naga::BinaryOperator::Less, a, k);
                     body.flush();
                     let mut accept = naga::Block::new();
@@ -1420,8 +1433,21 @@ impl Builder<'_> {
                 self.compose_f32(&mut body, 4, vec![c, a])
             }
             None => {
-                let (half, one) = (self.f32(&mut body, 0.5), self.f32(&mut body, 1.0));
-                self.compose_f32(&mut body, 4, vec![half, half, half, one])
+                // One constant per distinct component (the grey once, then the opaque alpha).
+                let mut made: Vec<(f64, Ex)> = Vec::new();
+                let mut parts = Vec::with_capacity(4);
+                for x in NO_SURFACE_COLOR {
+                    let h = match made.iter().find(|(y, _)| *y == x) {
+                        Some(&(_, h)) => h,
+                        None => {
+                            let h = self.f32(&mut body, x as f32);
+                            made.push((x, h));
+                            h
+                        }
+                    };
+                    parts.push(h);
+                }
+                self.compose_f32(&mut body, 4, parts)
             }
         };
         body.statement(Statement::Return { value: Some(out) });

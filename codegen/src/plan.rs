@@ -8,7 +8,7 @@
 
 use crate::Options;
 use crate::layout::{self, Layout};
-use matgraph_graph::eval::Precision;
+use crate::scalar::{Scalar, scalar, uses_f16};
 use matgraph_graph::ir::{Handle, Op, Raw, VERTEX_ATTRIBUTES};
 use matgraph_graph::{Blend, Elem, Material, Type};
 use std::collections::BTreeSet;
@@ -164,30 +164,27 @@ pub struct Plan {
     pub use_f16: bool,
 }
 
-/// The scalar a value is computed in.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum Scalar {
-    F32,
-    F16,
-    I32,
-    Bool,
-}
-
-/// The f16 rule: half and fixed are f16 where the target has `shader-f16` and the precision
-/// keeps them (not all-float), f32 otherwise.
-pub fn scalar(elem: Elem, use_f16: bool) -> Scalar {
-    match elem {
-        Elem::Float => Scalar::F32,
-        Elem::Half | Elem::Fixed if use_f16 => Scalar::F16,
-        Elem::Half | Elem::Fixed => Scalar::F32,
-        Elem::Int => Scalar::I32,
-        Elem::Bool => Scalar::Bool,
+/// The attribute that `vs_main`'s pass-through (spec section 6) reads for the raw value `r`:
+/// positions come from the displaced position (no attribute), normals from `normal_source`
+/// (the mesh's normal, or none where `vertex_output` replaces it), the rest from their own
+/// attributes. The vertex-evaluated terms read the mesh the same way.
+fn pass_through_attribute(r: Raw, normal_source: Option<Attribute>) -> Option<Attribute> {
+    match r {
+        Raw::WorldPos | Raw::ObjPos => None,
+        Raw::WorldNormal | Raw::ObjNormal => normal_source,
+        Raw::WorldTangent
+        | Raw::ObjTangent
+        | Raw::Uv0
+        | Raw::Uv1
+        | Raw::Color
+        | Raw::Time
+        | Raw::LightPos
+        | Raw::LightColor
+        | Raw::Ambient
+        | Raw::CameraPos
+        | Raw::View
+        | Raw::NormalMatrix => Attribute::of(r),
     }
-}
-
-/// Whether the options make half and fixed values f16.
-pub fn uses_f16(options: &Options) -> bool {
-    options.shader_f16 && options.precision != Precision::AllFloat
 }
 
 /// Plans the module of `m`: the stages' live expressions, then what they read.
@@ -225,7 +222,9 @@ pub fn plan(m: &Material, options: &Options) -> Plan {
         if !live(i) {
             continue;
         }
-        f16 |= use_f16 && matches!(e.ty.elem(), Some(Elem::Half | Elem::Fixed));
+        f16 |=
+            e.ty.elem()
+                .is_some_and(|elem| scalar(elem, use_f16) == Scalar::F16);
         match e.op {
             Op::Property(p) => used[p as usize] = true,
             Op::Sample { texture, .. } => {
@@ -242,24 +241,14 @@ pub fn plan(m: &Material, options: &Options) -> Plan {
                     attributes.extend(Attribute::of(r));
                 }
                 if terms[i] {
-                    attributes.extend(match r {
-                        Raw::WorldPos | Raw::ObjPos => None,
-                        Raw::WorldNormal | Raw::ObjNormal => normal_source,
-                        other => Attribute::of(other),
-                    });
+                    attributes.extend(pass_through_attribute(r, normal_source));
                 }
             }
             _ => {}
         }
     }
-    // vs_main's pass-through of the varyings: positions from the displaced position, normals
-    // from vertex_output's normal or the mesh's, the rest from their attributes.
     for r in &varying_raws {
-        attributes.extend(match r {
-            Raw::WorldPos | Raw::ObjPos => None,
-            Raw::WorldNormal | Raw::ObjNormal => normal_source,
-            other => Attribute::of(*other),
-        });
+        attributes.extend(pass_through_attribute(*r, normal_source));
     }
 
     let mut varyings: Vec<Varying> = varying_raws
@@ -318,23 +307,6 @@ pub fn plan(m: &Material, options: &Options) -> Plan {
             terms,
         },
         use_f16,
-    }
-}
-
-/// The WGSL spelling of a type (the layout report's and the Rust source's `wgsl` fields).
-pub fn wgsl_type(t: Type, use_f16: bool) -> String {
-    let s = |e: Elem| match scalar(e, use_f16) {
-        Scalar::F32 => "f32",
-        Scalar::F16 => "f16",
-        Scalar::I32 => "i32",
-        Scalar::Bool => "bool",
-    };
-    match t {
-        Type::Vector { elem, width: 1 } => s(elem).to_owned(),
-        Type::Vector { elem, width } => format!("vec{width}<{}>", s(elem)),
-        Type::Matrix { elem, rows, cols } => format!("mat{rows}x{cols}<{}>", s(elem)),
-        Type::Texture2d => "texture_2d<f32>".into(),
-        Type::TextureCube => "texture_cube<f32>".into(),
     }
 }
 

@@ -157,7 +157,7 @@ fn setting_schema(kind: &SettingKind, default: Option<&str>, type_enum: &Value) 
                 { "type": "array", "items": { "type": "number" }, "minItems": 2, "maxItems": 4 }
             ]
         }),
-        SettingKind::Text => json!({ "type": "string" }),
+        SettingKind::Text | SettingKind::PropertyName => json!({ "type": "string" }),
     };
     if let Some(d) = default {
         s["description"] = json!(format!("default: {d}"));

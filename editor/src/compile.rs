@@ -21,6 +21,15 @@ use std::time::{Duration, Instant};
 /// How long the document must stay unchanged before a compile starts.
 pub const IDLE_DELAY: Duration = Duration::from_millis(150);
 
+/// The last material that compiled, for the preview, the code panel, the thumbnails and the
+/// reference (the preview keeps it on screen while newer compiles fail).
+pub struct Good {
+    pub revision: u64,
+    pub material: Material,
+    pub shader: Shader,
+    pub textures: Textures,
+}
+
 /// One compile request.
 #[derive(Clone, Debug)]
 pub struct Job {

@@ -14,6 +14,7 @@ pub mod app;
 pub mod canvas;
 pub mod compile;
 pub mod headless;
+pub mod intent;
 pub mod launch;
 pub mod panels;
 pub mod session;

@@ -5,7 +5,7 @@
 //! and the views cannot drift apart. After each change the document is checked again and the
 //! views rebuild from the result (they compare [`Session::revision`]).
 
-use crate::canvas::{In, Intent, Out};
+use crate::intent::{In, Intent, Out};
 use matgraph_graph::edit::{self, Applied, Command, Doc, EditError, InPort, OutPort};
 use matgraph_graph::{Diagnostics, Material};
 use std::path::{Path, PathBuf};
@@ -311,14 +311,17 @@ impl Session {
         let before = self.revision();
         self.edit.begin_group();
         let r = (|| -> Result<(), EditError> {
+            // The catalog's property reader (`property`) and its setting that names the property.
+            let (reader, setting) = matgraph_graph::catalog::property_reader()
+                .ok_or_else(|| EditError("the catalog has no node that reads a property".into()))?;
             let applied = self.edit.apply(Command::AddNode {
-                op: "property".to_owned(),
+                op: reader.op.to_owned(),
                 at,
             })?;
             let id = applied.created.first().cloned().unwrap_or_default();
             self.edit.apply(Command::SetSetting {
                 node: id.clone(),
-                name: "name".to_owned(),
+                name: setting.name.to_owned(),
                 value: Some(serde_json::Value::from(name)),
             })?;
             self.edit.apply(Command::Connect {

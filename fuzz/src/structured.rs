@@ -444,7 +444,7 @@ impl Scope<'_> {
                         _ => json!(k % 2 == 0),
                     }
                 }
-                SettingKind::Text if s.name == "name" => {
+                SettingKind::PropertyName => {
                     if self.properties.is_empty() {
                         json!("_Missing")
                     } else {

@@ -40,6 +40,36 @@ pub enum Lighting {
     BlinnPhong,
 }
 
+impl Lighting {
+    /// Every model, in the order `surface_output`'s `lighting` setting lists them.
+    pub const ALL: [Lighting; 4] = [
+        Lighting::Unlit,
+        Lighting::Lambert,
+        Lighting::Phong,
+        Lighting::BlinnPhong,
+    ];
+    /// The setting's words, in the order of [`Lighting::ALL`].
+    pub const NAMES: [&'static str; 4] = [
+        Lighting::Unlit.name(),
+        Lighting::Lambert.name(),
+        Lighting::Phong.name(),
+        Lighting::BlinnPhong.name(),
+    ];
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Lighting::Unlit => "unlit",
+            Lighting::Lambert => "lambert",
+            Lighting::Phong => "phong",
+            Lighting::BlinnPhong => "blinn_phong",
+        }
+    }
+
+    pub fn parse(word: &str) -> Option<Lighting> {
+        Lighting::ALL.into_iter().find(|l| l.name() == word)
+    }
+}
+
 /// The kind of light a module is built for (spec section 6, `--light`): `Any` reads the kind
 /// from `light_pos.w` at run time; `Directional` promises w = 0 and a unit `light_pos.xyz`
 /// (normalised once, on the CPU), so the light direction costs nothing per pixel; `Point`
@@ -99,12 +129,25 @@ pub enum Blend {
 }
 
 impl Blend {
-    pub fn name(self) -> &'static str {
+    /// Every mode, in the order `surface_output`'s `blend` setting lists them.
+    pub const ALL: [Blend; 3] = [Blend::Opaque, Blend::Alpha, Blend::Additive];
+    /// The setting's words, in the order of [`Blend::ALL`].
+    pub const NAMES: [&'static str; 3] = [
+        Blend::Opaque.name(),
+        Blend::Alpha.name(),
+        Blend::Additive.name(),
+    ];
+
+    pub const fn name(self) -> &'static str {
         match self {
             Blend::Opaque => "opaque",
             Blend::Alpha => "alpha",
             Blend::Additive => "additive",
         }
+    }
+
+    pub fn parse(word: &str) -> Option<Blend> {
+        Blend::ALL.into_iter().find(|b| b.name() == word)
     }
 }
 
@@ -120,6 +163,23 @@ pub struct SurfaceRoots {
     /// Discard fragments whose alpha is below this.
     pub alpha_clip: Option<f64>,
 }
+
+impl SurfaceRoots {
+    /// The alpha clip threshold as the fragment shader compares it: in f32.
+    pub fn clip_threshold(&self) -> Option<f32> {
+        self.alpha_clip.map(|clip| clip as f32)
+    }
+
+    /// Whether the alpha clip discards a fragment of this alpha (`alpha < clip`, in f32).
+    pub fn clips(&self, alpha: f64) -> bool {
+        self.clip_threshold()
+            .is_some_and(|clip| (alpha as f32) < clip)
+    }
+}
+
+/// What a material without a surface output draws: opaque mid grey (its `fs_main` returns
+/// this, and the reference renders it).
+pub const NO_SURFACE_COLOR: [f64; 4] = [0.5, 0.5, 0.5, 1.0];
 
 /// What the output nodes computed: the roots of the IR.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -139,7 +139,9 @@ fn setting_value(kind: SettingKind, n: u32) -> Value {
         }
         SettingKind::Type => json!(["float", "half3", "fixed4", "float2", "int"][n as usize % 5]),
         SettingKind::Literal => literal(n),
-        SettingKind::Text => json!(["x", "rgb", "zyx", "", "_Shininess"][n as usize % 5]),
+        SettingKind::Text | SettingKind::PropertyName => {
+            json!(["x", "rgb", "zyx", "", "_Shininess"][n as usize % 5])
+        }
     }
 }
 

@@ -518,9 +518,8 @@ impl<'a> Frame<'a> {
             .enumerate()
             .filter(|(_, lane)| raster.coverage.at(**lane) == Some(t));
         let Some(s) = self.material.roots().surface else {
-            // No surface output: mid grey, as the generated `fs_main` returns.
             for (_, &lane) in written {
-                out.write(lane, [0.5, 0.5, 0.5, 1.0]);
+                out.write(lane, matgraph_graph::NO_SURFACE_COLOR);
             }
             return;
         };
@@ -540,10 +539,7 @@ impl<'a> Frame<'a> {
         for (k, &lane) in written {
             let color = values[s.color.index()][k];
             let alpha = values[s.alpha.index()][k].as_slice()[0];
-            // Compared in f32, as the generated shader does.
-            if s.alpha_clip
-                .is_some_and(|clip| (alpha as f32) < clip as f32)
-            {
+            if s.clips(alpha) {
                 continue;
             }
             let c = color.as_slice();
@@ -899,7 +895,7 @@ pub fn probe_color_with(
 ) -> Result<[f64; 4], String> {
     let values = probe_values(material, probe, textures, emulation)?;
     let Some(s) = material.roots().surface else {
-        return Ok([0.5, 0.5, 0.5, 1.0]);
+        return Ok(matgraph_graph::NO_SURFACE_COLOR);
     };
     let c = values[s.color.index()];
     let c = c.as_slice();

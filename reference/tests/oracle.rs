@@ -92,7 +92,7 @@ fn required_values(s: &SettingDef) -> Vec<String> {
         ]
         .map(String::from)
         .to_vec(),
-        SettingKind::Text => vec!["text".to_owned()],
+        SettingKind::Text | SettingKind::PropertyName => vec!["text".to_owned()],
     };
     if !s.required && s.default.is_none() {
         v.push("absent".to_owned());
@@ -154,7 +154,7 @@ fn classes_of(s: &SettingDef, value: Option<&Json>) -> Vec<String> {
                 vec![set.to_owned(), format!("length {}", m.len())]
             }
         }
-        SettingKind::Text => vec!["text".to_owned()],
+        SettingKind::Text | SettingKind::PropertyName => vec!["text".to_owned()],
     }
 }
 

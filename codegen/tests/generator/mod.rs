@@ -1029,7 +1029,10 @@ fn settings(p: &mut Picker, def: &NodeDef, n: &mut Map<String, Value>, percent: 
                 }
             }
             // Not derivable (`derivable` says so): such ops are in `SPECIAL`.
-            SettingKind::Type | SettingKind::Literal | SettingKind::Text => continue,
+            SettingKind::Type
+            | SettingKind::Literal
+            | SettingKind::Text
+            | SettingKind::PropertyName => continue,
         };
         n.insert(s.name.into(), value);
     }

@@ -7,18 +7,17 @@
 //! inline editors produce [`Intent`]s that become document commands after the frame is drawn.
 
 pub mod help;
-pub mod intent;
 pub mod pins;
 pub mod search;
 pub mod thumbnails;
 pub mod view;
 pub mod viewer;
 
+use crate::intent::{In, Intent, Out};
 use crate::session::{Request, Session};
 use eframe::egui::{self, Key, Modifiers, Pos2, Rect, Vec2, emath::TSTransform};
 use egui_snarl::ui::{SnarlStyle, SnarlWidget};
 use egui_snarl::{InPinId, NodeId, OutPinId, Snarl};
-pub use intent::{In, Intent, Out};
 use std::collections::HashMap;
 use view::{NodeView, Remote};
 

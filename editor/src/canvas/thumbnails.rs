@@ -14,7 +14,7 @@
 //! thumbnail drawn from an older material, older values or another precision is stale: the viewer
 //! dims it until it is redrawn.
 
-use crate::panels::preview::Good;
+use crate::compile::Good;
 use eframe::egui;
 use eframe::egui_wgpu::RenderState;
 use matgraph_codegen::{Options, Precision};

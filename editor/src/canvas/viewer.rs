@@ -2,11 +2,11 @@
 //! [`Intent`]s. It never changes the snarl: a connection the document accepts comes back as a
 //! wire when the view is rebuilt after the command; one it refuses never appears.
 
-use super::intent::{In, Intent, Out};
 use super::pins;
 use super::search;
 use super::thumbnails::{self, Thumbnails};
 use super::view::{NodeView, Remote};
+use crate::intent::{In, Intent, Out};
 use eframe::egui::{self, Color32, RichText, Ui, emath::TSTransform};
 use egui_snarl::ui::{AnyPins, PinInfo, SnarlViewer};
 use egui_snarl::{InPin, NodeId, OutPin, Snarl};
@@ -80,12 +80,6 @@ fn literal_values(input: Option<&Input>, default: Option<PortDefault>) -> Option
             _ => None,
         },
     }
-}
-
-fn looks_like_colour(name: &str) -> bool {
-    ["albedo", "color", "colour", "tint", "emission"]
-        .iter()
-        .any(|w| name.contains(w))
 }
 
 fn severity_badge(ui: &mut Ui, problems: &[(Severity, String)]) {
@@ -219,7 +213,7 @@ impl Viewer<'_> {
     }
 
     /// The inline editor of an unconnected input: a literal's components (drag values, a colour
-    /// button for colour-like inputs) and a menu to read a property instead.
+    /// button for the catalog's colour ports) and a menu to read a property instead.
     fn inline_editor(&mut self, ui: &mut Ui, view: &NodeView, index: usize) {
         let input = &view.inputs[index];
         let to = In {
@@ -230,7 +224,10 @@ impl Viewer<'_> {
             let mut changed = false;
             let colour = values.len() >= 3
                 && values.len() <= 4
-                && looks_like_colour(&input.name)
+                && view
+                    .def
+                    .and_then(|d| d.input(&input.name))
+                    .is_some_and(|p| p.colour)
                 && input
                     .ty
                     .is_none_or(|t| t.elem().is_some_and(|e| e.is_float()));
@@ -363,7 +360,7 @@ impl Viewer<'_> {
                                 }
                             });
                     }
-                    SettingKind::Literal | SettingKind::Text => {
+                    SettingKind::Literal | SettingKind::Text | SettingKind::PropertyName => {
                         let text = match &current {
                             Some(Value::String(w)) => w.clone(),
                             Some(v) => v.to_string(),
@@ -392,12 +389,9 @@ impl Viewer<'_> {
                                 }
                             }
                         }
-                        // A text setting that names a property (`property`'s `name`): offer the
+                        // A setting that names a property (`property`'s `name`): offer the
                         // blackboard's names.
-                        if matches!(s.kind, SettingKind::Text)
-                            && s.name == "name"
-                            && !properties.is_empty()
-                        {
+                        if matches!(s.kind, SettingKind::PropertyName) && !properties.is_empty() {
                             ui.menu_button("▾", |ui| {
                                 for p in &properties {
                                     if ui.button(p).clicked() {

@@ -10,7 +10,9 @@
 
 use crate::session::Session;
 use eframe::egui;
+use matgraph_graph::PropertyType;
 use matgraph_graph::edit::{Command, property_template};
+use matgraph_graph::format::{CUBE_DEFAULTS, TEXTURE_DEFAULTS};
 use serde_json::{Value, json};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -40,9 +42,10 @@ pub const TYPES: &[&str] = &[
 /// The type menus' height: tall enough for every entry of [`TYPES`].
 const TYPES_HEIGHT: f32 = 480.0;
 
-/// Built-in texture defaults.
-const TEXTURE_NAMES: &[&str] = &["white", "black", "gray", "bump"];
-const CUBE_NAMES: &[&str] = &["black", "white", "sky"];
+/// The property type a `type` field names (aliases such as `sampler2D` included).
+fn property_type(ty: &str) -> Option<PropertyType> {
+    matgraph_graph::format::property_type_named(ty)
+}
 
 #[derive(Default)]
 pub struct Blackboard {
@@ -223,9 +226,9 @@ impl Blackboard {
                     ui.label("default");
                 });
             }
-            "texture2d" | "sampler2D" | "texturecube" | "samplerCUBE" => {
+            _ if property_type(&ty).is_some_and(|t| t.is_texture()) => {
                 self.texture_row(ui, name, &ty, &default, file, &set, commands);
-                if !ty.to_ascii_lowercase().contains("cube") {
+                if property_type(&ty) == Some(PropertyType::Texture2d) {
                     // Colour textures decode from sRGB; data (normal maps, masks) must not.
                     let implied = default.as_str() != Some("bump");
                     let mut srgb = decl.get("srgb").and_then(Value::as_bool).unwrap_or(implied);
@@ -285,8 +288,12 @@ impl Blackboard {
         set: &dyn Fn(Value) -> Command,
         commands: &mut Vec<Command>,
     ) {
-        let cube = ty.to_ascii_lowercase().contains("cube");
-        let names = if cube { CUBE_NAMES } else { TEXTURE_NAMES };
+        let cube = property_type(ty) == Some(PropertyType::TextureCube);
+        let names = if cube {
+            CUBE_DEFAULTS
+        } else {
+            TEXTURE_DEFAULTS
+        };
         let current = default.as_str().unwrap_or("").to_owned();
         ui.horizontal(|ui| {
             // The text typed so far lives here between frames, not in the document.

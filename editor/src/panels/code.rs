@@ -7,7 +7,7 @@
 //! naga's backends keep those names. A line belongs to the node whose local it declares or
 //! assigns ([`line_nodes`]); node ids may hold underscores, so the longest id that fits wins.
 
-use crate::panels::preview::Good;
+use crate::compile::Good;
 use eframe::egui;
 use matgraph_codegen::targets::{self, Stage, Target};
 

@@ -12,16 +12,16 @@
 //! The "reference" toggle shows the CPU f64 render of the same frame beside the GPU one, and
 //! their difference, rendered on a thread of its own (it takes a while on big images).
 
-use crate::compile::{CompileWorker, Compiled, IDLE_DELAY, Job};
+use crate::compile::{CompileWorker, Compiled, Good, IDLE_DELAY, Job};
 use crate::session::Session;
 use eframe::egui;
 use eframe::egui_wgpu::RenderState;
-use matgraph_codegen::{Precision, Shader};
+use matgraph_codegen::Precision;
 use matgraph_graph::edit::Doc;
 use matgraph_graph::eval::Emulation;
-use matgraph_graph::{Diagnostics, Material, PropertyType};
+use matgraph_graph::{Diagnostics, PropertyType};
+use matgraph_preview::Renderer;
 use matgraph_preview::scene::{Light, MeshKind, Scene, normalize};
-use matgraph_preview::{Renderer, Textures};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::hash::{Hash, Hasher};
@@ -33,14 +33,6 @@ use std::time::Duration;
 pub const REFERENCE_SIZE: u32 = 128;
 /// The difference image multiplies |gpu - reference| by this, so that 1/255 is visible.
 pub const DIFF_GAIN: f64 = 16.0;
-
-/// The last material that compiled, for the code panel and the reference.
-pub struct Good {
-    pub revision: u64,
-    pub material: Material,
-    pub shader: Shader,
-    pub textures: Textures,
-}
 
 /// The renderer on eframe's device and the egui texture showing its target.
 struct Gpu {
@@ -664,10 +656,13 @@ pub fn structure_key(text: &str, precision: Precision) -> u64 {
         Ok(mut v) => {
             if let Some(props) = v.get_mut("properties").and_then(Value::as_object_mut) {
                 for decl in props.values_mut() {
+                    // Texture defaults choose images, which are part of the pipeline's
+                    // bind group: only numeric defaults live in the uniform buffer.
                     let texture = decl
                         .get("type")
                         .and_then(Value::as_str)
-                        .is_some_and(|t| t.starts_with("texture"));
+                        .and_then(matgraph_graph::format::property_type_named)
+                        .is_some_and(|t| t.is_texture());
                     if let (false, Some(d)) = (texture, decl.as_object_mut()) {
                         d.remove("default");
                     }
@@ -678,4 +673,38 @@ pub fn structure_key(text: &str, precision: Precision) -> u64 {
         Err(_) => text.hash(&mut h),
     }
     h.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn material(ty: &str, default: &str) -> String {
+        format!(
+            r#"{{ "matgraph": 1, "properties": {{ "p": {{ "type": "{ty}", "default": {default} }} }},
+                 "nodes": {{ "out": {{ "op": "surface_output" }} }} }}"#
+        )
+    }
+
+    /// A numeric default lives in the uniform buffer (no compile); a texture default picks the
+    /// image the pipeline binds, under every spelling of the texture types.
+    #[test]
+    fn texture_defaults_are_structure_and_numbers_are_not() {
+        let key =
+            |ty: &str, default: &str| structure_key(&material(ty, default), Precision::Declared);
+        assert_eq!(key("float", "0.25"), key("float", "0.75"));
+        assert_eq!(key("color", "[1, 0, 0, 1]"), key("color", "[0, 1, 0, 1]"));
+        for (ty, a, b) in [
+            ("texture2d", "\"white\"", "\"black\""),
+            ("sampler2D", "\"white\"", "\"black\""),
+            ("texturecube", "\"black\"", "\"sky\""),
+            ("samplerCUBE", "\"black\"", "\"sky\""),
+        ] {
+            assert_ne!(
+                key(ty, a),
+                key(ty, b),
+                "`{ty}`: a new default image needs a compile"
+            );
+        }
+    }
 }

@@ -2,7 +2,6 @@
 //! precision, values convert implicitly (narrowing silently, recorded for the layout report;
 //! truncating with a warning) or not at all (an error).
 
-use super::lower::Resolved;
 use crate::Narrowing;
 use crate::catalog::{InputDef, NodeDef, PortType};
 use crate::diag::{Diagnostic, codes};
@@ -10,6 +9,14 @@ use crate::format::{NodeDecl, SourceDecl};
 use crate::ir::Handle;
 use crate::lower::Builder;
 use crate::types::{Conversion, Elem, Type, conversion};
+
+/// An input before conversion to its port (what `lower` found for it).
+pub(super) enum Resolved {
+    Value(Handle),
+    /// Literal components; they take the port's precision.
+    Literal(Vec<f64>),
+    Bool(bool),
+}
 
 /// Where a conversion happens: a node's port, for diagnostics.
 struct At<'a> {

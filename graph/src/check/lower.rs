@@ -2,8 +2,9 @@
 //! `sources` resolved, its generic ports unified, every input converted to its port
 //! ([`convert`](super::convert)), and its definition's `lower` called.
 
+use super::convert::{self, Resolved};
 use super::sources::Source;
-use super::{Context, Node, convert};
+use super::{Context, Node};
 use crate::catalog::{InputDef, NodeCtx, NodeDef, PortDefault, PortType};
 use crate::diag::{Diagnostic, codes};
 use crate::format::{Document, NodeDecl};
@@ -11,14 +12,6 @@ use crate::ir::{Handle, Op};
 use crate::lower::{Builder, Problem};
 use crate::source::parse_swizzle;
 use crate::types::{Elem, Type};
-
-/// An input before conversion to its port.
-pub(super) enum Resolved {
-    Value(Handle),
-    /// Literal components; they take the port's precision.
-    Literal(Vec<f64>),
-    Bool(bool),
-}
 
 /// What lowering one node reads of the others.
 struct View<'a, 'd> {

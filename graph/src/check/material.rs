@@ -132,6 +132,12 @@ impl Material {
         &self.subgraph_outputs
     }
 
+    /// Checks the IR invariants every material holds (see `validate.rs`): arguments before
+    /// their uses, stored types as inferred, declared properties, roots in the arena.
+    pub fn validate(&self) -> Result<(), String> {
+        super::validate::validate_parts(&self.module, &self.properties, &self.roots, &self.outputs)
+    }
+
     /// The document's graph unit tests.
     pub fn tests(&self) -> &[TestDecl] {
         &self.tests
@@ -211,7 +217,7 @@ impl Material {
         for (_, h) in &mut m.subgraph_outputs {
             *h = at(*h);
         }
-        debug_assert_eq!(super::validate(&m), Ok(()));
+        debug_assert_eq!(m.validate(), Ok(()));
         m
     }
 
@@ -283,7 +289,7 @@ impl Material {
             blend: Blend::Opaque,
             alpha_clip: None,
         });
-        super::validate(&m)?;
+        m.validate()?;
         Ok(m)
     }
 

@@ -27,7 +27,6 @@ mod validate;
 
 pub use material::{Material, ProbeVariant};
 pub use subgraph::{Library, Place};
-pub use validate::validate;
 
 use crate::catalog::NodeDef;
 use crate::diag::Diagnostics;
@@ -38,6 +37,11 @@ use crate::{Roots, Settings};
 use petgraph::graph::DiGraph;
 use sources::Source;
 use std::collections::HashMap;
+
+/// Checks the IR invariants of `m` ([`Material::validate`]).
+pub fn validate(m: &Material) -> Result<(), String> {
+    m.validate()
+}
 
 /// Checks a document for any light: the material, when it has no errors, and every diagnostic.
 pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {

@@ -89,7 +89,7 @@ fn value(s: &SettingDef, v: &SettingValue) -> Result<SettingValue, Bad> {
                 ))
             }
         }
-        (SettingKind::Text, SettingValue::Str(_)) => Ok(v.clone()),
+        (SettingKind::Text | SettingKind::PropertyName, SettingValue::Str(_)) => Ok(v.clone()),
         (SettingKind::Type, SettingValue::Type(_)) => Ok(v.clone()),
         (SettingKind::Type, SettingValue::Str(t)) => match Type::parse(t) {
             Some(ty) => Ok(SettingValue::Type(ty)),
@@ -148,7 +148,10 @@ fn wrong_shape(s: &SettingDef, found: &'static str) -> Bad {
                 ),
             );
         }
-        SettingKind::Choice(_) | SettingKind::Text | SettingKind::Type => "a string",
+        SettingKind::Choice(_)
+        | SettingKind::Text
+        | SettingKind::PropertyName
+        | SettingKind::Type => "a string",
     };
     bad(
         codes::WRONG_JSON_TYPE,

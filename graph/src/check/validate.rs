@@ -1,14 +1,20 @@
-//! The IR validator: what every [`Material`] holds, whatever made it. `check` asserts it in
-//! debug builds, the probe variants and the fuzzers check it always.
+//! The IR validator: what every `Material` holds, whatever made it. `check` asserts it in
+//! debug builds, the probe variants and the fuzzers check it always (`Material::validate`,
+//! `check::validate`). It reads the material's parts, so that the material may call it.
 
-use super::Material;
+use crate::Roots;
+use crate::format::PropertyDecl;
 use crate::ir::{self, Handle};
 
 /// Checks that every expression's arguments come before it (the arena is in topological
 /// order), that its stored type is the one [`ir::infer`] gives, that it names a node and a
 /// declared property, and that every root and node output is an expression of the arena.
-pub fn validate(m: &Material) -> Result<(), String> {
-    let module = m.module();
+pub(crate) fn validate_parts(
+    module: &ir::Module,
+    properties: &[PropertyDecl],
+    roots: &Roots,
+    outputs: &[Vec<(&'static str, Handle)>],
+) -> Result<(), String> {
     let n = module.exprs.len();
     let mut args = Vec::with_capacity(3);
     for (i, e) in module.exprs.iter().enumerate() {
@@ -44,7 +50,7 @@ pub fn validate(m: &Material) -> Result<(), String> {
             ));
         }
         if let ir::Op::Property(p) = e.op {
-            let Some(decl) = m.properties().get(p as usize) else {
+            let Some(decl) = properties.get(p as usize) else {
                 return Err(format!(
                     "expression {i} reads property {p}, which is not declared"
                 ));
@@ -58,14 +64,8 @@ pub fn validate(m: &Material) -> Result<(), String> {
         }
     }
     let in_arena = |h: &Handle| h.index() < n;
-    let outputs = m.outputs().iter().flatten().map(|(_, h)| h);
-    match m
-        .roots()
-        .handles()
-        .iter()
-        .chain(outputs)
-        .find(|h| !in_arena(h))
-    {
+    let outputs = outputs.iter().flatten().map(|(_, h)| h);
+    match roots.handles().iter().chain(outputs).find(|h| !in_arena(h)) {
         Some(h) => Err(format!(
             "a root or output is expression {}, beyond the arena",
             h.0

@@ -7,9 +7,9 @@
 //!
 //! [`Session::apply`]: super::Session::apply
 
+use super::change::{Recorder, Slot};
 use super::doc::{InPort, Input, OutPort};
 use super::fragment;
-use super::history::{Recorder, Slot};
 use super::{Doc, EditError, refuse};
 use crate::catalog::{self, NodeDef, SettingKind};
 use crate::format::is_identifier;
@@ -309,36 +309,32 @@ impl Command {
 }
 
 /// A property's fields in canonical order (new fields go to their place; fields already
-/// written keep theirs).
-const PROPERTY_ORDER: &[&str] = &["type", "min", "max", "hdr", "default", "srgb", "display"];
+/// written keep theirs): the format's list.
+const PROPERTY_ORDER: &[&str] = crate::format::PROPERTY_FIELDS;
 
 /// A fresh property declaration of type `ty` with a default value, as the blackboard's "add"
 /// offers it. `None` for an unknown type name.
 pub fn property_template(ty: &str) -> Option<Value> {
-    Some(match ty {
-        "range" => json!({ "type": "range", "min": 0, "max": 1, "default": 0.5 }),
-        "color" => json!({ "type": "color", "default": [1, 1, 1, 1] }),
-        "vector" => json!({ "type": "vector", "default": [0, 0, 0, 0] }),
-        "texture2d" | "sampler2D" => json!({ "type": ty, "default": "white" }),
-        "texturecube" | "samplerCUBE" => json!({ "type": ty, "default": "black" }),
-        other => match Type::parse(other)? {
-            Type::Vector { elem, width } if elem != crate::types::Elem::Bool => {
-                if width == 1 {
-                    json!({ "type": other, "default": 0 })
-                } else {
-                    json!({ "type": other, "default": vec![0; width as usize] })
-                }
-            }
-            Type::Matrix {
-                rows: 4,
-                cols: 4,
-                elem: crate::types::Elem::Float,
-            } => {
-                let id: Vec<i32> = (0..16).map(|i| i32::from(i % 5 == 0)).collect();
-                json!({ "type": other, "default": id })
-            }
-            _ => return None,
-        },
+    use crate::format::{CUBE_DEFAULTS, PropertyType, TEXTURE_DEFAULTS};
+    Some(match crate::format::property_type_named(ty)? {
+        PropertyType::Range { .. } => {
+            json!({ "type": ty, "min": 0, "max": 1, "default": 0.5 })
+        }
+        PropertyType::Color { .. } => json!({ "type": ty, "default": [1, 1, 1, 1] }),
+        PropertyType::Texture2d => json!({ "type": ty, "default": TEXTURE_DEFAULTS[0] }),
+        PropertyType::TextureCube => json!({ "type": ty, "default": CUBE_DEFAULTS[0] }),
+        PropertyType::Value(Type::Vector { width: 1, .. }) => json!({ "type": ty, "default": 0 }),
+        PropertyType::Value(Type::Vector { width, .. }) => {
+            json!({ "type": ty, "default": vec![0; width as usize] })
+        }
+        PropertyType::Value(Type::Matrix { rows, cols, .. }) => {
+            // The identity.
+            let id: Vec<i32> = (0..rows * cols)
+                .map(|i| i32::from(i % (cols + 1) == 0))
+                .collect();
+            json!({ "type": ty, "default": id })
+        }
+        PropertyType::Value(Type::Texture2d | Type::TextureCube) => return None,
     })
 }
 
@@ -394,7 +390,7 @@ fn required_setting_default(doc: &Doc, s: &catalog::SettingDef) -> Value {
         SettingKind::Number { min, max } => Value::from(0f64.clamp(min, max)),
         SettingKind::Type => Value::String("float".to_owned()),
         SettingKind::Literal => Value::from(0),
-        SettingKind::Text if s.name == "name" => {
+        SettingKind::PropertyName => {
             Value::String(doc.properties.keys().next().cloned().unwrap_or_default())
         }
         SettingKind::Text if s.name == "mask" => Value::String("x".to_owned()),
@@ -619,7 +615,7 @@ fn check_setting(def: &NodeDef, s: &catalog::SettingDef, v: &Value) -> Result<()
             )),
         },
         SettingKind::Literal => check_literal(v),
-        SettingKind::Text => match v {
+        SettingKind::Text | SettingKind::PropertyName => match v {
             Value::String(_) => Ok(()),
             _ => refuse(format!("`{name}` of `{}` is a string", def.op)),
         },
@@ -702,23 +698,19 @@ fn rename_property(rec: &mut Recorder, from: &str, to: &str) -> Result<(), EditE
         }
         Some(Some(out))
     });
-    // Nodes that name it in a setting (`property`). The catalog marks such a setting only by
-    // convention, a text setting called `name`, so that is what is read here, through each
-    // node's definition rather than its op name.
+    // Nodes that name it in a setting (`property`): the catalog marks such a setting as a
+    // `PropertyName`, read through each node's definition rather than its op name.
     let named: Vec<(String, Value)> = rec
         .doc
         .nodes()
-        .filter(|n| {
-            n.def().is_some_and(|d| {
-                d.settings
-                    .iter()
-                    .any(|s| s.name == "name" && matches!(s.kind, SettingKind::Text))
-            }) && n.setting("name").and_then(Value::as_str) == Some(from)
-        })
-        .map(|n| {
+        .filter_map(|n| {
+            let setting = n.def()?.settings.iter().find(|s| {
+                matches!(s.kind, SettingKind::PropertyName)
+                    && n.setting(s.name).and_then(Value::as_str) == Some(from)
+            })?;
             let mut json = n.json.clone();
-            json["name"] = Value::String(to.to_owned());
-            (n.id.to_owned(), json)
+            json[setting.name] = Value::String(to.to_owned());
+            Some((n.id.to_owned(), json))
         })
         .collect();
     for (id, n) in named {

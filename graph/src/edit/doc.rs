@@ -256,16 +256,19 @@ fn read_input(v: &Value) -> Input {
 }
 
 impl Doc {
-    /// A new graph holding one `surface_output`, what `matgraph edit` opens with no file.
+    /// A new graph holding the catalog's surface output node (`surface_output`), what
+    /// `matgraph edit` opens with no file.
     pub fn new_material() -> Doc {
         let mut top = IndexMap::new();
         top.insert("matgraph".to_owned(), Value::from(1));
         top.insert("nodes".to_owned(), Value::Null);
         let mut nodes = IndexMap::new();
-        nodes.insert(
-            "out".to_owned(),
-            serde_json::json!({ "op": "surface_output", "editor": { "x": 0, "y": 0 } }),
-        );
+        if let Some(output) = catalog::output_node(catalog::OutputKind::Surface) {
+            nodes.insert(
+                "out".to_owned(),
+                serde_json::json!({ "op": output.op, "editor": { "x": 0, "y": 0 } }),
+            );
+        }
         Doc {
             top,
             properties: IndexMap::new(),
@@ -363,11 +366,6 @@ impl Doc {
     /// What opening noticed that saving will change (a duplicate key keeps only its last value).
     pub fn warnings(&self) -> &[String] {
         &self.warnings
-    }
-
-    /// The canonical text (see `write.rs`): what Save writes and what compiles.
-    pub fn to_text(&self) -> String {
-        super::write::write_doc(self)
     }
 
     /// Parses and checks the document as `matgraph build` would.

@@ -9,7 +9,7 @@
 //! dropped otherwise, so a paste never adds a dangling reference.
 
 use super::Doc;
-use super::history::{Recorder, Slot};
+use super::change::{Recorder, Slot};
 use crate::source::parse_ref;
 use indexmap::IndexMap;
 use serde_json::Value;

@@ -17,7 +17,7 @@
 //!
 //! # Invariants
 //! - Every change to a [`Doc`] goes through [`Session::apply`], [`Session::undo`] or
-//!   [`Session::redo`]; each command is recorded as primitive slot changes ([`history`]) whose
+//!   [`Session::redo`]; each command is recorded as primitive slot changes ([`change`], stacked by [`history`]) whose
 //!   inverse is exact, so undo returns the very same JSON (and the same saved bytes).
 //! - A refused command leaves the document unchanged: commands validate first, then change.
 //! - [`Doc::to_text`] is canonical: one text per document value, `\n` line endings, stable key
@@ -26,6 +26,7 @@
 //! - Node positions live only in each node's `"editor"` field (`{"x": .., "y": ..}`, spec
 //!   section 1), written as whole numbers so that a drag does not leave float noise in diffs.
 
+pub mod change;
 mod command;
 mod connect;
 mod doc;

@@ -16,7 +16,14 @@ const TOP_ORDER: &[&str] = &["$schema", "matgraph", "name"];
 const TOP_AFTER: &[&str] = &["tests", "editor"];
 const INDENT: &str = "  ";
 
-pub(crate) fn write_doc(doc: &Doc) -> String {
+impl Doc {
+    /// The canonical text: what Save writes and what compiles.
+    pub fn to_text(&self) -> String {
+        write_doc(self)
+    }
+}
+
+fn write_doc(doc: &Doc) -> String {
     let mut fields: Vec<String> = Vec::new();
     for key in TOP_ORDER {
         if let Some(v) = doc.top.get(*key) {

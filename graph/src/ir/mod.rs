@@ -92,7 +92,14 @@ impl Input {
             Input::Uv(_) => Type::FLOAT2,
             Input::VertexColor => Type::FLOAT4,
             Input::Time | Input::TangentSign => Type::FLOAT,
-            _ => Type::FLOAT3,
+            Input::Position(_)
+            | Input::Normal(_)
+            | Input::Tangent(_)
+            | Input::ViewDir(_)
+            | Input::LightDir
+            | Input::LightColor
+            | Input::Ambient
+            | Input::CameraPos => Type::FLOAT3,
         }
     }
 
@@ -190,7 +197,14 @@ impl Raw {
                 rows: 3,
                 cols: 3,
             },
-            _ => Type::FLOAT3,
+            Raw::WorldPos
+            | Raw::WorldNormal
+            | Raw::ObjPos
+            | Raw::ObjNormal
+            | Raw::ObjTangent
+            | Raw::LightColor
+            | Raw::Ambient
+            | Raw::CameraPos => Type::FLOAT3,
         }
     }
 

@@ -249,7 +249,7 @@ pub const DEFS: &[&NodeDef] = &[
         outputs: OUT_COMPUTED,
         settings: &[SettingDef {
             name: "name",
-            kind: SettingKind::Text,
+            kind: SettingKind::PropertyName,
             required: true,
             default: None,
         }],

@@ -97,7 +97,8 @@ const LIGHT_COLOR: InputDef = input(
     "light_color",
     concrete(Type::FLOAT3),
     PortDefault::Input(Input::LightColor),
-);
+)
+.as_colour();
 const SHININESS: InputDef = input(
     "shininess",
     concrete(Type::FLOAT),
@@ -186,7 +187,8 @@ pub const DEFS: &[&NodeDef] = &[
                 "albedo",
                 concrete(Type::FLOAT3),
                 PortDefault::Value(&[1.0, 1.0, 1.0]),
-            ),
+            )
+            .as_colour(),
         ],
         outputs: FLOAT3_OUT,
         settings: &[EVALUATE],

@@ -36,13 +36,13 @@ pub(crate) fn pow_chosen(b: &mut Builder, choice: &MethodChoice, x: Handle, n: H
     if method != Some("auto") {
         return pow(b, method, x, n);
     }
-    let exact = pow(b, Some("exact"), x, n);
+    let exact = pow(b, Some(PowMethod::Exact.name()), x, n);
     let mut candidates = Vec::new();
     let mut handles = Vec::new();
-    for m in POW.iter().copied().filter(|m| *m != "auto") {
-        let h = pow(b, Some(m), x, n);
+    for m in PowMethod::ALL {
+        let h = pow(b, Some(m.name()), x, n);
         candidates.push(crate::Candidate {
-            method: m,
+            method: m.name(),
             cost: super::auto::cost(&b.module, h, &[x, n]),
             error: super::auto::error(&b.module, choice.properties, exact, h),
         });
@@ -72,7 +72,42 @@ pub(crate) fn pow_chosen(b: &mut Builder, choice: &MethodChoice, x: Handle, n: H
 /// `method` of `pow`, `blinn_phong` and `surface_output`: x^n as WGSL `pow` (guarded), Schlick's
 /// rational x / (n - n x + x), or the spherical-Gaussian form exp2(n (x - 1) log2(e)).
 /// `auto`: the cheapest of the others whose error stays within `tolerance` ([`super::auto`]).
-pub const POW: &[&str] = &["exact", "schlick", "exp2", "auto"];
+pub const POW: &[&str] = &[
+    PowMethod::Exact.name(),
+    PowMethod::Schlick.name(),
+    PowMethod::Exp2.name(),
+    "auto",
+];
+
+/// The concrete ways to compute x^n (the words of [`POW`] but `auto`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum PowMethod {
+    Exact,
+    Schlick,
+    Exp2,
+}
+
+impl PowMethod {
+    /// In the order of [`POW`], which is the order `auto` prefers among equals.
+    pub const ALL: [PowMethod; 3] = [PowMethod::Exact, PowMethod::Schlick, PowMethod::Exp2];
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            PowMethod::Exact => "exact",
+            PowMethod::Schlick => "schlick",
+            PowMethod::Exp2 => "exp2",
+        }
+    }
+
+    /// The method a setting names; no setting (or a word checked away before lowering) is
+    /// `exact`, the setting's default.
+    fn of(word: Option<&str>) -> PowMethod {
+        PowMethod::ALL
+            .into_iter()
+            .find(|m| Some(m.name()) == word)
+            .unwrap_or(PowMethod::Exact)
+    }
+}
 
 /// `method` of `phong`: the pow methods, and `blinn`: Blinn-Phong's N.H with exponent 4n as a
 /// stand-in for Phong's R.V with exponent n.
@@ -80,7 +115,33 @@ pub const PHONG: &[&str] = &["exact", "schlick", "exp2", "blinn", "auto"];
 
 /// `method` of `normalize`, `normalize` of the lighting nodes: the guarded `normalize` helper,
 /// or `v * inverseSqrt(max(dot(v, v), tiny))` written inline.
-pub const NORMALIZE: &[&str] = &["exact", "rsqrt"];
+pub const NORMALIZE: &[&str] = &[NormalizeMethod::Exact.name(), NormalizeMethod::Rsqrt.name()];
+
+/// The ways to normalise (the words of [`NORMALIZE`]).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum NormalizeMethod {
+    Exact,
+    Rsqrt,
+}
+
+impl NormalizeMethod {
+    pub const ALL: [NormalizeMethod; 2] = [NormalizeMethod::Exact, NormalizeMethod::Rsqrt];
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            NormalizeMethod::Exact => "exact",
+            NormalizeMethod::Rsqrt => "rsqrt",
+        }
+    }
+
+    /// The method a setting names; no setting is `exact`, the setting's default.
+    fn of(word: Option<&str>) -> NormalizeMethod {
+        NormalizeMethod::ALL
+            .into_iter()
+            .find(|m| Some(m.name()) == word)
+            .unwrap_or(NormalizeMethod::Exact)
+    }
+}
 
 /// `method` of `fresnel`: Schlick's approximation (the default) or the dielectric Fresnel
 /// equations, unpolarised, with the index of refraction that gives F0 at normal incidence.
@@ -93,12 +154,12 @@ pub const NORMAL_UNPACK: &[&str] = &["exact", "unnormalized"];
 /// log2(e): x^n ~ e^(n (x - 1)) = 2^(n (x - 1) log2(e)).
 const LOG2_E: f64 = std::f64::consts::LOG2_E;
 
-/// x^n by `method` (one of [`POW`]; anything else is `exact`).
+/// x^n by `method` (a word of [`PowMethod`]; none is `exact`).
 pub(crate) fn pow(b: &mut Builder, method: Option<&str>, x: Handle, n: Handle) -> Handle {
-    match method {
-        Some("schlick") => b.pow_schlick(x, n),
-        Some("exp2") => pow_exp2(b, x, n),
-        _ => b.binary(BinaryOp::Pow, x, n),
+    match PowMethod::of(method) {
+        PowMethod::Exact => b.binary(BinaryOp::Pow, x, n),
+        PowMethod::Schlick => b.pow_schlick(x, n),
+        PowMethod::Exp2 => pow_exp2(b, x, n),
     }
 }
 
@@ -121,13 +182,13 @@ fn pow_exp2(b: &mut Builder, x: Handle, n: Handle) -> Handle {
 /// (rsqrt of at least the smallest normal number) keeps the zero vector zero without a select;
 /// below that floor the result is shorter than 1 instead of 0.
 pub(crate) fn normalize(b: &mut Builder, method: Option<&str>, v: Handle) -> Handle {
-    match method {
-        Some("rsqrt") => {
+    match NormalizeMethod::of(method) {
+        NormalizeMethod::Exact => b.normalize(v),
+        NormalizeMethod::Rsqrt => {
             let d = b.dot(v, v);
             let r = b.unary(UnaryOp::Rsqrt, d);
             b.mul(v, r)
         }
-        _ => b.normalize(v),
     }
 }
 

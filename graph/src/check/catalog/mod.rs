@@ -58,6 +58,18 @@ pub struct InputDef {
     pub name: &'static str,
     pub ty: PortType,
     pub default: PortDefault,
+    /// The port takes a colour (linear RGB): an editor edits its literal with a colour picker.
+    pub colour: bool,
+}
+
+impl InputDef {
+    /// The same port, marked as taking a colour.
+    pub const fn as_colour(self) -> InputDef {
+        InputDef {
+            colour: true,
+            ..self
+        }
+    }
 }
 
 /// How an output port is typed.
@@ -88,8 +100,11 @@ pub enum SettingKind {
     Type,
     /// A literal (number, array, bool).
     Literal,
-    /// A string checked by the node itself (a swizzle mask, a property name).
+    /// A string checked by the node itself (a swizzle mask).
     Text,
+    /// The name of one of the material's properties: the node reads that property (`property`).
+    /// Renaming the property renames it here; an editor offers the blackboard's names.
+    PropertyName,
 }
 
 #[derive(Copy, Clone, Debug)]
@@ -171,7 +186,12 @@ pub(crate) mod dsl {
     use super::*;
 
     pub const fn input(name: &'static str, ty: PortType, default: PortDefault) -> InputDef {
-        InputDef { name, ty, default }
+        InputDef {
+            name,
+            ty,
+            default,
+            colour: false,
+        }
     }
     pub const fn t(name: &'static str) -> InputDef {
         input(name, PortType::Generic, PortDefault::Required)
@@ -247,6 +267,22 @@ pub fn method_settings(def: &NodeDef) -> Vec<(&'static str, &'static [&'static s
             _ => None,
         })
         .collect()
+}
+
+/// The node kind that computes the given output of the material (`surface_output`,
+/// `vertex_output`): what a new material starts with, found by role rather than by name.
+pub fn output_node(kind: OutputKind) -> Option<&'static NodeDef> {
+    all().iter().copied().find(|d| d.output == kind)
+}
+
+/// The node kind that reads a material property, and its setting that names the property.
+pub fn property_reader() -> Option<(&'static NodeDef, &'static SettingDef)> {
+    all().iter().find_map(|d| {
+        d.settings
+            .iter()
+            .find(|s| matches!(s.kind, SettingKind::PropertyName))
+            .map(|s| (*d, s))
+    })
 }
 
 /// The definition of `op`.
@@ -363,6 +399,30 @@ mod tests {
                 assert_eq!(s.default, words.first().copied(), "`{}`", def.op);
             }
         }
+    }
+
+    /// The roles the editor finds by: one node kind per output, one that reads a property.
+    #[test]
+    fn roles_are_found_in_the_catalog() {
+        assert_eq!(
+            output_node(OutputKind::Surface).map(|d| d.op),
+            Some("surface_output")
+        );
+        assert_eq!(
+            output_node(OutputKind::Vertex).map(|d| d.op),
+            Some("vertex_output")
+        );
+        for kind in [OutputKind::Surface, OutputKind::Vertex] {
+            assert_eq!(all().iter().filter(|d| d.output == kind).count(), 1);
+        }
+        let (def, setting) = property_reader().expect("a property reader");
+        assert_eq!((def.op, setting.name), ("property", "name"));
+        let readers = all()
+            .iter()
+            .flat_map(|d| d.settings)
+            .filter(|s| matches!(s.kind, SettingKind::PropertyName))
+            .count();
+        assert_eq!(readers, 1, "one setting names a property");
     }
 
     #[test]

@@ -25,7 +25,8 @@ pub const DEFS: &[&NodeDef] = &[
                 "albedo",
                 concrete(Type::FLOAT3),
                 PortDefault::Value(&[0.5, 0.5, 0.5]),
-            ),
+            )
+            .as_colour(),
             input(
                 "normal",
                 concrete(Type::FLOAT3),
@@ -35,24 +36,22 @@ pub const DEFS: &[&NodeDef] = &[
                 "emission",
                 concrete(Type::FLOAT3),
                 PortDefault::Value(&[0.0, 0.0, 0.0]),
-            ),
+            )
+            .as_colour(),
             input("specular", concrete(HALF), PortDefault::Value(&[0.078125])),
             input("gloss", concrete(FIXED), PortDefault::Value(&[1.0])),
             input(
                 "specular_color",
                 concrete(Type::FLOAT3),
                 PortDefault::Value(&[0.5, 0.5, 0.5]),
-            ),
+            )
+            .as_colour(),
             input("alpha", concrete(FIXED), PortDefault::Value(&[1.0])),
         ],
         outputs: &[],
         settings: &[
-            choice(
-                "lighting",
-                &["unlit", "lambert", "phong", "blinn_phong"],
-                "blinn_phong",
-            ),
-            choice("blend", &["opaque", "alpha", "additive"], "opaque"),
+            choice("lighting", &Lighting::NAMES, Lighting::BlinnPhong.name()),
+            choice("blend", &Blend::NAMES, Blend::Opaque.name()),
             SettingDef {
                 name: "alpha_clip",
                 kind: SettingKind::Number { min: 0.0, max: 1.0 },
@@ -67,17 +66,16 @@ pub const DEFS: &[&NodeDef] = &[
         float_only: false,
         output: OutputKind::Surface,
         lower: |ctx| {
-            let lighting = match ctx.setting_str("lighting") {
-                Some("unlit") => Lighting::Unlit,
-                Some("lambert") => Lighting::Lambert,
-                Some("phong") => Lighting::Phong,
-                _ => Lighting::BlinnPhong,
-            };
-            let blend = match ctx.setting_str("blend") {
-                Some("alpha") => Blend::Alpha,
-                Some("additive") => Blend::Additive,
-                _ => Blend::Opaque,
-            };
+            // The settings were checked against these words, and an absent one reads as its
+            // default, so both parse; the defaults stand in only to need no panic.
+            let lighting = ctx
+                .setting_str("lighting")
+                .and_then(Lighting::parse)
+                .unwrap_or(Lighting::BlinnPhong);
+            let blend = ctx
+                .setting_str("blend")
+                .and_then(Blend::parse)
+                .unwrap_or(Blend::Opaque);
             let method = super::methods::MethodChoice::of(ctx);
             let normalize = ctx.setting_str("normalize").map(str::to_owned);
             let alpha_clip = ctx.setting_number("alpha_clip");
@@ -123,13 +121,19 @@ pub const DEFS: &[&NodeDef] = &[
                 let incoming = b.mul(i_in, diff);
                 let incoming = b.add2(incoming, i_a);
                 let mut c = b.mul(albedo, incoming);
-                if lighting != Lighting::Lambert {
-                    let v = b.input(Input::ViewDir(Space::World));
-                    let x = if lighting == Lighting::Phong {
-                        phong_term(b, n, l, v)
-                    } else {
-                        blinn_term(b, normalize.as_deref(), n, l, v)
-                    };
+                // The specular lobe's base: R.V (Phong) or N.H (Blinn-Phong); none for Lambert.
+                let lobe = match lighting {
+                    Lighting::Unlit | Lighting::Lambert => None,
+                    Lighting::Phong => {
+                        let v = b.input(Input::ViewDir(Space::World));
+                        Some(phong_term(b, n, l, v))
+                    }
+                    Lighting::BlinnPhong => {
+                        let v = b.input(Input::ViewDir(Space::World));
+                        Some(blinn_term(b, normalize.as_deref(), n, l, v))
+                    }
+                };
+                if let Some(x) = lobe {
                     let specular = b.convert(specular, Elem::Float);
                     let k128 = b.lit(Type::FLOAT, &[128.0]);
                     let exponent = b.mul(specular, k128);

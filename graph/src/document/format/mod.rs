@@ -19,7 +19,7 @@ mod walker;
 pub use crate::ident::{closest, is_identifier};
 pub use model::*;
 pub use node::NODE_FIELDS;
-pub use property::{CUBE_DEFAULTS, TEXTURE_DEFAULTS};
+pub use property::{CUBE_DEFAULTS, PROPERTY_FIELDS, TEXTURE_DEFAULTS, property_type_named};
 pub use tests_section::TEST_INPUTS;
 
 use crate::diag::{Diagnostic, Diagnostics, codes};

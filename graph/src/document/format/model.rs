@@ -77,6 +77,13 @@ pub enum PropertyType {
     TextureCube,
 }
 
+impl PropertyType {
+    /// A texture (2D or cube): bound as a texture and sampler, not a uniform member.
+    pub fn is_texture(&self) -> bool {
+        matches!(self, PropertyType::Texture2d | PropertyType::TextureCube)
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct PropertyDecl {
     pub name: String,

@@ -9,7 +9,8 @@ use crate::json::escape_token;
 use crate::types::{Elem, Type};
 use serde_json::{Map, Value};
 
-const PROPERTY_FIELDS: &[&str] = &["type", "default", "min", "max", "hdr", "srgb", "display"];
+/// A property declaration's fields, in the order a canonical document writes them.
+pub const PROPERTY_FIELDS: &[&str] = &["type", "min", "max", "hdr", "default", "srgb", "display"];
 /// The built-in `texture2d` defaults (any other default is a PNG path).
 pub const TEXTURE_DEFAULTS: &[&str] = &["white", "black", "gray", "bump"];
 /// The built-in `texturecube` defaults (any other default is six PNG paths).
@@ -83,29 +84,35 @@ pub(super) fn parse_property(w: &mut Walker, name: &str, decl: &Value) -> Option
 }
 
 fn property_type(w: &mut Walker, pointer: &str, tname: &str) -> Option<PropertyType> {
+    let ty = property_type_named(tname);
+    if ty.is_none() {
+        w.error(
+            codes::BAD_PROPERTY,
+            &format!("{pointer}/type"),
+            format!("unknown property type `{tname}`: expected float, half, fixed, int, range, float2..4, vector, color, float4x4, texture2d or texturecube"),
+        );
+    }
+    ty
+}
+
+/// The property type a `type` field names, aliases included (`sampler2D`, `samplerCUBE`);
+/// `range` and `color` without their `min`/`max`/`hdr` fields (their defaults). `None`: not a
+/// property type.
+pub fn property_type_named(tname: &str) -> Option<PropertyType> {
     Some(match tname {
         "range" => PropertyType::Range { min: 0.0, max: 1.0 },
         "color" => PropertyType::Color { hdr: false },
         "vector" => PropertyType::Value(Type::FLOAT4),
         "texture2d" | "sampler2D" => PropertyType::Texture2d,
         "texturecube" | "samplerCUBE" => PropertyType::TextureCube,
-        other => match Type::parse(other) {
-            Some(t @ Type::Vector { elem, .. }) if elem != Elem::Bool => PropertyType::Value(t),
-            Some(
-                t @ Type::Matrix {
-                    rows: 4,
-                    cols: 4,
-                    elem: Elem::Float,
-                },
-            ) => PropertyType::Value(t),
-            _ => {
-                w.error(
-                    codes::BAD_PROPERTY,
-                    &format!("{pointer}/type"),
-                    format!("unknown property type `{other}`: expected float, half, fixed, int, range, float2..4, vector, color, float4x4, texture2d or texturecube"),
-                );
-                return None;
-            }
+        other => match Type::parse(other)? {
+            t @ Type::Vector { elem, .. } if elem != Elem::Bool => PropertyType::Value(t),
+            t @ Type::Matrix {
+                rows: 4,
+                cols: 4,
+                elem: Elem::Float,
+            } => PropertyType::Value(t),
+            _ => return None,
         },
     })
 }
