@@ -73,26 +73,10 @@ pub fn run(args: &TestArgs) -> ExitCode {
         );
         return ExitCode::SUCCESS;
     }
-    let mut renderer = None;
-    if gpu {
-        crate::quiet_device_select();
-        match matgraph_preview::Renderer::new() {
-            Ok(r) => {
-                eprintln!("matgraph: gpu: {}", r.adapter_description());
-                renderer = Some(r);
-            }
-            Err(e @ matgraph_preview::PreviewError::NoAdapter(_)) if gpu_optional => {
-                eprintln!(
-                    "matgraph: gpu: skipped, only the reference runs: {e} (--gpu makes this an error)"
-                );
-            }
-            Err(e) => {
-                return crate::io_error(&format!(
-                    "the GPU tests need an adapter: {e} (or run only the reference: --reference)"
-                ));
-            }
-        }
-    }
+    let mut renderer = match open_gpu(gpu, gpu_optional) {
+        Ok(r) => r,
+        Err(code) => return code,
+    };
     // Whether half and fixed compute in f16: asked for, and (where the GPU runs) the adapter has
     // shader-f16. The reference follows the same flag, so both evaluate at the same precision.
     let f16 = args.f16 && renderer.as_ref().is_none_or(|r| r.shader_f16());
@@ -141,60 +125,104 @@ pub fn run(args: &TestArgs) -> ExitCode {
         .map(|(_, o)| o.iter().filter(|x| x.passed()).count())
         .sum();
     match args.format {
-        Format::Human => {
-            let mut out = String::new();
-            for i in 0..material.tests().len() {
-                for (side, outcomes) in &runs {
-                    let o = &outcomes[i];
-                    let at = format!("{name}:{}", line_of(&o.pointer));
-                    match &o.failure {
-                        None => out.push_str(&format!("{at}: ok    {side:<9}  {}\n", o.name)),
-                        Some(f) => {
-                            out.push_str(&format!("{at}: FAIL  {side:<9}  {}: {f}\n", o.name));
-                            out.push_str(&format!("    expected {}\n", numbers(&o.expected)));
-                            if let Some(a) = &o.actual {
-                                out.push_str(&format!("    got      {}\n", numbers(a)));
-                            }
-                        }
-                    }
-                }
-            }
-            let sides: Vec<&str> = runs.iter().map(|(s, _)| *s).collect();
-            out.push_str(&format!(
-                "matgraph test: {passed} of {total} passed ({} test{} on the {})",
-                material.tests().len(),
-                if material.tests().len() == 1 { "" } else { "s" },
-                sides.join(" and the ")
-            ));
-            print_stdout(&out);
-        }
-        Format::Json => {
-            let (name, line_of) = (&name, &line_of);
-            let items: Vec<serde_json::Value> = runs
-                .iter()
-                .flat_map(|(side, outcomes)| {
-                    outcomes.iter().map(move |o| {
-                        serde_json::json!({
-                            "file": name,
-                            "name": o.name,
-                            "pointer": o.pointer,
-                            "line": line_of(&o.pointer),
-                            "evaluator": side,
-                            "passed": o.passed(),
-                            "expected": o.expected,
-                            "actual": o.actual,
-                            "tolerance": o.tolerance,
-                            "failure": o.failure,
-                        })
-                    })
-                })
-                .collect();
-            print_stdout(&serde_json::to_string_pretty(&items).unwrap_or_default());
-        }
+        Format::Human => print_stdout(&human_report(&name, &material, &runs, &line_of)),
+        Format::Json => print_stdout(&json_report(&name, &runs, &line_of)),
     }
     if passed == total {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(EXIT_MATERIAL)
     }
+}
+
+/// The GPU renderer when the GPU side runs; with `optional`, a machine without an adapter runs
+/// the reference only (and says so). The exit code of a missing adapter otherwise.
+fn open_gpu(gpu: bool, optional: bool) -> Result<Option<matgraph_preview::Renderer>, ExitCode> {
+    if !gpu {
+        return Ok(None);
+    }
+    crate::quiet_device_select();
+    match matgraph_preview::Renderer::new() {
+        Ok(r) => {
+            eprintln!("matgraph: gpu: {}", r.adapter_description());
+            Ok(Some(r))
+        }
+        Err(e @ matgraph_preview::PreviewError::NoAdapter(_)) if optional => {
+            eprintln!(
+                "matgraph: gpu: skipped, only the reference runs: {e} (--gpu makes this an error)"
+            );
+            Ok(None)
+        }
+        Err(e) => Err(crate::io_error(&format!(
+            "the GPU tests need an adapter: {e} (or run only the reference: --reference)"
+        ))),
+    }
+}
+
+/// One line per test and evaluator (`file:line: ok|FAIL evaluator name`, with the expected
+/// and actual values of a failure), then the count.
+fn human_report(
+    name: &str,
+    material: &matgraph_graph::Material,
+    runs: &[(&str, Vec<Outcome>)],
+    line_of: &dyn Fn(&str) -> usize,
+) -> String {
+    let total: usize = runs.iter().map(|(_, o)| o.len()).sum();
+    let passed: usize = runs
+        .iter()
+        .map(|(_, o)| o.iter().filter(|x| x.passed()).count())
+        .sum();
+    let mut out = String::new();
+    for i in 0..material.tests().len() {
+        for (side, outcomes) in runs {
+            let o = &outcomes[i];
+            let at = format!("{name}:{}", line_of(&o.pointer));
+            match &o.failure {
+                None => out.push_str(&format!("{at}: ok    {side:<9}  {}\n", o.name)),
+                Some(f) => {
+                    out.push_str(&format!("{at}: FAIL  {side:<9}  {}: {f}\n", o.name));
+                    out.push_str(&format!("    expected {}\n", numbers(&o.expected)));
+                    if let Some(a) = &o.actual {
+                        out.push_str(&format!("    got      {}\n", numbers(a)));
+                    }
+                }
+            }
+        }
+    }
+    let sides: Vec<&str> = runs.iter().map(|(s, _)| *s).collect();
+    out.push_str(&format!(
+        "matgraph test: {passed} of {total} passed ({} test{} on the {})",
+        material.tests().len(),
+        if material.tests().len() == 1 { "" } else { "s" },
+        sides.join(" and the ")
+    ));
+    out
+}
+
+/// Every outcome as a JSON object, in one pretty-printed array.
+fn json_report(
+    name: &str,
+    runs: &[(&str, Vec<Outcome>)],
+    line_of: &dyn Fn(&str) -> usize,
+) -> String {
+    let items: Vec<serde_json::Value> = runs
+        .iter()
+        .flat_map(|(side, outcomes)| {
+            outcomes.iter().map(move |o| {
+                serde_json::json!({
+                    "file": name,
+                    "name": o.name,
+                    "pointer": o.pointer,
+                    "line": line_of(&o.pointer),
+                    "evaluator": side,
+                    "passed": o.passed(),
+                    "expected": o.expected,
+                    "actual": o.actual,
+                    "tolerance": o.tolerance,
+                    "failure": o.failure,
+                })
+            })
+        })
+        .collect();
+    serde_json::to_string_pretty(&items).unwrap_or_default()
 }

@@ -818,12 +818,10 @@ impl Builder<'_> {
 
     // ---- expressions ----
 
-    /// The value of IR expression `h`, its arguments already built.
+    /// The value of IR expression `h`, its arguments already built: one arm per op kind.
     fn expr(&mut self, body: &mut Body, g: &Globals, h: Handle) -> Ex {
-        use naga::BinaryOperator as B;
         let e = self.ir.expr(h);
         let t = e.ty;
-        let same = |w: &Self, a: Type, b: Type| w.inner(a) == w.inner(b);
         match &e.op {
             Op::Literal(l) => self.literal(body, t, &l.0),
             Op::Input(r) => self.raw(body, g, *r),
@@ -833,72 +831,23 @@ impl Builder<'_> {
             Op::Interpolated { .. } => {
                 let index = body.fields.terms[&h];
                 let x = self.field(body, index);
-                let wide = t.with_elem(Elem::Float);
-                if same(self, wide, t) {
-                    x
-                } else {
-                    let s = self.scalar(t.elem().unwrap_or(Elem::Float));
-                    body.push(E::As {
-                        expr: x,
-                        kind: s.kind,
-                        convert: Some(s.width),
-                    })
-                }
+                self.convert_to(body, x, t.with_elem(Elem::Float), t)
             }
             Op::Property(p) => {
                 let index = g.members[&(*p as usize)];
                 let material = g.material.expect("a material struct");
                 let v = self.uniform(body, material, index);
                 let stored = layout::stored_type(&self.m.properties()[*p as usize]);
-                if same(self, stored, t) {
-                    v
-                } else {
-                    body.push(E::As {
-                        expr: v,
-                        kind: self.scalar(t.elem().unwrap_or(Elem::Float)).kind,
-                        convert: Some(self.scalar(t.elem().unwrap_or(Elem::Float)).width),
-                    })
-                }
+                self.convert_to(body, v, stored, t)
             }
             Op::Sample {
                 texture,
                 coord,
                 lod,
-            } => {
-                let (tex, samp) = g.textures[&(*texture as usize)];
-                let image = body.push(E::GlobalVariable(tex));
-                let sampler = body.push(E::GlobalVariable(samp));
-                let coordinate = self.arg(body, *coord);
-                let level = match (lod, body.stage) {
-                    (Some(l), _) => naga::SampleLevel::Exact(self.arg(body, *l)),
-                    (None, Stage::Vertex) => {
-                        naga::SampleLevel::Exact(body.push(E::Literal(Literal::F32(0.0))))
-                    }
-                    (None, Stage::Fragment) => naga::SampleLevel::Auto,
-                };
-                body.push(E::ImageSample {
-                    image,
-                    sampler,
-                    gather: None,
-                    coordinate,
-                    array_index: None,
-                    offset: None,
-                    level,
-                    depth_ref: None,
-                    clamp_to_edge: false,
-                })
-            }
+            } => self.sample(body, g, *texture, *coord, *lod),
             Op::Convert(a) => {
                 let x = self.arg(body, *a);
-                if same(self, self.ir.ty(*a), t) {
-                    return x;
-                }
-                let s = self.scalar(t.elem().unwrap_or(Elem::Float));
-                body.push(E::As {
-                    expr: x,
-                    kind: s.kind,
-                    convert: Some(s.width),
-                })
+                self.convert_to(body, x, self.ir.ty(*a), t)
             }
             Op::Splat(a) => {
                 let x = self.arg(body, *a);
@@ -910,151 +859,16 @@ impl Builder<'_> {
                     _ => x,
                 }
             }
-            Op::Swizzle(a, idx) => {
-                let at = self.ir.ty(*a);
-                let x = self.arg(body, *a);
-                match at {
-                    Type::Matrix { cols, .. } => {
-                        let parts: Vec<Ex> = idx
-                            .iter()
-                            .map(|&k| {
-                                let c = body.index(x, (k / cols) as u32);
-                                body.index(c, (k % cols) as u32)
-                            })
-                            .collect();
-                        if parts.len() == 1 {
-                            parts[0]
-                        } else {
-                            let ty = self.ty(t);
-                            body.push(E::Compose {
-                                ty,
-                                components: parts,
-                            })
-                        }
-                    }
-                    _ if at.is_scalar() => {
-                        if idx.len() == 1 {
-                            x
-                        } else {
-                            body.push(E::Splat {
-                                size: size(idx.len() as u8),
-                                value: x,
-                            })
-                        }
-                    }
-                    _ if idx.len() == 1 => body.index(x, idx[0] as u32),
-                    _ => {
-                        use naga::SwizzleComponent as S;
-                        let c = |i: u8| [S::X, S::Y, S::Z, S::W][i as usize];
-                        let mut pattern = [S::X; 4];
-                        for (p, i) in pattern.iter_mut().zip(idx) {
-                            *p = c(*i);
-                        }
-                        body.push(E::Swizzle {
-                            size: size(idx.len() as u8),
-                            vector: x,
-                            pattern,
-                        })
-                    }
-                }
-            }
+            Op::Swizzle(a, idx) => self.swizzle(body, *a, idx, t),
             Op::Compose(parts) => {
                 let components = parts.iter().map(|p| self.arg(body, *p)).collect();
                 let ty = self.ty(t);
                 body.push(E::Compose { ty, components })
             }
-            Op::Unary(u, a) => {
-                let x = self.arg(body, *a);
-                let at = self.ir.ty(*a);
-                let math = |body: &mut Body, f: M| body.math(f, x, None, None);
-                match u {
-                    UnaryOp::Negate => body.push(E::Unary {
-                        op: naga::UnaryOperator::Negate,
-                        expr: x,
-                    }),
-                    UnaryOp::Abs => math(body, M::Abs),
-                    UnaryOp::Floor => math(body, M::Floor),
-                    UnaryOp::Round => math(body, M::Round),
-                    UnaryOp::Fract => math(body, M::Fract),
-                    UnaryOp::Sqrt => math(body, M::Sqrt),
-                    UnaryOp::Rsqrt => math(body, M::InverseSqrt),
-                    UnaryOp::Sin => math(body, M::Sin),
-                    UnaryOp::Cos => math(body, M::Cos),
-                    UnaryOp::Exp2 => math(body, M::Exp2),
-                    UnaryOp::Log2 => math(body, M::Log2),
-                    UnaryOp::Saturate => math(body, M::Saturate),
-                    UnaryOp::Length => math(body, M::Length),
-                    UnaryOp::Transpose => math(body, M::Transpose),
-                    UnaryOp::Dpdx | UnaryOp::Dpdy | UnaryOp::Fwidth => {
-                        let axis = match u {
-                            UnaryOp::Dpdx => naga::DerivativeAxis::X,
-                            UnaryOp::Dpdy => naga::DerivativeAxis::Y,
-                            _ => naga::DerivativeAxis::Width,
-                        };
-                        // WGSL's derivatives take f32 only: a half value goes through f32.
-                        let wide = at.with_elem(Elem::Float);
-                        let narrow = !same(self, at, wide);
-                        let conv = |body: &mut Body, expr: Ex, s: naga::Scalar| {
-                            body.push(E::As {
-                                expr,
-                                kind: s.kind,
-                                convert: Some(s.width),
-                            })
-                        };
-                        let x = if narrow {
-                            conv(body, x, naga::Scalar::F32)
-                        } else {
-                            x
-                        };
-                        let d = body.push(E::Derivative {
-                            axis,
-                            ctrl: naga::DerivativeControl::None,
-                            expr: x,
-                        });
-                        if narrow {
-                            conv(body, d, self.scalar(at.elem().unwrap_or(Elem::Float)))
-                        } else {
-                            d
-                        }
-                    }
-                }
-            }
-            Op::Binary(op, a, b2) => {
-                let (x, y) = (self.arg(body, *a), self.arg(body, *b2));
-                let xt = self.ir.ty(*a);
-                let math2 = |body: &mut Body, f: M| body.math(f, x, Some(y), None);
-                match op {
-                    BinaryOp::Add => body.binary(B::Add, x, y),
-                    BinaryOp::Subtract => body.binary(B::Subtract, x, y),
-                    BinaryOp::Multiply => body.binary(B::Multiply, x, y),
-                    BinaryOp::Divide => body.binary(B::Divide, x, y),
-                    BinaryOp::Min => math2(body, M::Min),
-                    BinaryOp::Max => math2(body, M::Max),
-                    BinaryOp::Pow => math2(body, M::Pow),
-                    BinaryOp::Step => math2(body, M::Step),
-                    BinaryOp::Dot if xt.is_scalar() => body.binary(B::Multiply, x, y),
-                    BinaryOp::Dot => math2(body, M::Dot),
-                    BinaryOp::Cross => math2(body, M::Cross),
-                    BinaryOp::Distance => math2(body, M::Distance),
-                    BinaryOp::Reflect if xt.is_scalar() => {
-                        // x - 2 * y * x * y
-                        let two = self.splat(body, xt, 2.0);
-                        let k = body.binary(B::Multiply, two, y);
-                        let k = body.binary(B::Multiply, k, x);
-                        let k = body.binary(B::Multiply, k, y);
-                        body.binary(B::Subtract, x, k)
-                    }
-                    BinaryOp::Reflect => math2(body, M::Reflect),
-                    // Cg matrices are stored row-major, so WGSL sees their transposes.
-                    BinaryOp::Mul => body.binary(B::Multiply, y, x),
-                    BinaryOp::Less => body.binary(B::Less, x, y),
-                    BinaryOp::LessEqual => body.binary(B::LessEqual, x, y),
-                    BinaryOp::Greater => body.binary(B::Greater, x, y),
-                    BinaryOp::Equal => body.binary(B::Equal, x, y),
-                }
-            }
-            Op::Ternary(op, a, b2, c) => {
-                let (x, y, z) = (self.arg(body, *a), self.arg(body, *b2), self.arg(body, *c));
+            Op::Unary(u, a) => self.unary(body, *u, *a),
+            Op::Binary(op, a, b) => self.binary(body, *op, *a, *b),
+            Op::Ternary(op, a, b, c) => {
+                let (x, y, z) = (self.arg(body, *a), self.arg(body, *b), self.arg(body, *c));
                 match op {
                     TernaryOp::Clamp => body.math(M::Clamp, x, Some(y), Some(z)),
                     TernaryOp::Lerp => body.math(M::Mix, x, Some(y), Some(z)),
@@ -1065,6 +879,197 @@ impl Builder<'_> {
                     }),
                 }
             }
+        }
+    }
+
+    /// `x`, of type `from`, as type `to`: itself where the two are one naga type, else a
+    /// conversion to `to`'s scalar.
+    fn convert_to(&mut self, body: &mut Body, x: Ex, from: Type, to: Type) -> Ex {
+        if self.inner(from) == self.inner(to) {
+            return x;
+        }
+        let s = self.scalar(to.elem().unwrap_or(Elem::Float));
+        body.push(E::As {
+            expr: x,
+            kind: s.kind,
+            convert: Some(s.width),
+        })
+    }
+
+    /// A texture sample: at `lod` when given; at level 0 in the vertex stage (no derivatives
+    /// there), with implicit derivatives in the fragment stage.
+    fn sample(
+        &mut self,
+        body: &mut Body,
+        g: &Globals,
+        texture: u32,
+        coord: Handle,
+        lod: Option<Handle>,
+    ) -> Ex {
+        let (tex, samp) = g.textures[&(texture as usize)];
+        let image = body.push(E::GlobalVariable(tex));
+        let sampler = body.push(E::GlobalVariable(samp));
+        let coordinate = self.arg(body, coord);
+        let level = match (lod, body.stage) {
+            (Some(l), _) => naga::SampleLevel::Exact(self.arg(body, l)),
+            (None, Stage::Vertex) => {
+                naga::SampleLevel::Exact(body.push(E::Literal(Literal::F32(0.0))))
+            }
+            (None, Stage::Fragment) => naga::SampleLevel::Auto,
+        };
+        body.push(E::ImageSample {
+            image,
+            sampler,
+            gather: None,
+            coordinate,
+            array_index: None,
+            offset: None,
+            level,
+            depth_ref: None,
+            clamp_to_edge: false,
+        })
+    }
+
+    /// A swizzle of `a` by component indices `idx` (row-major `r * cols + c` for a matrix).
+    fn swizzle(&mut self, body: &mut Body, a: Handle, idx: &[u8], t: Type) -> Ex {
+        let at = self.ir.ty(a);
+        let x = self.arg(body, a);
+        match at {
+            Type::Matrix { cols, .. } => {
+                let parts: Vec<Ex> = idx
+                    .iter()
+                    .map(|&k| {
+                        let c = body.index(x, (k / cols) as u32);
+                        body.index(c, (k % cols) as u32)
+                    })
+                    .collect();
+                if parts.len() == 1 {
+                    parts[0]
+                } else {
+                    let ty = self.ty(t);
+                    body.push(E::Compose {
+                        ty,
+                        components: parts,
+                    })
+                }
+            }
+            _ if at.is_scalar() => {
+                if idx.len() == 1 {
+                    x
+                } else {
+                    body.push(E::Splat {
+                        size: size(idx.len() as u8),
+                        value: x,
+                    })
+                }
+            }
+            _ if idx.len() == 1 => body.index(x, idx[0] as u32),
+            _ => {
+                use naga::SwizzleComponent as S;
+                let c = |i: u8| [S::X, S::Y, S::Z, S::W][i as usize];
+                let mut pattern = [S::X; 4];
+                for (p, i) in pattern.iter_mut().zip(idx) {
+                    *p = c(*i);
+                }
+                body.push(E::Swizzle {
+                    size: size(idx.len() as u8),
+                    vector: x,
+                    pattern,
+                })
+            }
+        }
+    }
+
+    fn unary(&mut self, body: &mut Body, u: UnaryOp, a: Handle) -> Ex {
+        let x = self.arg(body, a);
+        let math = |body: &mut Body, f: M| body.math(f, x, None, None);
+        match u {
+            UnaryOp::Negate => body.push(E::Unary {
+                op: naga::UnaryOperator::Negate,
+                expr: x,
+            }),
+            UnaryOp::Abs => math(body, M::Abs),
+            UnaryOp::Floor => math(body, M::Floor),
+            UnaryOp::Round => math(body, M::Round),
+            UnaryOp::Fract => math(body, M::Fract),
+            UnaryOp::Sqrt => math(body, M::Sqrt),
+            UnaryOp::Rsqrt => math(body, M::InverseSqrt),
+            UnaryOp::Sin => math(body, M::Sin),
+            UnaryOp::Cos => math(body, M::Cos),
+            UnaryOp::Exp2 => math(body, M::Exp2),
+            UnaryOp::Log2 => math(body, M::Log2),
+            UnaryOp::Saturate => math(body, M::Saturate),
+            UnaryOp::Length => math(body, M::Length),
+            UnaryOp::Transpose => math(body, M::Transpose),
+            UnaryOp::Dpdx => self.derivative(body, naga::DerivativeAxis::X, x, a),
+            UnaryOp::Dpdy => self.derivative(body, naga::DerivativeAxis::Y, x, a),
+            UnaryOp::Fwidth => self.derivative(body, naga::DerivativeAxis::Width, x, a),
+        }
+    }
+
+    /// A screen-space derivative of `x` (the value of `a`). WGSL's derivatives take f32 only:
+    /// a half value goes through f32.
+    fn derivative(&mut self, body: &mut Body, axis: naga::DerivativeAxis, x: Ex, a: Handle) -> Ex {
+        let at = self.ir.ty(a);
+        let wide = at.with_elem(Elem::Float);
+        let narrow = self.inner(at) != self.inner(wide);
+        let conv = |body: &mut Body, expr: Ex, s: naga::Scalar| {
+            body.push(E::As {
+                expr,
+                kind: s.kind,
+                convert: Some(s.width),
+            })
+        };
+        let x = if narrow {
+            conv(body, x, naga::Scalar::F32)
+        } else {
+            x
+        };
+        let d = body.push(E::Derivative {
+            axis,
+            ctrl: naga::DerivativeControl::None,
+            expr: x,
+        });
+        if narrow {
+            conv(body, d, self.scalar(at.elem().unwrap_or(Elem::Float)))
+        } else {
+            d
+        }
+    }
+
+    fn binary(&mut self, body: &mut Body, op: BinaryOp, a: Handle, b: Handle) -> Ex {
+        use naga::BinaryOperator as B;
+        let (x, y) = (self.arg(body, a), self.arg(body, b));
+        let xt = self.ir.ty(a);
+        let math2 = |body: &mut Body, f: M| body.math(f, x, Some(y), None);
+        match op {
+            BinaryOp::Add => body.binary(B::Add, x, y),
+            BinaryOp::Subtract => body.binary(B::Subtract, x, y),
+            BinaryOp::Multiply => body.binary(B::Multiply, x, y),
+            BinaryOp::Divide => body.binary(B::Divide, x, y),
+            BinaryOp::Min => math2(body, M::Min),
+            BinaryOp::Max => math2(body, M::Max),
+            BinaryOp::Pow => math2(body, M::Pow),
+            BinaryOp::Step => math2(body, M::Step),
+            BinaryOp::Dot if xt.is_scalar() => body.binary(B::Multiply, x, y),
+            BinaryOp::Dot => math2(body, M::Dot),
+            BinaryOp::Cross => math2(body, M::Cross),
+            BinaryOp::Distance => math2(body, M::Distance),
+            BinaryOp::Reflect if xt.is_scalar() => {
+                // x - 2 * y * x * y
+                let two = self.splat(body, xt, 2.0);
+                let k = body.binary(B::Multiply, two, y);
+                let k = body.binary(B::Multiply, k, x);
+                let k = body.binary(B::Multiply, k, y);
+                body.binary(B::Subtract, x, k)
+            }
+            BinaryOp::Reflect => math2(body, M::Reflect),
+            // Cg matrices are stored row-major, so WGSL sees their transposes.
+            BinaryOp::Mul => body.binary(B::Multiply, y, x),
+            BinaryOp::Less => body.binary(B::Less, x, y),
+            BinaryOp::LessEqual => body.binary(B::LessEqual, x, y),
+            BinaryOp::Greater => body.binary(B::Greater, x, y),
+            BinaryOp::Equal => body.binary(B::Equal, x, y),
         }
     }
 

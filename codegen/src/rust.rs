@@ -123,7 +123,15 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
     out.push_str("/// The material bind group.\n#[allow(dead_code)]\npub const GROUP: u32 = 1;\n");
     out.push_str("/// The uniform buffer's binding in [`GROUP`].\n#[allow(dead_code)]\npub const UNIFORM_BINDING: u32 = 0;\n\n");
 
-    // The struct.
+    uniform_struct(&mut out, material, layout);
+    texture_bindings(&mut out, material, shader);
+    pipeline_state(&mut out, shader);
+    out
+}
+
+/// `MaterialUniforms`, with padding fields where WGSL's rules leave gaps, its `Default` (the
+/// properties' defaults) and compile-time checks of its size and offsets.
+fn uniform_struct(out: &mut String, material: &Material, layout: &crate::layout::Layout) {
     let _ = writeln!(
         out,
         "/// The material uniform struct (WGSL `MaterialUniforms`, group 1, binding 0), laid out by\n/// WGSL's uniform rules. Upload `bytemuck::bytes_of(&uniforms)`.\n#[repr(C)]\n#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]\n#[allow(non_snake_case, dead_code)]\npub struct MaterialUniforms {{"
@@ -145,7 +153,7 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
             }
         };
     for mem in &layout.members {
-        pad(&mut out, &mut fields, offset, mem.offset);
+        pad(out, &mut fields, offset, mem.offset);
         let p = &material.properties()[mem.property];
         let ty = field_type(mem.ty).unwrap_or("[u8; 0]");
         let mut doc = format!(
@@ -170,7 +178,7 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
     }
     // An empty layout still packs to 16 zero bytes (`Layout::pack`), though nothing binds it.
     let size = layout.size.max(16);
-    pad(&mut out, &mut fields, offset, size);
+    pad(out, &mut fields, offset, size);
     out.push_str("}\n\n");
 
     // Default.
@@ -194,8 +202,11 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
         );
     }
     out.push('\n');
+}
 
-    // Textures.
+/// The texture bindings: `TextureBinding`, the `TEXTURES` table and a constant per binding.
+fn texture_bindings(out: &mut String, material: &Material, shader: &Shader) {
+    let layout = &shader.layout;
     out.push_str(
         "/// A texture property's bindings in [`GROUP`].\n#[derive(Clone, Copy, Debug, PartialEq, Eq)]\n#[allow(dead_code)]\npub struct TextureBinding {\n    /// The property's name in the material.\n    pub property: &'static str,\n    /// The WGSL texture variable and its binding.\n    pub texture: &'static str,\n    pub texture_binding: u32,\n    /// The WGSL sampler variable and its binding.\n    pub sampler: &'static str,\n    pub sampler_binding: u32,\n    /// A `texture_cube<f32>` (else `texture_2d<f32>`).\n    pub cube: bool,\n    /// The texels are sRGB-encoded colour (upload as an `*UnormSrgb` format).\n    pub srgb: bool,\n    /// The property's default texture: white, black, gray, bump (sky for cubes), or the PNG file(s) it names, relative to the material file (a cube's six joined by commas).\n    pub default: &'static str,\n    /// Also sampled in the vertex stage (bind with VERTEX | FRAGMENT visibility).\n    pub vertex: bool,\n}\n\n",
     );
@@ -232,8 +243,10 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
         );
     }
     out.push('\n');
+}
 
-    // Vertex attributes and pipeline state.
+/// The vertex attribute locations, the blend mode and the entry points.
+fn pipeline_state(out: &mut String, shader: &Shader) {
     let locations: Vec<String> = shader
         .interface
         .attributes
@@ -254,7 +267,6 @@ pub fn uniforms(material: &Material, shader: &Shader, source: &str) -> String {
         out,
         "/// The vertex and fragment entry points.\n#[allow(dead_code)]\npub const VERTEX_ENTRY: &str = \"vs_main\";\n#[allow(dead_code)]\npub const FRAGMENT_ENTRY: &str = \"fs_main\";"
     );
-    out
 }
 
 #[cfg(test)]

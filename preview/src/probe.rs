@@ -306,6 +306,7 @@ impl Renderer {
             .collect()
     }
 
+    /// Draws `tri` with the material into the one-pixel float target and reads that pixel.
     fn draw_probe(
         &self,
         state: &MaterialState,
@@ -314,56 +315,14 @@ impl Renderer {
     ) -> Result<[f64; 4], PreviewError> {
         use wgpu::util::DeviceExt;
         let device = &self.device;
-        let uniform = |label, contents: &[u8]| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents,
-                usage: wgpu::BufferUsages::UNIFORM,
-            })
-        };
-        let scene_buf = uniform("probe scene", &scene.scene_uniform(1.0));
-        let object_buf = uniform("probe object", &scene.object_uniform());
-        let scene_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("probe scene"),
-            layout: &self.scene_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: scene_buf.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: object_buf.as_entire_binding(),
-                },
-            ],
-        });
+        let scene_group = self.probe_scene_group(scene);
         let bytes: Vec<u8> = tri.iter().flat_map(|v| v.to_bytes()).collect();
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("probe triangle"),
             contents: &bytes,
             usage: wgpu::BufferUsages::VERTEX,
         });
-        let target = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("probe pixel"),
-            size: wgpu::Extent3d {
-                width: 1,
-                height: 1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let view = target.create_view(&Default::default());
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("probe read-back"),
-            size: wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let pixel = ProbePixel::new(device);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("probe"),
@@ -373,7 +332,7 @@ impl Renderer {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("probe"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
+                    view: &pixel.view,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -397,15 +356,92 @@ impl Renderer {
             pass.set_vertex_buffer(0, vertices.slice(..));
             pass.draw(0..3, 0..1);
         }
+        pixel.copy_out(&mut encoder);
+        self.queue.submit([encoder.finish()]);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(PreviewError::Gpu(format!("wgpu rejected the probe: {e}")));
+        }
+        pixel.read(device)
+    }
+
+    /// The scene and object uniforms of `scene` (aspect 1) in a group of their own, so that a
+    /// probe leaves the renderer's scene as it is.
+    fn probe_scene_group(&self, scene: &Scene) -> wgpu::BindGroup {
+        use wgpu::util::DeviceExt;
+        let device = &self.device;
+        let uniform = |label, contents: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
+        };
+        let scene_buf = uniform("probe scene", &scene.scene_uniform(1.0));
+        let object_buf = uniform("probe object", &scene.object_uniform());
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("probe scene"),
+            layout: &self.scene_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: scene_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: object_buf.as_entire_binding(),
+                },
+            ],
+        })
+    }
+}
+
+/// The probe's one-pixel `Rgba32Float` target and the buffer it is read back through.
+struct ProbePixel {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+}
+
+impl ProbePixel {
+    fn new(device: &wgpu::Device) -> ProbePixel {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("probe pixel"),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe read-back"),
+            size: wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        ProbePixel {
+            texture,
+            view,
+            readback,
+        }
+    }
+
+    fn copy_out(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
-                texture: &target,
+                texture: &self.texture,
                 mip_level: 0,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
+                buffer: &self.readback,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT),
@@ -418,11 +454,11 @@ impl Renderer {
                 depth_or_array_layers: 1,
             },
         );
-        self.queue.submit([encoder.finish()]);
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(PreviewError::Gpu(format!("wgpu rejected the probe: {e}")));
-        }
-        let slice = readback.slice(..);
+    }
+
+    /// Waits for the copy; the pixel's four channels.
+    fn read(&self, device: &wgpu::Device) -> Result<[f64; 4], PreviewError> {
+        let slice = self.readback.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
@@ -456,7 +492,7 @@ impl Renderer {
                 ]) as f64
             })
         };
-        readback.unmap();
+        self.readback.unmap();
         Ok(px)
     }
 }

@@ -416,34 +416,102 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     })
 }
 
+impl Plan {
+    /// `--size` (tests), `--quick`, or the full run.
+    fn of(args: &BenchArgs) -> Plan {
+        match (args.quick, args.size) {
+            (_, Some(s)) => Plan {
+                timing_size: s,
+                frames: 5,
+                warmup: 1,
+                error_size: 48,
+                rounds: 1,
+            },
+            (true, None) => Plan {
+                timing_size: 256,
+                frames: 15,
+                warmup: 2,
+                error_size: 64,
+                rounds: 3,
+            },
+            (false, None) => Plan {
+                timing_size: 1024,
+                frames: 60,
+                warmup: 5,
+                error_size: 256,
+                rounds: 8,
+            },
+        }
+    }
+}
+
+/// A scene the bench draws: its name, mesh and scene.
+type BenchScene = (&'static str, MeshKind, Scene);
+
+/// Per model and scene: the exact reference's display pixels and the mask of pixels compared.
+type References = Vec<Vec<(Vec<[f64; 3]>, Vec<bool>)>>;
+
+/// One material measured: a model, one variant of its methods (`None`: its hand-written
+/// baseline), a precision mode and whether half values are f16.
+struct Case<'m> {
+    model: &'m Model,
+    variant: Option<Variant>,
+    precision: Precision,
+    f16: bool,
+}
+
 /// Runs the bench. Returns the rows and the notes printed after the table.
 pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
-    let plan = match (args.quick, args.size) {
-        (_, Some(s)) => Plan {
-            timing_size: s,
-            frames: 5,
-            warmup: 1,
-            error_size: 48,
-            rounds: 1,
-        },
-        (true, None) => Plan {
-            timing_size: 256,
-            frames: 15,
-            warmup: 2,
-            error_size: 64,
-            rounds: 3,
-        },
-        (false, None) => Plan {
-            timing_size: 1024,
-            frames: 60,
-            warmup: 5,
-            error_size: 256,
-            rounds: 8,
-        },
-    };
+    let plan = Plan::of(args);
     std::fs::create_dir_all(args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
-    let mut renderer = match Renderer::new() {
+    let mut renderer = open_renderer();
+    let adapter = renderer
+        .as_ref()
+        .map(|r| r.adapter_description())
+        .unwrap_or_else(|| "none".into());
+    let f16 = renderer.as_ref().is_none_or(|r| r.shader_f16());
+    let scenes = scenes();
+    let spirv_opt = spirv_opt::available();
+    if !spirv_opt {
+        eprintln!(
+            "note: spirv-opt not found (apt-get install spirv-tools): the counts after spirv-opt -O are left empty"
+        );
+    }
+    // Plan every case first, so that the progress bar knows its length.
+    let cases = cases(f16)?;
+    let progress = progress_bar((cases.len() * scenes.len()) as u64);
+    let references = references(&scenes, &plan, &progress)?;
+    let mut m = Measure {
+        plan,
+        // Every module is built for the light its scenes have (all of them directional), as
+        // an engine that knows its sun builds it (`--light directional`).
+        light: scenes_light(&scenes),
+        scenes: &scenes,
+        references: &references,
+        adapter: &adapter,
+        spirv_opt,
+        progress: &progress,
+        rows: Vec::new(),
+        notes: Vec::new(),
+        seen_code: Vec::new(),
+        pairs: Vec::new(),
+    };
+    for case in &cases {
+        m.case(renderer.as_mut(), case)?;
+    }
+    progress.finish_and_clear();
+    let ratios = match renderer.as_mut() {
+        Some(r) => interleaved_ratios(r, &m.pairs, &scenes, &plan)?,
+        None => Vec::new(),
+    };
+    write_report(args, &m.rows, &m.notes, &ratios, &adapter)?;
+    Ok(m.rows)
+}
+
+/// The preview renderer, or none (then the bench measures without frame times).
+fn open_renderer() -> Option<Renderer> {
+    match Renderer::new() {
         Ok(r) => Some(r),
         Err(e) => {
             eprintln!(
@@ -452,30 +520,12 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
             );
             None
         }
-    };
-    let adapter = renderer
-        .as_ref()
-        .map(|r| r.adapter_description())
-        .unwrap_or_else(|| "none".into());
-    let f16 = renderer.as_ref().is_none_or(|r| r.shader_f16());
-    let scenes = scenes();
-    // Every module is built for the light its scenes have (all of them directional), as an
-    // engine that knows its sun builds it (`--light directional`).
-    let light = scenes_light(&scenes);
-    let spirv_opt = spirv_opt::available();
-    if !spirv_opt {
-        eprintln!(
-            "note: spirv-opt not found (apt-get install spirv-tools): the counts after spirv-opt -O are left empty"
-        );
     }
+}
 
-    // Plan every case first, so that the progress bar knows its length.
-    struct Case<'m> {
-        model: &'m Model,
-        variant: Option<Variant>,
-        precision: Precision,
-        f16: bool,
-    }
+/// Every model in every method variant and precision mode, and each model's hand-written
+/// baseline.
+fn cases(f16: bool) -> Result<Vec<Case<'static>>, String> {
     let mut cases = Vec::new();
     for model in MODELS {
         for v in variants(model.text)? {
@@ -501,9 +551,15 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
             });
         }
     }
-    let progress = progress_bar((cases.len() * scenes.len()) as u64);
+    Ok(cases)
+}
 
-    // The reference with exact methods, once per model and scene.
+/// The reference with exact methods, once per model and scene.
+fn references(
+    scenes: &[BenchScene],
+    plan: &Plan,
+    progress: &indicatif::ProgressBar,
+) -> Result<References, String> {
     let mut references = Vec::new();
     for model in MODELS {
         // Exact methods and per-pixel evaluation, whatever the example itself asks for.
@@ -516,7 +572,7 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         let tex = textures(&material)?;
         let per_property = tex.for_reference(&material);
         let mut per_scene = Vec::new();
-        for (_, mesh, scene) in &scenes {
+        for (_, mesh, scene) in scenes {
             progress.set_message(format!("reference {}", model.material));
             let image = reference_image(
                 &material,
@@ -529,13 +585,34 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         }
         references.push(per_scene);
     }
+    Ok(references)
+}
 
-    let mut rows = Vec::new();
-    let mut notes = Vec::new();
-    let mut seen_code = Vec::new();
-    // (model index, generated, hand-written) for the interleaved frame-time ratio.
-    let mut pairs: Vec<(usize, Compiled, Option<Compiled>)> = Vec::new();
-    for case in &cases {
+/// What one frame measurement found: the median frame time and its clock, the error against
+/// the reference, and what drew the image compared (`gpu` or `reference`).
+type Measured = (Option<f64>, String, Error, &'static str);
+
+/// The run under way: what every case reads, and what the cases found so far.
+struct Measure<'a> {
+    plan: Plan,
+    light: LightKind,
+    scenes: &'a [BenchScene],
+    references: &'a References,
+    adapter: &'a str,
+    spirv_opt: bool,
+    progress: &'a indicatif::ProgressBar,
+    rows: Vec<Row>,
+    notes: Vec<String>,
+    /// (model, precision, f16, WGSL) of every case measured, to leave out repeats.
+    seen_code: Vec<(usize, Precision, bool, String)>,
+    /// (model index, generated, hand-written) for the interleaved frame-time ratio.
+    pairs: Vec<(usize, Compiled, Option<Compiled>)>,
+}
+
+impl Measure<'_> {
+    /// Compiles one case, counts its instructions and measures it in every scene (one row
+    /// each); a case that does not compile, or compiles to a row's code again, is a note.
+    fn case(&mut self, mut renderer: Option<&mut Renderer>, case: &Case) -> Result<(), String> {
         let model_index = MODELS
             .iter()
             .position(|m| std::ptr::eq(m, case.model))
@@ -543,12 +620,17 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         let options = Options {
             shader_f16: case.f16,
             precision: case.precision,
-            light,
+            light: self.light,
         };
         let (text, method, evaluate) = match &case.variant {
             Some(v) => (v.text.as_str(), v.method.clone(), v.evaluate.clone()),
             None => (case.model.text, HAND_WRITTEN.to_owned(), "fragment".into()),
         };
+        let mode = format!(
+            "{}{}",
+            precision_name(case.precision),
+            if case.f16 { "+f16" } else { "" }
+        );
         let compiled = compile(text, &options).and_then(|(material, shader)| {
             match (case.variant.is_none(), case.model.baseline) {
                 (true, Some(wgsl)) => Ok((material.clone(), baseline_shader(&shader, wgsl)?)),
@@ -558,61 +640,35 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         let (material, shader) = match compiled {
             Ok(x) => x,
             Err(e) => {
-                notes.push(format!(
+                self.notes.push(format!(
                     "{} method {method}, evaluate {evaluate}: skipped ({e})",
                     case.model.material
                 ));
-                progress.inc(scenes.len() as u64);
-                continue;
+                self.progress.inc(self.scenes.len() as u64);
+                return Ok(());
             }
         };
         // A method no node of this material uses compiles to the same code as another: one
         // row is enough (Lambert has no pow, whatever `method` says).
         let code = (model_index, case.precision, case.f16, shader.wgsl.clone());
-        if seen_code.contains(&code) {
-            notes.push(format!(
-                "{} method {method}, evaluate {evaluate}, {}{}: the same code as a row above, left out",
+        if self.seen_code.contains(&code) {
+            self.notes.push(format!(
+                "{} method {method}, evaluate {evaluate}, {mode}: the same code as a row above, left out",
                 case.model.material,
-                precision_name(case.precision),
-                if case.f16 { "+f16" } else { "" }
             ));
-            progress.inc(scenes.len() as u64);
-            continue;
+            self.progress.inc(self.scenes.len() as u64);
+            return Ok(());
         }
-        seen_code.push(code);
+        self.seen_code.push(code);
         let (vs, fs) = spirv::stage_counts(&shader)?;
-        // spirv-opt's validator refuses some of naga's f16 modules (a 16-bit storage
-        // capability without its extension): such a row has no count, and a note says why.
-        let opt = spirv_opt
-            .then(|| spirv_opt::fragment_counts(&shader.module, &shader.info))
-            .and_then(|r| {
-                r.map_err(|e| {
-                    notes.push(format!(
-                        "{} method {method}, {}{}: no count after spirv-opt ({e})",
-                        case.model.material,
-                        precision_name(case.precision),
-                        if case.f16 { "+f16" } else { "" }
-                    ))
-                })
-                .ok()
-            });
+        let opt = self.optimised_counts(&shader, case, &method, &mode);
         let tex = textures(&material)?;
         if case.model.baseline.is_some() {
             let exact_float = case.precision == Precision::AllFloat
                 && !case.f16
                 && method == "exact"
                 && evaluate == "fragment";
-            if exact_float {
-                pairs.push((
-                    model_index,
-                    (material.clone(), shader_clone(&shader)?),
-                    None,
-                ));
-            } else if case.variant.is_none()
-                && let Some(p) = pairs.iter_mut().find(|p| p.0 == model_index)
-            {
-                p.2 = Some((material.clone(), shader_clone(&shader)?));
-            }
+            self.remember_pair(model_index, case, exact_float, &material, &shader)?;
         }
         let mut gpu_ready = false;
         if let Some(r) = renderer.as_mut() {
@@ -620,56 +676,15 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                 .map_err(|e| format!("{}: {e}", case.model.material))?;
             gpu_ready = true;
         }
-        for (k, (scene_name, mesh, scene)) in scenes.iter().enumerate() {
-            progress.set_message(format!(
-                "{} {method} {}{} {scene_name}",
-                case.model.material,
-                precision_name(case.precision),
-                if case.f16 { "+f16" } else { "" }
+        for (k, (scene_name, mesh, scene)) in self.scenes.iter().enumerate() {
+            self.progress.set_message(format!(
+                "{} {method} {mode} {scene_name}",
+                case.model.material
             ));
-            let (reference, mask) = &references[model_index][k];
-            let (frame_ms, clock, error, source) = match renderer.as_mut().filter(|_| gpu_ready) {
-                Some(r) => {
-                    r.set_mesh(*mesh);
-                    r.set_scene(scene);
-                    let (times, clock) = r
-                        .frame_times(
-                            plan.timing_size,
-                            plan.timing_size,
-                            plan.warmup + plan.frames,
-                        )
-                        .map_err(|e| e.to_string())?;
-                    let image = r
-                        .render(plan.error_size, plan.error_size)
-                        .map_err(|e| e.to_string())?;
-                    let pixels: Vec<[f64; 3]> = image
-                        .pixels()
-                        .map(|p| std::array::from_fn(|c| p.0[c] as f64 / 255.0))
-                        .collect();
-                    (
-                        median(times[plan.warmup..].to_vec()),
-                        clock.name().to_owned(),
-                        error_of(reference, mask, &pixels),
-                        "gpu",
-                    )
-                }
-                None => {
-                    let image = reference_image(
-                        &material,
-                        &tex.for_reference(&material),
-                        (*mesh, scene),
-                        plan.error_size,
-                        Emulation::of(case.precision, case.f16),
-                    );
-                    (
-                        None,
-                        "none".to_owned(),
-                        error_of(reference, mask, &display(&image)),
-                        "reference",
-                    )
-                }
-            };
-            rows.push(Row {
+            let gpu = renderer.as_deref_mut().filter(|_| gpu_ready);
+            let (frame_ms, clock, error, source) =
+                self.measure(gpu, case, &material, &tex, (*mesh, scene), model_index, k)?;
+            self.rows.push(Row {
                 material: case.model.material.into(),
                 lighting: case.model.lighting.into(),
                 method: method.clone(),
@@ -677,7 +692,7 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                 precision: precision_name(case.precision).into(),
                 f16: case.f16,
                 scene: scene_name.to_string(),
-                adapter: adapter.clone(),
+                adapter: self.adapter.to_owned(),
                 clock,
                 frame_ms,
                 instructions_fs: fs.instructions,
@@ -689,50 +704,167 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                 error,
                 error_source: source,
             });
-            progress.inc(1);
+            self.progress.inc(1);
         }
+        Ok(())
     }
-    progress.finish_and_clear();
 
-    // Generated against hand-written frame time, measured in alternation so that the load of a
-    // shared machine falls on both alike.
+    /// The fragment counts after `spirv-opt -O`, when it is installed. Its validator refuses
+    /// some of naga's f16 modules (a 16-bit storage capability without its extension): such a
+    /// row has no count, and a note says why.
+    fn optimised_counts(
+        &mut self,
+        shader: &Shader,
+        case: &Case,
+        method: &str,
+        mode: &str,
+    ) -> Option<spirv_opt::OptCounts> {
+        if !self.spirv_opt {
+            return None;
+        }
+        spirv_opt::fragment_counts(&shader.module, &shader.info)
+            .map_err(|e| {
+                self.notes.push(format!(
+                    "{} method {method}, {mode}: no count after spirv-opt ({e})",
+                    case.model.material,
+                ))
+            })
+            .ok()
+    }
+
+    /// Keeps the generated exact all-float shader of a model with a baseline, and the
+    /// baseline itself beside it, for the interleaved ratio.
+    fn remember_pair(
+        &mut self,
+        model_index: usize,
+        case: &Case,
+        exact_float: bool,
+        material: &Material,
+        shader: &Shader,
+    ) -> Result<(), String> {
+        if exact_float {
+            self.pairs
+                .push((model_index, (material.clone(), shader_clone(shader)?), None));
+        } else if case.variant.is_none()
+            && let Some(p) = self.pairs.iter_mut().find(|p| p.0 == model_index)
+        {
+            p.2 = Some((material.clone(), shader_clone(shader)?));
+        }
+        Ok(())
+    }
+
+    /// One scene of one case: frame times and the GPU image's error where there is a GPU,
+    /// else the error of the reference evaluator with the case's precision emulated.
+    #[allow(clippy::too_many_arguments)]
+    fn measure(
+        &self,
+        gpu: Option<&mut Renderer>,
+        case: &Case,
+        material: &Material,
+        tex: &Textures,
+        (mesh, scene): (MeshKind, &Scene),
+        model_index: usize,
+        scene_index: usize,
+    ) -> Result<Measured, String> {
+        let plan = &self.plan;
+        let (reference, mask) = &self.references[model_index][scene_index];
+        Ok(match gpu {
+            Some(r) => {
+                r.set_mesh(mesh);
+                r.set_scene(scene);
+                let (times, clock) = r
+                    .frame_times(
+                        plan.timing_size,
+                        plan.timing_size,
+                        plan.warmup + plan.frames,
+                    )
+                    .map_err(|e| e.to_string())?;
+                let image = r
+                    .render(plan.error_size, plan.error_size)
+                    .map_err(|e| e.to_string())?;
+                let pixels: Vec<[f64; 3]> = image
+                    .pixels()
+                    .map(|p| std::array::from_fn(|c| p.0[c] as f64 / 255.0))
+                    .collect();
+                (
+                    median(times[plan.warmup..].to_vec()),
+                    clock.name().to_owned(),
+                    error_of(reference, mask, &pixels),
+                    "gpu",
+                )
+            }
+            None => {
+                let image = reference_image(
+                    material,
+                    &tex.for_reference(material),
+                    (mesh, scene),
+                    plan.error_size,
+                    Emulation::of(case.precision, case.f16),
+                );
+                (
+                    None,
+                    "none".to_owned(),
+                    error_of(reference, mask, &display(&image)),
+                    "reference",
+                )
+            }
+        })
+    }
+}
+
+/// Generated against hand-written frame time, measured in alternation so that the load of a
+/// shared machine falls on both alike: (material, scene, generated ms, hand-written ms).
+fn interleaved_ratios(
+    r: &mut Renderer,
+    pairs: &[(usize, Compiled, Option<Compiled>)],
+    scenes: &[BenchScene],
+    plan: &Plan,
+) -> Result<Vec<(&'static str, &'static str, f64, f64)>, String> {
     let mut ratios = Vec::new();
-    if let Some(r) = renderer.as_mut() {
-        for (model_index, generated, hand) in &pairs {
-            let Some(hand) = hand else { continue };
-            let model = &MODELS[*model_index];
-            let tex = textures(&generated.0)?;
-            for (scene_name, mesh, scene) in &scenes {
-                let (mut g, mut h) = (Vec::new(), Vec::new());
-                for _ in 0..plan.rounds {
-                    for (which, (material, shader)) in [(&mut g, generated), (&mut h, hand)] {
-                        r.set_material(material, shader, &tex)
-                            .map_err(|e| e.to_string())?;
-                        r.set_mesh(*mesh);
-                        r.set_scene(scene);
-                        let (times, _) = r
-                            .frame_times(plan.timing_size, plan.timing_size, 1 + plan.frames / 3)
-                            .map_err(|e| e.to_string())?;
-                        which.extend_from_slice(&times[1..]);
-                    }
+    for (model_index, generated, hand) in pairs {
+        let Some(hand) = hand else { continue };
+        let model = &MODELS[*model_index];
+        let tex = textures(&generated.0)?;
+        for (scene_name, mesh, scene) in scenes {
+            let (mut g, mut h) = (Vec::new(), Vec::new());
+            for _ in 0..plan.rounds {
+                for (which, (material, shader)) in [(&mut g, generated), (&mut h, hand)] {
+                    r.set_material(material, shader, &tex)
+                        .map_err(|e| e.to_string())?;
+                    r.set_mesh(*mesh);
+                    r.set_scene(scene);
+                    let (times, _) = r
+                        .frame_times(plan.timing_size, plan.timing_size, 1 + plan.frames / 3)
+                        .map_err(|e| e.to_string())?;
+                    which.extend_from_slice(&times[1..]);
                 }
-                if let (Some(g), Some(h)) = (median(g), median(h)) {
-                    ratios.push((model.material, *scene_name, g, h));
-                }
+            }
+            if let (Some(g), Some(h)) = (median(g), median(h)) {
+                ratios.push((model.material, *scene_name, g, h));
             }
         }
     }
+    Ok(ratios)
+}
 
-    let csv = to_csv(&rows);
+/// Writes the CSV and the chart (atomically) and prints the summary and the notes.
+fn write_report(
+    args: &BenchArgs,
+    rows: &[Row],
+    notes: &[String],
+    ratios: &[(&str, &str, f64, f64)],
+    adapter: &str,
+) -> Result<(), String> {
+    let csv = to_csv(rows);
     let csv_path = args.out.join("speed_accuracy.csv");
     matgraph_codegen::fs::write_atomic(&csv_path, csv.as_bytes())
         .map_err(|e| format!("cannot write `{}`: {e}", csv_path.display()))?;
-    let png = chart::draw(&rows, &adapter)?;
+    let png = chart::draw(rows, adapter)?;
     let png_path = args.out.join("speed_accuracy.png");
     matgraph_codegen::fs::write_atomic(&png_path, &png)
         .map_err(|e| format!("cannot write `{}`: {e}", png_path.display()))?;
-    println!("{}", summary(&rows, &ratios));
-    for n in &notes {
+    println!("{}", summary(rows, ratios));
+    for n in notes {
         println!("note: {n}");
     }
     println!(
@@ -741,7 +873,7 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         rows.len(),
         png_path.display()
     );
-    Ok(rows)
+    Ok(())
 }
 
 /// A progress bar on a terminal's standard error; hidden otherwise.
