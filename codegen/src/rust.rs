@@ -253,14 +253,26 @@ fn pipeline_state(out: &mut String, shader: &Shader) {
         .iter()
         .map(|a| a.location.to_string())
         .collect();
+    // The locations' meaning, from the one list of them (`ir::VERTEX_ATTRIBUTES`).
+    let meaning: Vec<String> = matgraph_graph::ir::VERTEX_ATTRIBUTES
+        .iter()
+        .enumerate()
+        .map(|(location, a)| format!("{location} {}", a.name))
+        .collect();
     let _ = writeln!(
         out,
-        "/// The vertex attribute locations the shader declares (0 position, 1 normal, 2 tangent,\n/// 3 uv0, 4 uv1, 5 color).\n#[allow(dead_code)]\npub const VERTEX_ATTRIBUTES: &[u32] = &[{}];",
+        "/// The vertex attribute locations the shader declares ({}).\n#[allow(dead_code)]\npub const VERTEX_ATTRIBUTES: &[u32] = &[{}];",
+        meaning.join(", "),
         locations.join(", ")
     );
+    let modes: Vec<String> = matgraph_graph::Blend::NAMES
+        .iter()
+        .map(|n| format!("{n:?}"))
+        .collect();
     let _ = writeln!(
         out,
-        "/// The blend mode: \"opaque\", \"alpha\" or \"additive\".\n#[allow(dead_code)]\npub const BLEND: &str = {:?};",
+        "/// The blend mode, one of {}.\n#[allow(dead_code)]\npub const BLEND: &str = {:?};",
+        modes.join(", "),
         shader.interface.blend.name()
     );
     let _ = writeln!(
