@@ -8,7 +8,7 @@ use super::{Context, Node};
 use crate::catalog::{InputDef, NodeCtx, NodeDef, PortDefault, PortType};
 use crate::diag::{Diagnostic, codes};
 use crate::format::{Document, NodeDecl};
-use crate::ir::{Handle, Op};
+use crate::ir::Handle;
 use crate::lower::{Builder, Problem};
 use crate::source::parse_swizzle;
 use crate::types::{Elem, Type};
@@ -21,27 +21,6 @@ struct View<'a, 'd> {
     values: &'a [Option<Vec<Option<Handle>>>],
     /// In a subgraph being inlined: the values its properties are bound to.
     bindings: Option<&'a [Handle]>,
-}
-
-/// Property `index` of the document being lowered: its binding in a subgraph being inlined,
-/// else a read of the material's property.
-pub(super) fn property(cx: &mut Context, index: usize) -> Handle {
-    read_property(cx.doc, cx.bindings.as_deref(), &mut cx.b, index)
-}
-
-fn read_property(
-    doc: &Document,
-    bindings: Option<&[Handle]>,
-    b: &mut Builder,
-    index: usize,
-) -> Handle {
-    match bindings {
-        Some(bound) => bound[index],
-        None => {
-            let ty = doc.properties[index].value_type();
-            b.add(Op::Property(index as u32), Some(ty))
-        }
-    }
 }
 
 pub(super) fn all(cx: &mut Context) {
@@ -153,7 +132,7 @@ fn input(
             swizzle,
             text,
         } => (
-            read_property(view.doc, view.bindings, b, *index),
+            super::read_property(view.doc, view.bindings, b, *index),
             *swizzle,
             *text,
         ),

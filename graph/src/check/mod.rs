@@ -183,6 +183,30 @@ struct Node<'d> {
     subgraph: Option<std::sync::Arc<subgraph::Subgraph>>,
 }
 
+impl Context<'_> {
+    /// Property `index` of the document being checked: its binding in a subgraph being
+    /// inlined, else a read of the material's property (lowering and the subgraph outputs).
+    fn property(&mut self, index: usize) -> Handle {
+        read_property(self.doc, self.bindings.as_deref(), &mut self.b, index)
+    }
+}
+
+/// A property read: the bound value where `bindings` are given, else `Op::Property`.
+fn read_property(
+    doc: &Document,
+    bindings: Option<&[Handle]>,
+    b: &mut Builder,
+    index: usize,
+) -> Handle {
+    match bindings {
+        Some(bound) => bound[index],
+        None => {
+            let ty = doc.properties[index].value_type();
+            b.add(crate::ir::Op::Property(index as u32), Some(ty))
+        }
+    }
+}
+
 impl<'d> Context<'d> {
     fn new(doc: &'d Document, settings: &Settings) -> Self {
         Context {

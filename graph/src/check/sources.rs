@@ -108,7 +108,7 @@ pub(super) fn subgraph_values(cx: &mut Context) {
                 index,
                 swizzle,
                 text,
-            } => (Some(super::lower::property(cx, *index)), *swizzle, *text),
+            } => (Some(cx.property(*index)), *swizzle, *text),
             Source::Node {
                 node,
                 port,
