@@ -119,6 +119,20 @@ impl Blackboard {
             .and_then(Value::as_str)
             .unwrap_or("?")
             .to_owned();
+        self.header_row(ui, index, count, name, &ty, commands);
+        self.default_editor(ui, name, &ty, decl, file, commands);
+    }
+
+    /// The name (double-click to rename), the type menu, move up and down, delete.
+    fn header_row(
+        &mut self,
+        ui: &mut egui::Ui,
+        index: usize,
+        count: usize,
+        name: &str,
+        ty: &str,
+        commands: &mut Vec<Command>,
+    ) {
         ui.horizontal(|ui| {
             match &mut self.renaming {
                 Some((from, text)) if from == name => {
@@ -148,7 +162,7 @@ impl Blackboard {
                     }
                 }
             }
-            let mut chosen = ty.clone();
+            let mut chosen = ty.to_owned();
             egui::ComboBox::from_id_salt("type")
                 .selected_text(&chosen)
                 .width(90.0)
@@ -195,12 +209,25 @@ impl Blackboard {
                 });
             }
         });
+    }
+
+    /// The default value's widget, by the property's type: a slider for `range`, a colour
+    /// picker for `color`, a texture row for textures, number fields otherwise.
+    fn default_editor(
+        &mut self,
+        ui: &mut egui::Ui,
+        name: &str,
+        ty: &str,
+        decl: &Value,
+        file: Option<&Path>,
+        commands: &mut Vec<Command>,
+    ) {
         let default = decl.get("default").cloned().unwrap_or(Value::Null);
         let set = |value: Value| Command::SetPropertyDefault {
             name: name.to_owned(),
             value,
         };
-        match ty.as_str() {
+        match ty {
             "range" => {
                 let min = decl.get("min").and_then(Value::as_f64).unwrap_or(0.0);
                 let max = decl.get("max").and_then(Value::as_f64).unwrap_or(1.0);
@@ -226,9 +253,9 @@ impl Blackboard {
                     ui.label("default");
                 });
             }
-            _ if property_type(&ty).is_some_and(|t| t.is_texture()) => {
-                self.texture_row(ui, name, &ty, &default, file, &set, commands);
-                if property_type(&ty) == Some(PropertyType::Texture2d) {
+            _ if property_type(ty).is_some_and(|t| t.is_texture()) => {
+                self.texture_row(ui, name, ty, &default, file, &set, commands);
+                if property_type(ty) == Some(PropertyType::Texture2d) {
                     // Colour textures decode from sRGB; data (normal maps, masks) must not.
                     let implied = default.as_str() != Some("bump");
                     let mut srgb = decl.get("srgb").and_then(Value::as_bool).unwrap_or(implied);

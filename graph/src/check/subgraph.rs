@@ -242,7 +242,8 @@ pub(super) fn load(cx: &mut Context, decl: &NodeDecl) -> Option<Arc<Subgraph>> {
     cx.nested.files.push(path);
     let loaded = match result {
         Ok(sg) => Ok(Arc::new(sg)),
-        Err(Unusable { diags, summary }) => {
+        Err(unusable) => {
+            let Unusable { diags, summary } = *unusable;
             for d in diags.0 {
                 report(cx, d, &shown, &decl.id);
             }
@@ -277,10 +278,12 @@ struct Unusable {
     summary: Diagnostic,
 }
 
-fn read(path: &Path, shown: &str, canonical: &Path) -> Result<Subgraph, Unusable> {
-    let unusable = |code, message: String| Unusable {
-        diags: Diagnostics::default(),
-        summary: Diagnostic::error(code, message),
+fn read(path: &Path, shown: &str, canonical: &Path) -> Result<Subgraph, Box<Unusable>> {
+    let unusable = |code, message: String| {
+        Box::new(Unusable {
+            diags: Diagnostics::default(),
+            summary: Diagnostic::error(code, message),
+        })
     };
     let bytes = std::fs::read(path).map_err(|e| {
         unusable(
@@ -316,7 +319,7 @@ fn read(path: &Path, shown: &str, canonical: &Path) -> Result<Subgraph, Unusable
         |diags: Diagnostics| Diagnostics(diags.0.into_iter().map(|d| d.in_file(&file)).collect());
     let Some(doc) = doc.filter(|_| !diags.has_errors()) else {
         let n = diags.errors().count();
-        return Err(Unusable {
+        return Err(Box::new(Unusable {
             diags: in_file(diags),
             summary: Diagnostic::error(
                 codes::SUBGRAPH_FILE,
@@ -325,7 +328,7 @@ fn read(path: &Path, shown: &str, canonical: &Path) -> Result<Subgraph, Unusable
                     if n == 1 { "" } else { "s" }
                 ),
             ),
-        });
+        }));
     };
     let Some(sub) = &doc.subgraph else {
         let mut u = unusable(
