@@ -41,8 +41,8 @@ pub struct Layout {
 pub fn stored_type(p: &matgraph_graph::PropertyDecl) -> Type {
     let t = p.value_type();
     match t.elem() {
-        Some(Elem::Half) | Some(Elem::Fixed) => t.with_elem(Elem::Float),
-        _ => t,
+        Some(Elem::Half | Elem::Fixed) => t.with_elem(Elem::Float),
+        Some(Elem::Float | Elem::Int | Elem::Bool) | None => t,
     }
 }
 

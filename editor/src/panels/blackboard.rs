@@ -463,3 +463,18 @@ fn collect(v: &Value, out: &mut Vec<f64>) {
 fn round(x: f64) -> f64 {
     (x * 10000.0).round() / 10000.0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The menu is a choice among the format's property types (which the format defines, with
+    /// their aliases): each entry is one, with a template to add it from.
+    #[test]
+    fn the_type_menu_offers_only_the_formats_property_types() {
+        for t in TYPES {
+            assert!(property_type(t).is_some(), "`{t}` is not a property type");
+            assert!(property_template(t).is_some(), "`{t}` has no template");
+        }
+    }
+}

@@ -161,8 +161,8 @@ impl Emulation {
 /// normalize guards. Half and fixed use f16's, float uses f32's, whatever the target stores.
 pub fn tiny(elem: Option<Elem>) -> f64 {
     match elem {
-        Some(Elem::Half) | Some(Elem::Fixed) => 6.103_515_625e-5,
-        _ => f32::MIN_POSITIVE as f64,
+        Some(Elem::Half | Elem::Fixed) => 6.103_515_625e-5,
+        Some(Elem::Float | Elem::Int | Elem::Bool) | None => f32::MIN_POSITIVE as f64,
     }
 }
 
