@@ -25,7 +25,9 @@ fn uniform_structs_pack_like_matgraph_for_every_example() {
     for (module, stem) in all::ALL {
         let path = examples_dir().join(format!("{stem}.json"));
         let text = std::fs::read_to_string(&path).unwrap();
-        let (built, diags) = matgraph_codegen::build(&text, &Default::default());
+        // At the file, so that a subgraph's path is read relative to it, as build.rs did.
+        let place = matgraph_graph::check::Place::file(&path);
+        let (built, diags) = matgraph_codegen::build_at(&text, &place, &Default::default());
         let (material, shader) = built.unwrap_or_else(|| panic!("{}", diags.render(stem, &text)));
         let expected = shader.layout.pack(&material, &[]);
         let actual = all::default_uniform_bytes(module).unwrap();
