@@ -545,7 +545,10 @@ fn the_documents_use_every_catalog_node_and_choice() {
         }
     }
     let mut missing = Vec::new();
-    for def in matgraph_graph::catalog::all() {
+    for def in matgraph_graph::catalog::all()
+        .iter()
+        .filter(|d| generator::generated(d))
+    {
         if !seen.contains(&(def.op.to_owned(), String::new(), String::new())) {
             missing.push(def.op.to_owned());
         }
@@ -569,7 +572,7 @@ fn the_documents_use_every_catalog_node_and_choice() {
 fn fragment_only_ops_are_the_ones_the_vertex_stage_rejects() {
     let mut mismatches = Vec::new();
     for def in matgraph_graph::catalog::all() {
-        if def.output != matgraph_graph::catalog::OutputKind::None {
+        if def.output != matgraph_graph::catalog::OutputKind::None || !generator::generated(def) {
             continue;
         }
         let expected = generator::FRAGMENT_ONLY.contains(&def.op);

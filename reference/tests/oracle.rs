@@ -162,7 +162,13 @@ fn classes_of(s: &SettingDef, value: Option<&Json>) -> Vec<String> {
 /// nodes need one case, keyed ("op", "", "").
 fn required() -> BTreeSet<(String, String, String)> {
     let mut set = BTreeSet::new();
-    for def in catalog::all() {
+    // A subgraph node (`Category::Graph`) has no formula of its own: it inlines another file's
+    // nodes, each of which has its cases here (graph/tests/subgraphs.rs holds it to the same
+    // code as those nodes written in place).
+    for def in catalog::all()
+        .iter()
+        .filter(|d| d.category != catalog::Category::Graph)
+    {
         set.insert((def.op.to_owned(), String::new(), String::new()));
         for s in def.settings {
             for v in required_values(s) {

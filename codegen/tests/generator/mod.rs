@@ -1084,7 +1084,7 @@ fn not_derivable(def: &NodeDef) -> Option<String> {
 /// model is complete.
 pub fn model_gaps() -> Vec<String> {
     let mut gaps = Vec::new();
-    for def in catalog::all() {
+    for def in catalog::all().iter().filter(|d| generated(d)) {
         let special = SPECIAL.iter().any(|(op, _)| *op == def.op);
         match (not_derivable(def), special) {
             (Some(why), false) => gaps.push(format!(
@@ -1131,13 +1131,20 @@ pub fn model_gaps() -> Vec<String> {
     gaps
 }
 
-/// The ops the generator draws (every catalog op but the outputs), with their weights.
+/// Whether the generator makes nodes of `def`: not a subgraph node (`Category::Graph`), whose
+/// ports come from a file of its own; graph/tests/subgraphs.rs tests those.
+pub fn generated(def: &NodeDef) -> bool {
+    def.category != catalog::Category::Graph
+}
+
+/// The ops the generator draws (every catalog op but the outputs and the subgraph node), with
+/// their weights.
 fn ops() -> &'static [(&'static str, usize)] {
     static OPS: std::sync::OnceLock<Vec<(&'static str, usize)>> = std::sync::OnceLock::new();
     OPS.get_or_init(|| {
         catalog::all()
             .iter()
-            .filter(|d| d.output == OutputKind::None)
+            .filter(|d| d.output == OutputKind::None && generated(d))
             .map(|d| {
                 let w = WEIGHTS
                     .iter()
