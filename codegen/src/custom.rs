@@ -8,7 +8,7 @@
 //! points, which is refused. What a custom function may contain is a whitelist
 //! ([`check_subset`]), the same one the CPU interpreter ([`crate::custom_eval`]) runs.
 
-use crate::plan::wgsl_type;
+use crate::scalar::wgsl_type;
 use matgraph_graph::diag::{Diagnostic, codes};
 use matgraph_graph::ir::custom::{CustomFn, Source};
 use matgraph_graph::json::Spans;

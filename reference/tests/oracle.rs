@@ -105,7 +105,9 @@ fn required_values(s: &SettingDef) -> Vec<String> {
         ]
         .map(String::from)
         .to_vec(),
-        SettingKind::Text | SettingKind::Ports => vec!["text".to_owned()],
+        SettingKind::Text | SettingKind::PropertyName | SettingKind::Ports => {
+            vec!["text".to_owned()]
+        }
     };
     if !s.required && s.default.is_none() {
         v.push("absent".to_owned());
@@ -167,7 +169,9 @@ fn classes_of(s: &SettingDef, value: Option<&Json>) -> Vec<String> {
                 vec![set.to_owned(), format!("length {}", m.len())]
             }
         }
-        SettingKind::Text | SettingKind::Ports => vec!["text".to_owned()],
+        SettingKind::Text | SettingKind::PropertyName | SettingKind::Ports => {
+            vec!["text".to_owned()]
+        }
     }
 }
 

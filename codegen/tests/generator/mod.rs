@@ -963,9 +963,6 @@ pub const SPECIAL: &[(&str, &str)] = &[
     ("subgraph", "its ports are its file's (none is generated)"),
 ];
 
-/// Ops the generator never makes (each has a rule in `SPECIAL` saying why).
-pub const NOT_GENERATED: &[&str] = &["subgraph"];
-
 /// Ops that need the fragment stage (screen-space derivatives): their values never feed the
 /// vertex output. `fragment_only_ops_are_the_ones_the_vertex_stage_rejects` checks the list
 /// against the compiler, op by op.
@@ -1058,9 +1055,11 @@ fn settings(p: &mut Picker, def: &NodeDef, n: &mut Map<String, Value>, percent: 
                 }
             }
             // Not derivable (`derivable` says so): such ops are in `SPECIAL`.
-            SettingKind::Type | SettingKind::Literal | SettingKind::Text | SettingKind::Ports => {
-                continue;
-            }
+            SettingKind::Type
+            | SettingKind::Literal
+            | SettingKind::Text
+            | SettingKind::PropertyName
+            | SettingKind::Ports => continue,
         };
         n.insert(s.name.into(), value);
     }
@@ -1112,7 +1111,7 @@ fn not_derivable(def: &NodeDef) -> Option<String> {
 /// model is complete.
 pub fn model_gaps() -> Vec<String> {
     let mut gaps = Vec::new();
-    for def in catalog::all() {
+    for def in catalog::all().iter().filter(|d| generated(d)) {
         let special = SPECIAL.iter().any(|(op, _)| *op == def.op);
         match (not_derivable(def), special) {
             (Some(why), false) => gaps.push(format!(
@@ -1159,13 +1158,20 @@ pub fn model_gaps() -> Vec<String> {
     gaps
 }
 
-/// The ops the generator draws (every catalog op but the outputs), with their weights.
+/// Whether the generator makes nodes of `def`: not a subgraph node (`Category::Graph`), whose
+/// ports come from a file of its own; graph/tests/subgraphs.rs tests those.
+pub fn generated(def: &NodeDef) -> bool {
+    def.category != catalog::Category::Graph
+}
+
+/// The ops the generator draws (every catalog op but the outputs and the subgraph node), with
+/// their weights.
 fn ops() -> &'static [(&'static str, usize)] {
     static OPS: std::sync::OnceLock<Vec<(&'static str, usize)>> = std::sync::OnceLock::new();
     OPS.get_or_init(|| {
         catalog::all()
             .iter()
-            .filter(|d| d.output == OutputKind::None)
+            .filter(|d| d.output == OutputKind::None && generated(d))
             .map(|d| {
                 let w = WEIGHTS
                     .iter()

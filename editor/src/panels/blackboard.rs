@@ -10,7 +10,9 @@
 
 use crate::session::Session;
 use eframe::egui;
+use matgraph_graph::PropertyType;
 use matgraph_graph::edit::{Command, property_template};
+use matgraph_graph::format::{CUBE_DEFAULTS, TEXTURE_DEFAULTS};
 use serde_json::{Value, json};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -40,9 +42,10 @@ pub const TYPES: &[&str] = &[
 /// The type menus' height: tall enough for every entry of [`TYPES`].
 const TYPES_HEIGHT: f32 = 480.0;
 
-/// Built-in texture defaults.
-const TEXTURE_NAMES: &[&str] = &["white", "black", "gray", "bump"];
-const CUBE_NAMES: &[&str] = &["black", "white", "sky"];
+/// The property type a `type` field names (aliases such as `sampler2D` included).
+fn property_type(ty: &str) -> Option<PropertyType> {
+    matgraph_graph::format::property_type_named(ty)
+}
 
 #[derive(Default)]
 pub struct Blackboard {
@@ -116,6 +119,20 @@ impl Blackboard {
             .and_then(Value::as_str)
             .unwrap_or("?")
             .to_owned();
+        self.header_row(ui, index, count, name, &ty, commands);
+        self.default_editor(ui, name, &ty, decl, file, commands);
+    }
+
+    /// The name (double-click to rename), the type menu, move up and down, delete.
+    fn header_row(
+        &mut self,
+        ui: &mut egui::Ui,
+        index: usize,
+        count: usize,
+        name: &str,
+        ty: &str,
+        commands: &mut Vec<Command>,
+    ) {
         ui.horizontal(|ui| {
             match &mut self.renaming {
                 Some((from, text)) if from == name => {
@@ -145,7 +162,7 @@ impl Blackboard {
                     }
                 }
             }
-            let mut chosen = ty.clone();
+            let mut chosen = ty.to_owned();
             egui::ComboBox::from_id_salt("type")
                 .selected_text(&chosen)
                 .width(90.0)
@@ -192,12 +209,25 @@ impl Blackboard {
                 });
             }
         });
+    }
+
+    /// The default value's widget, by the property's type: a slider for `range`, a colour
+    /// picker for `color`, a texture row for textures, number fields otherwise.
+    fn default_editor(
+        &mut self,
+        ui: &mut egui::Ui,
+        name: &str,
+        ty: &str,
+        decl: &Value,
+        file: Option<&Path>,
+        commands: &mut Vec<Command>,
+    ) {
         let default = decl.get("default").cloned().unwrap_or(Value::Null);
         let set = |value: Value| Command::SetPropertyDefault {
             name: name.to_owned(),
             value,
         };
-        match ty.as_str() {
+        match ty {
             "range" => {
                 let min = decl.get("min").and_then(Value::as_f64).unwrap_or(0.0);
                 let max = decl.get("max").and_then(Value::as_f64).unwrap_or(1.0);
@@ -223,9 +253,9 @@ impl Blackboard {
                     ui.label("default");
                 });
             }
-            "texture2d" | "sampler2D" | "texturecube" | "samplerCUBE" => {
-                self.texture_row(ui, name, &ty, &default, file, &set, commands);
-                if !ty.to_ascii_lowercase().contains("cube") {
+            _ if property_type(ty).is_some_and(|t| t.is_texture()) => {
+                self.texture_row(ui, name, ty, &default, file, &set, commands);
+                if property_type(ty) == Some(PropertyType::Texture2d) {
                     // Colour textures decode from sRGB; data (normal maps, masks) must not.
                     let implied = default.as_str() != Some("bump");
                     let mut srgb = decl.get("srgb").and_then(Value::as_bool).unwrap_or(implied);
@@ -285,8 +315,12 @@ impl Blackboard {
         set: &dyn Fn(Value) -> Command,
         commands: &mut Vec<Command>,
     ) {
-        let cube = ty.to_ascii_lowercase().contains("cube");
-        let names = if cube { CUBE_NAMES } else { TEXTURE_NAMES };
+        let cube = property_type(ty) == Some(PropertyType::TextureCube);
+        let names = if cube {
+            CUBE_DEFAULTS
+        } else {
+            TEXTURE_DEFAULTS
+        };
         let current = default.as_str().unwrap_or("").to_owned();
         ui.horizontal(|ui| {
             // The text typed so far lives here between frames, not in the document.
@@ -428,4 +462,19 @@ fn collect(v: &Value, out: &mut Vec<f64>) {
 /// Colour components to 1/10000: a picker's f32 noise would otherwise reach the file.
 fn round(x: f64) -> f64 {
     (x * 10000.0).round() / 10000.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The menu is a choice among the format's property types (which the format defines, with
+    /// their aliases): each entry is one, with a template to add it from.
+    #[test]
+    fn the_type_menu_offers_only_the_formats_property_types() {
+        for t in TYPES {
+            assert!(property_type(t).is_some(), "`{t}` is not a property type");
+            assert!(property_template(t).is_some(), "`{t}` has no template");
+        }
+    }
 }

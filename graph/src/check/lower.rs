@@ -2,23 +2,16 @@
 //! `sources` resolved, its generic ports unified, every input converted to its port
 //! ([`convert`](super::convert)), and its definition's `lower` called.
 
+use super::convert::{self, Resolved};
 use super::sources::Source;
-use super::{Context, Node, convert};
+use super::{Context, Node};
 use crate::catalog::{InputDef, NodeCtx, NodeDef, PortDefault, PortType};
 use crate::diag::{Diagnostic, codes};
 use crate::format::{Document, NodeDecl};
-use crate::ir::{Handle, Op};
+use crate::ir::Handle;
 use crate::lower::{Builder, Problem};
 use crate::source::parse_swizzle;
 use crate::types::{Elem, Type};
-
-/// An input before conversion to its port.
-pub(super) enum Resolved {
-    Value(Handle),
-    /// Literal components; they take the port's precision.
-    Literal(Vec<f64>),
-    Bool(bool),
-}
 
 /// What lowering one node reads of the others.
 struct View<'a, 'd> {
@@ -28,27 +21,6 @@ struct View<'a, 'd> {
     values: &'a [Option<Vec<Option<Handle>>>],
     /// In a subgraph being inlined: the values its properties are bound to.
     bindings: Option<&'a [Handle]>,
-}
-
-/// Property `index` of the document being lowered: its binding in a subgraph being inlined,
-/// else a read of the material's property.
-pub(super) fn property(cx: &mut Context, index: usize) -> Handle {
-    read_property(cx.doc, cx.bindings.as_deref(), &mut cx.b, index)
-}
-
-fn read_property(
-    doc: &Document,
-    bindings: Option<&[Handle]>,
-    b: &mut Builder,
-    index: usize,
-) -> Handle {
-    match bindings {
-        Some(bound) => bound[index],
-        None => {
-            let ty = doc.properties[index].value_type();
-            b.add(Op::Property(index as u32), Some(ty))
-        }
-    }
 }
 
 pub(super) fn all(cx: &mut Context) {
@@ -160,7 +132,7 @@ fn input(
             swizzle,
             text,
         } => (
-            read_property(view.doc, view.bindings, b, *index),
+            super::read_property(view.doc, view.bindings, b, *index),
             *swizzle,
             *text,
         ),

@@ -27,7 +27,6 @@ mod validate;
 
 pub use material::{Material, ProbeVariant};
 pub use subgraph::{Library, Place, subgraph_ports};
-pub use validate::validate;
 
 use crate::catalog::NodeDef;
 use crate::diag::Diagnostics;
@@ -38,6 +37,11 @@ use crate::{Roots, Settings};
 use petgraph::graph::DiGraph;
 use sources::Source;
 use std::collections::HashMap;
+
+/// Checks the IR invariants of `m` ([`Material::validate`]).
+pub fn validate(m: &Material) -> Result<(), String> {
+    m.validate()
+}
 
 /// Checks a document for any light: the material, when it has no errors, and every diagnostic.
 pub fn check(doc: &Document) -> (Option<Material>, Diagnostics) {
@@ -177,6 +181,30 @@ struct Node<'d> {
     inputs: Vec<Source<'d>>,
     /// A `subgraph` node's file, read and parsed (`def` then has its ports).
     subgraph: Option<std::sync::Arc<subgraph::Subgraph>>,
+}
+
+impl Context<'_> {
+    /// Property `index` of the document being checked: its binding in a subgraph being
+    /// inlined, else a read of the material's property (lowering and the subgraph outputs).
+    fn property(&mut self, index: usize) -> Handle {
+        read_property(self.doc, self.bindings.as_deref(), &mut self.b, index)
+    }
+}
+
+/// A property read: the bound value where `bindings` are given, else `Op::Property`.
+fn read_property(
+    doc: &Document,
+    bindings: Option<&[Handle]>,
+    b: &mut Builder,
+    index: usize,
+) -> Handle {
+    match bindings {
+        Some(bound) => bound[index],
+        None => {
+            let ty = doc.properties[index].value_type();
+            b.add(crate::ir::Op::Property(index as u32), Some(ty))
+        }
+    }
 }
 
 impl<'d> Context<'d> {

@@ -89,7 +89,7 @@ fn value(s: &SettingDef, v: &SettingValue) -> Result<SettingValue, Bad> {
                 ))
             }
         }
-        (SettingKind::Text, SettingValue::Str(_)) => Ok(v.clone()),
+        (SettingKind::Text | SettingKind::PropertyName, SettingValue::Str(_)) => Ok(v.clone()),
         // Names and types are the node's to check (it knows what they declare).
         (SettingKind::Ports, SettingValue::Ports(_)) => Ok(v.clone()),
         (SettingKind::Type, SettingValue::Type(_)) => Ok(v.clone()),
@@ -153,7 +153,10 @@ fn wrong_shape(s: &SettingDef, found: &'static str) -> Bad {
                 ),
             );
         }
-        SettingKind::Choice(_) | SettingKind::Text | SettingKind::Type => "a string",
+        SettingKind::Choice(_)
+        | SettingKind::Text
+        | SettingKind::PropertyName
+        | SettingKind::Type => "a string",
         SettingKind::Ports => "an object of names to type names (`{\"x\": \"float3\"}`)",
     };
     bad(
