@@ -117,6 +117,8 @@ fn snippet(f: &CustomFn, use_f16: bool) -> Snippet {
 /// Parses and validates `f`'s snippet; an error is located in the document (`spans`, the
 /// material's) inside the node's `body` or `code` string, or at the node for what the wrapper
 /// adds.
+// The error is the diagnostic itself, made once per custom function and build.
+#[allow(clippy::result_large_err)]
 pub fn compile(f: &CustomFn, use_f16: bool, spans: &Spans) -> Result<Compiled, Diagnostic> {
     let s = snippet(f, use_f16);
     // A node of a subgraph is located in the subgraph's file.

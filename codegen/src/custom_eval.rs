@@ -374,7 +374,8 @@ impl Interpreter {
             }
             E::Access { base, index } => {
                 let i = d(*index)?[0];
-                if !(i >= 0.0) {
+                // A negative or NaN index reads nothing.
+                if i.is_nan() || i < 0.0 {
                     return None;
                 }
                 let i = i as usize;
