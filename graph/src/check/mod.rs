@@ -63,10 +63,10 @@ pub fn check_at(
     let mut cx = Context::new(doc, settings);
     cx.place = place.clone();
     passes(&mut cx);
+    sources::subgraph_values(&mut cx);
     stage::vertex_rule(&mut cx);
     stage::vertex_terms(&mut cx);
     stage::used_properties(&mut cx);
-    sources::subgraph_values(&mut cx);
     if !cx.diags.has_errors() {
         factor_sums(&mut cx);
     }

@@ -140,7 +140,9 @@ pub(super) fn vertex_terms(cx: &mut Context) {
 /// a texture sample); reads that lowering dropped (specular under unlit, say) do not count.
 pub(super) fn used_properties(cx: &mut Context) {
     let module = &cx.b.module;
-    let live = module.reachable(cx.roots.handles());
+    // A subgraph checked on its own reads its properties for its outputs.
+    let outputs = cx.subgraph_values.iter().flatten().copied();
+    let live = module.reachable(cx.roots.handles().into_iter().chain(outputs));
     for (i, e) in module.exprs.iter().enumerate() {
         match e.op {
             Op::Property(p) if live[i] => cx.used_properties[p as usize] = true,
