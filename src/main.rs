@@ -52,6 +52,9 @@ enum PrecisionArg {
     AllFloat,
     /// As declared, with fixed emulated (clamped to [-2, 2], rounded to 1/256).
     Strict,
+    /// f16 or f32 per value, by an error bound within the document's `tolerance` (default
+    /// 1/255) of the f32 program; f16 code only with --f16.
+    Auto,
 }
 
 #[derive(clap::Args)]
@@ -92,6 +95,7 @@ impl CodegenArgs {
             PrecisionArg::Declared => Precision::Declared,
             PrecisionArg::AllFloat => Precision::AllFloat,
             PrecisionArg::Strict => Precision::Strict,
+            PrecisionArg::Auto => Precision::Auto,
         };
         Options {
             shader_f16: self.f16,
@@ -455,10 +459,11 @@ fn build(
         Err(e) => return io_error(&e),
     };
     let (result, mut diags) = matgraph_codegen::build(&text, options);
-    if let Some((material, _)) = &result
+    if let Some((material, shader)) = &result
         && explain
     {
         eprint!("{}", explain_auto(material));
+        eprint!("{}", explain_precision(material, shader, options));
     }
     if let Some((material, _)) = &result {
         texture_file_warnings(&mut diags, material, input);
@@ -575,6 +580,53 @@ fn explain_auto(material: &matgraph_graph::Material) -> String {
     out
 }
 
+/// `build --explain`: auto precision's choice for each float value, its range and bound.
+fn explain_precision(
+    material: &matgraph_graph::Material,
+    shader: &matgraph_codegen::Shader,
+    options: &Options,
+) -> String {
+    let Some(a) = &shader.auto_precision else {
+        let mode = material.effective_precision(options.precision).name();
+        return format!("explain: precision {mode}\n");
+    };
+    let c = &a.choice;
+    let (half, total) = matgraph_codegen::layout::half_share(&a.material);
+    let share = if total > 0.0 { half / total } else { 0.0 };
+    let mut out = format!(
+        "explain: precision auto, tolerance {:.6} ({:.2}/255): bound {:.6} ({:.2}/255) over the outputs, {:.0}% of the weighed operations in f16{}\n",
+        c.tolerance,
+        c.tolerance * 255.0,
+        c.bound,
+        c.bound * 255.0,
+        share * 100.0,
+        if options.shader_f16 {
+            ""
+        } else {
+            " (recorded only: without --f16 the code is f32)"
+        }
+    );
+    let module = material.module();
+    for v in &c.values {
+        let e = module.expr(v.value);
+        let name = match e.origin.port {
+            Some(p) => format!("{}.{p}", module.node_id(e.origin)),
+            None => format!("{} (%{})", module.node_id(e.origin), v.value.0),
+        };
+        out.push_str(&format!(
+            "  {:<28} {:<7} {} range [{:.4}, {:.4}] bound {:.3e}{}\n",
+            name,
+            e.ty.to_string(),
+            if v.half { "f16" } else { "f32" },
+            v.lo,
+            v.hi,
+            v.bound,
+            v.why_f32.map(|w| format!("  ({w})")).unwrap_or_default()
+        ));
+    }
+    out
+}
+
 /// `build` and `check`: a warning (W0301) for each texture default's file that cannot be opened,
 /// relative to the material file `input`'s directory.
 fn texture_file_warnings(
@@ -593,6 +645,7 @@ fn precision(p: PrecisionArg) -> Precision {
         PrecisionArg::Declared => Precision::Declared,
         PrecisionArg::AllFloat => Precision::AllFloat,
         PrecisionArg::Strict => Precision::Strict,
+        PrecisionArg::Auto => Precision::Auto,
     }
 }
 

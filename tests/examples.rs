@@ -86,7 +86,12 @@ fn wgsl_matches_snapshots() {
 
 #[test]
 fn every_mode_validates_and_converts() {
-    let modes = [Precision::Declared, Precision::AllFloat, Precision::Strict];
+    let modes = [
+        Precision::Declared,
+        Precision::AllFloat,
+        Precision::Strict,
+        Precision::Auto,
+    ];
     for path in examples() {
         for precision in modes {
             for shader_f16 in [false, true] {
@@ -114,6 +119,40 @@ fn every_mode_validates_and_converts() {
             }
         }
     }
+}
+
+/// Auto precision: the layout report lists each float value's choice and bound, within the
+/// tolerance; with `--f16` the chosen values are f16 in the module, without it the choice is
+/// recorded and the code is f32 (no `enable f16;`).
+#[test]
+fn auto_precision_is_reported_and_needs_f16_to_emit_it() {
+    let mut some_f16 = false;
+    for path in examples() {
+        let options = |shader_f16| Options {
+            shader_f16,
+            precision: Precision::Auto,
+            ..Default::default()
+        };
+        let text = std::fs::read_to_string(&path).expect("example is readable");
+        let (result, _) = matgraph_codegen::build(&text, &options(false));
+        let (material, recorded) = result.expect("builds in auto");
+        let report = recorded.layout_report(&material)["precision"].clone();
+        assert_eq!(report["mode"], "auto", "{}", path.display());
+        let bound = report["bound"].as_f64().expect("a finite bound");
+        assert!(
+            bound <= report["tolerance"].as_f64().unwrap(),
+            "{}",
+            path.display()
+        );
+        let values = report["values"].as_array().expect("values");
+        assert!(!values.is_empty(), "{}", path.display());
+        let chosen = values.iter().any(|v| v["precision"] == "f16");
+        assert!(!recorded.wgsl.contains("enable f16"), "{}", path.display());
+        let emitted = build(&path, &options(true));
+        assert_eq!(emitted.wgsl.contains("f16"), chosen, "{}", path.display());
+        some_f16 |= chosen;
+    }
+    assert!(some_f16, "no example computes anything in f16");
 }
 
 #[test]

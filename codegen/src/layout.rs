@@ -129,7 +129,12 @@ pub(crate) fn type_name(p: &matgraph_graph::PropertyDecl) -> String {
 /// of the format need no change); `vertex_terms` (node, term, varying, location, type);
 /// `auto_methods`; `narrowing`; `entry_points`; `blend`; `alpha_clip`; `f16`. Names are the
 /// plan's (`Interface`); naga's WGSL writer appends `_` to one that ends in a digit (`uv0_`).
-pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Value {
+pub fn report(
+    m: &Material,
+    layout: &Layout,
+    interface: &crate::Interface,
+    auto: Option<&crate::AutoPrecision>,
+) -> Value {
     let kept: Vec<usize> = layout
         .members
         .iter()
@@ -217,7 +222,52 @@ pub fn report(m: &Material, layout: &Layout, interface: &crate::Interface) -> Va
         "blend": interface.blend.name(),
         "alpha_clip": interface.alpha_clip,
         "f16": interface.uses_f16,
+        "precision": precision_report(m, auto),
     })
+}
+
+/// `precision`: the mode; in auto precision the tolerance, the bound over the outputs, the
+/// share of the weighed operations in f16, and per float value (node, port, type) its choice
+/// (`f16` or `f32`), its range, its bound and why it stays f32. The bound is the distance
+/// from the same program in f32 (`ir::precision`).
+pub fn precision_report(m: &Material, auto: Option<&crate::AutoPrecision>) -> Value {
+    let Some(a) = auto else {
+        let mode = m.precision().map_or("declared", |p| p.name());
+        return json!({ "mode": mode });
+    };
+    let c = &a.choice;
+    let (half, total) = half_share(&a.material);
+    let finite = |x: f64| if x.is_finite() { json!(x) } else { json!(null) };
+    json!({
+        "mode": "auto",
+        "tolerance": c.tolerance,
+        "bound": finite(c.bound),
+        "f16_share": if total > 0.0 { half / total } else { 0.0 },
+        "values": c.values.iter().map(|v| {
+            let e = m.module().expr(v.value);
+            json!({
+                "node": m.module().node_id(e.origin),
+                "port": e.origin.port,
+                "type": e.ty.to_string(),
+                "precision": if v.half { "f16" } else { "f32" },
+                "range": [finite(v.lo), finite(v.hi)],
+                "bound": finite(v.bound),
+                "why_f32": v.why_f32,
+            })
+        }).collect::<Vec<_>>(),
+    })
+}
+
+/// The weighed operations of the fragment stage in f16, and all of them (an f16 operation at
+/// half weight, docs/performance.md).
+pub fn half_share(m: &Material) -> (f64, f64) {
+    let roots: Vec<_> = m
+        .roots()
+        .surface
+        .iter()
+        .flat_map(|s| [s.color, s.alpha])
+        .collect();
+    matgraph_graph::precision::half_share(m.module(), &roots)
 }
 
 impl Layout {

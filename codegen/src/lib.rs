@@ -43,12 +43,36 @@ pub struct Shader {
     pub info: naga::valid::ModuleInfo,
     pub layout: layout::Layout,
     pub interface: Interface,
+    /// In auto precision: the choice and the material's retyped form that the module was
+    /// built from (what the reference evaluates to emulate this shader).
+    pub auto_precision: Option<AutoPrecision>,
+}
+
+/// What auto precision chose for a shader.
+#[derive(Clone, Debug)]
+pub struct AutoPrecision {
+    pub choice: matgraph_graph::precision::Choice,
+    /// The material with each value in its chosen precision (`Material::with_auto_precision`).
+    pub material: Material,
 }
 
 impl Shader {
     /// The JSON layout report (spec section 8, `--layout`).
     pub fn layout_report(&self, material: &Material) -> serde_json::Value {
-        layout::report(material, &self.layout, &self.interface)
+        layout::report(
+            material,
+            &self.layout,
+            &self.interface,
+            self.auto_precision.as_ref(),
+        )
+    }
+
+    /// The material this shader computes: `material` itself, or in auto precision its
+    /// retyped form (for the reference's emulation of the shader).
+    pub fn computed<'m>(&'m self, material: &'m Material) -> &'m Material {
+        self.auto_precision
+            .as_ref()
+            .map_or(material, |a| &a.material)
     }
 }
 
@@ -65,13 +89,27 @@ pub fn generate_split_at(
     locals: usize,
 ) -> Result<Shader, Diagnostics> {
     names::check(material)?;
-    // The strict mode's fixed quantisation is IR, as the reference evaluates it.
-    let quantized;
-    let material = if options.precision == Precision::Strict {
-        quantized = material.with_fixed_quantized();
-        &quantized
-    } else {
-        material
+    // The declared mode defers to the document's `"precision"`.
+    let options = &Options {
+        precision: material.effective_precision(options.precision),
+        ..*options
+    };
+    // The strict mode's fixed quantisation is IR, as the reference evaluates it; auto
+    // precision's choice is the material's retyped form.
+    let derived;
+    let mut auto_choice = None;
+    let material = match options.precision {
+        Precision::Strict => {
+            derived = material.with_fixed_quantized();
+            &derived
+        }
+        Precision::Auto => {
+            let (m, choice) = material.with_auto_precision(None);
+            auto_choice = Some(choice);
+            derived = m;
+            &derived
+        }
+        _ => material,
     };
     // What the module declares, worked out once; the module is built from it and the IR.
     let plan = plan::plan(material, options);
@@ -108,6 +146,10 @@ pub fn generate_split_at(
         info,
         layout: plan.layout,
         interface: plan.interface,
+        auto_precision: auto_choice.map(|choice| AutoPrecision {
+            choice,
+            material: material.clone(),
+        }),
     })
 }
 

@@ -23,7 +23,7 @@ pub mod types;
 
 pub use catalog::auto;
 pub use document::{files, format, ident, json, limits, source};
-pub use ir::{eval, lower};
+pub use ir::{eval, lower, precision};
 
 pub use check::Material;
 pub use diag::{Code, Diagnostic, Diagnostics, Severity};

@@ -30,6 +30,8 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("lower", &["ir/lower.rs"]),
     // A pass over a finished module, replayed through the builder.
     ("factor", &["ir/factor.rs"]),
+    // `"precision": "auto"`: a bound over a finished module and its retyped form.
+    ("precision", &["ir/precision.rs"]),
     ("catalog", &["check/catalog/"]),
     ("check", &["check/"]),
     // The editing model reads the document, the catalog and the checker; nothing reads it.

@@ -273,11 +273,7 @@ fn precisions(f16: bool) -> Vec<(Precision, bool)> {
 }
 
 fn precision_name(p: Precision) -> &'static str {
-    match p {
-        Precision::Declared => "declared",
-        Precision::AllFloat => "all-float",
-        Precision::Strict => "strict",
-    }
+    p.name()
 }
 
 /// The examples' texture files, decoded.
@@ -319,6 +315,7 @@ fn baseline_shader(generated: &Shader, wgsl: &str) -> Result<Shader, String> {
         info,
         layout: generated.layout.clone(),
         interface: generated.interface.clone(),
+        auto_precision: None,
     })
 }
 

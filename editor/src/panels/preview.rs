@@ -619,11 +619,7 @@ fn mesh_name(m: MeshKind) -> &'static str {
 }
 
 fn precision_name(p: Precision) -> &'static str {
-    match p {
-        Precision::Declared => "declared",
-        Precision::AllFloat => "all-float",
-        Precision::Strict => "strict",
-    }
+    p.name()
 }
 
 /// The document's numeric property defaults by name (components row-major, nested arrays

@@ -3,7 +3,10 @@
 //! ([`Material::probe_variant`]), whose added expressions are typed by the IR's own rules.
 
 use super::Context;
+use crate::eval::Precision;
 use crate::format::{PropertyDecl, TestDecl};
+use crate::ir::facts::Facts;
+use crate::ir::precision::{self, Choice};
 use crate::ir::{self, Expr, Handle, Literal, Op, Origin};
 use crate::json::Spans;
 use crate::types::{Elem, Type};
@@ -24,6 +27,12 @@ pub struct Material {
     auto_methods: Vec<AutoChoice>,
     spans: Arc<Spans>,
     settings: crate::Settings,
+    /// The builder's facts per expression (shorter than the module after a probe variant
+    /// appended to it: the rest are unknown).
+    facts: Arc<Vec<Facts>>,
+    /// The document's `"precision"` and `"tolerance"`.
+    precision: Option<Precision>,
+    tolerance: f64,
 }
 
 /// What a probe variant shows as its pixel.
@@ -62,6 +71,9 @@ pub(super) fn from(cx: &mut Context) -> Material {
         roots: std::mem::take(&mut cx.roots),
         spans: doc.spans.clone(),
         settings: cx.settings,
+        facts: Arc::new(cx.b.take_facts()),
+        precision: doc.precision.as_deref().and_then(Precision::parse),
+        tolerance: doc.tolerance.unwrap_or(crate::auto::DEFAULT_TOLERANCE),
     }
 }
 
@@ -149,6 +161,85 @@ impl Material {
             }
         }
         m
+    }
+
+    /// The document's precision mode (`"precision"`), when it names one: what a build in
+    /// the declared mode (the default) uses.
+    pub fn precision(&self) -> Option<Precision> {
+        self.precision
+    }
+
+    /// The document's `"tolerance"` for auto precision (default 1/255).
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The precision a build in mode `asked` uses: the declared mode defers to the document's
+    /// `"precision"`, any other mode is what it says.
+    pub fn effective_precision(&self, asked: Precision) -> Precision {
+        match (asked, self.precision) {
+            (Precision::Declared, Some(p)) => p,
+            (p, _) => p,
+        }
+    }
+
+    /// `"precision": "auto"`'s form of this material (`ir::precision`): each float value in
+    /// half (f16 where the target has shader-f16) or float as the error bound allows within
+    /// `tolerance` (`None`: the document's), conversions where precisions meet, the roots
+    /// float. Code generation in auto precision and the reference under the declared emulation
+    /// read this form. Returns it with the choice (each value's precision, range and bound).
+    pub fn with_auto_precision(&self, tolerance: Option<f64>) -> (Material, Choice) {
+        let tolerance = tolerance.unwrap_or(self.tolerance);
+        let roots: Vec<Handle> = self
+            .roots
+            .surface
+            .iter()
+            .flat_map(|s| [s.color, s.alpha])
+            .collect();
+        let vertex_roots: Vec<Handle> = self
+            .roots
+            .vertex_position
+            .iter()
+            .chain(&self.roots.vertex_normal)
+            .copied()
+            .collect();
+        let mut choice = precision::choose(
+            &self.module,
+            &self.facts,
+            &self.properties,
+            &roots,
+            &vertex_roots,
+            tolerance,
+        );
+        let (module, map) = precision::retype(&self.module, &choice.half);
+        choice.at = map.clone();
+        let at = |h: Handle| map[h.index()];
+        let mut m = Material {
+            module,
+            facts: Arc::new(Vec::new()),
+            ..self.clone()
+        };
+        for outs in &mut m.outputs {
+            for (_, h) in outs {
+                *h = at(*h);
+            }
+        }
+        m.roots.vertex_position = m.roots.vertex_position.map(at);
+        m.roots.vertex_normal = m.roots.vertex_normal.map(at);
+        if let Some(s) = self.roots.surface {
+            let origin = |h: Handle| Origin {
+                port: None,
+                ..self.module.expr(h).origin
+            };
+            let color = m.as_float(at(s.color), origin(s.color));
+            let alpha = m.as_float(at(s.alpha), origin(s.alpha));
+            if let (Ok(color), Ok(alpha), Some(ms)) = (color, alpha, &mut m.roots.surface) {
+                ms.color = color;
+                ms.alpha = alpha;
+            }
+        }
+        debug_assert_eq!(super::validate(&m), Ok(()));
+        (m, choice)
     }
 
     /// The strict precision mode's form of this material: every fixed value quantised by IR

@@ -49,7 +49,16 @@ pub fn validate(m: &Material) -> Result<(), String> {
                     "expression {i} reads property {p}, which is not declared"
                 ));
             };
-            if decl.value_type() != e.ty {
+            // As declared, or as stored (f32 for half and fixed: auto precision reads a
+            // property as it is stored).
+            let declared = decl.value_type();
+            let stored = match declared.elem() {
+                Some(crate::Elem::Half | crate::Elem::Fixed) => {
+                    declared.with_elem(crate::Elem::Float)
+                }
+                _ => declared,
+            };
+            if declared != e.ty && stored != e.ty {
                 return Err(format!(
                     "expression {i} reads property `{}` as {}",
                     decl.name, e.ty

@@ -99,18 +99,34 @@ pub enum Precision {
     AllFloat,
     /// As declared, but fixed is emulated: clamped to [-2, 2] and rounded to 1/256.
     Strict,
+    /// f16 or f32 per value, chosen by an error bound within a tolerance
+    /// (`ir::precision`). The program evaluated and emitted is the material's retyped form
+    /// (`Material::with_auto_precision`), whose half values are f16 where the target has
+    /// shader-f16: the emulation of that form is the declared one.
+    Auto,
 }
 
 impl Precision {
-    pub const NAMES: &'static [&'static str] = &["declared", "all-float", "strict"];
+    /// The modes' names, as documents and the command line spell them.
+    pub const NAMES: &'static [&'static str] = crate::format::PRECISIONS;
 
     pub fn parse(s: &str) -> Option<Precision> {
         Some(match s {
             "declared" => Precision::Declared,
             "all-float" => Precision::AllFloat,
             "strict" => Precision::Strict,
+            "auto" => Precision::Auto,
             _ => return None,
         })
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::Declared => "declared",
+            Precision::AllFloat => "all-float",
+            Precision::Strict => "strict",
+            Precision::Auto => "auto",
+        }
     }
 }
 

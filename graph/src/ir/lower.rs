@@ -67,6 +67,12 @@ impl Builder {
         self.facts[h.index()]
     }
 
+    /// Every expression's facts, in arena order (the material keeps them for
+    /// `"precision": "auto"`).
+    pub fn take_facts(&mut self) -> Vec<Facts> {
+        std::mem::take(&mut self.facts)
+    }
+
     /// The node that new expressions are attributed to (0 before any).
     pub fn current_node(&self) -> u32 {
         self.origin.map(|o| o.node).unwrap_or(0)

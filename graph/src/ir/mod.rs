@@ -14,6 +14,7 @@ pub mod eval;
 pub mod factor;
 pub mod facts;
 pub mod lower;
+pub mod precision;
 
 use crate::types::{Elem, Type};
 

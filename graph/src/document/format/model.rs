@@ -15,6 +15,10 @@ pub struct Document {
     pub nodes: Vec<NodeDecl>,
     /// The optional graph unit tests (`"tests"`).
     pub tests: Vec<TestDecl>,
+    /// The document's precision mode (`"precision"`, one of [`PRECISIONS`]), when it names one.
+    pub precision: Option<String>,
+    /// `"tolerance"`: the error that `"precision": "auto"` may add to an output.
+    pub tolerance: Option<f64>,
     /// Editor layout, ignored by the compiler.
     pub editor: Option<Value>,
     /// Ids of nodes and names of properties that are declared but could not be read (already
@@ -24,6 +28,10 @@ pub struct Document {
     /// from ([`Diagnostics::locate`](crate::Diagnostics::locate)); indexed once, when first needed.
     pub spans: Arc<Spans>,
 }
+
+/// The precision modes a document or a build may ask for (spec section 7); the evaluator's
+/// `Precision` is these.
+pub const PRECISIONS: &[&str] = &["declared", "all-float", "strict", "auto"];
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Unreadable {

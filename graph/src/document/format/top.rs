@@ -4,7 +4,7 @@ use super::node::parse_node;
 use super::property::parse_property;
 use super::tests_section::parse_tests;
 use super::walker::Walker;
-use super::{Document, NodeDecl, PropertyDecl, Unreadable};
+use super::{Document, NodeDecl, PRECISIONS, PropertyDecl, Unreadable};
 use crate::diag::{Diagnostics, codes};
 use crate::limits;
 use serde_json::Value;
@@ -19,6 +19,8 @@ const TOP_FIELDS: &[&str] = &[
     "tests",
     "editor",
     "$schema",
+    "precision",
+    "tolerance",
 ];
 
 pub(super) fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Document> {
@@ -42,9 +44,46 @@ pub(super) fn parse_value(value: &Value, diags: &mut Diagnostics) -> Option<Docu
             .map(|v| parse_tests(&mut w, v))
             .unwrap_or_default(),
         editor: top.get("editor").cloned(),
+        precision: top.get("precision").and_then(|v| precision(&mut w, v)),
+        tolerance: top.get("tolerance").and_then(|v| tolerance(&mut w, v)),
         unreadable,
         spans: Arc::default(),
     })
+}
+
+/// `"precision"`: one of [`PRECISIONS`].
+fn precision(w: &mut Walker, v: &Value) -> Option<String> {
+    let s = w.string(v, "/precision", "`precision`")?;
+    if PRECISIONS.contains(&s) {
+        return Some(s.to_owned());
+    }
+    let mut d = crate::diag::Diagnostic::error(
+        codes::BAD_SETTING,
+        format!(
+            "unknown precision `{s}`: expected one of {}",
+            PRECISIONS.join(", ")
+        ),
+    )
+    .at("/precision");
+    if let Some(near) = crate::ident::closest(s, PRECISIONS) {
+        d = d.note(format!("did you mean `{near}`?"));
+    }
+    w.diags.push(d);
+    None
+}
+
+/// `"tolerance"`: a positive number, at most 1 (colours are in [0, 1]).
+fn tolerance(w: &mut Walker, v: &Value) -> Option<f64> {
+    let x = w.number(v, "/tolerance", "`tolerance`")?;
+    if x > 0.0 && x <= 1.0 {
+        return Some(x);
+    }
+    w.error(
+        codes::BAD_SETTING,
+        "/tolerance",
+        format!("`tolerance` {x} must be in (0, 1]: the error auto precision may add to an output"),
+    );
+    None
 }
 
 fn version(w: &mut Walker, v: Option<&Value>) {
