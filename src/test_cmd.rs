@@ -56,9 +56,16 @@ pub fn run(args: &TestArgs) -> ExitCode {
     };
     let (result, diags) = matgraph_codegen::build(&text, &options);
     print_diagnostics(&name, &text, &diags, Format::Human);
-    let Some((material, _)) = result else {
+    let Some((material, shader)) = result else {
         return ExitCode::from(EXIT_MATERIAL);
     };
+    // In auto precision the reference evaluates the retyped material the shader computes, and
+    // a test passes within its tolerance plus the bound auto kept (where f16 is emitted).
+    let computed = shader.computed(&material).clone();
+    let bound = shader
+        .auto_precision
+        .as_ref()
+        .map_or(0.0, |a| a.choice.bound);
     // The texture defaults' files, as `render` loads them; a broken one is an error (E0301).
     let mut textures = matgraph_preview::Textures::with_sky();
     let mut load = textures.load_defaults(&material, &matgraph_graph::files::base_dir(&args.input));
@@ -119,11 +126,19 @@ pub fn run(args: &TestArgs) -> ExitCode {
         let per_property = textures.for_reference(&material);
         runs.push((
             "reference",
-            unit::run_with(&material, emulation, &per_property),
+            unit::run_with(&computed, emulation, &per_property),
         ));
     }
     if let Some(r) = &mut renderer {
         runs.push(("gpu", r.run_tests_with(&gpu_material, &options, &textures)));
+    }
+    if f16 && bound > 0.0 {
+        for (_, outcomes) in &mut runs {
+            *outcomes = std::mem::take(outcomes)
+                .into_iter()
+                .map(|o| o.with_slack(bound))
+                .collect();
+        }
     }
 
     // Each test's line in the file, from the spans the parse kept.

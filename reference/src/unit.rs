@@ -26,6 +26,21 @@ impl Outcome {
     pub fn passed(&self) -> bool {
         self.failure.is_none()
     }
+
+    /// This outcome judged with `slack` added to the test's tolerance: what auto precision's
+    /// bound lets an output move (a test written for the exact value passes within it).
+    pub fn with_slack(mut self, slack: f64) -> Outcome {
+        let within = self.actual.as_ref().is_some_and(|a| {
+            a.len() == self.expected.len()
+                && a.iter()
+                    .zip(&self.expected)
+                    .all(|(x, y)| (x - y).abs() <= self.tolerance + slack)
+        });
+        if within {
+            self.failure = None;
+        }
+        self
+    }
 }
 
 /// The probe a test describes.

@@ -16,9 +16,17 @@ pub struct Counts {
     /// callee's, less `OpFunction`, `OpFunctionParameter`, `OpFunctionEnd` and `OpLabel`
     /// (declarations, not work).
     pub instructions: u32,
-    /// The weighted cost (`weight` per instruction).
+    /// The weighted cost (`weight` per instruction; an f16 operation at half weight).
     pub weighted: f64,
+    /// The part of `weighted` that f16 operations make (already at half weight).
+    pub weighted_f16: f64,
 }
+
+/// The weight of an operation whose result is f16, against the same operation in f32: packed
+/// math (two f16 lanes per 32-bit ALU lane, as on Apple, AMD RDNA and Mali GPUs and NVIDIA's
+/// HFMA2) runs f16 at twice the f32 rate. An assumption of the cost model
+/// (docs/performance.md): a GPU without packed f16 runs it at f32 cost.
+pub const F16_WEIGHT: f64 = 0.5;
 
 /// Counts for the vertex and fragment stage of `shader`.
 pub fn stage_counts(shader: &Shader) -> Result<(Counts, Counts), String> {
@@ -119,6 +127,8 @@ fn ext_weight(op: u32, n: f64, arg_n: f64) -> f64 {
 /// such as the guarded normalize counts as often as it runs.
 fn count_words(words: &[u32]) -> Counts {
     let mut components: HashMap<u32, f64> = HashMap::new();
+    // Types whose scalars are 16-bit floats.
+    let mut half_types: std::collections::HashSet<u32> = std::collections::HashSet::new();
     let mut type_of: HashMap<u32, u32> = HashMap::new();
     // Per function id: its own counts and the functions it calls (once per call).
     let mut functions: HashMap<u32, (Counts, Vec<u32>)> = HashMap::new();
@@ -137,10 +147,16 @@ fn count_words(words: &[u32]) -> Counts {
             OP_ENTRY_POINT if len >= 3 => entry = Some(w[2]),
             OP_TYPE_BOOL | OP_TYPE_INT | OP_TYPE_FLOAT => {
                 components.insert(w[1], 1.0);
+                if op == OP_TYPE_FLOAT && w.get(2) == Some(&16) {
+                    half_types.insert(w[1]);
+                }
             }
             OP_TYPE_VECTOR | OP_TYPE_MATRIX => {
                 let inner = components.get(&w[2]).copied().unwrap_or(1.0);
                 components.insert(w[1], inner * w[3] as f64);
+                if half_types.contains(&w[2]) {
+                    half_types.insert(w[1]);
+                }
             }
             OP_FUNCTION if len >= 3 => {
                 current = Some(w[2]);
@@ -177,13 +193,19 @@ fn count_words(words: &[u32]) -> Counts {
                 .copied()
                 .unwrap_or(n)
         };
-        counts.weighted += match op {
+        let weight = match op {
             OP_EXT_INST if len >= 5 => ext_weight(w[4], n, arg_n(5)),
             OP_DOT => arg_n(3),
             OP_FDIV => n * (TRANSCENDENTAL + 1.0), // rcp and mul
             OP_FMOD | OP_FREM => n * (TRANSCENDENTAL + 3.0),
             _ => n,
         };
+        if half_types.contains(&w[1]) {
+            counts.weighted += F16_WEIGHT * weight;
+            counts.weighted_f16 += F16_WEIGHT * weight;
+        } else {
+            counts.weighted += weight;
+        }
     }
     // Totals by an explicit stack (call depth is small, but no recursion on input shape).
     let mut total = Counts::default();
@@ -197,6 +219,7 @@ fn count_words(words: &[u32]) -> Counts {
         if let Some((c, calls)) = functions.get(&f) {
             total.instructions += c.instructions;
             total.weighted += c.weighted;
+            total.weighted_f16 += c.weighted_f16;
             stack.extend(calls.iter().copied());
         }
     }
@@ -208,7 +231,7 @@ mod tests {
     use super::*;
 
     fn counts(text: &str) -> (Counts, Counts) {
-        let (module, info) = matgraph_codegen::validate(text, false).expect("valid WGSL");
+        let (module, info) = matgraph_codegen::validate(text, true).expect("valid WGSL");
         module_stage_counts(&module, &info).expect("SPIR-V")
     }
 
@@ -241,5 +264,20 @@ mod tests {
         ))
         .1;
         assert_eq!(v3.weighted - v1.weighted, 2.0);
+    }
+
+    /// An f16 operation weighs half an f32 one (packed math), and is counted as f16.
+    #[test]
+    fn f16_operations_weigh_half() {
+        let (_, f32s) = counts(&format!(
+            "{STAGE}@fragment fn fs_main(@location(0) x: vec4<f32>) -> @location(0) vec4<f32> {{ return x * x * x; }}"
+        ));
+        let (_, f16s) = counts(&format!(
+            "enable f16;\n{STAGE}@fragment fn fs_main(@location(0) x: vec4<f32>) -> @location(0) vec4<f32> {{ let h = vec4<f16>(x); return vec4<f32>(h * h * h); }}"
+        ));
+        // Two vec4 products: 8 in f32; in f16 4, plus the narrowing conversion (an f16 result,
+        // 2) and the widening one (an f32 result, 4).
+        assert_eq!((f32s.weighted, f32s.weighted_f16), (8.0, 0.0));
+        assert_eq!((f16s.weighted, f16s.weighted_f16), (10.0, 6.0));
     }
 }

@@ -787,12 +787,12 @@ fn retyped_ranges(retyped: &Module, map: &[Handle], ranges: &[Facts]) -> Vec<Fac
         from = from.max(h.index() + 1);
     }
     // A conversion of an argument stands for the argument, not for its user.
+    // A constant written anew in another precision has its own values' range.
     for (i, e) in retyped.exprs.iter().enumerate() {
-        if let Op::Convert(a) = e.op
-            && is_float(e.ty)
-            && is_float(retyped.ty(a))
-        {
-            out[i] = out[a.index()];
+        match e.op {
+            Op::Convert(a) if is_float(e.ty) && is_float(retyped.ty(a)) => out[i] = out[a.index()],
+            Op::Literal(_) => out[i] = facts::of(&e.op, &[], &[]),
+            _ => {}
         }
     }
     out
@@ -825,8 +825,13 @@ pub fn retype(module: &Module, half: &[bool]) -> (Module, Vec<Handle>) {
                 port: None,
                 ..out.expr(h).origin
             };
+            // A constant is written in the new precision, not converted at run time.
+            let op = match &out.expr(h).op {
+                Op::Literal(l) => Op::Literal(l.clone()),
+                _ => Op::Convert(h),
+            };
             out.exprs.push(Expr {
-                op: Op::Convert(h),
+                op,
                 ty: ty.with_elem(elem),
                 origin,
             });
