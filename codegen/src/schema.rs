@@ -412,6 +412,16 @@ pub fn schema() -> Value {
             },
             "tests": { "$ref": "#/definitions/tests" },
             "editor": { "type": "object", "description": "editor state; the compiler ignores it" },
+            "precision": {
+                "enum": matgraph_graph::format::PRECISIONS,
+                "description": "the precision mode a build in the declared mode (the default) uses; auto chooses f16 or f32 per value by an error bound within `tolerance`",
+            },
+            "tolerance": {
+                "type": "number",
+                "exclusiveMinimum": 0,
+                "maximum": 1,
+                "description": "what auto precision may add to an output's error (default 1/255)",
+            },
         },
         "required": ["matgraph", "nodes"],
         "additionalProperties": false,

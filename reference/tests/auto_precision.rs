@@ -96,7 +96,7 @@ fn violations(m: &Material, a: &Material, c: &Choice, p: &Probe, scale: f64) -> 
             .zip(y.as_slice())
             .map(|(x, y)| (x - y).abs())
             .fold(0.0f64, f64::max);
-        if !(measured <= v.bound * scale) {
+        if measured.is_nan() || measured > v.bound * scale {
             out.push(format!(
                 "value {} ({}): measured {measured:.3e} over the bound {:.3e} x {scale}",
                 v.value.0,
@@ -292,7 +292,7 @@ fn every_opaque_example_stays_within_its_bound_per_pixel() {
                 .zip(&y.pixels)
                 .flat_map(|(p, q)| p.iter().zip(q).map(|(a, b)| (a - b).abs()))
                 .fold(0.0f64, f64::max);
-            if !(worst <= c.bound) {
+            if worst.is_nan() || worst > c.bound {
                 failures.push(format!(
                     "{name} on {kind:?}: a pixel moved {worst:.3e}, the bound is {:.3e}",
                     c.bound

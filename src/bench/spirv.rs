@@ -266,6 +266,29 @@ mod tests {
         assert_eq!(v3.weighted - v1.weighted, 2.0);
     }
 
+    /// The normal-mapped Blinn-Phong in auto precision with f16 runs a measurable share of its
+    /// fragment stage's weighted cost in f16 (conversions included, at their result's weight).
+    #[test]
+    fn auto_precision_runs_part_of_the_seed_material_in_f16() {
+        let text = include_str!("../../examples/bumped_specular.json");
+        let options = matgraph_codegen::Options {
+            shader_f16: true,
+            precision: matgraph_codegen::Precision::Auto,
+            ..Default::default()
+        };
+        let (result, diags) = matgraph_codegen::build(text, &options);
+        let (_, shader) = result.unwrap_or_else(|| panic!("{diags:?}"));
+        let (_, fs) = stage_counts(&shader).expect("counts");
+        let share = fs.weighted_f16 / fs.weighted;
+        let (declared, _) = matgraph_codegen::build(text, &Default::default());
+        let (_, f32s) = stage_counts(&declared.expect("builds").1).expect("counts");
+        eprintln!(
+            "bumped_specular, auto + f16: {fs:?}, {:.1}% in f16; declared: {f32s:?}",
+            100.0 * share
+        );
+        assert!(share >= 0.02, "{fs:?}");
+    }
+
     /// An f16 operation weighs half an f32 one (packed math), and is counted as f16.
     #[test]
     fn f16_operations_weigh_half() {

@@ -403,7 +403,7 @@ fn with_rounding(ty: Type, prop: f64, k: f64, m: f64) -> f64 {
     let m = m + prop;
     match ty.elem() {
         Some(Elem::Half | Elem::Fixed) => {
-            if !(m < HALF_MAX) {
+            if m.is_nan() || m >= HALF_MAX {
                 return f64::INFINITY;
             }
             // The f32 program's value is itself rounded (by f32's roundoff).
@@ -620,7 +620,7 @@ pub fn choose(
             let e = &module.exprs[i];
             let m = magnitude(&ranges[i]);
             let allowed = forced[i].is_none() || matches!(e.op, Op::Literal(_));
-            if !allowed || !live[i] || !(m < HALF_MAX / 2.0) || !gain[i].is_finite() {
+            if !allowed || !live[i] || m.is_nan() || m >= HALF_MAX / 2.0 || !gain[i].is_finite() {
                 return f64::INFINITY;
             }
             let err = match &e.op {
@@ -683,7 +683,7 @@ pub fn choose(
                     spent: &mut f64,
                     limit: f64| {
             let delta = own[i] + conversions(i) - charged[i];
-            if half[i] || !(*spent + delta <= limit) {
+            if half[i] || delta.is_nan() || *spent + delta > limit {
                 return;
             }
             half[i] = true;
