@@ -478,12 +478,17 @@ impl Preview {
             egui::ComboBox::from_id_salt("preview precision")
                 .selected_text(precision_name(self.precision))
                 .show_ui(ui, |ui| {
-                    for p in [Precision::Declared, Precision::AllFloat, Precision::Strict] {
+                    for p in [
+                        Precision::Declared,
+                        Precision::AllFloat,
+                        Precision::Strict,
+                        Precision::Auto,
+                    ] {
                         ui.selectable_value(&mut self.precision, p, precision_name(p));
                     }
                 })
                 .response
-                .on_hover_text("declared: half and fixed as the device runs them; all-float: everything f32; strict: fixed emulated as low-precision hardware has it");
+                .on_hover_text("declared: half and fixed as the device runs them; all-float: everything f32; strict: fixed emulated as low-precision hardware has it; auto: f16 or f32 per value, by an error bound within the document's tolerance");
             ui.checkbox(&mut self.reference, "reference")
                 .on_hover_text("the CPU f64 render beside the GPU one, with their difference");
         });
@@ -529,10 +534,16 @@ impl Preview {
         let values = self.values.clone();
         let mesh = self.mesh.mesh();
         let f16 = self.gpu.as_ref().is_some_and(|g| g.renderer.shader_f16());
-        let emulation = Emulation::of(self.precision, f16);
+        let precision = material.effective_precision(self.precision);
+        let emulation = Emulation::of(precision, f16);
         let (tx, rx) = mpsc::channel();
         std::thread::spawn(move || {
             crate::compile::background();
+            // Auto precision's shader computes the retyped material: so does its reference.
+            let material = match precision {
+                Precision::Auto => material.with_auto_precision(None).0,
+                _ => material,
+            };
             let image = matgraph_reference::render(
                 &material,
                 &matgraph_reference::Setup {
