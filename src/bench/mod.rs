@@ -10,6 +10,7 @@
 //! `speed_accuracy.csv` and `speed_accuracy.png` (`chart`).
 
 mod chart;
+mod half_probe;
 pub mod spirv;
 pub mod spirv_opt;
 
@@ -161,8 +162,10 @@ pub struct Row {
     pub opt_instructions_fs: Option<u32>,
     pub opt_alu_fs: Option<u32>,
     pub error: Error,
-    /// Where the error comes from: `gpu` (the GPU's image against the reference) or
-    /// `reference` (the reference evaluator with the row's method and precision emulated).
+    /// Where the error comes from: `gpu` (the GPU's image against the reference),
+    /// `reference` (no adapter: the reference evaluator with the row's method and precision
+    /// emulated) or `reference-f16` (an f16 row on an adapter that computes half in f32: the
+    /// reference emulating f16, `half_probe`).
     pub error_source: &'static str,
 }
 
@@ -264,7 +267,12 @@ fn variants(text: &str) -> Result<Vec<Variant>, String> {
 
 /// The precision modes: every mode, without and (where the target has it) with shader-f16.
 fn precisions(f16: bool) -> Vec<(Precision, bool)> {
-    let modes = [Precision::Declared, Precision::AllFloat, Precision::Strict];
+    let modes = [
+        Precision::Declared,
+        Precision::AllFloat,
+        Precision::Strict,
+        Precision::Auto,
+    ];
     let mut out: Vec<(Precision, bool)> = modes.iter().map(|p| (*p, false)).collect();
     if f16 {
         out.extend(modes.iter().map(|p| (*p, true)));
@@ -455,6 +463,18 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         .map(|r| r.adapter_description())
         .unwrap_or_else(|| "none".into());
     let f16 = renderer.as_ref().is_none_or(|r| r.shader_f16());
+    // Where the adapter takes shader-f16 but computes in f32, the GPU's image of an f16 row
+    // shows f32's error: those rows take their error from the reference emulating f16.
+    let half = match renderer.as_mut() {
+        Some(r) => half_probe::probe(r)?,
+        None => half_probe::Half::Absent,
+    };
+    if half == half_probe::Half::ComputedInF32 {
+        eprintln!(
+            "note: `{adapter}` takes shader-f16 but computes half in f32 (the half probe): the f16 \
+             rows' error comes from the reference emulating f16 (error_source reference-f16)"
+        );
+    }
     let scenes = scenes();
     // Every module is built for the light its scenes have (all of them directional), as an
     // engine that knows its sun builds it (`--light directional`).
@@ -625,6 +645,18 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                 if case.f16 { "+f16" } else { "" }
             ));
             let (reference, mask) = &references[model_index][k];
+            // The program the reference emulates: auto precision's retyped material.
+            let computed = shader.computed(&material);
+            let emulated = || {
+                let image = reference_image(
+                    computed,
+                    &tex.for_reference(&material),
+                    (*mesh, scene),
+                    plan.error_size,
+                    Emulation::of(case.precision, case.f16),
+                );
+                error_of(reference, mask, &display(&image))
+            };
             let (frame_ms, clock, error, source) = match renderer.as_mut().filter(|_| gpu_ready) {
                 Some(r) => {
                     r.set_mesh(*mesh);
@@ -643,28 +675,19 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                         .pixels()
                         .map(|p| std::array::from_fn(|c| p.0[c] as f64 / 255.0))
                         .collect();
+                    let (error, source) = if case.f16 && half == half_probe::Half::ComputedInF32 {
+                        (emulated(), "reference-f16")
+                    } else {
+                        (error_of(reference, mask, &pixels), "gpu")
+                    };
                     (
                         median(times[plan.warmup..].to_vec()),
                         clock.name().to_owned(),
-                        error_of(reference, mask, &pixels),
-                        "gpu",
+                        error,
+                        source,
                     )
                 }
-                None => {
-                    let image = reference_image(
-                        &material,
-                        &tex.for_reference(&material),
-                        (*mesh, scene),
-                        plan.error_size,
-                        Emulation::of(case.precision, case.f16),
-                    );
-                    (
-                        None,
-                        "none".to_owned(),
-                        error_of(reference, mask, &display(&image)),
-                        "reference",
-                    )
-                }
+                None => (None, "none".to_owned(), emulated(), "reference"),
             };
             rows.push(Row {
                 material: case.model.material.into(),
