@@ -347,7 +347,8 @@ fn bilinear(u: f64, v: f64, (w, h): (u32, u32), texel: impl Fn(i64, i64) -> [f64
         (0, 1, (1.0 - fx) * fy),
         (1, 1, fx * fy),
     ] {
-        let c = texel(x0 + dx, y0 + dy);
+        // A coordinate beyond i64 (a huge or infinite UV) saturates rather than overflows.
+        let c = texel(x0.saturating_add(dx), y0.saturating_add(dy));
         for k in 0..4 {
             out[k] += wgt * c[k];
         }

@@ -224,8 +224,19 @@ impl Material {
                 *h = at(*h);
             }
         }
-        m.roots.vertex_position = m.roots.vertex_position.map(at);
-        m.roots.vertex_normal = m.roots.vertex_normal.map(at);
+        // Every root stays float (a constant root may have been written in half for its
+        // fragment-stage users).
+        let float_root = |m: &mut Material, root: Option<Handle>| {
+            root.and_then(|h| {
+                let origin = Origin {
+                    port: None,
+                    ..m.module.expr(at(h)).origin
+                };
+                m.as_float(at(h), origin).ok()
+            })
+        };
+        m.roots.vertex_position = float_root(&mut m, self.roots.vertex_position);
+        m.roots.vertex_normal = float_root(&mut m, self.roots.vertex_normal);
         if let Some(s) = self.roots.surface {
             let origin = |h: Handle| Origin {
                 port: None,

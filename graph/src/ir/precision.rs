@@ -853,7 +853,9 @@ pub fn retype(module: &Module, half: &[bool]) -> (Module, Vec<Handle>) {
             _ => e.ty,
         };
         let h = match &mut op {
-            Op::Convert(a) if is_float(ty) => {
+            // A precision change is the argument in the chosen precision; an int or bool
+            // converted to a float stays a conversion.
+            Op::Convert(a) if is_float(ty) && is_float(out.ty(*a)) => {
                 let c = convert(&mut out, &mut converted, *a, ty.elem().unwrap_or(want));
                 map.push(c);
                 continue;
