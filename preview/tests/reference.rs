@@ -345,6 +345,8 @@ fn saturated(cpu: &[u8], mask: &[bool]) -> f64 {
 struct Case {
     name: String,
     material: Material,
+    /// What the shader computes: the material, or in auto precision its retyped form.
+    computed: Material,
     scene: Scene,
     mesh: MeshKind,
     values: Vec<Option<Vec<f64>>>,
@@ -373,6 +375,7 @@ fn cases(options: &Options) -> Vec<(matgraph_codegen::Shader, Vec<Case>)> {
         let meshes = [MeshKind::Sphere, MeshKind::Cube, MeshKind::Plane].map(|mesh| Case {
             name: format!("{stem}-{mesh:?}"),
             material: material.clone(),
+            computed: shader.computed(&material).clone(),
             scene: Scene {
                 model: Scene::model_for(mesh),
                 ..Scene::default()
@@ -398,7 +401,7 @@ fn render_reference(case: &Case, emulation: Emulation, size: u32) -> Image {
         textures: &case.textures,
         emulation,
     };
-    reference::render(&case.material, &setup)
+    reference::render(&case.computed, &setup)
 }
 
 fn bounds_for(name: &str, mesh: MeshKind) -> (Bounds, Option<&'static str>) {
@@ -414,12 +417,23 @@ fn bounds_for(name: &str, mesh: MeshKind) -> (Bounds, Option<&'static str>) {
 
 #[test]
 fn gpu_and_reference_agree_on_every_example() {
+    agree_on_every_example(Precision::Declared);
+}
+
+/// Auto precision, with f16 where the adapter has it: the reference emulates the retyped
+/// program, whose outputs auto keeps within 1/255 of the f32 program's, inside the same bounds.
+#[test]
+fn gpu_and_reference_agree_on_every_example_in_auto_precision() {
+    agree_on_every_example(Precision::Auto);
+}
+
+fn agree_on_every_example(precision: Precision) {
     let Some(mut renderer) = common::renderer() else {
         return;
     };
     let options = Options {
         shader_f16: renderer.shader_f16(),
-        precision: Precision::Declared,
+        precision,
         ..Default::default()
     };
     let emulation = Emulation::of(options.precision, options.shader_f16);
