@@ -631,6 +631,17 @@ fn cases() -> Vec<Case> {
             ],
         ),
         case(
+            "bad_precision",
+            "A document precision that is no mode, and a tolerance outside (0, 1]",
+            vec![
+                err(BAD_SETTING, "/precision", 3, 16)
+                    .says("`atuo`")
+                    .says("declared, all-float, strict, auto")
+                    .says("did you mean `auto`?"),
+                err(BAD_SETTING, "/tolerance", 4, 16).says("(0, 1]"),
+            ],
+        ),
+        case(
             "bad_setting_number",
             "A numeric setting out of its range (`uv` set 2)",
             vec![err(BAD_SETTING, "/nodes/uv/set", 4, 33).node("uv")],
@@ -1345,6 +1356,7 @@ case_tests! {
     unknown_input,
     missing_input,
     bad_setting,
+    bad_precision,
     bad_setting_number,
     alpha_clip_range,
     bad_cast_type,
