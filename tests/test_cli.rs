@@ -141,7 +141,7 @@ fn material_errors_exit_1_and_io_errors_exit_2() {
 
 #[test]
 fn a_material_without_tests_says_so() {
-    let o = matgraph(&["test", &example("bumped_specular")]);
+    let o = matgraph(&["test", &example("normal_rgb")]);
     assert_eq!(o.status.code(), Some(0));
     assert!(text(&o).1.contains("has no tests"));
 }
