@@ -47,3 +47,20 @@ fn a_tree_of_100k_products_factors_to_one_product() {
     assert!(locals < 10, "{locals} locals:\n{}", shader.wgsl);
     matgraph_codegen::validate(&shader.wgsl, false).expect("valid WGSL");
 }
+
+/// Auto precision's analysis and retyping are linear passes too: a 100k-node chain builds in
+/// auto precision with f16 on the test thread's stack.
+#[test]
+fn auto_precision_builds_a_chain_of_100k_nodes() {
+    let text = big_graph::chain(100_000);
+    let options = Options {
+        shader_f16: true,
+        precision: matgraph_codegen::Precision::Auto,
+        ..Default::default()
+    };
+    let (built, diags) = matgraph_codegen::build(&text, &options);
+    assert!(!diags.has_errors(), "{:?}", diags.0.first());
+    let (_, shader) = built.expect("a shader");
+    let choice = &shader.auto_precision.as_ref().expect("auto").choice;
+    assert!(choice.bound <= choice.tolerance);
+}
