@@ -256,7 +256,8 @@ fn check_front(csv: &Csv) {
 fn check_png(dir: &Path) {
     let png = std::fs::read(dir.join("speed_accuracy.png")).expect("the chart");
     let image = image::load_from_memory(&png).expect("the chart is an image");
-    assert_eq!((image.width(), image.height()), (1800, 1400));
+    // Two rows of panels (mean and largest error), each with its numbered list.
+    assert_eq!((image.width(), image.height()), (2800, 1560));
 }
 
 #[test]
@@ -270,7 +271,14 @@ fn quick_bench_writes_the_csv_and_the_chart() {
     let csv = Csv::read(dir.path());
     check_csv(&csv);
     for r in &csv.rows {
-        assert_eq!(csv.get(r, "error_source"), "gpu");
+        // An f16 row on an adapter that computes half in f32 (lavapipe) takes its error from
+        // the reference emulating f16; every other row from the GPU.
+        let f16 = csv.get(r, "f16") == "true";
+        match csv.get(r, "error_source") {
+            "gpu" => {}
+            "reference-f16" => assert!(f16, "{r:?}"),
+            other => panic!("error_source {other}: {r:?}"),
+        }
         assert!(!csv.get(r, "adapter").is_empty());
         assert!(csv.num(r, "frame_ms") > 0.0);
         assert!(csv.num(r, "instructions_fs") > 0.0);
