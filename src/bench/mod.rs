@@ -164,8 +164,8 @@ pub struct Row {
     pub error: Error,
     /// Where the error comes from: `gpu` (the GPU's image against the reference),
     /// `reference` (no adapter: the reference evaluator with the row's method and precision
-    /// emulated) or `reference-f16` (an f16 row on an adapter that computes half in f32: the
-    /// reference emulating f16, `half_probe`).
+    /// emulated) or `reference-f16` (an f16 row on an adapter that computes half in f32,
+    /// `half_probe`: the GPU's image moved by the reference's f16 emulation less its f32).
     pub error_source: &'static str,
 }
 
@@ -647,15 +647,31 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
             let (reference, mask) = &references[model_index][k];
             // The program the reference emulates: auto precision's retyped material.
             let computed = shader.computed(&material);
-            let emulated = || {
-                let image = reference_image(
+            // The reference's display values of the computed program, with half rounded as
+            // f16 (`f16`) or as f32.
+            let emulated = |f16: bool| {
+                display(&reference_image(
                     computed,
                     &tex.for_reference(&material),
                     (*mesh, scene),
                     plan.error_size,
-                    Emulation::of(case.precision, case.f16),
-                );
-                error_of(reference, mask, &display(&image))
+                    Emulation::of(case.precision, f16),
+                ))
+            };
+            // An f16 row on an adapter that computes half in f32: the GPU's image moved by what
+            // f16 changes on the reference (its f16 emulation less its f32 one), stored in 8
+            // bits. It keeps the GPU's own differences from the reference (filtering, 8-bit
+            // texels) that the f32 rows beside it show, and adds half's.
+            let with_f16 = |gpu: &[[f64; 3]]| -> Vec<[f64; 3]> {
+                let (h, f) = (emulated(true), emulated(false));
+                gpu.iter()
+                    .zip(h.iter().zip(&f))
+                    .map(|(g, (h, f))| {
+                        std::array::from_fn(|c| {
+                            ((g[c] + h[c] - f[c]).clamp(0.0, 1.0) * 255.0).round() / 255.0
+                        })
+                    })
+                    .collect()
             };
             let (frame_ms, clock, error, source) = match renderer.as_mut().filter(|_| gpu_ready) {
                 Some(r) => {
@@ -676,7 +692,10 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                         .map(|p| std::array::from_fn(|c| p.0[c] as f64 / 255.0))
                         .collect();
                     let (error, source) = if case.f16 && half == half_probe::Half::ComputedInF32 {
-                        (emulated(), "reference-f16")
+                        (
+                            error_of(reference, mask, &with_f16(&pixels)),
+                            "reference-f16",
+                        )
                     } else {
                         (error_of(reference, mask, &pixels), "gpu")
                     };
@@ -687,7 +706,12 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
                         source,
                     )
                 }
-                None => (None, "none".to_owned(), emulated(), "reference"),
+                None => (
+                    None,
+                    "none".to_owned(),
+                    error_of(reference, mask, &emulated(case.f16)),
+                    "reference",
+                ),
             };
             rows.push(Row {
                 material: case.model.material.into(),
