@@ -10,6 +10,7 @@
 //! `speed_accuracy.csv` and `speed_accuracy.png` (`chart`).
 
 mod chart;
+mod half_probe;
 pub mod spirv;
 pub mod spirv_opt;
 
@@ -161,8 +162,10 @@ pub struct Row {
     pub opt_instructions_fs: Option<u32>,
     pub opt_alu_fs: Option<u32>,
     pub error: Error,
-    /// Where the error comes from: `gpu` (the GPU's image against the reference) or
-    /// `reference` (the reference evaluator with the row's method and precision emulated).
+    /// Where the error comes from: `gpu` (the GPU's image against the reference),
+    /// `reference` (no adapter: the reference evaluator with the row's method and precision
+    /// emulated) or `reference-f16` (an f16 row on an adapter that computes half in f32,
+    /// `half_probe`: the GPU's image moved by the reference's f16 emulation less its f32).
     pub error_source: &'static str,
 }
 
@@ -264,7 +267,12 @@ fn variants(text: &str) -> Result<Vec<Variant>, String> {
 
 /// The precision modes: every mode, without and (where the target has it) with shader-f16.
 fn precisions(f16: bool) -> Vec<(Precision, bool)> {
-    let modes = [Precision::Declared, Precision::AllFloat, Precision::Strict];
+    let modes = [
+        Precision::Declared,
+        Precision::AllFloat,
+        Precision::Strict,
+        Precision::Auto,
+    ];
     let mut out: Vec<(Precision, bool)> = modes.iter().map(|p| (*p, false)).collect();
     if f16 {
         out.extend(modes.iter().map(|p| (*p, true)));
@@ -273,11 +281,7 @@ fn precisions(f16: bool) -> Vec<(Precision, bool)> {
 }
 
 fn precision_name(p: Precision) -> &'static str {
-    match p {
-        Precision::Declared => "declared",
-        Precision::AllFloat => "all-float",
-        Precision::Strict => "strict",
-    }
+    p.name()
 }
 
 /// The examples' texture files, decoded.
@@ -319,6 +323,7 @@ fn baseline_shader(generated: &Shader, wgsl: &str) -> Result<Shader, String> {
         info,
         layout: generated.layout.clone(),
         interface: generated.interface.clone(),
+        auto_precision: None,
     })
 }
 
@@ -471,6 +476,18 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         .map(|r| r.adapter_description())
         .unwrap_or_else(|| "none".into());
     let f16 = renderer.as_ref().is_none_or(|r| r.shader_f16());
+    // Where the adapter takes shader-f16 but computes in f32, the GPU's image of an f16 row
+    // shows f32's error: those rows take their error from the reference emulating f16.
+    let half = match renderer.as_mut() {
+        Some(r) => half_probe::probe(r)?,
+        None => half_probe::Half::Absent,
+    };
+    if half == half_probe::Half::ComputedInF32 {
+        eprintln!(
+            "note: `{adapter}` takes shader-f16 but computes half in f32 (the half probe): the f16 \
+             rows' error comes from the reference emulating f16 (error_source reference-f16)"
+        );
+    }
     let scenes = scenes();
     let spirv_opt = spirv_opt::available();
     if !spirv_opt {
@@ -490,6 +507,7 @@ pub fn run(args: &BenchArgs) -> Result<Vec<Row>, String> {
         scenes: &scenes,
         references: &references,
         adapter: &adapter,
+        half,
         spirv_opt,
         progress: &progress,
         rows: Vec::new(),
@@ -599,6 +617,8 @@ struct Measure<'a> {
     scenes: &'a [BenchScene],
     references: &'a References,
     adapter: &'a str,
+    /// How the adapter computes half (`half_probe`).
+    half: half_probe::Half,
     spirv_opt: bool,
     progress: &'a indicatif::ProgressBar,
     rows: Vec<Row>,
@@ -682,8 +702,10 @@ impl Measure<'_> {
                 case.model.material
             ));
             let gpu = renderer.as_deref_mut().filter(|_| gpu_ready);
+            // The program the reference emulates: auto precision's retyped material.
+            let computed = shader.computed(&material);
             let (frame_ms, clock, error, source) =
-                self.measure(gpu, case, &material, &tex, (*mesh, scene), model_index, k)?;
+                self.measure(gpu, case, computed, &tex, (*mesh, scene), model_index, k)?;
             self.rows.push(Row {
                 material: case.model.material.into(),
                 lighting: case.model.lighting.into(),
@@ -768,6 +790,32 @@ impl Measure<'_> {
     ) -> Result<Measured, String> {
         let plan = &self.plan;
         let (reference, mask) = &self.references[model_index][scene_index];
+        // The reference's display values of the program, with half rounded as f16 (`f16`) or
+        // as f32.
+        let emulated = |f16: bool| {
+            display(&reference_image(
+                material,
+                &tex.for_reference(material),
+                (mesh, scene),
+                plan.error_size,
+                Emulation::of(case.precision, f16),
+            ))
+        };
+        // An f16 row on an adapter that computes half in f32: the GPU's image moved by what f16
+        // changes on the reference (its f16 emulation less its f32 one), stored in 8 bits. It
+        // keeps the GPU's own differences from the reference (filtering, 8-bit texels) that the
+        // f32 rows beside it show, and adds half's.
+        let with_f16 = |gpu: &[[f64; 3]]| -> Vec<[f64; 3]> {
+            let (h, f) = (emulated(true), emulated(false));
+            gpu.iter()
+                .zip(h.iter().zip(&f))
+                .map(|(g, (h, f))| {
+                    std::array::from_fn(|c| {
+                        ((g[c] + h[c] - f[c]).clamp(0.0, 1.0) * 255.0).round() / 255.0
+                    })
+                })
+                .collect()
+        };
         Ok(match gpu {
             Some(r) => {
                 r.set_mesh(mesh);
@@ -786,28 +834,27 @@ impl Measure<'_> {
                     .pixels()
                     .map(|p| std::array::from_fn(|c| p.0[c] as f64 / 255.0))
                     .collect();
+                let (error, source) = if case.f16 && self.half == half_probe::Half::ComputedInF32 {
+                    (
+                        error_of(reference, mask, &with_f16(&pixels)),
+                        "reference-f16",
+                    )
+                } else {
+                    (error_of(reference, mask, &pixels), "gpu")
+                };
                 (
                     median(times[plan.warmup..].to_vec()),
                     clock.name().to_owned(),
-                    error_of(reference, mask, &pixels),
-                    "gpu",
+                    error,
+                    source,
                 )
             }
-            None => {
-                let image = reference_image(
-                    material,
-                    &tex.for_reference(material),
-                    (mesh, scene),
-                    plan.error_size,
-                    Emulation::of(case.precision, case.f16),
-                );
-                (
-                    None,
-                    "none".to_owned(),
-                    error_of(reference, mask, &display(&image)),
-                    "reference",
-                )
-            }
+            None => (
+                None,
+                "none".to_owned(),
+                error_of(reference, mask, &emulated(case.f16)),
+                "reference",
+            ),
         })
     }
 }

@@ -3,7 +3,10 @@
 //! ([`Material::probe_variant`]), whose added expressions are typed by the IR's own rules.
 
 use super::Context;
+use crate::eval::Precision;
 use crate::format::{PropertyDecl, TestDecl};
+use crate::ir::facts::Facts;
+use crate::ir::precision::{self, Choice};
 use crate::ir::{self, Expr, Handle, Literal, Op, Origin};
 use crate::json::Spans;
 use crate::types::{Elem, Type};
@@ -28,6 +31,12 @@ pub struct Material {
     files: Vec<std::path::PathBuf>,
     /// When the document is a subgraph: its outputs' values, by name.
     subgraph_outputs: Vec<(String, Handle)>,
+    /// The builder's facts per expression (shorter than the module after a probe variant
+    /// appended to it: the rest are unknown).
+    facts: Arc<Vec<Facts>>,
+    /// The document's `"precision"` and `"tolerance"`.
+    precision: Option<Precision>,
+    tolerance: f64,
 }
 
 /// What a probe variant shows as its pixel.
@@ -72,6 +81,9 @@ pub(super) fn from(cx: &mut Context) -> Material {
         settings: cx.settings,
         files: cx.library().files,
         subgraph_outputs,
+        facts: Arc::new(cx.b.take_facts()),
+        precision: doc.precision.as_deref().and_then(Precision::parse),
+        tolerance: doc.tolerance.unwrap_or(crate::auto::DEFAULT_TOLERANCE),
     }
 }
 
@@ -207,6 +219,96 @@ impl Material {
             }
         }
         m
+    }
+
+    /// The document's precision mode (`"precision"`), when it names one: what a build in
+    /// the declared mode (the default) uses.
+    pub fn precision(&self) -> Option<Precision> {
+        self.precision
+    }
+
+    /// The document's `"tolerance"` for auto precision (default 1/255).
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The precision a build in mode `asked` uses: the declared mode defers to the document's
+    /// `"precision"`, any other mode is what it says.
+    pub fn effective_precision(&self, asked: Precision) -> Precision {
+        match (asked, self.precision) {
+            (Precision::Declared, Some(p)) => p,
+            (p, _) => p,
+        }
+    }
+
+    /// `"precision": "auto"`'s form of this material (`ir::precision`): each float value in
+    /// half (f16 where the target has shader-f16) or float as the error bound allows within
+    /// `tolerance` (`None`: the document's), conversions where precisions meet, the roots
+    /// float. Code generation in auto precision and the reference under the declared emulation
+    /// read this form. Returns it with the choice (each value's precision, range and bound).
+    pub fn with_auto_precision(&self, tolerance: Option<f64>) -> (Material, Choice) {
+        let tolerance = tolerance.unwrap_or(self.tolerance);
+        let roots: Vec<Handle> = self
+            .roots
+            .surface
+            .iter()
+            .flat_map(|s| [s.color, s.alpha])
+            .collect();
+        let vertex_roots: Vec<Handle> = self
+            .roots
+            .vertex_position
+            .iter()
+            .chain(&self.roots.vertex_normal)
+            .copied()
+            .collect();
+        let mut choice = precision::choose(
+            &self.module,
+            &self.facts,
+            &self.properties,
+            &roots,
+            &vertex_roots,
+            tolerance,
+        );
+        let (module, map) = precision::retype(&self.module, &choice.half);
+        choice.at = map.clone();
+        let at = |h: Handle| map[h.index()];
+        let mut m = Material {
+            module,
+            facts: Arc::new(Vec::new()),
+            ..self.clone()
+        };
+        for outs in &mut m.outputs {
+            for (_, h) in outs {
+                *h = at(*h);
+            }
+        }
+        // Every root stays float (a constant root may have been written in half for its
+        // fragment-stage users).
+        let float_root = |m: &mut Material, root: Option<Handle>| {
+            root.and_then(|h| {
+                let origin = Origin {
+                    port: None,
+                    ..m.module.expr(at(h)).origin
+                };
+                m.as_float(at(h), origin).ok()
+            })
+        };
+        m.roots.vertex_position = float_root(&mut m, self.roots.vertex_position);
+        m.roots.vertex_normal = float_root(&mut m, self.roots.vertex_normal);
+        if let Some(s) = self.roots.surface {
+            let origin = |h: Handle| Origin {
+                port: None,
+                ..self.module.expr(h).origin
+            };
+            let color = m.as_float(at(s.color), origin(s.color));
+            let alpha = m.as_float(at(s.alpha), origin(s.alpha));
+            if let (Ok(color), Ok(alpha), Some(ms)) = (color, alpha, &mut m.roots.surface) {
+                ms.color = color;
+                ms.alpha = alpha;
+            }
+        }
+        debug_assert_eq!(super::validate(&m), Ok(()));
+        (m, choice)
     }
 
     /// The strict precision mode's form of this material: every fixed value quantised by IR

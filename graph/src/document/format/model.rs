@@ -15,6 +15,10 @@ pub struct Document {
     pub nodes: Vec<NodeDecl>,
     /// The optional graph unit tests (`"tests"`).
     pub tests: Vec<TestDecl>,
+    /// The document's precision mode (`"precision"`, one of [`PRECISIONS`]), when it names one.
+    pub precision: Option<String>,
+    /// `"tolerance"`: the error that `"precision": "auto"` may add to an output.
+    pub tolerance: Option<f64>,
     /// Editor layout, ignored by the compiler.
     pub editor: Option<Value>,
     /// A subgraph document's outputs (spec section 10): present instead of an output node.
@@ -39,6 +43,10 @@ impl SubgraphDecl {
         format!("/subgraph/outputs/{}", escape_token(name))
     }
 }
+
+/// The precision modes a document or a build may ask for (spec section 7); the evaluator's
+/// `Precision` is these.
+pub const PRECISIONS: &[&str] = &["declared", "all-float", "strict", "auto"];
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Unreadable {
