@@ -18,6 +18,7 @@ pub mod intent;
 pub mod launch;
 pub mod panels;
 pub mod session;
+pub mod subgraphs;
 
 pub use app::EditorApp;
 pub use launch::{LaunchError, run};
