@@ -39,6 +39,9 @@ pub struct Session {
     /// Names this session among all opened in the process: a view built for another document
     /// with the same revision number must still rebuild.
     generation: u64,
+    /// Where the canvas shows the nodes that have no position in the document (it arranged
+    /// them): Save writes these, so that the file has the positions the user saw.
+    pub view_positions: Vec<(String, [f64; 2])>,
     /// can_connect answers for this revision (it may compile the document twice).
     connect_cache: std::cell::RefCell<(u64, Vec<ConnectAnswer>)>,
 }
@@ -77,6 +80,7 @@ impl Session {
             requests: Vec::new(),
             status: String::new(),
             prompt: None,
+            view_positions: Vec::new(),
             connect_cache: Default::default(),
             generation: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
@@ -181,6 +185,7 @@ impl Session {
     /// Saves to `path` atomically (a crash mid-write leaves the old file whole) and makes it
     /// the document's file.
     pub fn save_to(&mut self, path: &Path) -> Result<(), String> {
+        self.write_view_positions();
         let text = self.edit.save_text();
         matgraph_codegen::fs::write_atomic(path, text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -188,6 +193,23 @@ impl Session {
         self.path = Some(path.to_path_buf());
         self.status = format!("saved {}", path.display());
         Ok(())
+    }
+
+    /// Nodes without a document position get the one the canvas shows them at (one undo step),
+    /// so that the saved file opens as it was seen.
+    fn write_view_positions(&mut self) {
+        let moves: Vec<(String, [f64; 2])> = self
+            .view_positions
+            .iter()
+            .filter(|(id, _)| self.doc().node(id).is_some_and(|n| n.position().is_none()))
+            .map(|(id, [x, y])| (id.clone(), [x.round(), y.round()]))
+            .collect();
+        if moves.is_empty() {
+            return;
+        }
+        self.edit.seal();
+        let _ = self.apply(Command::MoveNodes { moves });
+        self.edit.seal();
     }
 
     /// Ctrl+S: save to the document's file, or ask for one.
@@ -267,15 +289,12 @@ impl Session {
                     value,
                 });
             }
-            Intent::ReadProperty { to, name } => self.read_property(&to, &name),
+            Intent::ReadProperty { to, name, at } => self.read_property(&to, &name, at),
             Intent::SetSetting { node, name, value } => {
                 let _ = self.apply(Command::SetSetting { node, name, value });
             }
             Intent::Move(moves) => {
-                let moves = moves
-                    .into_iter()
-                    .map(|(id, (x, y))| (id, [f64::from(x), f64::from(y)]))
-                    .collect();
+                let moves = whole(moves);
                 // A drag is one step of its own: it neither merges into the previous move of
                 // the same nodes nor takes the next one.
                 self.edit.seal();
@@ -290,24 +309,51 @@ impl Session {
             Intent::Remove(ids) => {
                 let _ = self.apply(Command::RemoveNodes { ids });
             }
-            Intent::Duplicate(ids) => {
+            Intent::Duplicate { ids, offset } => {
                 let _ = self.apply(Command::Duplicate {
                     ids,
-                    offset: [40.0, 40.0],
+                    offset: [f64::from(offset.0).round(), f64::from(offset.1).round()],
                 });
             }
             Intent::Paste { text, pos } => self.paste(&text, pos),
+            Intent::Nudge(moves) => {
+                // Not sealed: the next nudge of the same nodes joins this step.
+                let _ = self.apply(Command::MoveNodes {
+                    moves: whole(moves),
+                });
+            }
+            Intent::Reroute { to, at } => self.reroute(&to, at),
+            Intent::Annotate { editor, moves } => {
+                self.edit.seal();
+                self.edit.begin_group();
+                let r = self.edit.apply(Command::SetEditorData { value: editor });
+                if r.is_ok() && !moves.is_empty() {
+                    let _ = self.edit.apply(Command::MoveNodes {
+                        moves: whole(moves),
+                    });
+                }
+                self.edit.end_group();
+                self.edit.seal();
+                if let Err(e) = r {
+                    self.status = format!("frames and notes: {e}");
+                }
+                self.recheck();
+            }
             Intent::EndEdit => self.edit.seal(),
         }
     }
 
-    /// A `property` node reading `name`, left of `to`'s node and wired into it (one step).
-    fn read_property(&mut self, to: &In, name: &str) {
-        let at = self
-            .doc()
-            .node(&to.node)
-            .and_then(|n| n.position())
-            .map(|[x, y]| [(x - 220.0).round(), y.round()]);
+    /// A `property` node reading `name`, at `at` (else left of `to`'s node) and wired into
+    /// `to` (one step).
+    fn read_property(&mut self, to: &In, name: &str, at: Option<(f32, f32)>) {
+        let at = match at {
+            Some((x, y)) => Some([f64::from(x).round(), f64::from(y).round()]),
+            None => self
+                .doc()
+                .node(&to.node)
+                .and_then(|n| n.position())
+                .map(|[x, y]| [(x - 220.0).round(), y.round()]),
+        };
         let before = self.revision();
         self.edit.begin_group();
         let r = (|| -> Result<(), EditError> {
@@ -334,6 +380,48 @@ impl Session {
                 self.edit.undo();
             }
             self.status = format!("cannot read @{name} here: {e}");
+        }
+        self.recheck();
+    }
+
+    /// A reroute point (the catalog's pass-through node) on the wire into `to`: the wire's
+    /// source, swizzle and all, into the point, the point into `to` (one step; nothing of it
+    /// stays when a part is refused).
+    fn reroute(&mut self, to: &In, at: (f32, f32)) {
+        let Some(edit::Input::Wire(source)) = self.doc().input(&in_port(to)) else {
+            self.status = format!("no wire into {}.{} to reroute", to.node, to.port);
+            return;
+        };
+        let Some(point) = crate::canvas::reroute_def() else {
+            return;
+        };
+        let before = self.revision();
+        self.edit.seal();
+        self.edit.begin_group();
+        let r = (|| -> Result<(), EditError> {
+            let applied = self.edit.apply(Command::AddNode {
+                op: point.op.to_owned(),
+                at: Some([f64::from(at.0).round(), f64::from(at.1).round()]),
+            })?;
+            let id = applied.created.first().cloned().unwrap_or_default();
+            let input = point.inputs.first().map_or("in", |i| i.name);
+            self.edit.apply(Command::Connect {
+                from: source,
+                to: InPort::new(id.clone(), input),
+            })?;
+            self.edit.apply(Command::Connect {
+                from: OutPort::node(id),
+                to: in_port(to),
+            })?;
+            Ok(())
+        })();
+        self.edit.end_group();
+        self.edit.seal();
+        if let Err(e) = r {
+            if self.revision() != before {
+                self.edit.undo();
+            }
+            self.status = format!("cannot reroute this wire: {e}");
         }
         self.recheck();
     }
@@ -423,6 +511,14 @@ impl Session {
             }
         }
     }
+}
+
+/// Canvas positions as the document writes them: whole numbers.
+fn whole(moves: Vec<(String, (f32, f32))>) -> Vec<(String, [f64; 2])> {
+    moves
+        .into_iter()
+        .map(|(id, (x, y))| (id, [f64::from(x.round()), f64::from(y.round())]))
+        .collect()
 }
 
 fn out_port(o: &Out) -> OutPort {

@@ -654,3 +654,36 @@ fn a_dropped_wire_offers_the_ports_that_take_it() {
     );
     assert!(!tex.contains(&"sin.in".to_owned()), "{tex:?}");
 }
+
+/// The canvas's frames and notes live in the top-level `"editor"` object: set, undone to the
+/// same bytes, written after the tests, ignored by the compiler, and never a non-object.
+#[test]
+fn editor_data_is_one_undoable_top_level_object() {
+    let mut s = session();
+    let (_, before) = s.doc().compile();
+    let data = json!({
+        "frames": [{ "title": "Lighting", "color": [70, 110, 160], "x": -20, "y": -40, "w": 600, "h": 400 }],
+        "notes": [{ "text": "Shininess is in\nthe blackboard", "x": 0, "y": 500, "w": 220, "h": 90 }]
+    });
+    apply_undoable(
+        &mut s,
+        Command::SetEditorData {
+            value: Some(data.clone()),
+        },
+    );
+    assert_eq!(s.doc().top_field("editor"), Some(&data));
+    let text = s.save_text();
+    assert!(text.trim_end().ends_with(&format!(
+        "\"editor\": {}\n}}",
+        matgraph_graph::edit::write_value(&data)
+    )));
+    let reopened = Doc::open(&text).expect("reopens");
+    assert_eq!(reopened.to_text(), text);
+    let (_, after) = reopened.compile();
+    assert_eq!(after.0.len(), before.0.len(), "{after:?}");
+    let refused = s.apply(Command::SetEditorData {
+        value: Some(json!([1, 2])),
+    });
+    assert!(refused.is_err());
+    assert_eq!(s.save_text(), text);
+}

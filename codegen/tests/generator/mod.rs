@@ -689,6 +689,12 @@ impl Gen {
                 n.insert("mask".into(), json!(m));
                 outs.push((None, Ty::V(v.ty.elem()?, len), v.frag));
             }
+            "reroute" => {
+                let i = self.pick_val(p, |v| v.ty.is_value())?;
+                let v = self.vals[i].clone();
+                ins.insert("in".into(), json!(v.src));
+                outs.push((None, v.ty, v.frag));
+            }
             "split" => {
                 let i = self.pick_val(p, |v| v.ty.is_value())?;
                 let v = self.vals[i].clone();
@@ -935,6 +941,7 @@ pub const SPECIAL: &[(&str, &str)] = &[
     ("combine", "the width is the highest component connected"),
     ("append", "the widths of `a` and `b` add up to at most 4"),
     ("mul", "matrix and vector shapes must agree"),
+    ("reroute", "its output is its input, of any value type"),
 ];
 
 /// Ops that need the fragment stage (screen-space derivatives): their values never feed the

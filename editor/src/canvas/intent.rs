@@ -44,10 +44,12 @@ pub enum Intent {
         to: In,
         value: Value,
     },
-    /// A `property` node reading `name`, wired into `to`, placed left of it.
+    /// A `property` node reading `name`, wired into `to`, at `at` (graph space; the canvas
+    /// puts it in free space left of the input) or, without one, left of `to`'s node.
     ReadProperty {
         to: In,
         name: String,
+        at: Option<(f32, f32)>,
     },
     /// A node setting (`None`: the catalog default).
     SetSetting {
@@ -62,10 +64,25 @@ pub enum Intent {
     /// Arrange: the whole graph laid out, from these node sizes (one undo step).
     Arrange(matgraph_graph::edit::Sizes),
     Remove(Vec<String>),
-    Duplicate(Vec<String>),
+    /// Copies of the nodes, moved by `offset` (the canvas picks one that lands in free space).
+    Duplicate {
+        ids: Vec<String>,
+        offset: (f32, f32),
+    },
     /// A JSON fragment pasted at `pos` (graph space).
     Paste {
         text: String,
         pos: (f32, f32),
+    },
+    /// Nodes moved by the arrow keys: consecutive nudges of the same nodes are one undo step.
+    Nudge(Vec<(String, (f32, f32))>),
+    /// A reroute point on the wire into `to`, at `at` (graph space, its top-left corner): the
+    /// wire's source goes into the point, the point into `to` (one undo step).
+    Reroute { to: In, at: (f32, f32) },
+    /// The frames and notes changed (the document's top-level `"editor"` object, `None`: no
+    /// longer any), with the nodes a moved frame carried (one undo step).
+    Annotate {
+        editor: Option<Value>,
+        moves: Vec<(String, (f32, f32))>,
     },
 }

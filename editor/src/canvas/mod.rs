@@ -6,16 +6,19 @@
 //! last check. The viewer never edits the snarl: `connect`, `disconnect`, the menus and the
 //! inline editors produce [`Intent`]s that become document commands after the frame is drawn.
 
+mod annotate;
+pub mod annotations;
 pub mod help;
 pub mod intent;
 pub mod pins;
+pub mod place;
 pub mod search;
 pub mod thumbnails;
 pub mod view;
 pub mod viewer;
 
 use crate::session::{Request, Session};
-use eframe::egui::{self, Key, Modifiers, Pos2, Rect, Vec2, emath::TSTransform};
+use eframe::egui::{self, Key, Modifiers, Pos2, Rect, Vec2, emath::TSTransform, vec2};
 use egui_snarl::ui::{SnarlStyle, SnarlWidget};
 use egui_snarl::{InPinId, NodeId, OutPinId, Snarl};
 pub use intent::{In, Intent, Out};
@@ -26,6 +29,16 @@ use view::{NodeView, Remote};
 fn snarl_id() -> egui::Id {
     egui::Id::new("matgraph canvas")
 }
+
+/// The zoom at which node text (egui's 12.5-point body font) is about 10 pixels high: the first
+/// view of a graph is never below it.
+pub const READABLE_ZOOM: f32 = 0.8;
+/// Below this zoom text is unreadable: nodes are drawn as titled boxes with their pins and
+/// wires, without widgets (viewer.rs).
+pub const DETAIL_ZOOM: f32 = 0.5;
+/// The farthest out Frame all (A) and the mouse wheel go.
+pub const MIN_ZOOM: f32 = 0.02;
+pub const MAX_ZOOM: f32 = 2.0;
 
 /// The Space/Tab search popup: where it opened (screen and graph space).
 struct Popup {
@@ -91,6 +104,26 @@ pub struct Canvas {
     framing_frames: u32,
     /// Each visible node's output, drawn on the window's device (none in a UI-only harness).
     pub thumbnails: thumbnails::Thumbnails,
+    /// Where the nodes without a document position are shown (`place::unplaced`), and the
+    /// sizes that was computed from (recomputed when the drawn sizes differ).
+    auto: HashMap<String, Pos2>,
+    auto_sizes: Option<matgraph_graph::edit::Sizes>,
+    /// Each node's header and body sizes when last drawn in full (graph space): a node drawn
+    /// without widgets (off screen, or at an unreadable zoom) takes the same room.
+    parts: HashMap<NodeId, viewer::Parts>,
+    /// Draw every node with its widgets at every zoom, on screen or not (the frame bench's
+    /// baseline: the canvas before issue 20).
+    pub full_detail: bool,
+    /// The document's frames and notes (read again after every change; a drag changes this
+    /// copy until it is written).
+    annotations: annotations::Annotations,
+    drag: Option<annotate::Drag>,
+    typing: Option<annotate::Typing>,
+    /// A selection made by the keyboard (Ctrl+A), which snarl cannot be told of: it stands
+    /// until snarl's own selection changes (a shift-click, a box), with snarl's as it was then.
+    chosen: Option<(Vec<NodeId>, Vec<NodeId>)>,
+    /// How many nodes the last frame drew in full, as titled boxes, and hidden (`Detail`).
+    drawn: [usize; 3],
 }
 
 impl Canvas {
@@ -115,6 +148,15 @@ impl Canvas {
             framed_bounds: None,
             framing_frames: 0,
             thumbnails: thumbnails::Thumbnails::new(None),
+            auto: HashMap::new(),
+            auto_sizes: None,
+            parts: HashMap::new(),
+            full_detail: false,
+            annotations: Default::default(),
+            drag: None,
+            typing: None,
+            chosen: None,
+            drawn: [0; 3],
         };
         c.sync(session);
         c
@@ -251,20 +293,23 @@ impl Canvas {
             self.frame_on_open = true;
         }
         self.built = Some(session.version());
+        self.annotations = annotations::Annotations::read(session.doc().top_field("editor"));
         let views = view::build(
             session.doc(),
             session.material.as_ref(),
             &session.diagnostics,
         );
-        // Where a node without a position goes: where Arrange would put it (sizes estimated).
-        let auto: HashMap<String, Pos2> = if views.iter().any(|v| v.pos.is_none()) {
-            matgraph_graph::edit::arrange(session.doc(), None)
-                .into_iter()
-                .map(|(id, [x, y])| (id, Pos2::new(x as f32, y as f32)))
-                .collect()
+        // Where a node without a position goes: arranged, under the placed ones (place.rs);
+        // from the drawn sizes once there are some (`settle_unplaced`).
+        if views.iter().any(|v| v.pos.is_none()) {
+            if self.auto_sizes.is_none() || views.iter().any(|v| v.pos.is_none() && !self.auto.contains_key(&v.id)) {
+                self.place_unplaced(session.doc());
+            }
         } else {
-            HashMap::new()
-        };
+            self.auto.clear();
+            self.auto_sizes = None;
+        }
+        let auto = self.auto.clone();
         // Nodes gone from the document.
         let live: std::collections::HashSet<&str> = views.iter().map(|v| v.id.as_str()).collect();
         let gone: Vec<String> = self
@@ -279,6 +324,7 @@ impl Canvas {
                 self.snarl.remove_node(n);
                 self.placed.remove(&n);
                 self.rects.remove(&n);
+                self.parts.remove(&n);
             }
         }
         for v in &views {
@@ -358,6 +404,17 @@ impl Canvas {
         Some(self.transform.mul_rect(self.thumbnails.rect(id)?))
     }
 
+    /// The zoom of the last frame (screen points per graph unit).
+    pub fn zoom(&self) -> f32 {
+        self.transform.scaling
+    }
+
+    /// How many nodes the last frame drew with their widgets, as titled boxes (an unreadable
+    /// zoom) and not at all (out of view): `[full, summary, hidden]`.
+    pub fn drawn(&self) -> [usize; 3] {
+        self.drawn
+    }
+
     /// Where graph (0, 0) is on screen.
     pub fn origin(&self) -> Pos2 {
         self.transform * Pos2::ZERO
@@ -375,11 +432,25 @@ impl Canvas {
 
     /// The nodes selected on the canvas (document ids).
     pub fn selected(&self, ctx: &egui::Context) -> Vec<String> {
-        let snarl_ids = egui_snarl::ui::get_selected_nodes(snarl_id(), ctx);
-        snarl_ids
+        self.selected_nodes(ctx)
             .into_iter()
             .filter_map(|n| self.snarl.get_node(n).map(|v| v.id.clone()))
             .collect()
+    }
+
+    /// The selected snarl nodes: the keyboard's selection while it stands, else snarl's.
+    fn selected_nodes(&self, ctx: &egui::Context) -> Vec<NodeId> {
+        let snarl_ids = egui_snarl::ui::get_selected_nodes(snarl_id(), ctx);
+        match &self.chosen {
+            Some((chosen, seen)) if *seen == snarl_ids => chosen.clone(),
+            _ => snarl_ids,
+        }
+    }
+
+    /// Selects every node (Ctrl+A).
+    pub fn select_all(&mut self, ctx: &egui::Context) {
+        let all = self.snarl.node_ids().map(|(n, _)| n).collect();
+        self.chosen = Some((all, egui_snarl::ui::get_selected_nodes(snarl_id(), ctx)));
     }
 
     /// The pointer's position in graph space (or the viewport's centre).
@@ -398,11 +469,103 @@ impl Canvas {
             return;
         }
         let bb = bb.expand(40.0);
-        let scale = (self.viewport.width() / bb.width())
-            .min(self.viewport.height() / bb.height())
-            .clamp(0.1, 1.5);
+        let scale = self.fit_scale(bb).clamp(MIN_ZOOM, 1.5);
         let translation = self.viewport.center().to_vec2() - bb.center().to_vec2() * scale;
         self.impose = Some(TSTransform::new(translation, scale));
+    }
+
+    /// The zoom at which `bb` (graph space) just fits the viewport.
+    fn fit_scale(&self, bb: Rect) -> f32 {
+        (self.viewport.width() / bb.width()).min(self.viewport.height() / bb.height())
+    }
+
+    /// O: the output node at the readable zoom, at the view's right edge.
+    pub fn focus_output(&mut self, doc: &matgraph_graph::edit::Doc) {
+        let bb = self.rects.values().fold(Rect::NOTHING, |a, r| a.union(*r));
+        if bb.is_finite() && self.viewport.is_finite() {
+            self.pan_to_output(doc, bb);
+        }
+    }
+
+    /// The first view of a graph (on open, after Arrange): all of it where that is readable
+    /// ([`READABLE_ZOOM`] or nearer); else, at the readable zoom, the output node at the
+    /// view's right edge, so that what feeds it is in view to its left.
+    fn frame_first_view(&mut self, doc: &matgraph_graph::edit::Doc) {
+        let bb = self.rects.values().fold(Rect::NOTHING, |a, r| a.union(*r));
+        if !bb.is_finite() || !self.viewport.is_finite() || bb.width() <= 0.0 {
+            return;
+        }
+        if self.fit_scale(bb.expand(40.0)) >= READABLE_ZOOM {
+            self.frame_all();
+            return;
+        }
+        self.pan_to_output(doc, bb);
+    }
+
+    fn pan_to_output(&mut self, doc: &matgraph_graph::edit::Doc, bb: Rect) {
+        use matgraph_graph::catalog::OutputKind;
+        let output = |kind: OutputKind| {
+            doc.nodes()
+                .find(|n| n.def().is_some_and(|d| d.output == kind))
+                .and_then(|n| self.graph_rect(n.id))
+        };
+        let target = output(OutputKind::Surface)
+            .or_else(|| output(OutputKind::Vertex))
+            .unwrap_or_else(|| Rect::from_center_size(bb.right_center(), Vec2::splat(1.0)));
+        let scale = READABLE_ZOOM;
+        let anchor = Pos2::new(self.viewport.right() - 40.0, self.viewport.center().y);
+        let point = target.right_center();
+        self.impose = Some(TSTransform::new(
+            anchor.to_vec2() - point.to_vec2() * scale,
+            scale,
+        ));
+    }
+
+    /// Positions for the nodes without one in the document (place.rs), from the sizes drawn
+    /// so far.
+    fn place_unplaced(&mut self, doc: &matgraph_graph::edit::Doc) {
+        let sizes = self.measured_sizes();
+        let placed: Vec<Rect> = doc
+            .nodes()
+            .filter_map(|n| {
+                let [x, y] = n.position()?;
+                let size = self.graph_rect(n.id).map(|r| r.size()).unwrap_or_else(|| {
+                    let [w, h] = matgraph_graph::edit::estimate_size(&n);
+                    vec2(w as f32, h as f32)
+                });
+                Some(Rect::from_min_size(Pos2::new(x as f32, y as f32), size))
+            })
+            .collect();
+        self.auto = place::unplaced(doc, &sizes, &placed);
+        self.auto_sizes = Some(sizes);
+    }
+
+    /// Once nodes without a document position have been drawn, they are arranged again from
+    /// their drawn sizes (the first arrangement used estimates, which can overlap), while the
+    /// user has not moved them; the session learns where they are shown, for Save.
+    fn settle_unplaced(&mut self, session: &mut Session) {
+        if self.auto.is_empty() {
+            return;
+        }
+        if self.auto_sizes.as_ref() != Some(&self.measured_sizes()) {
+            self.place_unplaced(session.doc());
+            for (id, &pos) in &self.auto {
+                let Some(&n) = self.ids.get(id) else { continue };
+                let untouched = self
+                    .snarl
+                    .get_node_info(n)
+                    .is_some_and(|info| Some(&info.pos) == self.placed.get(&n));
+                if untouched && let Some(info) = self.snarl.get_node_info_mut(n) {
+                    info.pos = pos;
+                    self.placed.insert(n, pos);
+                }
+            }
+        }
+        session.view_positions = self
+            .auto
+            .iter()
+            .map(|(id, p)| (id.clone(), [f64::from(p.x), f64::from(p.y)]))
+            .collect();
     }
 
     pub fn frame_all(&mut self) {
@@ -464,6 +627,19 @@ impl Canvas {
             Some(v) => Some(v.transform(self.viewport)),
             None => self.impose.take(),
         };
+        let menu_note;
+        // The keyboard's selection, and where its nodes are before snarl moves any of them.
+        let chosen: Vec<(NodeId, Pos2)> = match &self.chosen {
+            Some((nodes, seen)) if *seen == egui_snarl::ui::get_selected_nodes(snarl_id(), ui.ctx()) => nodes
+                .iter()
+                .filter_map(|n| Some((*n, self.snarl.get_node_info(*n)?.pos)))
+                .collect(),
+            _ => {
+                self.chosen = None;
+                Vec::new()
+            }
+        };
+        let zoom = impose.map_or(self.transform.scaling, |t| t.scaling);
         {
             let doc = session.doc();
             let can_connect = |from: &Out, to: &In| session.can_connect(from, to);
@@ -480,11 +656,28 @@ impl Canvas {
                 now,
                 search: &mut self.search,
                 thumbnails: &mut self.thumbnails,
+                screen: self.viewport,
+                visible: Rect::EVERYTHING,
+                zoom,
+                parts: &mut self.parts,
+                full_detail: self.full_detail,
+                decided: HashMap::new(),
+                annotations: &self.annotations,
+                chosen: chosen.iter().map(|(n, _)| *n).collect(),
+                menu_note: None,
             };
             SnarlWidget::new()
                 .id(snarl_id())
                 .style(style())
                 .show(&mut self.snarl, &mut viewer, ui);
+            menu_note = viewer.menu_note;
+            self.drawn = viewer.decided.values().fold([0; 3], |mut c, d| {
+                c[*d as usize] += 1;
+                c
+            });
+        }
+        if let Some(at) = menu_note {
+            self.add_note(at, &mut intents);
         }
         // Framed once the nodes' sizes have settled: a node's first frame is laid out before
         // its contents are measured (framing that would cut the widest nodes off).
@@ -495,9 +688,13 @@ impl Canvas {
                 self.frame_on_open = false;
                 self.framing_frames = 0;
             }
-            self.frame_all();
+            self.frame_first_view(session.doc());
         }
         self.framed_bounds = Some(bounds);
+        self.settle_unplaced(session);
+        self.carry_chosen(&chosen);
+        self.annotations_ui(ui, &mut intents);
+        self.reroute_on_double_click(ui.ctx(), &mut intents);
         self.explain_refusal_while_dragging(ui.ctx(), session);
         self.moves_on_release(ui.ctx(), &mut intents);
         self.shortcuts(ui.ctx(), session, &mut intents);
@@ -511,9 +708,155 @@ impl Canvas {
             session.status = format!("not connected: {}", r.message);
         }
         for intent in intents {
+            let intent = self.in_free_space(intent);
             session.apply_intent(intent);
         }
         self.sync(session);
+    }
+
+    /// What an intent adds, moved into free space near where it was asked for (place.rs): a
+    /// node near the pointer or beside the pin it connects to, a `property` node left of the
+    /// input it feeds, a paste or a duplicate near its origin; never on another node.
+    fn in_free_space(&self, intent: Intent) -> Intent {
+        let taken: Vec<Rect> = self.rects.values().copied().collect();
+        let spot = |min: Pos2, size: Vec2| place::free_spot(Rect::from_min_size(min, size), &taken);
+        match intent {
+            Intent::AddNode { op, pos, from, to } => {
+                let size = place::estimated_size(&op);
+                let at = Pos2::new(pos.0, pos.1);
+                // A dropped wire's end: the new node's pins face it (inputs on its left, its
+                // output on its right); the header above the end.
+                let min = match (&from, &to) {
+                    (None, Some(_)) => at - vec2(size.x, 24.0),
+                    (Some(_), _) => at - vec2(0.0, 24.0),
+                    (None, None) => at,
+                };
+                let p = spot(min, size);
+                Intent::AddNode {
+                    op,
+                    pos: (p.x, p.y),
+                    from,
+                    to,
+                }
+            }
+            Intent::ReadProperty { to, name, at: None } => {
+                let at = self.pin_graph_pos(&to.node, true, &to.port).map(|pin| {
+                    let size = place::estimated_size("property");
+                    let p = spot(
+                        pin - vec2(size.x + matgraph_graph::edit::GAP_X as f32, 24.0),
+                        size,
+                    );
+                    (p.x, p.y)
+                });
+                Intent::ReadProperty { to, name, at }
+            }
+            Intent::Duplicate { ids, offset } => {
+                let bb = ids
+                    .iter()
+                    .filter_map(|id| self.graph_rect(id))
+                    .fold(Rect::NOTHING, |a, r| a.union(r));
+                let offset = if bb.is_finite() {
+                    let p = spot(bb.min + vec2(offset.0, offset.1), bb.size());
+                    (p.x - bb.min.x, p.y - bb.min.y)
+                } else {
+                    offset
+                };
+                Intent::Duplicate { ids, offset }
+            }
+            Intent::Paste { text, pos } => {
+                let size = matgraph_graph::edit::parse_fragment(&text)
+                    .ok()
+                    .map(|f| fragment_size(&f))
+                    .unwrap_or(Vec2::ZERO);
+                let p = spot(Pos2::new(pos.0, pos.1), size);
+                Intent::Paste {
+                    text,
+                    pos: (p.x, p.y),
+                }
+            }
+            other => other,
+        }
+    }
+
+    /// Snarl drags one node of a selection it does not know (the keyboard's): the others of
+    /// it follow by the same amount.
+    fn carry_chosen(&mut self, before: &[(NodeId, Pos2)]) {
+        let moved = before.iter().find_map(|(n, at)| {
+            let now = self.snarl.get_node_info(*n)?.pos;
+            (now != *at).then_some(now - *at)
+        });
+        let Some(delta) = moved else {
+            return;
+        };
+        for (n, at) in before {
+            if let Some(info) = self.snarl.get_node_info_mut(*n)
+                && info.pos == *at
+            {
+                info.pos = *at + delta;
+            }
+        }
+    }
+
+    /// A double-click on a wire puts a reroute point there (one undo step).
+    fn reroute_on_double_click(&self, ctx: &egui::Context, intents: &mut Vec<Intent>) {
+        if !ctx.input(|i| i.pointer.button_double_clicked(egui::PointerButton::Primary)) {
+            return;
+        }
+        let Some(screen) = ctx.input(|i| i.pointer.interact_pos()) else {
+            return;
+        };
+        if !self.viewport.contains(screen) || self.popup.is_some() {
+            return;
+        }
+        let at = self.to_graph(screen);
+        if self.rects.values().any(|r| r.contains(at)) {
+            return;
+        }
+        let reach = 8.0 / self.transform.scaling.max(0.01);
+        let Some(to) = self.wire_at(at, reach) else {
+            return;
+        };
+        // Centred on the click (a point is about this size as drawn).
+        let min = at - vec2(20.0, 18.0);
+        intents.push(Intent::Reroute {
+            to,
+            at: (min.x, min.y),
+        });
+    }
+
+    /// The input whose wire passes within `reach` of `at` (graph space), the nearest.
+    pub fn wire_at(&self, at: Pos2, reach: f32) -> Option<In> {
+        let mut best: Option<(f32, In)> = None;
+        for (o, i) in self.snarl.wires() {
+            let (Some(from_rect), Some(to_rect)) = (self.rects.get(&o.node), self.rects.get(&i.node)) else {
+                continue;
+            };
+            let (Some(out_row), Some(in_row)) = (
+                self.rows.get(&(o.node, false, o.output)),
+                self.rows.get(&(i.node, true, i.input)),
+            ) else {
+                continue;
+            };
+            let from = Pos2::new(from_rect.right(), out_row.center().y);
+            let to = Pos2::new(to_rect.left(), in_row.center().y);
+            let d = wire_distance(from, to, at);
+            if d <= reach && best.as_ref().is_none_or(|(b, _)| d < *b) {
+                let Some(view) = self.snarl.get_node(i.node) else {
+                    continue;
+                };
+                let Some(port) = view.inputs.get(i.input) else {
+                    continue;
+                };
+                best = Some((
+                    d,
+                    In {
+                        node: view.id.clone(),
+                        port: port.name.clone(),
+                    },
+                ));
+            }
+        }
+        best.map(|(_, i)| i)
     }
 
     /// A node drag is one move command, recorded when the pointer is released.
@@ -577,15 +920,58 @@ impl Canvas {
             session.save_or_ask();
         }
         if key(Key::D, Modifiers::COMMAND) && !selected.is_empty() {
-            intents.push(Intent::Duplicate(selected.clone()));
+            intents.push(Intent::Duplicate {
+                ids: selected.clone(),
+                offset: (40.0, 40.0),
+            });
         }
         if (key(Key::Delete, Modifiers::NONE) || key(Key::Backspace, Modifiers::NONE))
             && !selected.is_empty()
         {
             intents.push(Intent::Remove(selected.clone()));
         }
+        if key(Key::A, Modifiers::COMMAND) {
+            self.select_all(ctx);
+        }
         if key(Key::A, Modifiers::NONE) {
             self.frame_all();
+        }
+        if key(Key::G, Modifiers::COMMAND) && !selected.is_empty() {
+            self.frame_selection(&selected, intents);
+        }
+        if key(Key::N, Modifiers::NONE) {
+            let (_, graph) = self.pointer_graph(ctx);
+            self.add_note(graph, intents);
+        }
+        if key(Key::O, Modifiers::NONE) {
+            self.focus_output(session.doc());
+        }
+        if ctx.input(|i| i.key_pressed(Key::Escape)) {
+            self.chosen = None;
+        }
+        // Arrows move the selection (Shift: farther); held or repeated, one undo step.
+        let step = if ctx.input(|i| i.modifiers.shift) { 50.0 } else { 10.0 };
+        let mut nudge = Vec2::ZERO;
+        for (k, d) in [
+            (Key::ArrowLeft, vec2(-1.0, 0.0)),
+            (Key::ArrowRight, vec2(1.0, 0.0)),
+            (Key::ArrowUp, vec2(0.0, -1.0)),
+            (Key::ArrowDown, vec2(0.0, 1.0)),
+        ] {
+            if key(k, Modifiers::NONE) || key(k, Modifiers::SHIFT) {
+                nudge += d * step;
+            }
+        }
+        if nudge != Vec2::ZERO && !selected.is_empty() {
+            let moves = selected
+                .iter()
+                .filter_map(|id| {
+                    let n = self.node_of(id)?;
+                    let p = self.snarl.get_node_info(n)?.pos + nudge;
+                    Some((id.clone(), (p.x, p.y)))
+                })
+                .collect();
+            intents.push(Intent::Nudge(moves));
         }
         if key(Key::F, Modifiers::NONE) {
             if selected.is_empty() {
@@ -647,8 +1033,64 @@ impl Canvas {
     }
 }
 
+/// The catalog's reroute point: its pass-through node (the `Utility` kind with one input and one
+/// output).
+pub fn reroute_def() -> Option<&'static matgraph_graph::catalog::NodeDef> {
+    matgraph_graph::catalog::all().iter().copied().find(|d| {
+        d.category == matgraph_graph::catalog::Category::Utility
+            && d.inputs.len() == 1
+            && d.outputs.len() == 1
+    })
+}
+
+/// How far `at` is from the wire drawn from `from` (an output pin) to `to` (an input pin):
+/// snarl's default wire leaves and enters its pins horizontally over a short stub, then runs
+/// nearly straight between the stubs' ends (a degree-5 Bezier whose middle control points
+/// lie on that line), so the distance to that polyline is within a few units of the curve's.
+fn wire_distance(from: Pos2, to: Pos2, at: Pos2) -> f32 {
+    let stub = 32.0f32.min((to - from).length() / 6.0);
+    let points = [from, from + vec2(stub, 0.0), to - vec2(stub, 0.0), to];
+    points
+        .windows(2)
+        .map(|w| segment_distance(w[0], w[1], at))
+        .fold(f32::INFINITY, f32::min)
+}
+
+fn segment_distance(a: Pos2, b: Pos2, p: Pos2) -> f32 {
+    let ab = b - a;
+    let t = if ab.length_sq() > 0.0 {
+        ((p - a).dot(ab) / ab.length_sq()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t).distance(p)
+}
+
+/// The extent of a fragment's nodes as they will be pasted (their positions, estimated sizes).
+fn fragment_size(f: &matgraph_graph::edit::Fragment) -> Vec2 {
+    let bb = f
+        .nodes
+        .iter()
+        .filter_map(|(id, json)| {
+            let e = json.get("editor")?;
+            let (x, y) = (e.get("x")?.as_f64()?, e.get("y")?.as_f64()?);
+            let [w, h] = matgraph_graph::edit::estimate_size(&matgraph_graph::edit::NodeView {
+                id,
+                json,
+            });
+            Some(Rect::from_min_size(
+                Pos2::new(x as f32, y as f32),
+                vec2(w as f32, h as f32),
+            ))
+        })
+        .fold(Rect::NOTHING, |a, r| a.union(r));
+    if bb.is_finite() { bb.size() } else { Vec2::ZERO }
+}
+
 fn style() -> SnarlStyle {
     let mut s = SnarlStyle::new();
+    s.min_scale = Some(MIN_ZOOM);
+    s.max_scale = Some(MAX_ZOOM);
     s.collapsible = Some(true);
     // Pins on the frame's edge: where `pin_pos` says they are.
     s.pin_placement = Some(egui_snarl::ui::PinPlacement::Edge);

@@ -24,6 +24,7 @@ pub fn category_name(c: Category) -> &'static str {
         Category::Texture => "texture",
         Category::Lighting => "lighting",
         Category::Output => "output",
+        Category::Utility => "utility",
     }
 }
 

@@ -46,6 +46,52 @@ pub struct Viewer<'a> {
     pub now: f64,
     pub search: &'a mut search::Search,
     pub thumbnails: &'a mut Thumbnails,
+    /// The canvas on screen; with this frame's transform, what part of the graph is in view.
+    pub screen: egui::Rect,
+    /// The graph-space rectangle in view this frame (set in `current_transform`).
+    pub visible: egui::Rect,
+    pub zoom: f32,
+    /// Header and body sizes of nodes last drawn in full.
+    pub parts: &'a mut HashMap<NodeId, Parts>,
+    /// Every node in full, on screen or not, at every zoom (the bench's baseline).
+    pub full_detail: bool,
+    /// Each node's [`Detail`] this frame, decided once per node (its parts must agree).
+    pub decided: HashMap<NodeId, Detail>,
+    /// Frames and notes, drawn behind the nodes.
+    pub annotations: &'a super::annotations::Annotations,
+    /// The keyboard's selection (Ctrl+A), drawn as selected (snarl draws its own).
+    pub chosen: std::collections::HashSet<NodeId>,
+    /// "Add sticky note" picked in the canvas menu, there (graph space).
+    pub menu_note: Option<egui::Pos2>,
+}
+
+/// A reroute point (the catalog's `Utility` pass-through): drawn as a small box with its two
+/// pins, no title or labels.
+fn is_point(view: &NodeView) -> bool {
+    view.def
+        .is_some_and(|d| d.category == matgraph_graph::catalog::Category::Utility)
+}
+
+/// The room a node's header and body took when last drawn with their widgets (graph space),
+/// which the node keeps while it is drawn without them, so that it neither changes size nor
+/// moves its pins (and wires) when it leaves the view or the zoom.
+#[derive(Copy, Clone, Debug, Default)]
+pub struct Parts {
+    pub header: egui::Vec2,
+    pub body: egui::Vec2,
+}
+
+/// How much of a node is drawn this frame.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+#[repr(usize)]
+pub enum Detail {
+    /// Every widget.
+    Full,
+    /// In view at a zoom where text is unreadable: a titled box with its pins (and wires).
+    Summary,
+    /// Out of view: only the room it takes (its pins still anchor the wires that reach the
+    /// view).
+    Hidden,
 }
 
 fn out_of(snarl: &Snarl<NodeView>, pin: &OutPin) -> Option<Out> {
@@ -116,6 +162,35 @@ fn severity_badge(ui: &mut Ui, problems: &[(Severity, String)]) {
 }
 
 impl Viewer<'_> {
+    /// How node `node` is drawn this frame: from last frame's rectangle against this frame's
+    /// view (a margin for nodes being dragged in); a node never drawn is drawn in full, so that
+    /// it is measured.
+    pub fn detail(&mut self, node: NodeId) -> Detail {
+        if let Some(d) = self.decided.get(&node) {
+            return *d;
+        }
+        let d = self.decide(node);
+        self.decided.insert(node, d);
+        d
+    }
+
+    fn decide(&self, node: NodeId) -> Detail {
+        if self.full_detail {
+            return Detail::Full;
+        }
+        let (Some(rect), Some(_)) = (self.rects.get(&node), self.parts.get(&node)) else {
+            return Detail::Full;
+        };
+        let margin = 64.0 / self.zoom.max(0.01);
+        if !rect.intersects(self.visible.expand(margin)) {
+            Detail::Hidden
+        } else if self.zoom < super::DETAIL_ZOOM {
+            Detail::Summary
+        } else {
+            Detail::Full
+        }
+    }
+
     /// The node's thumbnail, dimmed while stale, or its place while none is drawn yet; a node
     /// shown on screen is queued for drawing.
     fn thumbnail(&mut self, ui: &mut Ui, id: &str) {
@@ -286,6 +361,7 @@ impl Viewer<'_> {
                         self.intents.push(Intent::ReadProperty {
                             to: to.clone(),
                             name,
+                            at: None,
                         });
                         ui.close();
                     }
@@ -414,6 +490,38 @@ impl Viewer<'_> {
     }
 }
 
+/// A pin's shape: a square for a resource (a texture), a circle for a value.
+fn pin_shape(ty: Option<Type>) -> PinInfo {
+    if ty.is_some_and(Type::is_resource) {
+        PinInfo::square()
+    } else {
+        PinInfo::circle()
+    }
+}
+
+/// A node's title written across its box, at a size readable at `zoom` (about 14 pixels on
+/// screen, smaller when the box is too narrow for it). Sizes are powers of two, so that the
+/// font atlas holds a few of them, not one per zoom step.
+fn summary_title(ui: &Ui, rect: egui::Rect, view: &NodeView, zoom: f32) {
+    let want = 14.0 / zoom.max(0.01);
+    let chars = view.op.chars().count().max(4) as f32;
+    let fits = rect.width() * 0.9 / (0.55 * chars);
+    let size = want.min(fits).clamp(8.0, 256.0);
+    let size = 2f32.powf(size.log2().floor());
+    let colour = if view.placeholder.is_some() || view.errors() > 0 {
+        Color32::from_rgb(255, 110, 100)
+    } else {
+        ui.visuals().strong_text_color()
+    };
+    ui.painter().text(
+        rect.center(),
+        egui::Align2::CENTER_CENTER,
+        &view.op,
+        egui::FontId::proportional(size),
+        colour,
+    );
+}
+
 /// Every value type name, for the `type` settings.
 fn type_names() -> Vec<String> {
     let mut v = Vec::new();
@@ -444,8 +552,18 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<NodeView>,
     ) {
+        if self.detail(node) != Detail::Full {
+            let size = self.parts.get(&node).map_or(egui::Vec2::ZERO, |p| p.header);
+            ui.allocate_space(size);
+            return;
+        }
         let view = &snarl[node];
-        ui.horizontal(|ui| {
+        if is_point(view) {
+            let r = ui.allocate_space(egui::vec2(4.0, 4.0)).1;
+            self.parts.entry(node).or_default().header = r.size();
+            return;
+        }
+        let r = ui.horizontal(|ui| {
             let title = RichText::new(&view.op).strong();
             let title = if view.placeholder.is_some() {
                 title.color(Color32::from_rgb(255, 90, 80))
@@ -460,6 +578,7 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
             let problems: Vec<_> = view.all_problems().cloned().collect();
             severity_badge(ui, &problems);
         });
+        self.parts.entry(node).or_default().header = r.response.rect.size();
     }
 
     fn inputs(&mut self, node: &NodeView) -> usize {
@@ -476,8 +595,20 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<NodeView>,
     ) -> impl egui_snarl::ui::SnarlPin + 'static {
-        let view = snarl[pin.id.node].clone();
         let index = pin.id.input;
+        if self.detail(pin.id.node) != Detail::Full {
+            let key = (pin.id.node, true, index);
+            let size = self.rows.get(&key).map_or(egui::Vec2::ZERO, |r| r.size());
+            let rect = ui.allocate_space(size).1;
+            self.rows.insert(key, rect);
+            let input = snarl[pin.id.node].inputs.get(index);
+            let ty = input.and_then(|i| i.ty.or(i.arriving));
+            let arriving = input.and_then(|i| i.arriving).or(ty);
+            return pin_shape(ty)
+                .with_fill(pins::color(ty))
+                .with_wire_color(pins::color(arriving));
+        }
+        let view = snarl[pin.id.node].clone();
         let Some(input) = view.inputs.get(index) else {
             return PinInfo::circle();
         };
@@ -487,6 +618,13 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
             .as_ref()
             .filter(|r| r.to.node == view.id && r.to.port == input.name && self.now - r.at < 6.0)
             .map(|r| r.message.clone());
+        if is_point(&view) {
+            let rect = ui.allocate_space(egui::vec2(8.0, 16.0)).1;
+            self.rows.insert((pin.id.node, true, index), rect);
+            return pin_shape(shown_ty)
+                .with_fill(pins::color(shown_ty))
+                .with_wire_color(pins::color(input.arriving.or(shown_ty)));
+        }
         let row = ui.horizontal(|ui| {
             let name = ui.label(&input.name);
             ui.label(RichText::new(pins::label(input.ty)).small().weak());
@@ -544,12 +682,7 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         self.rows
             .insert((pin.id.node, true, index), row.response.rect);
         let colour = pins::color(shown_ty);
-        let info = if input.ty.is_some_and(Type::is_resource) {
-            PinInfo::square()
-        } else {
-            PinInfo::circle()
-        };
-        let info = info
+        let info = pin_shape(input.ty)
             .with_fill(colour)
             .with_wire_color(pins::color(input.arriving.or(shown_ty)));
         if refused.is_some() {
@@ -569,19 +702,31 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         let Some(output) = view.outputs.get(pin.id.output) else {
             return PinInfo::circle();
         };
+        if self.detail(pin.id.node) != Detail::Full {
+            let key = (pin.id.node, false, pin.id.output);
+            let size = self.rows.get(&key).map_or(egui::Vec2::ZERO, |r| r.size());
+            let rect = ui.allocate_space(size).1;
+            self.rows.insert(key, rect);
+            let colour = pins::color(output.ty);
+            return pin_shape(output.ty)
+                .with_fill(colour)
+                .with_wire_color(colour);
+        }
+        let point = is_point(view);
         let row = ui.horizontal(|ui| {
+            if point {
+                ui.allocate_space(egui::vec2(8.0, 16.0));
+                return;
+            }
             ui.label(RichText::new(pins::label(output.ty)).small().weak());
             ui.label(&output.name);
         });
         self.rows
             .insert((pin.id.node, false, pin.id.output), row.response.rect);
         let colour = pins::color(output.ty);
-        let info = if output.ty.is_some_and(Type::is_resource) {
-            PinInfo::square()
-        } else {
-            PinInfo::circle()
-        };
-        info.with_fill(colour).with_wire_color(colour)
+        pin_shape(output.ty)
+            .with_fill(colour)
+            .with_wire_color(colour)
     }
 
     fn has_body(&mut self, node: &NodeView) -> bool {
@@ -596,14 +741,20 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<NodeView>,
     ) {
+        if self.detail(node) != Detail::Full {
+            let size = self.parts.get(&node).map_or(egui::Vec2::ZERO, |p| p.body);
+            ui.allocate_space(size);
+            return;
+        }
         let view = snarl[node].clone();
-        ui.vertical(|ui| self.settings(ui, &view));
+        let r = ui.vertical(|ui| self.settings(ui, &view));
+        self.parts.entry(node).or_default().body = r.response.rect.size();
     }
 
     /// The thumbnail goes under the pins, as Shader Graph has it, so that it makes nodes taller
     /// and not wider.
     fn has_footer(&mut self, node: &NodeView) -> bool {
-        self.thumbnails.has_slot(&node.id)
+        !is_point(node) && self.thumbnails.has_slot(&node.id)
     }
 
     fn show_footer(
@@ -616,6 +767,11 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
     ) {
         // Snarl lays a collapsed node's payload out too (clipped, for the animation): a
         // collapsed node's thumbnail is not visible, and not drawn.
+        if self.detail(node) != Detail::Full {
+            let size = egui::Vec2::splat(thumbnails::SIZE as f32);
+            ui.allocate_space(size);
+            return;
+        }
         if snarl.get_node_info(node).is_some_and(|n| n.open) {
             let id = snarl[node].id.clone();
             self.thumbnail(ui, &id);
@@ -631,7 +787,14 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         snarl: &Snarl<NodeView>,
     ) -> egui::Frame {
         let view = &snarl[node];
-        if self.focused == Some(view.id.as_str()) {
+        let default = if is_point(view) {
+            default.inner_margin(egui::Margin::same(2))
+        } else {
+            default
+        };
+        if self.chosen.contains(&node) {
+            default.stroke(egui::Stroke::new(2.0, Color32::from_rgb(255, 200, 90)))
+        } else if self.focused == Some(view.id.as_str()) {
             default.stroke(egui::Stroke::new(2.5, Color32::from_rgb(120, 200, 255)))
         } else if view.errors() > 0 || view.def.is_none() {
             default.stroke(egui::Stroke::new(1.5, Color32::from_rgb(220, 70, 60)))
@@ -644,10 +807,13 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         &mut self,
         node: NodeId,
         rect: egui::Rect,
-        _ui: &mut Ui,
-        _snarl: &mut Snarl<NodeView>,
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeView>,
     ) {
         self.rects.insert(node, rect);
+        if self.detail(node) == Detail::Summary {
+            summary_title(ui, rect, &snarl[node], self.zoom);
+        }
     }
 
     fn has_node_menu(&mut self, _node: &NodeView) -> bool {
@@ -664,7 +830,10 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
     ) {
         let id = snarl[node].id.clone();
         if ui.button("Duplicate (Ctrl+D)").clicked() {
-            self.intents.push(Intent::Duplicate(vec![id.clone()]));
+            self.intents.push(Intent::Duplicate {
+                ids: vec![id.clone()],
+                offset: (40.0, 40.0),
+            });
             ui.close();
         }
         if ui.button("Delete (Del)").clicked() {
@@ -686,6 +855,11 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
     }
 
     fn show_graph_menu(&mut self, pos: egui::Pos2, ui: &mut Ui, _snarl: &mut Snarl<NodeView>) {
+        if ui.button("Add sticky note  (N)").clicked() {
+            self.menu_note = Some(pos);
+            ui.close();
+        }
+        ui.separator();
         ui.label("Add node");
         if let Some(op) = self.search.show(ui, None) {
             self.intents.push(Intent::AddNode {
@@ -777,10 +951,27 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         }
     }
 
+    fn draw_background(
+        &mut self,
+        background: Option<&egui_snarl::ui::BackgroundPattern>,
+        viewport: &egui::Rect,
+        snarl_style: &egui_snarl::ui::SnarlStyle,
+        style: &egui::Style,
+        painter: &egui::Painter,
+        _snarl: &Snarl<NodeView>,
+    ) {
+        if let Some(background) = background {
+            background.draw(viewport, snarl_style, style, painter);
+        }
+        self.annotations.paint(painter, *viewport);
+    }
+
     fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<NodeView>) {
         if let Some(t) = self.impose {
             *to_global = t;
         }
         *self.transform = *to_global;
+        self.visible = to_global.inverse().mul_rect(self.screen);
+        self.zoom = to_global.scaling;
     }
 }

@@ -75,6 +75,9 @@ pub enum Command {
     },
     /// Sets the material's name (`None`: remove it).
     SetName { name: Option<String> },
+    /// Replaces the document's top-level `"editor"` object (the canvas's frames and notes,
+    /// which the compiler ignores; `None`: remove it).
+    SetEditorData { value: Option<Value> },
     /// Adds the nodes of a fragment ([`parse_fragment`](super::parse_fragment)) under fresh ids, moved by
     /// `offset`.
     Paste { text: String, offset: [f64; 2] },
@@ -142,6 +145,7 @@ impl Command {
             Command::SetPropertyDefault { .. } => "change property value",
             Command::SetPropertyField { .. } => "change property",
             Command::SetName { .. } => "rename material",
+            Command::SetEditorData { .. } => "edit frames and notes",
             Command::Paste { .. } => "paste",
             Command::Duplicate { .. } => "duplicate",
         }
@@ -289,6 +293,12 @@ impl Command {
             }
             Command::SetName { name } => {
                 rec.set(Slot::Top("name".to_owned()), name.map(Value::String));
+            }
+            Command::SetEditorData { value } => {
+                if value.as_ref().is_some_and(|v| !v.is_object()) {
+                    return refuse("the top-level `editor` field is an object");
+                }
+                rec.set(Slot::Top("editor".to_owned()), value);
             }
             Command::Paste { text, offset } => {
                 let frag = fragment::parse_fragment(&text).map_err(EditError)?;

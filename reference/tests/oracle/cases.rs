@@ -907,6 +907,12 @@ fn vector_cases() -> Vec<Case> {
         swizzle("_m30_m12_m03", "@_M", &[M[12], M[6], M[3]]),
         swizzle("_21", "@_M", &[M[4]]),
         swizzle("_44_11_23_32", "@_M", &[M[15], M[0], M[6], M[9]]),
+        // A reroute point passes its input on unchanged, of its type.
+        case(
+            "reroute",
+            r#""t": { "op": "reroute", "in": { "in": "@_B" } }"#,
+            &B,
+        ),
         case(
             "split.y",
             r#""t": { "op": "split", "in": { "in": "@_A" } }"#,

@@ -15,6 +15,7 @@ mod lighting;
 mod math;
 pub mod methods;
 mod output;
+mod reroute;
 mod texture;
 mod vector;
 
@@ -109,6 +110,8 @@ pub enum Category {
     Texture,
     Lighting,
     Output,
+    /// Organising the canvas (reroute points): no computation.
+    Utility,
 }
 
 /// Where a node's outputs may be computed.
@@ -221,6 +224,7 @@ pub fn all() -> &'static [&'static NodeDef] {
             texture::DEFS,
             lighting::DEFS,
             output::DEFS,
+            reroute::DEFS,
         ]
         .iter()
         .flat_map(|defs| defs.iter().copied())
