@@ -1,6 +1,10 @@
 //! The editor's UI frame without rasterisation: egui layout of the whole window (canvas and
-//! panels) plus tessellation into meshes, for graphs of 20, 200 and 1000 nodes. What the GPU
-//! then does with the meshes is not measured (the issue asks for layout + tessellation).
+//! panels) plus tessellation into meshes, for graphs of 200, 1000 and 5000 nodes with the whole
+//! graph fitted in view (A), and at the first view's readable zoom. What the GPU then does with
+//! the meshes is not measured (the issue asks for layout + tessellation). Each case runs twice in
+//! the same run: as the canvas draws now (nodes out of view cost their room only; at an
+//! unreadable zoom, titled boxes with pins and wires) and with `Canvas::full_detail`, every node
+//! with its widgets at every zoom, as before issue 20 (the baseline).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use eframe::egui;
@@ -42,22 +46,35 @@ fn input() -> egui::RawInput {
 fn frame(c: &mut Criterion) {
     let mut group = c.benchmark_group("ui_frame");
     group.sample_size(20);
-    for n in [20usize, 200, 1000] {
-        let session = Session::from_text(&material(n), None).expect("the bench material parses");
-        assert_eq!(session.doc().nodes().count(), n);
-        let mut app = EditorApp::new(session, None);
-        let ctx = egui::Context::default();
-        // A few warm-up frames: fonts, node sizes measured, the first fit of the view.
-        for _ in 0..3 {
-            let _ = ctx.run_ui(input(), |ui| app.show(ui));
+    for n in [200usize, 1000, 5000] {
+        for (view, fitted) in [("fitted", true), ("readable", false)] {
+            for (how, full_detail) in [("now", false), ("full_detail", true)] {
+                let session =
+                    Session::from_text(&material(n), None).expect("the bench material parses");
+                assert_eq!(session.doc().nodes().count(), n);
+                let mut app = EditorApp::new(session, None);
+                app.canvas.full_detail = full_detail;
+                let ctx = egui::Context::default();
+                // A few warm-up frames: fonts, node sizes measured, the first view (readable:
+                // the output node at a readable zoom), then for "fitted" the whole graph (A).
+                for _ in 0..3 {
+                    let _ = ctx.run_ui(input(), |ui| app.show(ui));
+                }
+                if fitted {
+                    app.canvas.frame_all();
+                }
+                for _ in 0..3 {
+                    let _ = ctx.run_ui(input(), |ui| app.show(ui));
+                }
+                group.bench_function(format!("{view}_{n}_nodes_{how}"), |b| {
+                    b.iter(|| {
+                        let out = ctx.run_ui(input(), |ui| app.show(ui));
+                        let meshes = ctx.tessellate(out.shapes, out.pixels_per_point);
+                        black_box(meshes.len())
+                    })
+                });
+            }
         }
-        group.bench_function(format!("{n}_nodes"), |b| {
-            b.iter(|| {
-                let out = ctx.run_ui(input(), |ui| app.show(ui));
-                let meshes = ctx.tessellate(out.shapes, out.pixels_per_point);
-                black_box(meshes.len())
-            })
-        });
     }
     group.finish();
 }

@@ -384,46 +384,17 @@ impl Session {
         self.recheck();
     }
 
-    /// A reroute point (the catalog's pass-through node) on the wire into `to`: the wire's
-    /// source, swizzle and all, into the point, the point into `to` (one step; nothing of it
-    /// stays when a part is refused).
+    /// A reroute point on the wire into `to` (one step, sealed).
     fn reroute(&mut self, to: &In, at: (f32, f32)) {
-        let Some(edit::Input::Wire(source)) = self.doc().input(&in_port(to)) else {
-            self.status = format!("no wire into {}.{} to reroute", to.node, to.port);
-            return;
-        };
-        let Some(point) = crate::canvas::reroute_def() else {
-            return;
-        };
-        let before = self.revision();
         self.edit.seal();
-        self.edit.begin_group();
-        let r = (|| -> Result<(), EditError> {
-            let applied = self.edit.apply(Command::AddNode {
-                op: point.op.to_owned(),
-                at: Some([f64::from(at.0).round(), f64::from(at.1).round()]),
-            })?;
-            let id = applied.created.first().cloned().unwrap_or_default();
-            let input = point.inputs.first().map_or("in", |i| i.name);
-            self.edit.apply(Command::Connect {
-                from: source,
-                to: InPort::new(id.clone(), input),
-            })?;
-            self.edit.apply(Command::Connect {
-                from: OutPort::node(id),
-                to: in_port(to),
-            })?;
-            Ok(())
-        })();
-        self.edit.end_group();
+        let r = self.apply(Command::Reroute {
+            to: in_port(to),
+            at: Some([f64::from(at.0).round(), f64::from(at.1).round()]),
+        });
         self.edit.seal();
         if let Err(e) = r {
-            if self.revision() != before {
-                self.edit.undo();
-            }
             self.status = format!("cannot reroute this wire: {e}");
         }
-        self.recheck();
     }
 
     /// Pastes a fragment so that its top-left node lands at `pos`.

@@ -30,9 +30,22 @@ fn an_example_opens_with_every_node_on_the_canvas() {
             n.id
         );
     }
-    // Titles are the ops.
-    assert!(h.query_all_by_label("surface_output").next().is_some());
-    assert!(h.query_all_by_label("normal_unpack").next().is_some());
+    // Titles are the ops, on the nodes in view (one out of view is drawn without widgets:
+    // `culling.rs`).
+    let viewport = h.state().canvas.viewport();
+    let mut in_view = 0;
+    for n in s.doc().nodes() {
+        let r = h.state().canvas.screen_rect(n.id).expect("drawn");
+        if viewport.contains_rect(r) {
+            in_view += 1;
+            let op = n.op().expect("an op");
+            assert!(
+                h.query_all_by_label(op).next().is_some(),
+                "{op} has no title"
+            );
+        }
+    }
+    assert!(in_view >= 3, "{in_view} nodes in view");
 }
 
 #[test]

@@ -47,6 +47,15 @@ pub(super) struct Typing {
     what: Editing,
     buffer: String,
     focused: bool,
+    /// A frame or note made just now: it is written with its first text, so that making and
+    /// naming it is one undo step (until then it lives only on the canvas).
+    new: Option<New>,
+}
+
+#[derive(Clone, Debug)]
+pub(super) enum New {
+    Frame(Frame),
+    Note(Note),
 }
 
 impl Canvas {
@@ -64,6 +73,19 @@ impl Canvas {
     /// Starts typing a frame's title or a note's text (after Frame selection, a new note, or a
     /// double-click).
     pub(super) fn start_typing(&mut self, what: Editing) {
+        self.start_typing_over(what, false);
+    }
+
+    /// `fresh`: a new frame or note, typed from empty (a frame's default title shows as the
+    /// hint and stays if nothing is typed).
+    fn start_typing_over(&mut self, what: Editing, fresh: bool) {
+        let new = match (&what, fresh) {
+            (Editing::FrameTitle(i), true) => {
+                self.annotations.frames.get(*i).cloned().map(New::Frame)
+            }
+            (Editing::NoteText(i), true) => self.annotations.notes.get(*i).cloned().map(New::Note),
+            _ => None,
+        };
         let buffer = match &what {
             Editing::FrameTitle(i) => self.annotations.frames.get(*i).map(|f| f.title.clone()),
             Editing::NoteText(i) => self.annotations.notes.get(*i).map(|n| n.text.clone()),
@@ -71,9 +93,30 @@ impl Canvas {
         if let Some(buffer) = buffer {
             self.typing = Some(Typing {
                 what,
-                buffer,
+                buffer: if fresh { String::new() } else { buffer },
                 focused: false,
+                new,
             });
+        }
+    }
+
+    /// The document's frames and notes, read again after it changed; a frame or note being made
+    /// (not written yet) stays, at the end of its list.
+    pub(super) fn reread_annotations(&mut self, doc: &matgraph_graph::edit::Doc) {
+        self.annotations = Annotations::read(doc.top_field("editor"));
+        let Some(typing) = &mut self.typing else {
+            return;
+        };
+        match &typing.new {
+            Some(New::Frame(f)) => {
+                self.annotations.frames.push(f.clone());
+                typing.what = Editing::FrameTitle(self.annotations.frames.len() - 1);
+            }
+            Some(New::Note(n)) => {
+                self.annotations.notes.push(n.clone());
+                typing.what = Editing::NoteText(self.annotations.notes.len() - 1);
+            }
+            None => {}
         }
     }
 
@@ -86,7 +129,7 @@ impl Canvas {
     }
 
     /// Frame selection: a frame around the selected nodes, its title ready to type.
-    pub(super) fn frame_selection(&mut self, selected: &[String], intents: &mut Vec<Intent>) {
+    pub(super) fn frame_selection(&mut self, selected: &[String]) {
         let bb = selected
             .iter()
             .filter_map(|id| self.graph_rect(id))
@@ -94,23 +137,20 @@ impl Canvas {
         if !bb.is_finite() {
             return;
         }
-        let colour = annotations::COLOURS[self.annotations.frames.len() % annotations::COLOURS.len()];
-        self.annotations.frames.push(Frame::new(
-            "Frame",
-            colour,
-            annotations::frame_around(bb),
-        ));
-        intents.push(self.write_annotations(Vec::new()));
-        self.start_typing(Editing::FrameTitle(self.annotations.frames.len() - 1));
+        let colour =
+            annotations::COLOURS[self.annotations.frames.len() % annotations::COLOURS.len()];
+        self.annotations
+            .frames
+            .push(Frame::new("Frame", colour, annotations::frame_around(bb)));
+        self.start_typing_over(Editing::FrameTitle(self.annotations.frames.len() - 1), true);
     }
 
     /// A new sticky note at `at` (graph space), its text ready to type.
-    pub(super) fn add_note(&mut self, at: Pos2, intents: &mut Vec<Intent>) {
+    pub(super) fn add_note(&mut self, at: Pos2) {
         self.annotations
             .notes
             .push(Note::new("", annotations::note_at(at)));
-        intents.push(self.write_annotations(Vec::new()));
-        self.start_typing(Editing::NoteText(self.annotations.notes.len() - 1));
+        self.start_typing_over(Editing::NoteText(self.annotations.notes.len() - 1), true);
     }
 
     /// Title bars, notes and corners: their drags, clicks, menus and text fields.
@@ -140,9 +180,20 @@ impl Canvas {
             }
             let (bar, rect) = (f.title_bar(), f.rect);
             if typing != Some(Editing::FrameTitle(i)) {
-                let r = overlay.interact(bar, egui::Id::new(("frame bar", i)), Sense::click_and_drag());
+                let r = overlay.interact(
+                    bar,
+                    egui::Id::new(("frame bar", i)),
+                    Sense::click_and_drag(),
+                );
                 if r.drag_started() {
-                    self.grab(&ctx, Grab::Frame { index: i, carried: self.carried(i) }, rect);
+                    self.grab(
+                        &ctx,
+                        Grab::Frame {
+                            index: i,
+                            carried: self.carried(i),
+                        },
+                        rect,
+                    );
                 }
                 if r.double_clicked() {
                     self.start_typing(Editing::FrameTitle(i));
@@ -150,7 +201,11 @@ impl Canvas {
                 r.on_hover_cursor(egui::CursorIcon::Grab)
                     .context_menu(|ui| self.frame_menu(ui, i, intents));
             }
-            let c = overlay.interact(annotations::handle(rect), egui::Id::new(("frame corner", i)), Sense::drag());
+            let c = overlay.interact(
+                annotations::handle(rect),
+                egui::Id::new(("frame corner", i)),
+                Sense::drag(),
+            );
             if c.drag_started() {
                 self.grab(&ctx, Grab::FrameCorner(i), rect);
             }
@@ -179,7 +234,11 @@ impl Canvas {
                     ui.close();
                 }
             });
-            let c = overlay.interact(annotations::handle(rect), egui::Id::new(("note corner", i)), Sense::drag());
+            let c = overlay.interact(
+                annotations::handle(rect),
+                egui::Id::new(("note corner", i)),
+                Sense::drag(),
+            );
             if c.drag_started() {
                 self.grab(&ctx, Grab::NoteCorner(i), rect);
             }
@@ -202,8 +261,14 @@ impl Canvas {
             .collect()
     }
 
+    /// Holds `grab` from where the press began (egui reports a drag once the pointer has moved
+    /// a few points: measured from then, the first few points would be lost).
     fn grab(&mut self, ctx: &egui::Context, grab: Grab, start: Rect) {
-        if let Some(origin) = self.pointer_in_graph(ctx) {
+        let origin = ctx
+            .input(|i| i.pointer.press_origin())
+            .map(|p| self.transform.inverse() * p)
+            .or_else(|| self.pointer_in_graph(ctx));
+        if let Some(origin) = origin {
             self.drag = Some(Drag {
                 grab,
                 origin,
@@ -282,7 +347,11 @@ impl Canvas {
             return;
         };
         let rect = match &typing.what {
-            Editing::FrameTitle(i) => self.annotations.frames.get(*i).map(|f| f.title_bar().shrink(3.0)),
+            Editing::FrameTitle(i) => self
+                .annotations
+                .frames
+                .get(*i)
+                .map(|f| f.title_bar().shrink(3.0)),
             Editing::NoteText(i) => self.annotations.notes.get(*i).map(|n| n.rect.shrink(4.0)),
         };
         let Some(rect) = rect else {
@@ -292,7 +361,7 @@ impl Canvas {
         let edit = match typing.what {
             Editing::FrameTitle(_) => egui::TextEdit::singleline(&mut typing.buffer)
                 .font(egui::FontId::proportional(18.0))
-                .hint_text("frame title"),
+                .hint_text("Frame"),
             Editing::NoteText(_) => egui::TextEdit::multiline(&mut typing.buffer)
                 .font(egui::FontId::proportional(15.0))
                 .hint_text("note")
@@ -304,37 +373,41 @@ impl Canvas {
             typing.focused = true;
         }
         let cancelled = child.input(|i| i.key_pressed(egui::Key::Escape));
-        if cancelled {
-            return;
-        }
-        if !r.lost_focus() {
+        if !cancelled && !r.lost_focus() {
             self.typing = Some(typing);
             return;
         }
         let text = typing.buffer.trim_end().to_owned();
-        match typing.what {
-            Editing::FrameTitle(i) => {
-                if let Some(f) = self.annotations.frames.get_mut(i) {
-                    if f.title == text {
-                        return;
-                    }
+        let new = typing.new.is_some();
+        let changed = match typing.what {
+            Editing::FrameTitle(i) => match self.annotations.frames.get_mut(i) {
+                // Escape keeps a new frame with its default title.
+                Some(f) if !cancelled && !text.is_empty() && f.title != text => {
                     f.title = text;
+                    true
                 }
-            }
+                Some(_) => new,
+                None => false,
+            },
             Editing::NoteText(i) => {
-                if text.is_empty() {
-                    if i < self.annotations.notes.len() {
+                let note = self.annotations.notes.get(i).map(|n| n.text.clone());
+                match note {
+                    // An emptied note is deleted; a new one dropped with Escape never existed.
+                    Some(_) if text.is_empty() || (cancelled && new) => {
                         self.annotations.notes.remove(i);
+                        !new
                     }
-                } else if let Some(n) = self.annotations.notes.get_mut(i) {
-                    if n.text == text {
-                        return;
+                    Some(old) if !cancelled && old != text => {
+                        self.annotations.notes[i].text = text;
+                        true
                     }
-                    n.text = text;
+                    _ => false,
                 }
             }
+        };
+        if changed {
+            intents.push(self.write_annotations(Vec::new()));
         }
-        intents.push(self.write_annotations(Vec::new()));
     }
 
     /// A frame's right-click menu: rename, colour, delete.

@@ -113,7 +113,11 @@ impl Frame {
             }
         };
         Some(Frame {
-            title: m.get("title").and_then(Value::as_str).unwrap_or("").to_owned(),
+            title: m
+                .get("title")
+                .and_then(Value::as_str)
+                .unwrap_or("")
+                .to_owned(),
             color,
             rect: rect_of(m)?,
             json: m.clone(),
@@ -141,7 +145,11 @@ impl Note {
     fn read(v: &Value) -> Option<Note> {
         let m = v.as_object()?;
         Some(Note {
-            text: m.get("text").and_then(Value::as_str).unwrap_or("").to_owned(),
+            text: m
+                .get("text")
+                .and_then(Value::as_str)
+                .unwrap_or("")
+                .to_owned(),
             rect: rect_of(m)?,
             json: m.clone(),
         })
@@ -241,7 +249,11 @@ impl Annotations {
                 egui::FontId::proportional(18.0),
                 Color32::WHITE,
             );
-            corner_mark(painter, f.rect, Color32::from_rgba_unmultiplied(255, 255, 255, 140));
+            corner_mark(
+                painter,
+                f.rect,
+                Color32::from_rgba_unmultiplied(255, 255, 255, 140),
+            );
         }
         for n in self.notes.iter().filter(|n| n.rect.intersects(visible)) {
             painter.rect(
@@ -270,7 +282,10 @@ impl Annotations {
 fn corner_mark(painter: &egui::Painter, r: Rect, colour: Color32) {
     let c = r.max - vec2(4.0, 4.0);
     for k in [6.0, 11.0] {
-        painter.line_segment([c - vec2(k, 0.0), c - vec2(0.0, k)], Stroke::new(1.5, colour));
+        painter.line_segment(
+            [c - vec2(k, 0.0), c - vec2(0.0, k)],
+            Stroke::new(1.5, colour),
+        );
     }
 }
 

@@ -30,7 +30,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "Ctrl+G",
         "frame the selected nodes (drag the title bar: the frame and its nodes move)",
     ),
-    ("N", "a sticky note at the pointer (double-click a note to edit)"),
+    (
+        "N",
+        "a sticky note at the pointer (double-click a note to edit)",
+    ),
     (
         "double-click / right click a frame's title",
         "rename / colour, delete",

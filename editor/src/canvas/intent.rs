@@ -78,7 +78,10 @@ pub enum Intent {
     Nudge(Vec<(String, (f32, f32))>),
     /// A reroute point on the wire into `to`, at `at` (graph space, its top-left corner): the
     /// wire's source goes into the point, the point into `to` (one undo step).
-    Reroute { to: In, at: (f32, f32) },
+    Reroute {
+        to: In,
+        at: (f32, f32),
+    },
     /// The frames and notes changed (the document's top-level `"editor"` object, `None`: no
     /// longer any), with the nodes a moved frame carried (one undo step).
     Annotate {

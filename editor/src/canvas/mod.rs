@@ -124,6 +124,18 @@ pub struct Canvas {
     chosen: Option<(Vec<NodeId>, Vec<NodeId>)>,
     /// How many nodes the last frame drew in full, as titled boxes, and hidden (`Detail`).
     drawn: [usize; 3],
+    /// Nodes just added, to place again once drawn if they overlap (`check_placement`).
+    check_placed: Option<CheckPlaced>,
+}
+
+/// An intent that added nodes, and what to check once they are drawn.
+struct CheckPlaced {
+    /// The revision right after it: any other change and the check is dropped.
+    revision: u64,
+    intent: Intent,
+    created: Vec<String>,
+    frames: u32,
+    tries: u32,
 }
 
 impl Canvas {
@@ -157,6 +169,7 @@ impl Canvas {
             typing: None,
             chosen: None,
             drawn: [0; 3],
+            check_placed: None,
         };
         c.sync(session);
         c
@@ -293,7 +306,7 @@ impl Canvas {
             self.frame_on_open = true;
         }
         self.built = Some(session.version());
-        self.annotations = annotations::Annotations::read(session.doc().top_field("editor"));
+        self.reread_annotations(session.doc());
         let views = view::build(
             session.doc(),
             session.material.as_ref(),
@@ -302,7 +315,11 @@ impl Canvas {
         // Where a node without a position goes: arranged, under the placed ones (place.rs);
         // from the drawn sizes once there are some (`settle_unplaced`).
         if views.iter().any(|v| v.pos.is_none()) {
-            if self.auto_sizes.is_none() || views.iter().any(|v| v.pos.is_none() && !self.auto.contains_key(&v.id)) {
+            if self.auto_sizes.is_none()
+                || views
+                    .iter()
+                    .any(|v| v.pos.is_none() && !self.auto.contains_key(&v.id))
+            {
                 self.place_unplaced(session.doc());
             }
         } else {
@@ -402,6 +419,12 @@ impl Canvas {
     /// Where node `id`'s thumbnail was on screen in the last frame.
     pub fn thumbnail_rect(&self, id: &str) -> Option<Rect> {
         Some(self.transform.mul_rect(self.thumbnails.rect(id)?))
+    }
+
+    /// Where document node `id` is shown (graph space, the corner its `"editor"` position
+    /// names).
+    pub fn position(&self, id: &str) -> Option<Pos2> {
+        Some(self.snarl.get_node_info(self.node_of(id)?)?.pos)
     }
 
     /// The zoom of the last frame (screen points per graph unit).
@@ -547,7 +570,16 @@ impl Canvas {
         if self.auto.is_empty() {
             return;
         }
-        if self.auto_sizes.as_ref() != Some(&self.measured_sizes()) {
+        // Only their own sizes count: a node added or grown elsewhere moves none of them.
+        let measured = self.measured_sizes();
+        let own = |sizes: &matgraph_graph::edit::Sizes| -> Vec<Option<[f64; 2]>> {
+            self.auto.keys().map(|id| sizes.get(id).copied()).collect()
+        };
+        let settled = self
+            .auto_sizes
+            .as_ref()
+            .is_some_and(|used| own(used) == own(&measured));
+        if !settled {
             self.place_unplaced(session.doc());
             for (id, &pos) in &self.auto {
                 let Some(&n) = self.ids.get(id) else { continue };
@@ -630,10 +662,14 @@ impl Canvas {
         let menu_note;
         // The keyboard's selection, and where its nodes are before snarl moves any of them.
         let chosen: Vec<(NodeId, Pos2)> = match &self.chosen {
-            Some((nodes, seen)) if *seen == egui_snarl::ui::get_selected_nodes(snarl_id(), ui.ctx()) => nodes
-                .iter()
-                .filter_map(|n| Some((*n, self.snarl.get_node_info(*n)?.pos)))
-                .collect(),
+            Some((nodes, seen))
+                if *seen == egui_snarl::ui::get_selected_nodes(snarl_id(), ui.ctx()) =>
+            {
+                nodes
+                    .iter()
+                    .filter_map(|n| Some((*n, self.snarl.get_node_info(*n)?.pos)))
+                    .collect()
+            }
             _ => {
                 self.chosen = None;
                 Vec::new()
@@ -677,7 +713,7 @@ impl Canvas {
             });
         }
         if let Some(at) = menu_note {
-            self.add_note(at, &mut intents);
+            self.add_note(at);
         }
         // Framed once the nodes' sizes have settled: a node's first frame is laid out before
         // its contents are measured (framing that would cut the widest nodes off).
@@ -692,6 +728,7 @@ impl Canvas {
         }
         self.framed_bounds = Some(bounds);
         self.settle_unplaced(session);
+        self.check_placement(session);
         self.carry_chosen(&chosen);
         self.annotations_ui(ui, &mut intents);
         self.reroute_on_double_click(ui.ctx(), &mut intents);
@@ -709,8 +746,108 @@ impl Canvas {
         }
         for intent in intents {
             let intent = self.in_free_space(intent);
-            session.apply_intent(intent);
+            self.apply_placing(session, intent, 0);
         }
+        self.sync(session);
+    }
+
+    /// Applies an intent; one that adds nodes is checked once they are drawn (`check_placed`).
+    fn apply_placing(&mut self, session: &mut Session, intent: Intent, tries: u32) {
+        let places = matches!(
+            intent,
+            Intent::AddNode { .. }
+                | Intent::ReadProperty { .. }
+                | Intent::Paste { .. }
+                | Intent::Duplicate { .. }
+        );
+        if !places {
+            session.apply_intent(intent);
+            return;
+        }
+        let before: std::collections::HashSet<String> =
+            session.doc().nodes().map(|n| n.id.to_owned()).collect();
+        session.apply_intent(intent.clone());
+        let created: Vec<String> = session
+            .doc()
+            .nodes()
+            .map(|n| n.id.to_owned())
+            .filter(|id| !before.contains(id))
+            .collect();
+        if !created.is_empty() {
+            self.check_placed = Some(CheckPlaced {
+                revision: session.revision(),
+                intent,
+                created,
+                frames: 0,
+                tries,
+            });
+        }
+    }
+
+    /// New nodes were placed from estimated sizes; once drawn (two frames: the first lays a
+    /// node out before it is measured) a node that turns out larger and overlaps another is
+    /// placed again from its drawn size: its step is undone and made again there, so it is
+    /// still one undo step. Left alone once anything else has changed the document.
+    fn check_placement(&mut self, session: &mut Session) {
+        let Some(mut check) = self.check_placed.take() else {
+            return;
+        };
+        if session.revision() != check.revision || check.tries >= 2 {
+            return;
+        }
+        check.frames += 1;
+        if check.frames < 2 {
+            self.check_placed = Some(check);
+            return;
+        }
+        let created: Vec<Rect> = check
+            .created
+            .iter()
+            .filter_map(|id| self.graph_rect(id))
+            .collect();
+        let others: Vec<Rect> = self
+            .rects
+            .iter()
+            .filter(|(n, _)| {
+                self.snarl
+                    .get_node(**n)
+                    .is_some_and(|v| !check.created.contains(&v.id))
+            })
+            .map(|(_, r)| *r)
+            .collect();
+        let overlapping = created
+            .iter()
+            .any(|c| others.iter().any(|o| o.intersects(*c)));
+        if !overlapping {
+            return;
+        }
+        let bb = created.iter().fold(Rect::NOTHING, |a, r| a.union(*r));
+        let spot = place::free_spot(bb, &others);
+        let d = spot - bb.min;
+        let shifted = match check.intent {
+            Intent::AddNode { op, pos, from, to } => Intent::AddNode {
+                op,
+                pos: (pos.0 + d.x, pos.1 + d.y),
+                from,
+                to,
+            },
+            Intent::ReadProperty { to, name, at } => Intent::ReadProperty {
+                to,
+                name,
+                at: at.map(|(x, y)| (x + d.x, y + d.y)),
+            },
+            Intent::Paste { text, pos } => Intent::Paste {
+                text,
+                pos: (pos.0 + d.x, pos.1 + d.y),
+            },
+            Intent::Duplicate { ids, offset } => Intent::Duplicate {
+                ids,
+                offset: (offset.0 + d.x, offset.1 + d.y),
+            },
+            _ => return,
+        };
+        session.undo();
+        self.apply_placing(session, shifted, check.tries + 1);
         self.sync(session);
     }
 
@@ -799,7 +936,11 @@ impl Canvas {
 
     /// A double-click on a wire puts a reroute point there (one undo step).
     fn reroute_on_double_click(&self, ctx: &egui::Context, intents: &mut Vec<Intent>) {
-        if !ctx.input(|i| i.pointer.button_double_clicked(egui::PointerButton::Primary)) {
+        // A double click (or a third click right after it: egui counts clicks within 0.6 s).
+        let primary = egui::PointerButton::Primary;
+        if !ctx.input(|i| {
+            i.pointer.button_double_clicked(primary) || i.pointer.button_triple_clicked(primary)
+        }) {
             return;
         }
         let Some(screen) = ctx.input(|i| i.pointer.interact_pos()) else {
@@ -828,7 +969,9 @@ impl Canvas {
     pub fn wire_at(&self, at: Pos2, reach: f32) -> Option<In> {
         let mut best: Option<(f32, In)> = None;
         for (o, i) in self.snarl.wires() {
-            let (Some(from_rect), Some(to_rect)) = (self.rects.get(&o.node), self.rects.get(&i.node)) else {
+            let (Some(from_rect), Some(to_rect)) =
+                (self.rects.get(&o.node), self.rects.get(&i.node))
+            else {
                 continue;
             };
             let (Some(out_row), Some(in_row)) = (
@@ -937,11 +1080,11 @@ impl Canvas {
             self.frame_all();
         }
         if key(Key::G, Modifiers::COMMAND) && !selected.is_empty() {
-            self.frame_selection(&selected, intents);
+            self.frame_selection(&selected);
         }
         if key(Key::N, Modifiers::NONE) {
             let (_, graph) = self.pointer_graph(ctx);
-            self.add_note(graph, intents);
+            self.add_note(graph);
         }
         if key(Key::O, Modifiers::NONE) {
             self.focus_output(session.doc());
@@ -950,7 +1093,11 @@ impl Canvas {
             self.chosen = None;
         }
         // Arrows move the selection (Shift: farther); held or repeated, one undo step.
-        let step = if ctx.input(|i| i.modifiers.shift) { 50.0 } else { 10.0 };
+        let step = if ctx.input(|i| i.modifiers.shift) {
+            50.0
+        } else {
+            10.0
+        };
         let mut nudge = Vec2::ZERO;
         for (k, d) in [
             (Key::ArrowLeft, vec2(-1.0, 0.0)),
@@ -1033,16 +1180,6 @@ impl Canvas {
     }
 }
 
-/// The catalog's reroute point: its pass-through node (the `Utility` kind with one input and one
-/// output).
-pub fn reroute_def() -> Option<&'static matgraph_graph::catalog::NodeDef> {
-    matgraph_graph::catalog::all().iter().copied().find(|d| {
-        d.category == matgraph_graph::catalog::Category::Utility
-            && d.inputs.len() == 1
-            && d.outputs.len() == 1
-    })
-}
-
 /// How far `at` is from the wire drawn from `from` (an output pin) to `to` (an input pin):
 /// snarl's default wire leaves and enters its pins horizontally over a short stub, then runs
 /// nearly straight between the stubs' ends (a degree-5 Bezier whose middle control points
@@ -1074,17 +1211,19 @@ fn fragment_size(f: &matgraph_graph::edit::Fragment) -> Vec2 {
         .filter_map(|(id, json)| {
             let e = json.get("editor")?;
             let (x, y) = (e.get("x")?.as_f64()?, e.get("y")?.as_f64()?);
-            let [w, h] = matgraph_graph::edit::estimate_size(&matgraph_graph::edit::NodeView {
-                id,
-                json,
-            });
+            let [w, h] =
+                matgraph_graph::edit::estimate_size(&matgraph_graph::edit::NodeView { id, json });
             Some(Rect::from_min_size(
                 Pos2::new(x as f32, y as f32),
                 vec2(w as f32, h as f32),
             ))
         })
         .fold(Rect::NOTHING, |a, r| a.union(r));
-    if bb.is_finite() { bb.size() } else { Vec2::ZERO }
+    if bb.is_finite() {
+        bb.size()
+    } else {
+        Vec2::ZERO
+    }
 }
 
 fn style() -> SnarlStyle {

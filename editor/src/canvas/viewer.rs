@@ -65,11 +65,11 @@ pub struct Viewer<'a> {
     pub menu_note: Option<egui::Pos2>,
 }
 
-/// A reroute point (the catalog's `Utility` pass-through): drawn as a small box with its two
-/// pins, no title or labels.
+/// A reroute point (the catalog's pass-through): drawn as a small box with its two pins, no
+/// title or labels.
 fn is_point(view: &NodeView) -> bool {
     view.def
-        .is_some_and(|d| d.category == matgraph_graph::catalog::Category::Utility)
+        .is_some_and(|d| std::ptr::eq(d, matgraph_graph::catalog::pass_through()))
 }
 
 /// The room a node's header and body took when last drawn with their widgets (graph space),

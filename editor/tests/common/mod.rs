@@ -208,3 +208,80 @@ pub fn settle_thumbnails(h: &mut Harness<'static, EditorApp>) {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
 }
+
+/// The editor at a window size, with the canvas's own first view (no fixed view).
+pub fn harness_free(session: Session, size: [f32; 2]) -> Harness<'static, EditorApp> {
+    let app = EditorApp::new(session, None);
+    let mut h = Harness::builder()
+        .with_size(size)
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    h.run_steps(40);
+    h
+}
+
+/// A generated material of about `n` nodes and no positions (a file written by hand or by a
+/// tool): chains of math over the uv and time, summed in a tree into a Lambert surface, with a
+/// few properties read along the way.
+pub fn generated_material(n: usize) -> String {
+    let ops = ["multiply", "add", "sin", "fract", "one_minus", "saturate"];
+    let mut nodes: Vec<String> = vec![
+        r#""uv": { "op": "uv" }"#.to_owned(),
+        r#""t": { "op": "time" }"#.to_owned(),
+    ];
+    let chains = (n / 12).max(1);
+    let per = (n.saturating_sub(4 + chains)) / chains;
+    let mut ends = Vec::new();
+    for c in 0..chains {
+        let mut prev = if c % 3 == 0 {
+            "t".to_owned()
+        } else {
+            "uv".to_owned()
+        };
+        for k in 0..per.max(1) {
+            let id = format!("c{c}_{k}");
+            let op = ops[(c + k) % ops.len()];
+            let inputs = match op {
+                "multiply" => format!(r#"{{ "a": "{prev}", "b": "@_Scale" }}"#),
+                "add" => format!(r#"{{ "a": "{prev}", "b": {} }}"#, (k % 7) as f64 * 0.125),
+                _ => format!(r#"{{ "in": "{prev}" }}"#),
+            };
+            nodes.push(format!(r#""{id}": {{ "op": "{op}", "in": {inputs} }}"#));
+            prev = id;
+        }
+        // Every chain ends as one float.
+        let id = format!("c{c}_end");
+        nodes.push(format!(
+            r#""{id}": {{ "op": "dot", "in": {{ "a": "{prev}", "b": "{prev}" }} }}"#
+        ));
+        ends.push(id);
+    }
+    let mut level = 0;
+    while ends.len() > 1 {
+        let mut next = Vec::new();
+        for (i, pair) in ends.chunks(2).enumerate() {
+            if let [a, b] = pair {
+                let id = format!("sum{level}_{i}");
+                nodes.push(format!(
+                    r#""{id}": {{ "op": "add", "in": {{ "a": "{a}", "b": "{b}" }} }}"#
+                ));
+                next.push(id);
+            } else {
+                next.push(pair[0].clone());
+            }
+        }
+        ends = next;
+        level += 1;
+    }
+    nodes.push(format!(
+        r#""tint": {{ "op": "multiply", "in": {{ "a": "@_Tint.rgb", "b": "{}" }} }}"#,
+        ends[0]
+    ));
+    nodes.push(
+        r#""out": { "op": "surface_output", "lighting": "lambert", "in": { "albedo": "tint" } }"#
+            .to_owned(),
+    );
+    format!(
+        "{{\n  \"matgraph\": 1,\n  \"properties\": {{\n    \"_Scale\": {{ \"type\": \"float\", \"default\": 1.5 }},\n    \"_Tint\": {{ \"type\": \"color\", \"default\": [1, 0.6, 0.3, 1] }}\n  }},\n  \"nodes\": {{\n    {}\n  }}\n}}\n",
+        nodes.join(",\n    ")
+    )
+}

@@ -75,6 +75,11 @@ pub enum Command {
     },
     /// Sets the material's name (`None`: remove it).
     SetName { name: Option<String> },
+    /// A reroute point (the catalog's pass-through, [`catalog::pass_through`]) on the wire into
+    /// `to`, at `at`: the wire's source (port and swizzle kept) goes into the point, the point
+    /// into `to`. The point is put in the document just before `to`'s node, so that the
+    /// checker's topological order, and so the generated code, stay as they were.
+    Reroute { to: InPort, at: Option<[f64; 2]> },
     /// Replaces the document's top-level `"editor"` object (the canvas's frames and notes,
     /// which the compiler ignores; `None`: remove it).
     SetEditorData { value: Option<Value> },
@@ -146,6 +151,7 @@ impl Command {
             Command::SetPropertyField { .. } => "change property",
             Command::SetName { .. } => "rename material",
             Command::SetEditorData { .. } => "edit frames and notes",
+            Command::Reroute { .. } => "reroute",
             Command::Paste { .. } => "paste",
             Command::Duplicate { .. } => "duplicate",
         }
@@ -293,6 +299,35 @@ impl Command {
             }
             Command::SetName { name } => {
                 rec.set(Slot::Top("name".to_owned()), name.map(Value::String));
+            }
+            Command::Reroute { to, at } => {
+                let source = match rec.doc.input(&to) {
+                    // The source as written (`albedo.rgb`), not re-spelt.
+                    Some(Input::Wire(_)) => rec
+                        .doc
+                        .node(&to.node)
+                        .and_then(|n| n.fields()?.get("in")?.get(&to.port).cloned()),
+                    _ => None,
+                };
+                let Some(source) = source else {
+                    return refuse(format!("no wire into {}.{} to reroute", to.node, to.port));
+                };
+                let def = catalog::pass_through();
+                let id = rec.doc.fresh_id(def.op);
+                let mut node = new_node(rec.doc, def, at);
+                if let (Value::Object(m), Some(port)) = (&mut node, def.inputs.first()) {
+                    let mut ins = Map::new();
+                    ins.insert(port.name.to_owned(), source);
+                    insert_ranked(m, "in", Value::Object(ins), &["op", "in", "editor"]);
+                }
+                let index = rec
+                    .doc
+                    .nodes
+                    .get_index_of(&to.node)
+                    .unwrap_or(rec.doc.nodes.len());
+                rec.place(Slot::Node(id.clone()), index, node);
+                set_input(rec, &to, Value::String(id.clone()))?;
+                applied.created.push(id);
             }
             Command::SetEditorData { value } => {
                 if value.as_ref().is_some_and(|v| !v.is_object()) {

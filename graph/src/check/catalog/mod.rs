@@ -249,6 +249,12 @@ pub fn method_settings(def: &NodeDef) -> Vec<(&'static str, &'static [&'static s
         .collect()
 }
 
+/// The reroute point: the one node kind that passes its input on unchanged (`Utility`), which
+/// the editor puts on a wire.
+pub fn pass_through() -> &'static NodeDef {
+    reroute::DEFS[0]
+}
+
 /// The definition of `op`.
 pub fn lookup(op: &str) -> Option<&'static NodeDef> {
     static BY_NAME: OnceLock<HashMap<&'static str, &'static NodeDef>> = OnceLock::new();
