@@ -101,7 +101,12 @@ fn a_file_without_positions_opens_arranged_readable_and_o_finds_the_output() {
     assert_eq!(overlaps(&graph_rects(&h)), Vec::<(String, String)>::new());
     let zoom = h.state().canvas.zoom();
     assert!(zoom >= READABLE_ZOOM - 1e-3, "first view at zoom {zoom}");
-    assert!(output_in_view(&h), "the output node is in the first view");
+    assert!(
+        output_in_view(&h),
+        "the output node is in the first view: {:?} in {:?}",
+        h.state().canvas.screen_rect("out"),
+        h.state().canvas.viewport()
+    );
     // A: the whole graph, too small to read; O: the output again, readable.
     h.key_press(Key::A);
     h.run_steps(3);

@@ -687,3 +687,62 @@ fn editor_data_is_one_undoable_top_level_object() {
     assert!(refused.is_err());
     assert_eq!(s.save_text(), text);
 }
+
+/// A reroute point on a wire: the source (as written) goes into the point, the point into the
+/// input, the point sits just before its reader in the document (the checker's order, so the
+/// generated code, is unchanged: `editor/tests/organise.rs` compares the WGSL), one undo step,
+/// and a reroute needs a wire.
+#[test]
+fn reroute_puts_a_point_on_the_wire_before_its_reader() {
+    let mut s = session();
+    let (reader, port, source) = s
+        .doc()
+        .nodes()
+        .find_map(|n| {
+            n.inputs().into_iter().find_map(|(p, i)| match i {
+                Input::Wire(_) => Some((
+                    n.id.to_owned(),
+                    p.to_owned(),
+                    n.fields()?.get("in")?.get(p)?.clone(),
+                )),
+                _ => None,
+            })
+        })
+        .expect("a wire");
+    let (_, before) = s.doc().compile();
+    let applied = apply_undoable(
+        &mut s,
+        Command::Reroute {
+            to: InPort::new(reader.clone(), port.clone()),
+            at: Some([10.0, 20.0]),
+        },
+    );
+    let point = applied.created[0].clone();
+    let doc = s.doc();
+    let ids: Vec<&str> = doc.nodes().map(|n| n.id).collect();
+    let at = ids.iter().position(|id| *id == point).expect("added");
+    assert_eq!(ids[at + 1], reader, "the point is just before its reader");
+    let p = doc.node(&point).expect("added");
+    assert_eq!(p.op(), Some("reroute"));
+    assert_eq!(p.fields().and_then(|f| f["in"].get("in")), Some(&source));
+    assert_eq!(p.position(), Some([10.0, 20.0]));
+    match doc.node(&reader).and_then(|n| n.input(&port)) {
+        Some(Input::Wire(w)) => assert_eq!(w.node, point),
+        other => panic!("{other:?}"),
+    }
+    let (material, after) = doc.compile();
+    assert!(material.is_some(), "{after:?}");
+    assert_eq!(after.0.len(), before.0.len(), "{after:?}");
+    let open = s
+        .doc()
+        .nodes()
+        .find_map(|n| {
+            let def = n.def()?;
+            def.inputs
+                .iter()
+                .find(|i| n.input(i.name).is_none())
+                .map(|i| InPort::new(n.id, i.name))
+        })
+        .expect("an open input");
+    assert!(s.apply(Command::Reroute { to: open, at: None }).is_err());
+}

@@ -317,6 +317,24 @@ fn action(doc: &Doc, ch: Choice) -> Action {
                 _ => Some(json!(format!("Label {c}"))),
             },
         },
+        // Now and then the editor's frames and notes, or a reroute point on a wire.
+        18 if c.is_multiple_of(4) => Command::SetEditorData {
+            value: (!a.is_multiple_of(3)).then(|| {
+                serde_json::json!({ "frames": [{ "title": format!("f{b}"), "x": 0, "y": 0, "w": 100, "h": 80 }] })
+            }),
+        },
+        18 if c % 4 == 1 => {
+            let Some(to) = pick(&ids, a) else {
+                return Action::Seal;
+            };
+            match pick(&inputs_of(doc, &to), b) {
+                Some(to) => Command::Reroute {
+                    to,
+                    at: Some(at(c)),
+                },
+                None => return Action::Seal,
+            }
+        }
         18 => Command::SetName {
             name: (!a.is_multiple_of(3)).then(|| format!("material {b}")),
         },

@@ -10,6 +10,7 @@ mod annotate;
 pub mod annotations;
 pub mod help;
 pub mod intent;
+mod park;
 pub mod pins;
 pub mod place;
 pub mod search;
@@ -126,6 +127,11 @@ pub struct Canvas {
     drawn: [usize; 3],
     /// Nodes just added, to place again once drawn if they overlap (`check_placement`).
     check_placed: Option<CheckPlaced>,
+    /// Where each node was when its rectangle and pin rows were recorded (park.rs moves the
+    /// records with nodes moved since).
+    drawn_at: HashMap<NodeId, Pos2>,
+    /// The node the pointer was pressed on, kept in the snarl while the press or a menu lasts.
+    press_node: Option<NodeId>,
 }
 
 /// An intent that added nodes, and what to check once they are drawn.
@@ -170,6 +176,8 @@ impl Canvas {
             chosen: None,
             drawn: [0; 3],
             check_placed: None,
+            drawn_at: HashMap::new(),
+            press_node: None,
         };
         c.sync(session);
         c
@@ -342,6 +350,7 @@ impl Canvas {
                 self.placed.remove(&n);
                 self.rects.remove(&n);
                 self.parts.remove(&n);
+                self.drawn_at.remove(&n);
             }
         }
         for v in &views {
@@ -676,6 +685,12 @@ impl Canvas {
             }
         };
         let zoom = impose.map_or(self.transform.scaling, |t| t.scaling);
+        let parking = self.park(ui.ctx(), impose.unwrap_or(self.transform));
+        for (n, pos, _) in self.snarl.nodes_pos_ids() {
+            self.drawn_at.insert(n, pos);
+        }
+        let wire_slot;
+        let parked_shown;
         {
             let doc = session.doc();
             let can_connect = |from: &Out, to: &In| session.can_connect(from, to);
@@ -701,17 +716,30 @@ impl Canvas {
                 annotations: &self.annotations,
                 chosen: chosen.iter().map(|(n, _)| *n).collect(),
                 menu_note: None,
+                parked: &parking.nodes,
+                parked_shown: 0,
+                wire_slot: None,
             };
             SnarlWidget::new()
                 .id(snarl_id())
                 .style(style())
                 .show(&mut self.snarl, &mut viewer, ui);
             menu_note = viewer.menu_note;
+            wire_slot = viewer.wire_slot;
+            parked_shown = viewer.parked_shown;
             self.drawn = viewer.decided.values().fold([0; 3], |mut c, d| {
                 c[*d as usize] += 1;
                 c
             });
         }
+        self.drawn[1] += parked_shown;
+        self.drawn[2] += parking.nodes.len() - parked_shown;
+        if let Some((slot, layer, clip)) = wire_slot {
+            let visible = self.transform.inverse().mul_rect(self.viewport);
+            let wires = self.parked_wires(&parking, visible, self.transform.scaling);
+            egui::Painter::new(ui.ctx().clone(), layer, clip).set(slot, egui::Shape::Vec(wires));
+        }
+        self.unpark(parking);
         if let Some(at) = menu_note {
             self.add_note(at);
         }

@@ -63,6 +63,11 @@ pub struct Viewer<'a> {
     pub chosen: std::collections::HashSet<NodeId>,
     /// "Add sticky note" picked in the canvas menu, there (graph space).
     pub menu_note: Option<egui::Pos2>,
+    /// Nodes out of the snarl this frame (`park.rs`): drawn here as boxes at an unreadable zoom.
+    pub parked: &'a [super::park::Parked],
+    /// How many of them were drawn; where the wires with a parked end go (behind the nodes).
+    pub parked_shown: usize,
+    pub wire_slot: Option<(egui::layers::ShapeIdx, egui::LayerId, egui::Rect)>,
 }
 
 /// A reroute point (the catalog's pass-through): drawn as a small box with its two pins, no
@@ -79,6 +84,9 @@ fn is_point(view: &NodeView) -> bool {
 pub struct Parts {
     pub header: egui::Vec2,
     pub body: egui::Vec2,
+    /// Drawn in full twice at the same size: snarl sizes a node from its previous frame, so
+    /// its first frame's rectangle is not yet its size.
+    pub settled: bool,
 }
 
 /// How much of a node is drawn this frame.
@@ -178,7 +186,10 @@ impl Viewer<'_> {
         if self.full_detail {
             return Detail::Full;
         }
-        let (Some(rect), Some(_)) = (self.rects.get(&node), self.parts.get(&node)) else {
+        let (Some(rect), Some(true)) = (
+            self.rects.get(&node),
+            self.parts.get(&node).map(|p| p.settled),
+        ) else {
             return Detail::Full;
         };
         let margin = 64.0 / self.zoom.max(0.01);
@@ -502,7 +513,7 @@ fn pin_shape(ty: Option<Type>) -> PinInfo {
 /// A node's title written across its box, at a size readable at `zoom` (about 14 pixels on
 /// screen, smaller when the box is too narrow for it). Sizes are powers of two, so that the
 /// font atlas holds a few of them, not one per zoom step.
-fn summary_title(ui: &Ui, rect: egui::Rect, view: &NodeView, zoom: f32) {
+pub(super) fn paint_title(painter: &egui::Painter, rect: egui::Rect, view: &NodeView, zoom: f32) {
     let want = 14.0 / zoom.max(0.01);
     let chars = view.op.chars().count().max(4) as f32;
     let fits = rect.width() * 0.9 / (0.55 * chars);
@@ -511,9 +522,9 @@ fn summary_title(ui: &Ui, rect: egui::Rect, view: &NodeView, zoom: f32) {
     let colour = if view.placeholder.is_some() || view.errors() > 0 {
         Color32::from_rgb(255, 110, 100)
     } else {
-        ui.visuals().strong_text_color()
+        painter.ctx().global_style().visuals.strong_text_color()
     };
-    ui.painter().text(
+    painter.text(
         rect.center(),
         egui::Align2::CENTER_CENTER,
         &view.op,
@@ -810,9 +821,15 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<NodeView>,
     ) {
-        self.rects.insert(node, rect);
-        if self.detail(node) == Detail::Summary {
-            summary_title(ui, rect, &snarl[node], self.zoom);
+        let before = self.rects.insert(node, rect);
+        let detail = self.detail(node);
+        if detail == Detail::Full
+            && let Some(parts) = self.parts.get_mut(&node)
+        {
+            parts.settled = before.is_some_and(|b| b.size() == rect.size());
+        }
+        if detail == Detail::Summary {
+            paint_title(ui.painter(), rect, &snarl[node], self.zoom);
         }
     }
 
@@ -964,6 +981,21 @@ impl SnarlViewer<NodeView> for Viewer<'_> {
             background.draw(viewport, snarl_style, style, painter);
         }
         self.annotations.paint(painter, *viewport);
+        self.wire_slot = Some((
+            painter.add(egui::Shape::Noop),
+            painter.layer_id(),
+            painter.clip_rect(),
+        ));
+        if self.zoom < super::DETAIL_ZOOM {
+            self.parked_shown = super::park::paint_boxes(
+                painter,
+                self.parked,
+                self.rects,
+                self.rows,
+                *viewport,
+                self.zoom,
+            );
+        }
     }
 
     fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<NodeView>) {
