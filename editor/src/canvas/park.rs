@@ -246,6 +246,11 @@ impl Canvas {
             if !bounds.intersects(visible) {
                 continue;
             }
+            // Far out a wire is a few pixels long: a straight line looks the same.
+            if zoom < 0.1 {
+                shapes.push(egui::Shape::line_segment([a, b], Stroke::new(width, colour_of(o))));
+                continue;
+            }
             shapes.push(egui::Shape::CubicBezier(
                 egui::epaint::CubicBezierShape::from_points_stroke(
                     [a, a + vec2(stub, 0.0), b - vec2(stub, 0.0), b],
@@ -284,6 +289,10 @@ pub fn paint_boxes(
         };
         shown += 1;
         painter.rect(*r, 6.0, fill, stroke, egui::StrokeKind::Inside);
+        // A box a few pixels wide shows no title nor pins: too small to read or to aim at.
+        if r.width() * zoom < 40.0 {
+            continue;
+        }
         super::viewer::paint_title(painter, *r, &p.view, zoom);
         let radius = 5.0f32.max(2.0 / zoom.max(0.01)).min(r.height() / 4.0);
         for (i, input) in p.view.inputs.iter().enumerate() {
