@@ -42,8 +42,11 @@ fn the_editor_renders_the_normal_mapped_blinn_phong() {
         h.step();
         std::thread::sleep(Duration::from_millis(10));
     }
+    // The whole graph (A): the first view keeps text readable (zoom 0.8), which at this size
+    // shows the output and what feeds it; the README's picture shows every node.
+    h.key_press(egui::Key::A);
     h.run_steps(12);
-    // Every node whole on the canvas (framed after opening) and none over another.
+    // Every node whole on the canvas and none over another.
     let canvas = &h.state().canvas;
     let rects: Vec<(String, egui::Rect)> = h
         .state()
@@ -72,45 +75,33 @@ fn the_editor_renders_the_normal_mapped_blinn_phong() {
 
 /// The README's screenshot of an organised graph: the seed's material with two frames, a reroute
 /// point on the normal's wire and a sticky note, at 1920x1080, written to
-/// docs/images/editor_organised.png with `MATGRAPH_SCREENSHOT=1`. The frames, the point and the
-/// note are made with the commands the canvas issues for Ctrl+G, a double-click on a wire and N.
+/// docs/images/editor_organised.png with `MATGRAPH_SCREENSHOT=1`. They are made with the commands
+/// the canvas issues for a double-click on a wire, Ctrl+G (around the drawn nodes) and N.
 #[test]
 fn the_editor_renders_a_framed_rerouted_graph_with_a_note() {
-    use matgraph_graph::edit::{Command, InPort, OutPort};
+    use matgraph_graph::edit::{Command, InPort};
     if let Err(why) = matgraph_preview::adapter_available() {
         matgraph_preview::gpu_test::skip(&why);
         return;
     }
     let mut session = Session::open(&common::example("bumped_specular.json")).expect("opens");
-    let point = session
-        .apply(Command::AddNode {
-            op: "reroute".to_owned(),
-            at: Some([900.0, 330.0]),
-        })
-        .expect("a reroute point")
-        .created[0]
-        .clone();
-    for (from, to) in [
-        (OutPort::node("n"), InPort::new(point.clone(), "in")),
-        (OutPort::node(point.clone()), InPort::new("out", "normal")),
-    ] {
-        session
-            .apply(Command::Connect { from, to })
-            .expect("connects");
-    }
+    // Room between the albedo and the normal-map rows for two frames.
     session
-        .apply(Command::SetEditorData {
-            value: Some(serde_json::json!({
-                "frames": [
-                    { "title": "Albedo", "color": [70, 110, 160], "x": 212, "y": -40, "w": 700, "h": 180 },
-                    { "title": "Normal map", "color": [70, 140, 95], "x": 212, "y": 150, "w": 700, "h": 215 }
-                ],
-                "notes": [
-                    { "text": "Gloss is the red channel of _GlossMap: brighter mortar, duller bricks.", "x": 212, "y": 560, "w": 330, "h": 80 }
-                ]
-            })),
+        .apply(Command::MoveNodes {
+            moves: vec![
+                ("packed".to_owned(), [236.0, 330.0]),
+                ("n".to_owned(), [606.0, 310.0]),
+                ("gloss".to_owned(), [606.0, 600.0]),
+                ("out".to_owned(), [1160.0, 150.0]),
+            ],
         })
-        .expect("frames and notes");
+        .expect("moves");
+    session
+        .apply(Command::Reroute {
+            to: InPort::new("out", "normal"),
+            at: Some([1030.0, 470.0]),
+        })
+        .expect("a reroute point");
     let gpu = egui_kittest::wgpu::create_render_state(
         egui_kittest::wgpu::default_wgpu_setup(),
         Default::default(),
@@ -120,6 +111,30 @@ fn the_editor_renders_a_framed_rerouted_graph_with_a_note() {
         .with_size([1920.0, 1080.0])
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(gpu))
         .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    h.key_press(egui::Key::A);
+    h.run_steps(6);
+    let around = |h: &egui_kittest::Harness<'static, EditorApp>, ids: &[&str]| {
+        let bb = ids
+            .iter()
+            .filter_map(|id| h.state().canvas.graph_rect(id))
+            .fold(egui::Rect::NOTHING, |a, r| a.union(r));
+        matgraph_editor::canvas::annotations::frame_around(bb)
+    };
+    let (albedo, normal) = (around(&h, &["albedo", "tint"]), around(&h, &["packed", "n"]));
+    let gloss = h.state().canvas.graph_rect("gloss").expect("drawn");
+    let frame = |title: &str, colour: [u8; 3], r: egui::Rect| {
+        serde_json::json!({ "title": title, "color": colour, "x": r.min.x.round(), "y": r.min.y.round(),
+            "w": r.width().round(), "h": r.height().round() })
+    };
+    let data = serde_json::json!({
+        "frames": [frame("Albedo", [70, 110, 160], albedo), frame("Normal map", [70, 140, 95], normal)],
+        "notes": [{ "text": "Gloss is the red channel of _GlossMap: brighter mortar, duller bricks.",
+            "x": (gloss.left() - 380.0).round(), "y": gloss.top().round(), "w": 330, "h": 80 }]
+    });
+    let _ = h
+        .state_mut()
+        .session
+        .apply(Command::SetEditorData { value: Some(data) });
     let start = Instant::now();
     while h.state().panels.preview.image_rect.is_none()
         || h.state()
@@ -135,14 +150,14 @@ fn the_editor_renders_a_framed_rerouted_graph_with_a_note() {
         h.step();
         std::thread::sleep(Duration::from_millis(10));
     }
-    h.run_steps(12);
+    h.key_press(egui::Key::A);
+    h.run_steps(4);
+    common::settle_thumbnails(&mut h);
+    h.run_steps(4);
     assert_eq!(h.state().canvas.annotations().frames.len(), 2);
     let image = h.render().expect("the frame renders");
     if std::env::var_os("MATGRAPH_SCREENSHOT").is_some() {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../docs/images/editor_organised.png"
-        );
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/images/editor_organised.png");
         image.save(path).expect("the screenshot is written");
     }
 }

@@ -74,7 +74,7 @@ pub struct Viewer<'a> {
 /// title or labels.
 fn is_point(view: &NodeView) -> bool {
     view.def
-        .is_some_and(|d| std::ptr::eq(d, matgraph_graph::catalog::pass_through()))
+        .is_some_and(|d| d.op == matgraph_graph::catalog::pass_through().op)
 }
 
 /// The room a node's header and body took when last drawn with their widgets (graph space),
