@@ -120,7 +120,10 @@ fn the_editor_renders_a_framed_rerouted_graph_with_a_note() {
             .fold(egui::Rect::NOTHING, |a, r| a.union(r));
         matgraph_editor::canvas::annotations::frame_around(bb)
     };
-    let (albedo, normal) = (around(&h, &["albedo", "tint"]), around(&h, &["packed", "n"]));
+    let (albedo, normal) = (
+        around(&h, &["albedo", "tint"]),
+        around(&h, &["packed", "n"]),
+    );
     let gloss = h.state().canvas.graph_rect("gloss").expect("drawn");
     let frame = |title: &str, colour: [u8; 3], r: egui::Rect| {
         serde_json::json!({ "title": title, "color": colour, "x": r.min.x.round(), "y": r.min.y.round(),
@@ -157,7 +160,10 @@ fn the_editor_renders_a_framed_rerouted_graph_with_a_note() {
     assert_eq!(h.state().canvas.annotations().frames.len(), 2);
     let image = h.render().expect("the frame renders");
     if std::env::var_os("MATGRAPH_SCREENSHOT").is_some() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/images/editor_organised.png");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../docs/images/editor_organised.png"
+        );
         image.save(path).expect("the screenshot is written");
     }
 }

@@ -318,16 +318,20 @@ fn action(doc: &Doc, ch: Choice) -> Action {
             },
         },
         // Now and then the editor's frames and notes, or a reroute point on a wire.
-        18 if c.is_multiple_of(4) => Command::SetEditorData {
+        18 if b.is_multiple_of(4) => Command::SetEditorData {
             value: (!a.is_multiple_of(3)).then(|| {
-                serde_json::json!({ "frames": [{ "title": format!("f{b}"), "x": 0, "y": 0, "w": 100, "h": 80 }] })
+                serde_json::json!({ "frames": [{ "title": format!("f{c}"), "x": 0, "y": 0, "w": 100, "h": 80 }] })
             }),
         },
-        18 if c % 4 == 1 => {
+        18 if b % 4 == 1 => {
             let Some(to) = pick(&ids, a) else {
                 return Action::Seal;
             };
-            match pick(&inputs_of(doc, &to), b) {
+            let wired: Vec<InPort> = inputs_of(doc, &to)
+                .into_iter()
+                .filter(|p| matches!(doc.input(p), Some(matgraph_graph::edit::Input::Wire(_))))
+                .collect();
+            match pick(&wired, c).or_else(|| pick(&inputs_of(doc, &to), c)) {
                 Some(to) => Command::Reroute {
                     to,
                     at: Some(at(c)),
@@ -528,6 +532,8 @@ fn the_sequences_reach_every_command_kind() {
         "rename material",
         "paste",
         "duplicate",
+        "edit frames and notes",
+        "reroute",
     ];
     all.sort_unstable();
     assert_eq!(applied, all);

@@ -248,7 +248,10 @@ impl Canvas {
             }
             // Far out a wire is a few pixels long: a straight line looks the same.
             if zoom < 0.1 {
-                shapes.push(egui::Shape::line_segment([a, b], Stroke::new(width, colour_of(o))));
+                shapes.push(egui::Shape::line_segment(
+                    [a, b],
+                    Stroke::new(width, colour_of(o)),
+                ));
                 continue;
             }
             shapes.push(egui::Shape::CubicBezier(
