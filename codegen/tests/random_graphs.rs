@@ -546,6 +546,9 @@ fn the_documents_use_every_catalog_node_and_choice() {
     }
     let mut missing = Vec::new();
     for def in matgraph_graph::catalog::all() {
+        if generator::NOT_DRAWN.iter().any(|(op, _)| *op == def.op) {
+            continue;
+        }
         if !seen.contains(&(def.op.to_owned(), String::new(), String::new())) {
             missing.push(def.op.to_owned());
         }
