@@ -673,10 +673,13 @@ fn editor_data_is_one_undoable_top_level_object() {
     );
     assert_eq!(s.doc().top_field("editor"), Some(&data));
     let text = s.save_text();
-    assert!(text.trim_end().ends_with(&format!(
-        "\"editor\": {}\n}}",
-        matgraph_graph::edit::write_value(&data)
-    )));
+    // Last, one field per line, each frame and note on a line of its own.
+    let tail = format!(
+        "  \"editor\": {{\n    \"frames\": [\n      {}\n    ],\n    \"notes\": [\n      {}\n    ]\n  }}\n}}\n",
+        matgraph_graph::edit::write_value(&data["frames"][0]),
+        matgraph_graph::edit::write_value(&data["notes"][0])
+    );
+    assert!(text.ends_with(&tail), "{text}");
     let reopened = Doc::open(&text).expect("reopens");
     assert_eq!(reopened.to_text(), text);
     let (_, after) = reopened.compile();

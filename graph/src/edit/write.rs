@@ -5,7 +5,8 @@
 //! `properties` and `nodes`, one entry per line, written compactly
 //! (`{ "op": "add", "in": { "a": "x", "b": 1 } }`); in `tests`, one field of a test per line. A node's keys go `op`, its settings (in
 //! document order), `in`, then `editor` on a continuation line of its own, so that moving a
-//! node changes exactly that line. No column alignment: aligned columns make adding one long id
+//! node changes exactly that line. The top-level `editor` object (frames and notes) has one
+//! field per line and each list entry on its own line. No column alignment: aligned columns make adding one long id
 //! rewrite every line around it. Lines end in `\n`, the file too.
 
 use super::Doc;
@@ -44,6 +45,9 @@ pub(crate) fn write_doc(doc: &Doc) -> String {
             Some(Value::Array(items)) if *key == "tests" => {
                 let entries = items.iter().map(write_test).collect();
                 fields.push(section(key, entries, '[', ']'));
+            }
+            Some(Value::Object(m)) if *key == "editor" && !m.is_empty() => {
+                fields.push(write_editor(m));
             }
             Some(v) => fields.push(format!("{INDENT}{}: {}", key_text(key), write_value(v))),
             None => {}
@@ -84,6 +88,27 @@ fn section(key: &str, entries: Vec<String>, open: char, close: char) -> String {
     s.push_str(INDENT);
     s.push(close);
     s
+}
+
+/// The top-level `"editor"` object (the editor's frames and notes): one field per line, and
+/// each entry of a list on a line of its own, so that moving one frame changes one line.
+fn write_editor(m: &serde_json::Map<String, Value>) -> String {
+    let pad = INDENT.repeat(2);
+    let fields: Vec<String> = m
+        .iter()
+        .map(|(k, v)| match v {
+            Value::Array(items) if !items.is_empty() => {
+                let inner = INDENT.repeat(3);
+                let lines: Vec<String> = items
+                    .iter()
+                    .map(|x| format!("{inner}{}", write_value(x)))
+                    .collect();
+                format!("{pad}{}: [\n{}\n{pad}]", key_text(k), lines.join(",\n"))
+            }
+            _ => format!("{pad}{}: {}", key_text(k), write_value(v)),
+        })
+        .collect();
+    format!("{INDENT}\"editor\": {{\n{}\n{INDENT}}}", fields.join(",\n"))
 }
 
 /// A test: one field per line. Tests are written by hand with long names and several input
