@@ -323,6 +323,29 @@ impl Session {
                 });
             }
             Intent::Reroute { to, at } => self.reroute(&to, at),
+            Intent::DropOnWire { point, to, at } => {
+                let before = self.revision();
+                self.edit.seal();
+                self.edit.begin_group();
+                let r = self
+                    .edit
+                    .apply(Command::RemoveNodes { ids: vec![point] })
+                    .and_then(|_| {
+                        self.edit.apply(Command::Reroute {
+                            to: in_port(&to),
+                            at: Some([f64::from(at.0).round(), f64::from(at.1).round()]),
+                        })
+                    });
+                self.edit.end_group();
+                self.edit.seal();
+                if let Err(e) = r {
+                    if self.revision() != before {
+                        self.edit.undo();
+                    }
+                    self.status = format!("cannot reroute this wire: {e}");
+                }
+                self.recheck();
+            }
             Intent::Annotate { editor, moves } => {
                 self.edit.seal();
                 self.edit.begin_group();

@@ -406,6 +406,66 @@ fn a_double_clicked_wire_gets_a_reroute_point_that_changes_no_code() {
 }
 
 #[test]
+fn a_free_reroute_point_dropped_on_a_wire_takes_it() {
+    let mut h = open("bumped_specular.json");
+    let original = text(&h);
+    let before = wgsl(&original);
+    // The wire tint -> out.albedo, its middle.
+    let a = h
+        .state()
+        .canvas
+        .pin_graph_pos("tint", false, "out")
+        .expect("drawn");
+    let b = h
+        .state()
+        .canvas
+        .pin_graph_pos("out", true, "albedo")
+        .expect("drawn");
+    let mid = a + (b - a) * 0.5;
+    let origin = h.state().canvas.origin().to_vec2();
+    // A reroute from the search popup, below the graph, then dragged by its header onto it.
+    add_with_search(&mut h, Pos2::new(700.0, 900.0), "reroute");
+    let point = h
+        .state()
+        .session
+        .doc()
+        .nodes()
+        .find(|n| n.op() == Some("reroute"))
+        .map(|n| n.id.to_owned())
+        .expect("a reroute");
+    h.run_steps(3);
+    let r = h.state().canvas.screen_rect(&point).expect("drawn");
+    let grip = r.left_top() + vec2(r.width() * 0.5, 4.0);
+    let target = mid + origin - (r.center() - grip);
+    drag(&mut h, grip, target);
+    let doc = h.state().session.doc().clone();
+    match doc.node("out").and_then(|n| n.input("albedo")) {
+        Some(matgraph_graph::edit::Input::Wire(w)) => {
+            assert_eq!(
+                doc.node(&w.node).and_then(|n| n.op()),
+                Some("reroute"),
+                "{}",
+                text(&h)
+            )
+        }
+        other => panic!("out.albedo reads {other:?}: {}", h.state().session.status),
+    }
+    assert_eq!(
+        doc.nodes().filter(|n| n.op() == Some("reroute")).count(),
+        1,
+        "the free point is the one on the wire"
+    );
+    assert_eq!(wgsl(&text(&h)), before);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(3);
+    let free = text(&h);
+    assert!(
+        free.contains(&format!("\"{point}\": {{ \"op\": \"reroute\"")),
+        "{free}"
+    );
+}
+
+#[test]
 fn a_frame_moves_its_nodes_in_one_step_and_notes_are_kept() {
     let mut h = open("bumped_specular.json");
     let original = text(&h);

@@ -27,6 +27,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "put a reroute point on it (the wire passes through; no code)",
     ),
     (
+        "drop a free reroute on a wire",
+        "the wire passes through it (add one with Space: reroute)",
+    ),
+    (
         "Ctrl+G",
         "frame the selected nodes (drag the title bar: the frame and its nodes move)",
     ),

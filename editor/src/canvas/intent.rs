@@ -82,6 +82,14 @@ pub enum Intent {
         to: In,
         at: (f32, f32),
     },
+    /// A free reroute point dropped on the wire into `to`, at `at`: the point takes the wire
+    /// (one undo step; it is made again on the wire, just before `to`'s node in the document,
+    /// as a double-click makes one).
+    DropOnWire {
+        point: String,
+        to: In,
+        at: (f32, f32),
+    },
     /// The frames and notes changed (the document's top-level `"editor"` object, `None`: no
     /// longer any), with the nodes a moved frame carried (one undo step).
     Annotate {

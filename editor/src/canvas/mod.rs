@@ -1045,9 +1045,38 @@ impl Canvas {
             })
             .map(|(_, pos, v)| (v.id.clone(), (pos.x.round(), pos.y.round())))
             .collect();
+        if let [(id, at)] = moved.as_slice()
+            && let Some(to) = self.free_point_on_wire(id, *at)
+        {
+            intents.push(Intent::DropOnWire {
+                point: id.clone(),
+                to,
+                at: *at,
+            });
+            return;
+        }
         if !moved.is_empty() {
             intents.push(Intent::Move(moved));
         }
+    }
+
+    /// A reroute point with no wire in or out, dropped at `at` with its centre on a wire: the
+    /// wire into which input it was dropped on.
+    fn free_point_on_wire(&self, id: &str, at: (f32, f32)) -> Option<In> {
+        let n = self.node_of(id)?;
+        let view = self.snarl.get_node(n)?;
+        let point = matgraph_graph::catalog::pass_through();
+        if view.def.is_none_or(|d| d.op != point.op)
+            || view.inputs.iter().any(|i| i.input.is_some())
+        {
+            return None;
+        }
+        if self.snarl.wires().any(|(o, i)| o.node == n || i.node == n) {
+            return None;
+        }
+        let size = self.rects.get(&n)?.size();
+        let centre = Pos2::new(at.0, at.1) + size * 0.5;
+        self.wire_at(centre, 12.0 / self.transform.scaling.max(0.01))
     }
 
     fn shortcuts(&mut self, ctx: &egui::Context, session: &mut Session, intents: &mut Vec<Intent>) {
