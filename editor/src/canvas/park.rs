@@ -293,7 +293,7 @@ pub fn paint_boxes(
         shown += 1;
         painter.rect(*r, 6.0, fill, stroke, egui::StrokeKind::Inside);
         // A box a few pixels wide shows no title nor pins: too small to read or to aim at.
-        if r.width() * zoom < 40.0 {
+        if r.width() * zoom < 16.0 {
             continue;
         }
         super::viewer::paint_title(painter, *r, &p.view, zoom);
