@@ -603,3 +603,70 @@ fn nodes_out_of_view_or_too_small_to_read_are_drawn_without_widgets() {
     h.run_steps(3);
     assert!(h.state().canvas.drawn()[0] > 0);
 }
+
+#[test]
+fn frames_resize_and_delete_and_notes_move_and_edit_with_the_pointer() {
+    let mut h = open("bumped_specular.json");
+    let original = text(&h);
+    let at = header_of(&h, "uv");
+    click_at(&mut h, at, Modifiers::SHIFT);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::G);
+    h.run_steps(2);
+    h.event(egui::Event::Text("Inputs".to_owned()));
+    h.key_press(Key::Enter);
+    h.run_steps(3);
+    let origin = h.state().canvas.origin().to_vec2();
+    let frame = h.state().canvas.annotations().frames[0].clone();
+    // The corner resizes it.
+    let corner = frame.rect.max - vec2(6.0, 6.0) + origin;
+    drag(&mut h, corner, corner + vec2(60.0, 40.0));
+    let resized = h.state().canvas.annotations().frames[0].rect;
+    assert_eq!(resized.min, frame.rect.min);
+    assert_eq!(resized.max, frame.rect.max + vec2(60.0, 40.0));
+    // Right click on the title: delete the frame (its nodes stay); undo brings it back.
+    let bar = frame.title_bar().center() + origin + vec2(30.0, 0.0);
+    h.hover_at(bar);
+    h.step();
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: bar,
+            button: egui::PointerButton::Secondary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+    }
+    h.run_steps(3);
+    let delete = h.get_by_label("Delete frame (keeps its nodes)").rect();
+    click_at(&mut h, delete.center(), Modifiers::NONE);
+    assert!(h.state().canvas.annotations().frames.is_empty());
+    assert!(h.state().session.doc().node("uv").is_some());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(3);
+    assert_eq!(h.state().canvas.annotations().frames[0].rect, resized);
+
+    // A note in empty canvas: N, text, a click elsewhere; dragged; edited by a double-click.
+    let empty = h.state().canvas.viewport().left_bottom() + vec2(80.0, -220.0);
+    h.hover_at(empty);
+    h.step();
+    h.key_press(Key::N);
+    h.run_steps(2);
+    h.event(egui::Event::Text("hello".to_owned()));
+    h.run_steps(1);
+    click_at(&mut h, empty + vec2(400.0, 150.0), Modifiers::NONE);
+    let note = h.state().canvas.annotations().notes[0].clone();
+    assert_eq!(note.text, "hello");
+    let grip = note.rect.center() + origin;
+    drag(&mut h, grip, grip + vec2(50.0, 30.0));
+    let moved = h.state().canvas.annotations().notes[0].rect;
+    assert_eq!(moved.min, note.rect.min + vec2(50.0, 30.0));
+    double_click(&mut h, moved.center() + origin);
+    h.key_press(Key::End);
+    h.event(egui::Event::Text(", world".to_owned()));
+    h.run_steps(1);
+    click_at(&mut h, empty + vec2(400.0, 150.0), Modifiers::NONE);
+    assert_eq!(h.state().canvas.annotations().notes[0].text, "hello, world");
+    // All of it is `"editor"` data: the material is the same.
+    assert_eq!(wgsl(&text(&h)), wgsl(&original));
+    let reopened = matgraph_graph::edit::Doc::open(&text(&h)).expect("reopens");
+    assert_eq!(reopened.to_text(), text(&h));
+}
