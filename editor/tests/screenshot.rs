@@ -45,7 +45,9 @@ fn the_editor_renders_the_normal_mapped_blinn_phong() {
     // The whole graph (A): the first view keeps text readable (zoom 0.8), which at this size
     // shows the output and what feeds it; the README's picture shows every node.
     h.key_press(egui::Key::A);
-    h.run_steps(12);
+    h.run_steps(4);
+    common::settle_thumbnails(&mut h);
+    h.run_steps(4);
     // Every node whole on the canvas and none over another.
     let canvas = &h.state().canvas;
     let rects: Vec<(String, egui::Rect)> = h
