@@ -689,6 +689,12 @@ impl Gen {
                 n.insert("mask".into(), json!(m));
                 outs.push((None, Ty::V(v.ty.elem()?, len), v.frag));
             }
+            "reroute" => {
+                let i = self.pick_val(p, |v| v.ty.is_value())?;
+                let v = self.vals[i].clone();
+                ins.insert("in".into(), json!(v.src));
+                outs.push((None, v.ty, v.frag));
+            }
             "split" => {
                 let i = self.pick_val(p, |v| v.ty.is_value())?;
                 let v = self.vals[i].clone();
@@ -961,6 +967,7 @@ pub const SPECIAL: &[(&str, &str)] = &[
         "its ports are declared by its `inputs` and `outputs` settings",
     ),
     ("subgraph", "its ports are its file's (none is generated)"),
+    ("reroute", "its output is its input, of any value type"),
 ];
 
 /// Ops that need the fragment stage (screen-space derivatives): their values never feed the
@@ -971,8 +978,17 @@ pub const FRAGMENT_ONLY: &[&str] = &["ddx", "ddy", "fwidth"];
 /// Number settings that take whole numbers only (the catalog gives their bounds, not that).
 const WHOLE_NUMBER_SETTINGS: &[(&str, &str)] = &[("uv", "set")];
 
+/// Ops the random documents never draw (weight 0), with why: they still have a rule, for the
+/// documents made op by op (`vertex_stage_document`).
+pub const NOT_DRAWN: &[(&str, &str)] = &[(
+    "reroute",
+    "the identity on its input: drawing it would change every random graph (the statistical \
+     checks were tuned on these); the oracle, every_node and the editor's same-WGSL tests cover it",
+)];
+
 /// How often an op is drawn, where not 1 (a new catalog op gets weight 1 automatically).
 const WEIGHTS: &[(&str, usize)] = &[
+    ("reroute", 0),
     ("uv", 3),
     ("position", 3),
     ("normal", 3),

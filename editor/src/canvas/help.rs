@@ -18,16 +18,39 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("right click a pin", "disconnect it"),
     ("shift+click / shift+drag", "select nodes / box select"),
     ("ctrl+click", "deselect"),
+    ("Ctrl+A", "select all nodes (Escape: drop that selection)"),
+    ("arrows (Shift: x5)", "move the selected nodes"),
     ("Delete / Backspace", "delete the selected nodes"),
     ("Ctrl+D", "duplicate the selected nodes"),
+    (
+        "double-click a wire",
+        "put a reroute point on it (the wire passes through; no code)",
+    ),
+    (
+        "drop a free reroute on a wire",
+        "the wire passes through it (add one with Space: reroute)",
+    ),
+    (
+        "Ctrl+G",
+        "frame the selected nodes (drag the title bar: the frame and its nodes move)",
+    ),
+    (
+        "N",
+        "a sticky note at the pointer (double-click a note to edit)",
+    ),
+    (
+        "double-click / right click a frame's title",
+        "rename / colour, delete",
+    ),
     (
         "Ctrl+C / Ctrl+X / Ctrl+V",
         "copy / cut / paste nodes (a JSON fragment)",
     ),
     ("Ctrl+Z", "undo"),
     ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
-    ("A", "frame all nodes"),
-    ("F", "frame the selected nodes"),
+    ("A", "view all nodes"),
+    ("F", "view the selected nodes (none: all)"),
+    ("O", "view the output node, readable"),
     (
         "L",
         "arrange: lay the graph out, inputs left, outputs right (one undo step)",

@@ -25,6 +25,7 @@ pub fn category_name(c: Category) -> &'static str {
         Category::Lighting => "lighting",
         Category::Output => "output",
         Category::Graph => "graph",
+        Category::Utility => "utility",
     }
 }
 

@@ -16,6 +16,7 @@ mod lighting;
 mod math;
 pub mod methods;
 mod output;
+mod reroute;
 pub mod subgraph;
 mod texture;
 mod vector;
@@ -130,6 +131,8 @@ pub enum Category {
     Output,
     /// Graph structure: a node that uses a subgraph.
     Graph,
+    /// Organising the canvas (reroute points): no computation.
+    Utility,
 }
 
 /// Where a node's outputs may be computed.
@@ -249,6 +252,7 @@ pub fn all() -> &'static [&'static NodeDef] {
             output::DEFS,
             subgraph::DEFS,
             custom::DEFS,
+            reroute::DEFS,
         ]
         .iter()
         .flat_map(|defs| defs.iter().copied())
@@ -287,6 +291,12 @@ pub fn property_reader() -> Option<(&'static NodeDef, &'static SettingDef)> {
             .find(|s| matches!(s.kind, SettingKind::PropertyName))
             .map(|s| (*d, s))
     })
+}
+
+/// The reroute point: the one node kind that passes its input on unchanged (`Utility`), which
+/// the editor puts on a wire.
+pub fn pass_through() -> &'static NodeDef {
+    reroute::DEFS[0]
 }
 
 /// The definition of `op`.
