@@ -135,7 +135,8 @@ fn auto_precision_is_reported_and_needs_f16_to_emit_it() {
             ..Default::default()
         };
         let text = std::fs::read_to_string(&path).expect("example is readable");
-        let (result, _) = matgraph_codegen::build(&text, &options(false));
+        let place = matgraph_graph::check::Place::file(&path);
+        let (result, _) = matgraph_codegen::build_at(&text, &place, &options(false));
         let (material, recorded) = result.expect("builds in auto");
         let report = recorded.layout_report(&material)["precision"].clone();
         assert_eq!(report["mode"], "auto", "{}", path.display());
@@ -150,6 +151,8 @@ fn auto_precision_is_reported_and_needs_f16_to_emit_it() {
         let chosen = values.iter().any(|v| v["precision"] == "f16");
         assert!(!recorded.wgsl.contains("enable f16"), "{}", path.display());
         let emitted = build(&path, &options(true));
+        // (A custom function's half inputs are float in auto precision: hand-written code has
+        // no error bound, so it stays exact.)
         assert_eq!(emitted.wgsl.contains("f16"), chosen, "{}", path.display());
         some_f16 |= chosen;
     }

@@ -66,7 +66,9 @@ impl Session {
         if n.op() != Some(matgraph_graph::catalog::subgraph::OP) {
             return None;
         }
-        let graph = n.setting(matgraph_graph::catalog::subgraph::GRAPH)?.as_str()?;
+        let graph = n
+            .setting(matgraph_graph::catalog::subgraph::GRAPH)?
+            .as_str()?;
         let folder = self
             .path
             .as_deref()
@@ -80,7 +82,13 @@ impl Session {
 fn free_name(dir: &Path, stem: &str) -> String {
     let stem: String = stem
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     std::iter::once(format!("{stem}.json"))
         .chain((2..).map(|k| format!("{stem}_{k}.json")))

@@ -14,7 +14,7 @@ mod sweeps;
 use matgraph_graph::eval::{Emulation, Precision};
 use matgraph_graph::format::PropertyType;
 use matgraph_graph::precision::Choice;
-use matgraph_graph::{Material, auto, compile};
+use matgraph_graph::{Material, auto};
 use matgraph_reference::scene::{MeshKind, Scene};
 use matgraph_reference::{self as reference, Probe, Setup, unit};
 use std::path::Path;
@@ -34,9 +34,21 @@ fn examples() -> Vec<(String, String)> {
     v
 }
 
-fn material(name: &str, text: &str) -> Material {
-    let (m, d) = compile(text);
-    m.unwrap_or_else(|| panic!("{}", d.render(name, text)))
+/// The example's material, read from the examples' folder (its subgraph paths are relative to
+/// it); `None`, said on standard error, for one the CPU cannot run here: a custom function is
+/// interpreted by codegen, which this crate does not build (`codegen/tests/custom_wgsl.rs` and
+/// the example's own tests, run by `matgraph test` on both evaluators, cover it; its value has
+/// no error bound, so auto precision keeps it f32).
+fn material(name: &str, text: &str) -> Option<Material> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let place = matgraph_graph::check::Place::in_folder(&dir);
+    let (m, d) = matgraph_graph::compile_at(text, &place, &matgraph_graph::Settings::default());
+    let m = m.unwrap_or_else(|| panic!("{}", d.render(name, text)));
+    if let Some(why) = m.cpu_blocker(&m.roots().handles()) {
+        eprintln!("auto_precision: `{name}` left out: {why}");
+        return None;
+    }
+    Some(m)
 }
 
 /// What the program computes in f32 (the reference for the bound).
@@ -173,7 +185,9 @@ fn every_example_stays_within_its_bound_at_the_preview_scene_points() {
     let mut failures = Vec::new();
     let mut table = Vec::new();
     for (name, text) in examples() {
-        let m = material(&name, &text);
+        let Some(m) = material(&name, &text) else {
+            continue;
+        };
         let (a, c) = m.with_auto_precision(None);
         if c.bound > c.tolerance {
             failures.push(format!(
@@ -230,7 +244,7 @@ fn every_sweep_stays_within_its_bound_where_the_contract_holds() {
     let mut failures = Vec::new();
     let (mut checked, mut total) = (0, 0);
     for sweep in sweeps::sweeps() {
-        let (m, d) = compile(&sweep.document);
+        let (m, d) = matgraph_graph::compile(&sweep.document);
         let m = m.unwrap_or_else(|| panic!("{}: {d:?}", sweep.name));
         let (a, c) = m.with_auto_precision(None);
         for p in &sweep.points {
@@ -260,7 +274,9 @@ fn every_sweep_stays_within_its_bound_where_the_contract_holds() {
 fn every_opaque_example_stays_within_its_bound_per_pixel() {
     let mut failures = Vec::new();
     for (name, text) in examples() {
-        let m = material(&name, &text);
+        let Some(m) = material(&name, &text) else {
+            continue;
+        };
         let opaque = m
             .roots()
             .surface
@@ -308,7 +324,7 @@ fn every_opaque_example_stays_within_its_bound_per_pixel() {
 #[test]
 fn a_bound_too_small_is_caught() {
     let text = include_str!("../../examples/bumped_specular.json");
-    let m = material("bumped_specular", text);
+    let m = material("bumped_specular", text).expect("the seed's material runs on the CPU");
     let (a, c) = m.with_auto_precision(None);
     let caught = preview_points(&m)
         .iter()
@@ -323,7 +339,7 @@ fn a_bound_too_small_is_caught() {
 #[test]
 fn the_normal_mapped_blinn_phong_runs_partly_in_f16() {
     let text = include_str!("../../examples/bumped_specular.json");
-    let m = material("bumped_specular", text);
+    let m = material("bumped_specular", text).expect("the seed's material runs on the CPU");
     let (a, c) = m.with_auto_precision(None);
     let roots: Vec<_> = a
         .roots()
@@ -349,7 +365,9 @@ fn every_examples_unit_tests_pass_in_every_precision_mode() {
     let mut failures = Vec::new();
     let (mut ran, mut seed_tests) = (0, 0);
     for (name, text) in examples() {
-        let m = material(&name, &text);
+        let Some(m) = material(&name, &text) else {
+            continue;
+        };
         if m.tests().is_empty() {
             continue;
         }

@@ -980,15 +980,24 @@ const WHOLE_NUMBER_SETTINGS: &[(&str, &str)] = &[("uv", "set")];
 
 /// Ops the random documents never draw (weight 0), with why: they still have a rule, for the
 /// documents made op by op (`vertex_stage_document`).
-pub const NOT_DRAWN: &[(&str, &str)] = &[(
-    "reroute",
-    "the identity on its input: drawing it would change every random graph (the statistical \
-     checks were tuned on these); the oracle, every_node and the editor's same-WGSL tests cover it",
-)];
+pub const NOT_DRAWN: &[(&str, &str)] = &[
+    (
+        "reroute",
+        "the identity on its input: drawing it would change every random graph (the statistical \
+         checks were tuned on these); the oracle, every_node and the editor's same-WGSL tests cover it",
+    ),
+    (
+        "custom_wgsl",
+        "hand-written code: the evaluators of these tests (the graph crate's, without codegen's \
+         interpreter) cannot run it, and drawing it would change every random graph; \
+         codegen/tests/custom_wgsl.rs and the example's tests cover it",
+    ),
+];
 
 /// How often an op is drawn, where not 1 (a new catalog op gets weight 1 automatically).
 const WEIGHTS: &[(&str, usize)] = &[
     ("reroute", 0),
+    ("custom_wgsl", 0),
     ("uv", 3),
     ("position", 3),
     ("normal", 3),

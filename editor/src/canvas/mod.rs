@@ -14,6 +14,7 @@ pub mod pins;
 pub mod place;
 pub mod search;
 pub mod thumbnails;
+mod title;
 pub mod view;
 pub mod viewer;
 
@@ -1267,12 +1268,11 @@ fn fragment_size(f: &matgraph_graph::edit::Fragment) -> Vec2 {
         .filter_map(|(id, json)| {
             let e = json.get("editor")?;
             let (x, y) = (e.get("x")?.as_f64()?, e.get("y")?.as_f64()?);
-            let [w, h] =
-                matgraph_graph::edit::estimate_size(&matgraph_graph::edit::NodeView {
-                    id,
-                    json,
-                    folder: None,
-                });
+            let [w, h] = matgraph_graph::edit::estimate_size(&matgraph_graph::edit::NodeView {
+                id,
+                json,
+                folder: None,
+            });
             Some(Rect::from_min_size(
                 Pos2::new(x as f32, y as f32),
                 vec2(w as f32, h as f32),

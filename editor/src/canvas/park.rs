@@ -296,7 +296,7 @@ pub fn paint_boxes(
         if r.width() * zoom < 16.0 {
             continue;
         }
-        super::viewer::paint_title(painter, *r, &p.view, zoom);
+        super::title::paint_title(painter, *r, &p.view, zoom);
         let radius = 5.0f32.max(2.0 / zoom.max(0.01)).min(r.height() / 4.0);
         for (i, input) in p.view.inputs.iter().enumerate() {
             if let Some(row) = rows.get(&(p.node, true, i)) {

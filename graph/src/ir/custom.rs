@@ -73,6 +73,40 @@ impl CustomFn {
         }
     }
 
+    /// The same function with its half and fixed ports computed as float (auto precision keeps
+    /// hand-written code, which has no error bound, exact); its CPU evaluation, which runs in
+    /// f64 whatever the types, carried over. `None` when it has no such port.
+    pub fn widened(&self) -> Option<CustomFn> {
+        let low = |t: &Type| matches!(t.elem(), Some(crate::Elem::Half | crate::Elem::Fixed));
+        if !self.params.iter().any(|(_, t)| low(t)) && !low(&self.output.1) {
+            return None;
+        }
+        let wide = |t: Type| {
+            if low(&t) {
+                t.with_elem(crate::Elem::Float)
+            } else {
+                t
+            }
+        };
+        let f = CustomFn {
+            node: self.node.clone(),
+            pointer: self.pointer.clone(),
+            file: self.file.clone(),
+            params: self
+                .params
+                .iter()
+                .map(|(n, t)| (n.clone(), wide(*t)))
+                .collect(),
+            output: (self.output.0.clone(), wide(self.output.1)),
+            source: self.source.clone(),
+            cpu: OnceLock::new(),
+        };
+        if let Some(cpu) = self.cpu.get() {
+            let _ = f.cpu.set(cpu.clone());
+        }
+        Some(f)
+    }
+
     /// Gives the function its CPU evaluation (or the reason it has none); the first one given
     /// stays.
     pub fn set_cpu(&self, eval: Result<Arc<dyn CpuEval>, String>) {

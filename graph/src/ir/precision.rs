@@ -550,11 +550,18 @@ fn forced_f32(module: &Module, vertex_roots: &[Handle]) -> Vec<Option<&'static s
     mark(&mut why, vertex_roots.to_vec(), "vertex stage");
     let mut coords = Vec::new();
     let mut terms = Vec::new();
+    let mut custom = Vec::new();
     for (i, e) in module.exprs.iter().enumerate() {
         match &e.op {
             Op::Sample { coord, lod, .. } => {
                 coords.push(*coord);
                 coords.extend(*lod);
+            }
+            // Hand-written code has no error bound: what it reads stays exact (f32), and its
+            // result keeps its declared type.
+            Op::Custom(_, args) => {
+                custom.extend(args.iter().copied());
+                custom.push(Handle(i as u32));
             }
             Op::Interpolated { value, .. } => {
                 terms.push(*value);
@@ -565,6 +572,7 @@ fn forced_f32(module: &Module, vertex_roots: &[Handle]) -> Vec<Option<&'static s
     }
     mark(&mut why, coords, "texture coordinate");
     mark(&mut why, terms, "per-vertex term");
+    mark(&mut why, custom, "custom WGSL (no error bound)");
     for (i, e) in module.exprs.iter().enumerate() {
         if why[i].is_none() {
             why[i] = match e.op {
@@ -843,8 +851,10 @@ pub fn retype(module: &Module, half: &[bool]) -> (Module, Vec<Handle>) {
         let mut op = e.op.clone();
         op.map_args(|a| map[a.index()]);
         let ty = match &e.op {
-            // A custom function's result has its declared type, as its parameters do.
-            Op::Input(_) | Op::Sample { .. } | Op::Custom(..) => e.ty,
+            Op::Input(_) | Op::Sample { .. } => e.ty,
+            // Hand-written code stays exact: its half and fixed ports become float.
+            Op::Custom(..) if is_float(e.ty) => e.ty.with_elem(Elem::Float),
+            Op::Custom(..) => e.ty,
             // A property is stored as f32 whatever its declared precision; its half users
             // convert it.
             Op::Property(_) | Op::Interpolated { .. } if is_float(e.ty) => {
@@ -881,6 +891,9 @@ pub fn retype(module: &Module, half: &[bool]) -> (Module, Vec<Handle>) {
             }
             Op::Input(_) | Op::Property(_) | Op::Literal(_) => op,
             Op::Custom(f, args) => {
+                if let Some(wide) = f.widened() {
+                    *f = crate::ir::custom::FnRef(std::sync::Arc::new(wide));
+                }
                 for (a, (_, t)) in args.iter_mut().zip(&f.params) {
                     *a = convert(
                         &mut out,
