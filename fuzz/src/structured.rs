@@ -444,6 +444,10 @@ impl Scope<'_> {
                         _ => json!(k % 2 == 0),
                     }
                 }
+                // A custom function's ports: one input, one output of a type from the list.
+                SettingKind::Ports => {
+                    json!({ "x": TYPE_NAMES[*k as usize % TYPE_NAMES.len()] })
+                }
                 SettingKind::PropertyName => {
                     if self.properties.is_empty() {
                         json!("_Missing")
