@@ -60,6 +60,29 @@ impl Session {
         Ok(path)
     }
 
+    /// Opens subgraph node `node`'s file in another editor window (`matgraph edit FILE`, a
+    /// process of its own); the status says what happened.
+    pub fn open_subgraph_window(&mut self, node: &str) {
+        let Some(path) = self.subgraph_file(node) else {
+            self.status = format!("`{node}` is not a subgraph node");
+            return;
+        };
+        if !path.is_file() {
+            self.status = format!("cannot open {}: no such file", path.display());
+            return;
+        }
+        let spawned = std::env::current_exe().and_then(|exe| {
+            std::process::Command::new(exe)
+                .arg("edit")
+                .arg(&path)
+                .spawn()
+        });
+        self.status = match spawned {
+            Ok(_) => format!("opened {} in a new window", path.display()),
+            Err(e) => format!("cannot open {}: {e}", path.display()),
+        };
+    }
+
     /// The file of subgraph node `node`, when it is one and names a file.
     pub fn subgraph_file(&self, node: &str) -> Option<PathBuf> {
         let n = self.doc().node(node)?;

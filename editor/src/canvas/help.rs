@@ -35,6 +35,14 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "frame the selected nodes (drag the title bar: the frame and its nodes move)",
     ),
     (
+        "Ctrl+Shift+G",
+        "convert the selected nodes to a subgraph (a file in lib/ beside the material; one node takes their place)",
+    ),
+    (
+        "Ctrl+E",
+        "open the selected subgraph node's file in a window of its own",
+    ),
+    (
         "N",
         "a sticky note at the pointer (double-click a note to edit)",
     ),

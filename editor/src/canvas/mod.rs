@@ -1136,8 +1136,17 @@ impl Canvas {
         if key(Key::A, Modifiers::NONE) {
             self.frame_all();
         }
+        // Before Ctrl+G, which would take it too.
+        if key(Key::G, Modifiers::COMMAND | Modifiers::SHIFT) && !selected.is_empty() {
+            let _ = session.convert_to_subgraph(&selected);
+        }
         if key(Key::G, Modifiers::COMMAND) && !selected.is_empty() {
             self.frame_selection(&selected);
+        }
+        if key(Key::E, Modifiers::COMMAND)
+            && let [one] = selected.as_slice()
+        {
+            session.open_subgraph_window(one);
         }
         if key(Key::N, Modifiers::NONE) {
             let (_, graph) = self.pointer_graph(ctx);

@@ -47,6 +47,14 @@ pub enum Command {
     Arrange { sizes: Option<super::layout::Sizes> },
     /// Replaces a node's whole JSON (the raw editor of a placeholder). Same id.
     ReplaceNode { id: String, json: Value },
+    /// A node with this JSON under a new id, placed at `index` in the document's order (where
+    /// the nodes it stands for were, so that the material lowers in the same order: the
+    /// conversion of a selection to a subgraph).
+    InsertNode {
+        id: String,
+        json: Value,
+        index: usize,
+    },
     /// Declares a property; `decl` from [`property_template`] or written by hand. `index`: its
     /// place on the blackboard (`None`: last).
     AddProperty {
@@ -142,6 +150,7 @@ impl Command {
             Command::MoveNodes { .. } => "move",
             Command::Arrange { .. } => "arrange",
             Command::ReplaceNode { .. } => "edit node",
+            Command::InsertNode { .. } => "add node",
             Command::AddProperty { .. } => "add property",
             Command::RenameProperty { .. } => "rename property",
             Command::RetypeProperty { .. } => "change property type",
@@ -233,6 +242,16 @@ impl Command {
                     return refuse(format!("no node `{id}`"));
                 }
                 rec.set(Slot::Node(id), Some(json));
+            }
+            Command::InsertNode { id, json, index } => {
+                if rec.doc.contains_node(&id) {
+                    return refuse(format!("a node `{id}` exists already"));
+                }
+                if !crate::ident::is_identifier(&id) {
+                    return refuse(format!("`{id}` is not an identifier"));
+                }
+                rec.place(Slot::Node(id.clone()), index, json);
+                applied.created.push(id);
             }
             Command::AddProperty { name, decl, index } => {
                 check_new_property_name(rec.doc, &name)?;

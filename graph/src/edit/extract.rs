@@ -26,6 +26,9 @@ pub struct Extraction {
     pub removed: Vec<String>,
     /// The id the node gets (the document's first free `subgraph` id).
     pub id: String,
+    /// Its place in the document's order: the first selected node's, so that the material
+    /// lowers in the same order as before (the same WGSL).
+    pub index: usize,
 }
 
 /// Works out the conversion of `selection` of `doc` into the subgraph file `graph` (the path the
@@ -189,6 +192,10 @@ pub fn extract(
         node,
         rewired,
         removed: selection.to_vec(),
+        index: doc
+            .nodes()
+            .position(|n| inside(n.id))
+            .unwrap_or(doc.node_count()),
         id: sg_id,
     })
 }
@@ -199,25 +206,11 @@ pub fn apply(session: &mut Session, e: &Extraction) -> Result<String, EditError>
     session.seal();
     session.begin_group();
     let result = (|| {
-        let applied = session.apply(Command::AddNode {
-            op: "subgraph".to_owned(),
-            at: None,
-        })?;
-        let id = applied
-            .created
-            .first()
-            .cloned()
-            .ok_or_else(|| EditError("the subgraph node was not created".to_owned()))?;
-        if id != e.id {
-            return refuse(format!(
-                "the document changed since the conversion was worked out (`{id}`, not `{}`)",
-                e.id
-            ));
-        }
-        let mut node = e.node.clone();
-        session.apply(Command::ReplaceNode {
+        let id = e.id.clone();
+        session.apply(Command::InsertNode {
             id: id.clone(),
-            json: node.take(),
+            json: e.node.clone(),
+            index: e.index,
         })?;
         for (other, json) in &e.rewired {
             session.apply(Command::ReplaceNode {
