@@ -1,7 +1,6 @@
 //! The editor's subgraph actions (spec section 10): "Convert selection to subgraph" (Ctrl+Shift+G)
 //! writes `lib/<node>.json` beside the material, which `matgraph build` accepts, and one node
-//! using it replaces the selection, one undo step, with the same WGSL statements (names and the
-//! place of the subgraph's property reads aside); the new
+//! using it replaces the selection, one undo step, with the same WGSL (its local names aside); the new
 //! node shows the file's ports; Ctrl+E finds its file.
 
 mod common;
@@ -10,10 +9,8 @@ use common::example;
 use egui::{Key, Modifiers};
 use matgraph_editor::Session;
 
-/// WGSL with the generated local names and the header line left out (they name nodes), its
-/// lines sorted: the reads of the properties a subgraph takes move to where its node is
-/// lowered (docs/subgraphs.md), every other statement keeps its place.
-fn shape(wgsl: &str) -> Vec<String> {
+/// WGSL with the generated local names and the header line left out (they name nodes).
+fn shape(wgsl: &str) -> String {
     let mut out = String::new();
     for line in wgsl.lines().filter(|l| !l.starts_with("//")) {
         let mut l = line.to_owned();
@@ -28,9 +25,7 @@ fn shape(wgsl: &str) -> Vec<String> {
         out.push_str(&l);
         out.push('\n');
     }
-    let mut lines: Vec<String> = out.lines().map(str::to_owned).collect();
-    lines.sort();
-    lines
+    out
 }
 
 fn wgsl(text: &str, file: &std::path::Path) -> String {

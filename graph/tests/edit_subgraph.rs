@@ -2,37 +2,13 @@
 //! that `matgraph build` accepts, one node using it takes their place in one undo step, and the
 //! material computes what it computed before.
 
-use matgraph_graph::edit::{Doc, Session, extract};
-use matgraph_graph::{Handle, Material};
-use std::collections::HashMap;
-use std::path::Path;
+#[path = "common/ir_tree.rs"]
+mod ir_tree;
+use ir_tree::computes;
 
-/// What a material computes: the trees of its roots (arena order and names aside).
-fn computes(m: &Material) -> Vec<String> {
-    fn tree(m: &Material, h: Handle, memo: &mut HashMap<Handle, String>) -> String {
-        if let Some(s) = memo.get(&h) {
-            return s.clone();
-        }
-        let e = m.module().expr(h);
-        let mut args = Vec::new();
-        e.op.for_each_arg(|a| args.push(a));
-        let inner: Vec<String> = args.into_iter().map(|a| tree(m, a, memo)).collect();
-        let mut op = format!("{:?}", e.op);
-        while let Some(at) = op.find("Handle(") {
-            let end = op[at..].find(')').map_or(op.len(), |e| at + e + 1);
-            op.replace_range(at..end, "#");
-        }
-        let s = format!("{op}{}[{}]", e.ty, inner.join(", "));
-        memo.insert(h, s.clone());
-        s
-    }
-    let mut memo = HashMap::new();
-    m.roots()
-        .handles()
-        .into_iter()
-        .map(|h| tree(m, h, &mut memo))
-        .collect()
-}
+use matgraph_graph::Material;
+use matgraph_graph::edit::{Doc, Session, extract};
+use std::path::Path;
 
 fn example(name: &str) -> String {
     std::fs::read_to_string(

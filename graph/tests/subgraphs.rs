@@ -1,9 +1,12 @@
 //! Subgraphs (spec section 10): a material that uses one compiles to what its nodes written in
 //! place compile to; every cross-file mistake is a located error in the file that names it.
 
+#[path = "common/ir_tree.rs"]
+mod ir_tree;
+use ir_tree::computes as ops;
+
 use matgraph_graph::check::Place;
-use matgraph_graph::{Diagnostic, Diagnostics, Handle, Material, Settings};
-use std::collections::HashMap;
+use matgraph_graph::{Diagnostic, Diagnostics, Material, Settings};
 use std::path::Path;
 
 /// A folder of files: `(relative path, text)`.
@@ -78,34 +81,6 @@ const IN_PLACE: &str = r#"{
     "out": { "op": "surface_output", "lighting": "unlit", "in": { "albedo": "lit" } }
   }
 }"#;
-
-/// What the material computes, as the trees of its roots (the order of the arena aside).
-fn ops(m: &Material) -> Vec<String> {
-    fn tree(m: &Material, h: Handle, memo: &mut HashMap<Handle, String>) -> String {
-        if let Some(s) = memo.get(&h) {
-            return s.clone();
-        }
-        let e = m.module().expr(h);
-        let mut args = Vec::new();
-        e.op.for_each_arg(|a| args.push(a));
-        let inner: Vec<String> = args.into_iter().map(|a| tree(m, a, memo)).collect();
-        // The arguments by their trees, not their places in the arena.
-        let mut op = format!("{:?}", e.op);
-        while let Some(at) = op.find("Handle(") {
-            let end = op[at..].find(')').map_or(op.len(), |e| at + e + 1);
-            op.replace_range(at..end, "#");
-        }
-        let s = format!("{op}{}[{}]", e.ty, inner.join(", "));
-        memo.insert(h, s.clone());
-        s
-    }
-    let mut memo = HashMap::new();
-    m.roots()
-        .handles()
-        .into_iter()
-        .map(|h| tree(m, h, &mut memo))
-        .collect()
-}
 
 #[test]
 fn a_subgraph_compiles_as_if_written_in_place() {

@@ -74,7 +74,6 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let in_ambient = scene_ambient.xyz;
     let material_RimColor = material._RimColor;
     let n_rim_0_ = material_RimColor.xyz;
-    let material_RimPower = material._RimPower;
     let scene_camera_pos = scene.camera_pos;
     let in_camera_pos = scene_camera_pos.xyz;
     let in_view_dir_world_0_ = (in_camera_pos - v.world_pos);
@@ -91,6 +90,7 @@ fn fs_main(v: Varyings) -> @location(0) vec4<f32> {
     let n_rim_rim_n_dot_v_out = dot(in_view_dir_world, in_normal_world);
     let n_rim_rim_facing_out = saturate(n_rim_rim_n_dot_v_out);
     let n_rim_rim_edge_out = (1f - n_rim_rim_facing_out);
+    let material_RimPower = material._RimPower;
     let n_rim_rim_mask_out = pow(n_rim_rim_edge_out, material_RimPower);
     let n_rim_glow_0_ = vec3(n_rim_rim_mask_out);
     let n_rim_glow_out = (n_rim_0_ * n_rim_glow_0_);

@@ -20,7 +20,7 @@ struct View<'a, 'd> {
     /// Per node, its output values once lowered.
     values: &'a [Option<Vec<Option<Handle>>>],
     /// In a subgraph being inlined: the values its properties are bound to.
-    bindings: Option<&'a [Handle]>,
+    bindings: Option<&'a [crate::catalog::Binding]>,
 }
 
 pub(super) fn all(cx: &mut Context) {
@@ -74,7 +74,22 @@ fn node(cx: &mut Context, i: usize) -> Option<Vec<Option<Handle>>> {
     let diags = &mut cx.diags.0;
     let mut failed = false;
     let mut resolved = Vec::with_capacity(def.inputs.len());
-    for (port, src) in def.inputs.iter().zip(&node.inputs) {
+    // A subgraph's port given a plain property of its own type is bound to the property, read
+    // where the subgraph first reads it (as its nodes written in place would read it).
+    let lazy: Vec<Option<crate::catalog::Binding>> = if node.subgraph.is_some() {
+        def.inputs
+            .iter()
+            .zip(&node.inputs)
+            .map(|(port, src)| lazy_property(src, port, &view, &cx.b))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    for (k, (port, src)) in def.inputs.iter().zip(&node.inputs).enumerate() {
+        if lazy.get(k).is_some_and(Option::is_some) {
+            resolved.push(None);
+            continue;
+        }
         match input(src, port, decl, &view, &mut cx.b, diags) {
             Ok(r) => resolved.push(r),
             Err(()) => {
@@ -87,7 +102,7 @@ fn node(cx: &mut Context, i: usize) -> Option<Vec<Option<Handle>>> {
     let inputs = convert::inputs(&mut cx.b, decl, def, resolved, generic, diags);
     let inputs = if failed { None } else { inputs }?;
     if node.subgraph.is_some() {
-        return super::subgraph::inline(cx, i, inputs);
+        return super::subgraph::inline(cx, i, inputs, lazy);
     }
     let mut ctx = NodeCtx {
         def,
@@ -104,6 +119,34 @@ fn node(cx: &mut Context, i: usize) -> Option<Vec<Option<Handle>>> {
     };
     let ok = (def.lower)(&mut ctx).is_ok();
     ok.then_some(ctx.outputs)
+}
+
+/// The binding of a subgraph's `port` when its source is a plain property (`@name`, no
+/// swizzle) of exactly the port's type: nothing to convert, so nothing to read yet.
+fn lazy_property(
+    src: &Source,
+    port: &InputDef,
+    view: &View,
+    b: &Builder,
+) -> Option<crate::catalog::Binding> {
+    use crate::catalog::Binding;
+    let Source::Property {
+        index,
+        swizzle: None,
+        ..
+    } = src
+    else {
+        return None;
+    };
+    let binding = match view.bindings {
+        Some(bound) => bound[*index],
+        None => Binding::Read(*index as u32, view.doc.properties[*index].value_type()),
+    };
+    let ty = match binding {
+        Binding::Value(h) => b.ty(h),
+        Binding::Read(_, ty) => ty,
+    };
+    (port.ty == PortType::Concrete(ty)).then_some(binding)
 }
 
 /// The value at `port` before conversion: `Ok(None)` for an open optional port, `Err` when it

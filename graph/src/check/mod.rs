@@ -157,7 +157,7 @@ struct Context<'d> {
     place: Place,
     /// When this document is a subgraph being inlined: per property, the value the using node
     /// gives it (its input, or the property's default). `None`: properties are read as such.
-    bindings: Option<Vec<Handle>>,
+    bindings: Option<Vec<crate::catalog::Binding>>,
     /// A subgraph's outputs (`doc.subgraph`), resolved; then, once lowered, their values.
     subgraph_outputs: Vec<Source<'d>>,
     subgraph_values: Vec<Option<Handle>>,
@@ -194,12 +194,12 @@ impl Context<'_> {
 /// A property read: the bound value where `bindings` are given, else `Op::Property`.
 fn read_property(
     doc: &Document,
-    bindings: Option<&[Handle]>,
+    bindings: Option<&[crate::catalog::Binding]>,
     b: &mut Builder,
     index: usize,
 ) -> Handle {
     match bindings {
-        Some(bound) => bound[index],
+        Some(bound) => bound[index].get(b),
         None => {
             let ty = doc.properties[index].value_type();
             b.add(crate::ir::Op::Property(index as u32), Some(ty))

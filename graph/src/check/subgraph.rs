@@ -10,7 +10,7 @@
 
 use super::{Context, passes, sources};
 use crate::catalog::subgraph::{GRAPH, with_ports};
-use crate::catalog::{NodeDef, OutputKind};
+use crate::catalog::{Binding, NodeDef, OutputKind};
 use crate::diag::{Diagnostic, Diagnostics, OtherFile, codes};
 use crate::format::{self, Document, NodeDecl, SettingValue};
 use crate::ir::Handle;
@@ -383,14 +383,19 @@ pub(super) fn inline(
     cx: &mut Context,
     i: usize,
     inputs: Vec<Option<Handle>>,
+    lazy: Vec<Option<Binding>>,
 ) -> Option<Vec<Option<Handle>>> {
     let sg = cx.nodes[i].subgraph.clone()?;
     let decl = cx.nodes[i].decl;
     let mut bindings = Vec::with_capacity(inputs.len());
     let mut failed = false;
-    for (p, h) in sg.doc.properties.iter().zip(inputs) {
+    for (k, (p, h)) in sg.doc.properties.iter().zip(inputs).enumerate() {
+        if let Some(Some(b)) = lazy.get(k) {
+            bindings.push(*b);
+            continue;
+        }
         match h {
-            Some(h) => bindings.push(h),
+            Some(h) => bindings.push(Binding::Value(h)),
             None if p.value_type().is_resource() => {
                 cx.diags.push(
                     Diagnostic::error(
@@ -407,7 +412,7 @@ pub(super) fn inline(
                 );
                 failed = true;
             }
-            None => bindings.push(cx.b.lit(p.value_type(), &p.default)),
+            None => bindings.push(Binding::Value(cx.b.lit(p.value_type(), &p.default))),
         }
     }
     if failed {

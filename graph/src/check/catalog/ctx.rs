@@ -8,6 +8,26 @@ use crate::ir::Handle;
 use crate::lower::Builder;
 use crate::types::Type;
 
+/// What a property of a subgraph being inlined stands for: a value the using node computed, or
+/// a property of the material read where the subgraph first reads it (a plain `@name` of the
+/// port's type), so that the module reads it where the nodes written in place would.
+#[derive(Copy, Clone, Debug)]
+pub enum Binding {
+    Value(Handle),
+    /// The material's property (its index and type).
+    Read(u32, Type),
+}
+
+impl Binding {
+    /// The value: a read of the property is made (once: the builder shares it) on first use.
+    pub fn get(self, b: &mut Builder) -> Handle {
+        match self {
+            Binding::Value(h) => h,
+            Binding::Read(i, ty) => b.add(crate::ir::Op::Property(i), Some(ty)),
+        }
+    }
+}
+
 /// What a node's `lower` sees: its coerced inputs, settings, and the builder.
 pub struct NodeCtx<'a> {
     pub def: &'static NodeDef,
@@ -27,7 +47,7 @@ pub struct NodeCtx<'a> {
     pub properties: &'a [PropertyDecl],
     /// In a subgraph being inlined: the values its properties are bound to (the using node's
     /// inputs); a property is then read through [`NodeCtx::property`].
-    pub bindings: Option<&'a [Handle]>,
+    pub bindings: Option<&'a [Binding]>,
     /// Set by output nodes.
     pub roots: &'a mut crate::Roots,
 }
@@ -101,7 +121,7 @@ impl NodeCtx<'_> {
     /// The value of property `index`: its binding inside a subgraph, else a read of it.
     pub fn property(&mut self, index: usize) -> Handle {
         match self.bindings {
-            Some(bound) => bound[index],
+            Some(bound) => bound[index].get(self.b),
             None => {
                 let ty = self.properties[index].value_type();
                 self.b.add(crate::ir::Op::Property(index as u32), Some(ty))

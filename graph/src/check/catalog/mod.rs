@@ -23,7 +23,7 @@ mod vector;
 
 use crate::ir::Input;
 use crate::types::Type;
-pub use ctx::NodeCtx;
+pub use ctx::{Binding, NodeCtx};
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
