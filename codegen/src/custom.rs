@@ -21,7 +21,7 @@ use std::ops::Range;
 const WRAPPER: &str = "matgraph_custom";
 
 /// A custom function, parsed and validated: its module and the function to call.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Compiled {
     pub module: naga::Module,
     pub wrapper: Handle<Function>,
@@ -209,14 +209,14 @@ fn locate_in(
     span: Option<naga::Span>,
     message: String,
 ) -> Diagnostic {
-    let d = Diagnostic::error(codes::CUSTOM_WGSL, message).node(node_id(f));
+    let d = Diagnostic::error(codes::CUSTOM_WGSL, message).node(&f.node);
     let range = span.and_then(|s| s.to_range());
     match range.filter(|r| r.start >= s.user.start && r.start <= s.user.end) {
         Some(r) => {
             let field = format!("{}/{}", f.pointer, f.source.setting());
             let start = r.start - s.user.start;
             let end = (r.end.min(s.user.end)).max(r.start) - s.user.start;
-            match string_span(spans, &field, f.source.text(), start..end) {
+            match string_span(spans, &field, start..end) {
                 Some(span) => d.at(field).span(span),
                 None => d.at(field),
             }
@@ -226,11 +226,6 @@ fn locate_in(
         None if span.is_none() => d.at(format!("{}/{}", f.pointer, f.source.setting())),
         None => d.at(f.pointer.clone()),
     }
-}
-
-/// The node id part of a module node name, for diagnostics (`rim__glow` stays as it is).
-fn node_id(f: &CustomFn) -> &str {
-    &f.node
 }
 
 /// What the snippet declares beside functions, if anything (a custom function may not).
@@ -331,14 +326,9 @@ fn block_outside(b: &naga::Block) -> Option<String> {
     None
 }
 
-/// The span in the document of bytes `range` of the decoded JSON string at `pointer` (whose
-/// decoded text is `decoded`): escapes (`\n`, `\"`, `\u0041`) counted as written.
-fn string_span(
-    spans: &Spans,
-    pointer: &str,
-    decoded: &str,
-    range: Range<usize>,
-) -> Option<(usize, usize)> {
+/// The span in the document of bytes `range` of the decoded JSON string at `pointer`: escapes
+/// (`\n`, `\"`, `\u0041`) counted as written.
+fn string_span(spans: &Spans, pointer: &str, range: Range<usize>) -> Option<(usize, usize)> {
     let (start, end) = spans.value(pointer)?;
     let raw = spans.text().get(start..end)?;
     // The value is the string with its quotes.
@@ -377,7 +367,6 @@ fn string_span(
         }
         base + body.len()
     };
-    let _ = decoded;
     Some((at(range.start), at(range.end).max(at(range.start))))
 }
 

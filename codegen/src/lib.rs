@@ -120,9 +120,10 @@ pub fn generate_split_at(
     // Custom functions: each parsed and validated on its own, its errors located in the
     // document; the CPU evaluator gets an interpreter of each (or the reason it cannot). One
     // that computes in f16 makes the module enable it.
-    for (f, compiled) in custom::compile_all(material, plan.use_f16)? {
-        plan.interface.uses_f16 |= custom::uses_f16(&compiled);
-        f.set_cpu(custom_eval::interpreter(&compiled));
+    plan.customs = custom::compile_all(material, plan.use_f16)?;
+    for (f, compiled) in &plan.customs {
+        plan.interface.uses_f16 |= custom::uses_f16(compiled);
+        f.set_cpu(custom_eval::interpreter(compiled));
     }
     let module = naga_module::build(material, options, &plan, locals).map_err(|e| {
         let node = &material.module().nodes[e.node as usize];

@@ -840,18 +840,31 @@ impl Builder<'_> {
         if let Some(h) = self.customs.get(&key) {
             return Some(*h);
         }
-        match crate::custom::compile(f, self.plan.use_f16, self.m.spans()) {
-            Ok(c) => {
-                let name = format!("custom_{}", f.node);
-                let h = crate::custom::import(&mut self.module, &c, &name);
-                self.customs.insert(key, h);
-                Some(h)
-            }
-            Err(d) => {
-                self.errors.push((node, d.message));
-                None
-            }
-        }
+        // Compiled by `generate`; compiled here only for a plan made without it.
+        let plan = self.plan;
+        let known = plan
+            .customs
+            .iter()
+            .find(|(g, _)| std::sync::Arc::ptr_eq(g, &f.0))
+            .map(|(_, c)| c);
+        let made;
+        let compiled = match known {
+            Some(c) => c,
+            None => match crate::custom::compile(f, plan.use_f16, self.m.spans()) {
+                Ok(c) => {
+                    made = c;
+                    &made
+                }
+                Err(d) => {
+                    self.errors.push((node, d.message));
+                    return None;
+                }
+            },
+        };
+        let name = format!("custom_{}", f.node);
+        let h = crate::custom::import(&mut self.module, compiled, &name);
+        self.customs.insert(key, h);
+        Some(h)
     }
 
     /// The value of IR expression `h`, its arguments already built: one arm per op kind.

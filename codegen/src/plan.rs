@@ -162,6 +162,12 @@ pub struct Plan {
     pub stages: Stages,
     /// Half and fixed values are f16 (see [`scalar`]).
     pub use_f16: bool,
+    /// The custom functions, each compiled once (`generate` fills this; the module imports
+    /// them from here, compiling one only when it is missing).
+    pub customs: Vec<(
+        std::sync::Arc<matgraph_graph::ir::custom::CustomFn>,
+        crate::custom::Compiled,
+    )>,
 }
 
 /// The attribute that `vs_main`'s pass-through (spec section 6) reads for the raw value `r`:
@@ -307,6 +313,7 @@ pub fn plan(m: &Material, options: &Options) -> Plan {
             terms,
         },
         use_f16,
+        customs: Vec::new(),
     }
 }
 

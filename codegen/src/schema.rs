@@ -186,7 +186,7 @@ fn op_schema(def: &NodeDef, type_enum: &Value) -> Value {
     props.insert("op".into(), json!({ "const": def.op }));
     // A subgraph node's ports are its file's properties, a custom function's its `inputs`:
     // any identifier.
-    let ports = if catalog::subgraph::is_subgraph(def) || catalog::custom::is_custom(def) {
+    let ports = if catalog::declares_ports(def) {
         json!({
             "type": "object",
             "description": "the node's declared inputs (a subgraph's properties, a custom function's `inputs`): port -> source",

@@ -103,16 +103,7 @@ impl Session {
 
 /// `stem.json` in `dir`, or `stem_2.json`, ... : the first name no file has.
 fn free_name(dir: &Path, stem: &str) -> String {
-    let stem: String = stem
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
+    let stem = matgraph_graph::ident::to_identifier(stem);
     std::iter::once(format!("{stem}.json"))
         .chain((2..).map(|k| format!("{stem}_{k}.json")))
         .find(|n| !dir.join(n).exists())

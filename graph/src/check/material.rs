@@ -50,18 +50,7 @@ pub enum ProbeVariant {
 
 /// The material `check` made of what its passes found.
 pub(super) fn from(cx: &mut Context) -> Material {
-    let mut outputs: Vec<Vec<(&'static str, Handle)>> = cx
-        .values
-        .iter()
-        .zip(&cx.nodes)
-        .map(|(outs, n)| {
-            outs.iter()
-                .flatten()
-                .zip(n.def.outputs)
-                .filter_map(|(h, def)| h.map(|h| (def.name, h)))
-                .collect()
-        })
-        .collect();
+    let mut outputs = cx.node_outputs();
     // The nodes of inlined subgraphs follow the material's own, as in the module.
     outputs.extend(cx.nested.inner.iter().map(|n| n.outputs.clone()));
     // A subgraph checked on its own: its outputs are what a test or a probe reads.
@@ -79,7 +68,7 @@ pub(super) fn from(cx: &mut Context) -> Material {
         roots: std::mem::take(&mut cx.roots),
         spans: doc.spans.clone(),
         settings: cx.settings,
-        files: cx.library().files,
+        files: std::mem::take(&mut cx.nested.files),
         subgraph_outputs,
         facts: Arc::new(cx.b.take_facts()),
         precision: doc.precision.as_deref().and_then(Precision::parse),

@@ -26,7 +26,7 @@ mod subgraph;
 mod validate;
 
 pub use material::{Material, ProbeVariant};
-pub use subgraph::{Library, Place, subgraph_ports};
+pub use subgraph::{Place, subgraph_ports};
 
 use crate::catalog::NodeDef;
 use crate::diag::Diagnostics;
@@ -186,6 +186,21 @@ struct Node<'d> {
 impl Context<'_> {
     /// Property `index` of the document being checked: its binding in a subgraph being
     /// inlined, else a read of the material's property (lowering and the subgraph outputs).
+    /// Per node of this document, its output ports and their values (empty for one not lowered).
+    fn node_outputs(&self) -> Vec<Vec<(&'static str, Handle)>> {
+        self.values
+            .iter()
+            .zip(&self.nodes)
+            .map(|(outs, n)| {
+                outs.iter()
+                    .flatten()
+                    .zip(n.def.outputs)
+                    .filter_map(|(h, def)| h.map(|h| (def.name, h)))
+                    .collect()
+            })
+            .collect()
+    }
+
     fn property(&mut self, index: usize) -> Handle {
         read_property(self.doc, self.bindings.as_deref(), &mut self.b, index)
     }

@@ -116,12 +116,6 @@ pub(super) struct InnerNode {
     pub outputs: Vec<(&'static str, Handle)>,
 }
 
-/// The files every check's subgraph nodes read (a check of a material without any reads none).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Library {
-    pub files: Vec<PathBuf>,
-}
-
 impl Context<'_> {
     /// The declaration that diagnostics about module node `node` point at, and the node's name
     /// in the module: a node of an inlined subgraph is shown at the material's using node.
@@ -155,13 +149,6 @@ impl Context<'_> {
                     outputs: Vec::new(),
                 },
             );
-        }
-    }
-
-    /// The files this check read for its subgraph nodes.
-    pub(super) fn library(&self) -> Library {
-        Library {
-            files: self.nested.files.clone(),
         }
     }
 }
@@ -340,19 +327,25 @@ fn read(path: &Path, shown: &str, canonical: &Path) -> Result<Subgraph, Box<Unus
         );
         return Err(u);
     };
-    let inputs: Vec<(String, crate::Type)> = doc
-        .properties
-        .iter()
-        .map(|p| (p.name.clone(), p.value_type()))
-        .collect();
-    let outputs: Vec<String> = sub.outputs.iter().map(|(n, _)| n.clone()).collect();
-    let def = with_ports(&inputs, &outputs);
+    let def = ports_of(&doc, sub);
     Ok(Subgraph {
         file,
         canonical: canonical.to_owned(),
         doc,
         def,
     })
+}
+
+/// The `subgraph` definition with the ports of a subgraph document: its properties are the
+/// inputs, its `subgraph.outputs` the outputs.
+fn ports_of(doc: &Document, sub: &format::SubgraphDecl) -> &'static NodeDef {
+    let inputs: Vec<(String, crate::Type)> = doc
+        .properties
+        .iter()
+        .map(|p| (p.name.clone(), p.value_type()))
+        .collect();
+    let outputs: Vec<String> = sub.outputs.iter().map(|(n, _)| n.clone()).collect();
+    with_ports(&inputs, &outputs)
 }
 
 /// A diagnostic from inside subgraph `shown`, used by `node` of this document: located in the
@@ -437,18 +430,7 @@ pub(super) fn inline(
     passes(&mut inner);
     inner.b.file = outer_file;
     sources::subgraph_values(&mut inner);
-    let node_outputs: Vec<Vec<(&'static str, Handle)>> = inner
-        .values
-        .iter()
-        .zip(&inner.nodes)
-        .map(|(outs, n)| {
-            outs.iter()
-                .flatten()
-                .zip(n.def.outputs)
-                .filter_map(|(h, def)| h.map(|h| (def.name, h)))
-                .collect()
-        })
-        .collect();
+    let node_outputs = inner.node_outputs();
     let first = inner.node_base - inner.nested.material_nodes;
     for (k, outputs) in node_outputs.into_iter().enumerate() {
         inner.nested.inner[first + k].outputs = outputs;
@@ -474,39 +456,49 @@ pub(super) fn inline(
 
 /// The `subgraph` definition with the ports of the file at `path` (its properties and
 /// outputs), for the editor's pins; `None` while the file cannot be read or is no subgraph.
-/// Cached per file and read again when its modification time changes (the editor asks every
-/// frame).
+/// Cached per file: the editor asks many times a frame, so the file's modification time is
+/// looked at again only after [`RECHECK`], and the file read again only when it changed.
 pub fn subgraph_ports(path: &Path) -> Option<&'static NodeDef> {
     use std::sync::Mutex;
-    type Entry = (Option<std::time::SystemTime>, Option<&'static NodeDef>);
+    use std::time::{Instant, SystemTime};
+    type Entry = (Instant, Option<SystemTime>, Option<&'static NodeDef>);
     static CACHE: std::sync::OnceLock<Mutex<HashMap<PathBuf, Entry>>> = std::sync::OnceLock::new();
-    let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
     let cache = CACHE.get_or_init(Default::default);
-    if let Some((when, def)) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(path)
-        && *when == modified
+    let remember = |entry: Entry| {
+        cache
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(path.to_owned(), entry);
+    };
+    let now = Instant::now();
+    let seen = cache
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .get(path)
+        .copied();
+    if let Some((checked, _, def)) = seen
+        && now.duration_since(checked) < RECHECK
     {
-        return *def;
+        return def;
+    }
+    let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
+    if let Some((_, when, def)) = seen
+        && when == modified
+    {
+        remember((now, modified, def));
+        return def;
     }
     let def = std::fs::read(path)
         .ok()
         .and_then(|b| crate::decode_text(b).ok())
         .and_then(|text| format::parse(&text).0)
-        .and_then(|doc| {
-            let sub = doc.subgraph.as_ref()?;
-            let inputs: Vec<(String, crate::Type)> = doc
-                .properties
-                .iter()
-                .map(|p| (p.name.clone(), p.value_type()))
-                .collect();
-            let outputs: Vec<String> = sub.outputs.iter().map(|(n, _)| n.clone()).collect();
-            Some(with_ports(&inputs, &outputs))
-        });
-    cache
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .insert(path.to_owned(), (modified, def));
+        .and_then(|doc| Some(ports_of(&doc, doc.subgraph.as_ref()?)));
+    remember((now, modified, def));
     def
 }
+
+/// How long [`subgraph_ports`] trusts what it last saw of a file.
+const RECHECK: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// A subgraph has no output node: its outputs are `subgraph.outputs`. The nodes those name are
 /// what must be reached (`liveness`); an output node in one is an error.

@@ -12,6 +12,28 @@ pub fn is_identifier(s: &str) -> bool {
         && b.iter().all(|c| c.is_ascii_alphanumeric() || *c == b'_')
 }
 
+/// An identifier made of `s`: each character that may not stand in one becomes `_`, one that
+/// would start with a digit (or be empty) starts with `in_`, and it is cut to the length limit
+/// (a crossing wire `tex.rgb` becomes the property `tex_rgb`).
+pub fn to_identifier(s: &str) -> String {
+    let s: String = s
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let s = if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        format!("in_{s}")
+    } else {
+        s
+    };
+    s.chars().take(crate::limits::IDENTIFIER_LEN).collect()
+}
+
 /// The allowed word nearest to a typo, if it is close enough to suggest.
 pub fn closest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
     candidates

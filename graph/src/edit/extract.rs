@@ -113,7 +113,7 @@ pub fn extract(
                         Some((_, name)) => name.clone(),
                         None => {
                             let ty = value_type(material, &text)?;
-                            let name = fresh(&properties, &port_name(&text));
+                            let name = fresh(&properties, &crate::ident::to_identifier(&text));
                             properties.insert(name.clone(), json!({ "type": ty.to_string() }));
                             ports.push((text.clone(), name.clone()));
                             name
@@ -298,25 +298,6 @@ fn split_output(doc: &Doc, written: &str) -> Result<(String, Option<String>), Ed
 /// The output's name: the node (`tint`), or node and port (`split_x`).
 fn output_name(value: &str) -> String {
     value.replace('.', "_")
-}
-
-/// A property name for a crossing source (`tex.rgb` -> `tex_rgb`).
-fn port_name(source: &str) -> String {
-    let s: String = source
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.starts_with(|c: char| c.is_ascii_digit()) || s.is_empty() {
-        format!("in_{s}")
-    } else {
-        s.chars().take(crate::limits::IDENTIFIER_LEN).collect()
-    }
 }
 
 fn fresh(taken: &Map<String, Value>, base: &str) -> String {

@@ -308,6 +308,12 @@ pub fn lookup(op: &str) -> Option<&'static NodeDef> {
         .copied()
 }
 
+/// Whether nodes of `def` declare their own ports (a subgraph's are its file's, a custom
+/// function's its `inputs` and `outputs`): their `NodeDef` has none, `with_ports` makes them.
+pub fn declares_ports(def: &NodeDef) -> bool {
+    subgraph::is_subgraph(def) || custom::is_custom(def)
+}
+
 /// A definition like `base` (a node kind whose ports the document declares: `subgraph`,
 /// `custom_wgsl`) with these inputs (name, type, required: otherwise optional) and outputs
 /// (name, type; `None`: computed). Interned: each distinct list is leaked once, so a long editor
