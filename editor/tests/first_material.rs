@@ -185,11 +185,18 @@ fn the_normal_mapped_blinn_phong_from_an_empty_graph() {
         Some(&serde_json::json!(false))
     );
 
-    // Nodes from the search popup (Space at the pointer, type, Enter).
+    // Nodes from the search popup (Space at the pointer, type, Enter). Each lands in free space
+    // beside the nodes as drawn, thumbnails included: they are let appear first, so that where
+    // a node lands does not depend on how fast the compile worker was (it did under load).
     let o = h.state().canvas.origin();
-    add_with_search(&mut h, o + egui::vec2(20.0, 220.0), "texture_sample");
-    add_with_search(&mut h, o + egui::vec2(20.0, 480.0), "texture_sample");
-    add_with_search(&mut h, o + egui::vec2(330.0, 480.0), "normal_unpack");
+    for (at, op) in [
+        (egui::vec2(20.0, 220.0), "texture_sample"),
+        (egui::vec2(20.0, 480.0), "texture_sample"),
+        (egui::vec2(330.0, 480.0), "normal_unpack"),
+    ] {
+        settle_thumbnails(&mut h);
+        add_with_search(&mut h, o + at, op);
+    }
     let ids: Vec<String> = h
         .state()
         .session
